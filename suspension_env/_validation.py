@@ -1,0 +1,70 @@
+"""Validation helpers shared by every parameter dataclass.
+
+Every check raises :class:`ValueError` whose message names the owner, the field and
+the offending value, so that a typo in a parameter set is found at construction and
+never propagates into a simulation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+
+def _fmt(owner: str, name: str, value: Any, need: str) -> str:
+    return f"{owner}.{name} must be {need}, got {value!r}"
+
+
+def check_finite(owner: str, name: str, value: Any) -> float:
+    """Return ``value`` as float; raise if it is not a finite real number."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(_fmt(owner, name, value, "a real number")) from None
+    if isinstance(value, bool) or not math.isfinite(v):
+        raise ValueError(_fmt(owner, name, value, "a finite real number"))
+    return v
+
+
+def check_positive(owner: str, name: str, value: Any) -> float:
+    """Finite and strictly positive (masses, stiffnesses, time constants)."""
+    v = check_finite(owner, name, value)
+    if v <= 0.0:
+        raise ValueError(_fmt(owner, name, value, "> 0"))
+    return v
+
+
+def check_nonnegative(owner: str, name: str, value: Any) -> float:
+    """Finite and >= 0 (damping coefficients, optional stiffnesses)."""
+    v = check_finite(owner, name, value)
+    if v < 0.0:
+        raise ValueError(_fmt(owner, name, value, ">= 0"))
+    return v
+
+
+def validate_fields(obj: Any, positive: Iterable[str] = (), nonnegative: Iterable[str] = (),
+                    finite: Iterable[str] = ()) -> None:
+    """Validate and normalise (to ``float``) fields of a frozen dataclass in place."""
+    owner = type(obj).__name__
+    for checker, names in ((check_positive, positive), (check_nonnegative, nonnegative),
+                           (check_finite, finite)):
+        for name in names:
+            object.__setattr__(obj, name, checker(owner, name, getattr(obj, name)))
+
+
+def check_known_keys(owner: str, given: Mapping[str, Any] | Iterable[str],
+                     known: Iterable[str]) -> None:
+    """Raise ``ValueError`` listing every key of ``given`` that is not in ``known``."""
+    known = set(known)
+    unknown = sorted(set(given) - known)
+    if unknown:
+        raise ValueError(
+            f"{owner}: unknown parameter name(s) {unknown}; valid names are {sorted(known)}")
+
+
+def replace_checked(obj: Any, **changes: Any) -> Any:
+    """``dataclasses.replace`` that rejects unknown field names with a clear message."""
+    check_known_keys(type(obj).__name__, changes, (f.name for f in dataclasses.fields(obj)))
+    return dataclasses.replace(obj, **changes)

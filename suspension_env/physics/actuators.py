@@ -1,0 +1,356 @@
+"""Actuator models: ideal force, MR damper (semi-active), DC-motor ball screw, Sharp.
+
+One actuator object per kind (one per corner of the car, all corners share the
+parameters).  Each exposes
+
+* ``linear_blocks(params, spring_stiffness)``: the continuous-time linear element of one
+  corner, ``xa' = Aa xa + Ba u + Ea v``, ``Fa = Ca xa + Da u`` plus an inertance ``b``
+  [kg] between body and wheel, where ``v = D'`` is the strut extension rate and ``Fa``
+  the force pushing body and wheel apart (up on the body);
+* ``command_limit(params)``: the physical bound of the command ``u`` so that an action
+  ``a in [-1, 1]`` maps to ``u = a * command_limit`` (``from_action``);
+* for the MR damper, the nonlinear semi-active maps (``project_command``,
+  ``delivered_force``, and the damping-coefficient form).
+
+Parameters are frozen dataclasses validated on construction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_finite, validate_fields
+from .params import _Params
+
+# --------------------------------------------------------------------------- params
+
+
+@dataclass(frozen=True)
+class IdealForceParams(_Params):
+    """An ideal force generator ``Fa = u`` with ``|u| <= f_max``."""
+
+    f_max: float = 3000.0  #: force bound [N]
+
+    def __post_init__(self):
+        validate_fields(self, positive=("f_max",))
+
+
+@dataclass(frozen=True)
+class MRDamperParams(_Params):
+    """Magnetorheological damper (seed 000, Section 2.1, Eq. (1): ``tau F' + F = u``).
+
+    ``f_max`` bounds the force of the force-lag form; ``c_min``/``c_max`` bound the
+    controllable damping coefficient of the damping-coefficient form.  The passive
+    (field-off) viscous part of the strut is the plant's own ``c``.
+    """
+
+    tau: float = 0.02  #: time constant of the field/force build-up [s]
+    f_max: float = 3000.0  #: force bound [N]
+    c_min: float = 0.0  #: minimum controllable damping [N s/m]
+    c_max: float = 9000.0  #: maximum controllable damping [N s/m]
+
+    def __post_init__(self):
+        validate_fields(self, positive=("tau", "f_max", "c_max"), nonnegative=("c_min",))
+        if self.c_min > self.c_max:
+            raise ValueError(f"MRDamperParams.c_min must be <= c_max, got c_min={self.c_min!r}"
+                             f" > c_max={self.c_max!r}")
+
+
+@dataclass(frozen=True)
+class DCMotorParams(_Params):
+    """DC motor driving a ball screw (seed 001, Section 2.2-2.3).
+
+    ``Fa = Phi i - I_d D''`` (Eq. (7)); electrical lag ``i = K_mc/(T_mc s + 1) V_act``
+    (Eq. (32)) with ``V_act = V - K_emf D'`` (Eq. (30)-(31)); ``|V| <= v_max``.
+    """
+
+    I_d: float  #: equivalent inertance of rotor + nut, ``4 pi^2 (J_r + J_n)/P_l^2`` [kg]
+    Phi: float  #: motor force constant ``2 pi K_T / P_l`` [N/A]
+    K_mc: float  #: electrical gain ``1/R`` [A/V]
+    T_mc: float  #: electrical time constant ``L/R`` [s]
+    K_emf: float  #: back-EMF constant at the strut, ``2 pi K_E / P_l`` [V s/m]
+    v_max: float = 48.0  #: voltage bound [V] (not given in seed 001; a 48 V supply)
+
+    def __post_init__(self):
+        validate_fields(self, positive=("Phi", "K_mc", "T_mc", "v_max"),
+                        nonnegative=("I_d", "K_emf"))
+
+    @classmethod
+    def from_hardware(cls, J_r: float, J_n: float, P_l: float, K_T: float, K_E: float,
+                      R: float, L: float, v_max: float = 48.0) -> DCMotorParams:
+        """Build from motor and screw data (SI units: ``J`` in kg m^2, ``P_l`` in m).
+
+        Seed 001 Eq. (7): ``Phi = 2 pi K_T / P_l``, ``I_d = 4 pi^2 (J_r + J_n) / P_l^2``;
+        Eq. (30): back-EMF ``2 pi K_E / P_l * v``; Eq. (32): ``K_mc = 1/R``, ``T_mc = L/R``.
+        """
+        owner = "DCMotorParams.from_hardware"
+        for name, val in (("J_r", J_r), ("J_n", J_n)):
+            if check_finite(owner, name, val) < 0:
+                raise ValueError(f"{owner}.{name} must be >= 0, got {val!r}")
+        for name, val in (("P_l", P_l), ("K_T", K_T), ("R", R), ("L", L)):
+            if check_finite(owner, name, val) <= 0:
+                raise ValueError(f"{owner}.{name} must be > 0, got {val!r}")
+        if check_finite(owner, "K_E", K_E) < 0:
+            raise ValueError(f"{owner}.K_E must be >= 0, got {K_E!r}")
+        return cls(I_d=4 * math.pi**2 * (J_r + J_n) / P_l**2, Phi=2 * math.pi * K_T / P_l,
+                   K_mc=1.0 / R, T_mc=L / R, K_emf=2 * math.pi * K_E / P_l, v_max=v_max)
+
+
+@dataclass(frozen=True)
+class SharpParams(_Params):
+    """Sharp series actuator (seed 002, Eq. (10)-(11)): extension
+    ``e = gamma(s) u``, ``gamma = wn^2 / (s^2 + 2 delta wn s + wn^2)``, in series with the
+    strut spring; ``|u| <= e_max``."""
+
+    wn: float = 100.0  #: actuator bandwidth [rad/s]
+    delta: float = 0.7071  #: actuator damping ratio [-]
+    e_max: float = 0.1  #: extension command bound [m] (not given in seed 002)
+
+    def __post_init__(self):
+        validate_fields(self, positive=("wn", "delta", "e_max"))
+
+
+# --------------------------------------------------------------------------- actuators
+
+
+@dataclass(frozen=True)
+class LinearBlocks:
+    """Linear element of one corner: ``xa' = Aa xa + Ba u + Ea v``, ``Fa = Ca xa + Da u``."""
+
+    Aa: np.ndarray
+    Ba: np.ndarray
+    Ea: np.ndarray
+    Ca: np.ndarray
+    Da: float
+    inertance: float
+    #: state name templates, ``{i}`` is replaced by the 1-based corner index
+    state_names: tuple[str, ...]
+
+
+class Actuator:
+    """Base class; subclasses define ``kind``, ``params_type`` and ``linear_blocks``."""
+
+    kind: str = ""
+    params_type: type = _Params
+    #: physical unit of the command ``u``
+    command_unit: str = ""
+
+    def default_params(self):
+        return self.params_type()
+
+    def check_params(self, params) -> None:
+        if not isinstance(params, self.params_type):
+            raise ValueError(f"{type(self).__name__} needs {self.params_type.__name__}, "
+                             f"got {type(params).__name__}")
+
+    def linear_blocks(self, params, spring_stiffness: float) -> LinearBlocks:
+        raise NotImplementedError
+
+    def command_limit(self, params) -> float:
+        raise NotImplementedError
+
+    def from_action(self, action, params) -> np.ndarray:
+        """Map a normalised action in ``[-1, 1]`` to the physical command (linear)."""
+        return np.asarray(action, dtype=float) * self.command_limit(params)
+
+    def __repr__(self):
+        return f"{type(self).__name__}()"
+
+    def __eq__(self, other):
+        return type(self) is type(other) and self.__dict__ == other.__dict__
+
+    def __hash__(self):
+        return hash((type(self), tuple(sorted(self.__dict__.items()))))
+
+
+class IdealForce(Actuator):
+    """Ideal force actuator: ``Fa = u`` [N], no dynamics, ``|u| <= f_max``."""
+
+    kind = "ideal"
+    params_type = IdealForceParams
+    command_unit = "N"
+
+    def linear_blocks(self, params, spring_stiffness):
+        e = np.zeros((0, 0))
+        return LinearBlocks(e, np.zeros((0, 1)), np.zeros((0, 1)), np.zeros((1, 0)), 1.0,
+                            0.0, ())
+
+    def command_limit(self, params):
+        return params.f_max
+
+
+class MRDamper(Actuator):
+    """Semi-active MR damper, in one of two forms.
+
+    ``form="force_lag"`` (seed 000, Eq. (1)): the command ``u`` is a desired force [N];
+    the state ``F`` obeys ``tau F' + F = P(u)`` where ``P`` projects the command onto
+    what a damper can do at the current strut velocity ``v``::
+
+        P(u) = clip(u, -f_max, f_max)  if u * v <= 0   (force opposes the motion)
+             = 0                       otherwise
+
+    and the delivered force is ``Fd = F`` if ``F v <= 0`` else ``0`` (the lagged force
+    is dropped, not reversed, when the motion reverses within the lag).
+
+    *Guarantees* (tested): ``Fd * v <= 0`` at every evaluation (the damper never injects
+    power), ``|Fd| <= f_max``; ``Fd`` equals the linear model's lag state whenever the
+    projection is inactive.  It does *not* guarantee ``|Fd| >= c_min |v|``.
+
+    ``form="coefficient"``: the command is a damping coefficient ``c_cmd in [c_min,
+    c_max]``; the state ``c`` obeys ``tau c' + c = c_cmd`` and the force is
+    ``Fd = -c v``.  *Guarantees*: ``c_min <= c <= c_max`` for all time (the lag is a
+    convex combination), hence ``Fd v = -c v^2 <= 0`` and ``c_min |v| <= |Fd| <= c_max |v|``
+    exactly, at every instant, not only at samples.
+
+    Seed 000's own switching law, Eq. (27) (``U = u`` if ``v > 0`` else ``0``), gates on the
+    sign of ``v`` only and passes either sign of ``u``; it is available as
+    :meth:`seed000_eq27` but does not by itself guarantee dissipation.
+
+    For design, both forms share one linear model: the force lag ``tau F' + F = u``
+    (exact for the force-lag form while the projection is inactive).
+    """
+
+    kind = "mr"
+    params_type = MRDamperParams
+    command_unit = "N"
+    FORMS = ("force_lag", "coefficient")
+
+    def __init__(self, form: str = "force_lag"):
+        if form not in self.FORMS:
+            raise ValueError(f"MRDamper form must be one of {self.FORMS}, got {form!r}")
+        self.form = form
+
+    def __repr__(self):
+        return f"MRDamper(form={self.form!r})"
+
+    def linear_blocks(self, params, spring_stiffness):
+        t = params.tau
+        return LinearBlocks(np.array([[-1.0 / t]]), np.array([[1.0 / t]]), np.zeros((1, 1)),
+                            np.array([[1.0]]), 0.0, 0.0, ("F{i}",))
+
+    def command_limit(self, params):
+        return params.f_max
+
+    # -- force-lag form --------------------------------------------------------------
+    @staticmethod
+    def project_command(u, v, params) -> np.ndarray:
+        """Project desired forces ``u`` onto the dissipative, bounded set at velocity ``v``."""
+        u = np.clip(np.asarray(u, dtype=float), -params.f_max, params.f_max)
+        return np.where(u * np.asarray(v, dtype=float) <= 0.0, u, 0.0)
+
+    @staticmethod
+    def delivered_force(F, v) -> np.ndarray:
+        """Force the damper delivers from its lag state ``F`` at strut velocity ``v``."""
+        F = np.asarray(F, dtype=float)
+        return np.where(F * np.asarray(v, dtype=float) <= 0.0, F, 0.0)
+
+    @staticmethod
+    def seed000_eq27(u, v) -> np.ndarray:
+        """Seed 000 Eq. (27) as printed: pass ``u`` where ``v > 0``, else 0."""
+        return np.where(np.asarray(v, dtype=float) > 0.0, np.asarray(u, dtype=float), 0.0)
+
+    # -- damping-coefficient form -----------------------------------------------------
+    @staticmethod
+    def coefficient_from_action(action, params) -> np.ndarray:
+        """Map ``a in [-1, 1]`` linearly onto ``[c_min, c_max]``."""
+        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        return params.c_min + 0.5 * (a + 1.0) * (params.c_max - params.c_min)
+
+    @staticmethod
+    def coefficient_for_force(F_desired, v, params) -> np.ndarray:
+        """Coefficient that best realises a desired force (REFERENCE.md, semi-active):
+        ``c_min`` where the force would have to push (``F* v >= 0``), else
+        ``clip(-F*/v, c_min, c_max)``."""
+        F_desired = np.asarray(F_desired, dtype=float)
+        v = np.asarray(v, dtype=float)
+        dissipative = F_desired * v < 0.0
+        safe_v = np.where(dissipative, v, 1.0)
+        c = np.clip(-F_desired / safe_v, params.c_min, params.c_max)
+        return np.where(dissipative, c, params.c_min)
+
+    @staticmethod
+    def coefficient_step(c, c_cmd, dt: float, params) -> np.ndarray:
+        """Exact step of ``tau c' + c = c_cmd`` over ``dt`` with ``c_cmd`` held."""
+        a = math.exp(-dt / params.tau)
+        c_cmd = np.clip(np.asarray(c_cmd, dtype=float), params.c_min, params.c_max)
+        return c_cmd + (np.asarray(c, dtype=float) - c_cmd) * a
+
+    @staticmethod
+    def coefficient_force(c, v) -> np.ndarray:
+        """Delivered force of the coefficient form, ``-c v``."""
+        return -np.asarray(c, dtype=float) * np.asarray(v, dtype=float)
+
+
+class DCMotorBallScrew(Actuator):
+    """DC motor + ball screw (seed 001): command is the motor voltage ``V`` [V].
+
+    ``Fa = Phi i - I_d D''`` (Eq. (7)); the ``I_d`` term is an inertance between body and
+    wheel.  ``T_mc i' + i = K_mc (V - K_emf D')``; with ``back_emf=False`` the command is
+    ``V_act`` itself, as in the seed ("``V_act`` is substituted by ``u``", Section 2.3).
+    """
+
+    kind = "motor"
+    params_type = DCMotorParams
+    command_unit = "V"
+
+    def __init__(self, back_emf: bool = True):
+        if not isinstance(back_emf, bool):
+            raise ValueError(f"DCMotorBallScrew back_emf must be bool, got {back_emf!r}")
+        self.back_emf = back_emf
+
+    def __repr__(self):
+        return f"DCMotorBallScrew(back_emf={self.back_emf})"
+
+    def default_params(self):
+        from .parameter_sets import SEED001_MOTOR
+        return SEED001_MOTOR
+
+    def linear_blocks(self, params, spring_stiffness):
+        T, K = params.T_mc, params.K_mc
+        e = -K * params.K_emf / T if self.back_emf else 0.0
+        return LinearBlocks(np.array([[-1.0 / T]]), np.array([[K / T]]), np.array([[e]]),
+                            np.array([[params.Phi]]), 0.0, params.I_d, ("i{i}",))
+
+    def command_limit(self, params):
+        return params.v_max
+
+
+class SharpActuator(Actuator):
+    """Sharp series actuator (seed 002, Section III): command is the extension ``u`` [m].
+
+    The strut is the damper ``c`` in parallel with (actuator in series with the spring
+    ``k``).  With ``e = z_body_point - z_a`` the actuator extension (Eq. (10)), the strut
+    force on the body is ``-(c D' + k (D - e))``, i.e. the actuator adds ``Fa = k e``.
+    """
+
+    kind = "sharp"
+    params_type = SharpParams
+    command_unit = "m"
+
+    def linear_blocks(self, params, spring_stiffness):
+        w, d = params.wn, params.delta
+        return LinearBlocks(np.array([[0.0, 1.0], [-w * w, -2.0 * d * w]]),
+                            np.array([[0.0], [w * w]]), np.zeros((2, 1)),
+                            np.array([[spring_stiffness, 0.0]]), 0.0, 0.0, ("e{i}", "e{i}_vel"))
+
+    def command_limit(self, params):
+        return params.e_max
+
+
+ACTUATORS = {"ideal": IdealForce, "mr": MRDamper, "motor": DCMotorBallScrew,
+             "sharp": SharpActuator}
+
+
+def make_actuator(kind: str, **options) -> Actuator:
+    """Actuator by kind name (``"ideal"``, ``"mr"``, ``"motor"``, ``"sharp"``)."""
+    if kind not in ACTUATORS:
+        raise ValueError(f"unknown actuator kind {kind!r}; valid kinds are {sorted(ACTUATORS)}")
+    return ACTUATORS[kind](**options)
+
+
+__all__ = ["ACTUATORS", "Actuator", "DCMotorBallScrew", "DCMotorParams", "IdealForce",
+           "IdealForceParams", "LinearBlocks", "MRDamper", "MRDamperParams", "SharpActuator",
+           "SharpParams", "make_actuator"]
