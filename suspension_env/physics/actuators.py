@@ -268,7 +268,8 @@ class MRDamper(Actuator):
         v = np.asarray(v, dtype=float)
         dissipative = F_desired * v < 0.0
         safe_v = np.where(dissipative, v, 1.0)
-        c = np.clip(-F_desired / safe_v, params.c_min, params.c_max)
+        with np.errstate(over="ignore", divide="ignore"):
+            c = np.clip(-F_desired / safe_v, params.c_min, params.c_max)
         return np.where(dissipative, c, params.c_min)
 
     @staticmethod

@@ -92,16 +92,18 @@ def roll_warp_half_car(p: FullCarParams) -> Mechanics:
 
     Corner 1 is the front roll component ``(x)_rho_f = (x_FL - x_FR)/2`` at the body
     point ``tf * roll``; corner 2 is ``-(x)_rho_r`` at ``-tr * roll`` (the sign flips of
-    Table III).  An anti-roll bar of roll stiffness ``k_arb`` adds ``2 k_arb/(2t)^2 * 2``
-    to the corner's strut stiffness (beyond Table III, which has none).
+    Table III).  An anti-roll bar of roll stiffness ``k_arb`` adds ``4 k_arb/(2t)^2`` to
+    the corner's strut stiffness (beyond Table III, which has none); it sits in
+    ``k_coupling``, not in ``k``, because a Sharp actuator is in series with the coil
+    spring only.
     """
     kv_f = p.k_arb_f / (2 * p.tf) ** 2
     kv_r = p.k_arb_r / (2 * p.tr) ** 2
     return Mechanics(("roll",), np.array([p.I_roll]), np.array([[p.tf], [-p.tr]]),
                      np.array([2 * p.mu_f, 2 * p.mu_r]),
-                     np.array([2 * (p.k_f + 2 * kv_f), 2 * (p.k_r + 2 * kv_r)]),
+                     np.array([2 * p.k_f, 2 * p.k_r]),
                      np.array([2 * p.c_f, 2 * p.c_r]), np.array([2 * p.kt_f, 2 * p.kt_r]),
-                     np.array([2 * p.ct_f, 2 * p.ct_r]), np.zeros((2, 2)))
+                     np.array([2 * p.ct_f, 2 * p.ct_r]), np.diag([4 * kv_f, 4 * kv_r]))
 
 
 def roll_warp_quarter_cars(p: FullCarParams) -> tuple[QuarterCarParams, Mechanics]:
