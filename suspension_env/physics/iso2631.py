@@ -300,9 +300,8 @@ def vdv(aw, fs: float, axis: int = -1) -> np.ndarray:
 
 
 def running_rms(aw, fs: float, tau: float = 1.0) -> np.ndarray:
-    """Running r.m.s. with linear integration over the last ``tau`` seconds (Eq. (2)).
-
-    Before ``tau`` has elapsed the mean is over the samples so far.
+    """Running r.m.s. with linear integration over the last ``tau`` seconds (Eq. (2)),
+    ``sqrt(1/tau int_{t-tau}^{t} a_w^2 dt)``; the record is taken as zero before its start.
     """
     aw = np.asarray(aw, dtype=float)
     n = max(1, int(round(tau * fs)))
@@ -310,7 +309,7 @@ def running_rms(aw, fs: float, tau: float = 1.0) -> np.ndarray:
     c = np.concatenate([np.zeros(aw.shape[:-1] + (1,)), c], axis=-1)
     idx = np.arange(1, aw.shape[-1] + 1)
     lo = np.maximum(idx - n, 0)
-    return np.sqrt((c[..., idx] - c[..., lo]) / (idx - lo))
+    return np.sqrt((c[..., idx] - c[..., lo]) / n)
 
 
 def mtvv(aw, fs: float, tau: float = 1.0) -> np.ndarray:

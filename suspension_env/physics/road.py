@@ -73,7 +73,7 @@ def _check_band(n_min, n_max):
 def isotropic_coherence(n, track_width: float) -> np.ndarray:
     """Coherence ``G_LR / G`` of two tracks ``track_width`` apart on an isotropic road
     with ``w = 2``: ``2 pi n B K1(2 pi n B)`` (REFERENCE.md).  Its square is the
-    magnitude-squared coherence that ``scipy.signal.coherence`` estimates."""
+    (ensemble) magnitude-squared coherence that ``scipy.signal.coherence`` estimates."""
     x = 2 * np.pi * np.asarray(n, dtype=float) * track_width
     with np.errstate(invalid="ignore"):
         out = x * k1(x)
