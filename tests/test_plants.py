@@ -232,7 +232,7 @@ def test_passive_system_never_gains_energy(plant, asym_full_car):
     plant = {"qc": QC, "hc": HC, "fc": asym_full_car,
              "seed000": get_parameter_set("seed000_halfcar_mr").plant}[plant]
     model = build_linear_model(plant, *IDEAL)
-    M, C, K, _ = second_order_matrices(mechanics(plant))
+    M, _, K, _ = second_order_matrices(mechanics(plant))
     nq = M.shape[0]
     # dE/dt = x' (A' P + P A) x / 2 <= 0 for every state (road and inputs at zero)
     P = np.block([[K, np.zeros((nq, nq))], [np.zeros((nq, nq)), M]])
@@ -274,3 +274,21 @@ def test_bad_model_arguments():
     m = build_linear_model(QC, MRDamper())
     with pytest.raises(ValueError, match="unknown output name"):
         m.output_index("pitch")
+
+
+@pytest.mark.parametrize("name", ["seed000_halfcar_mr", "seed002_fullcar_sharp",
+                                  "seed002_quarter_sharp"])
+def test_cached_mass_scaling_equals_full_assembly(name):
+    """A draw reuses the cached model and rescales the body rows; it must equal the full
+    assembly for every draw, including the first (cache miss) and repeats (hits)."""
+    from suspension_env.physics.model import _build_general
+    pset = get_parameter_set(name)
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        plant, act = pset.params(pset.sample(rng))
+        fast = build_linear_model(plant, pset.actuator, act)
+        full = _build_general(mechanics(plant), pset.actuator.stacked_blocks(act, mechanics(
+            plant).k), "ref")
+        for a, b in ((fast.A, full.A), (fast.B, full.B), (fast.C, full.C), (fast.D, full.D)):
+            assert np.allclose(a, b, rtol=1e-12, atol=1e-12)
+        assert fast.outputs == full.outputs and fast.states == full.states

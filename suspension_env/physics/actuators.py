@@ -17,6 +17,7 @@ Parameters are frozen dataclasses validated on construction.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -130,6 +131,19 @@ class LinearBlocks:
     state_names: tuple[str, ...]
 
 
+@dataclass(frozen=True)
+class StackedBlocks:
+    """The corners' linear elements stacked block-diagonally (``n`` corners)."""
+
+    Aa: np.ndarray  #: (na, na)
+    Ba: np.ndarray  #: (na, n)
+    Ea: np.ndarray  #: (na, n)
+    Ca: np.ndarray  #: (n, na)
+    Da: np.ndarray  #: (n,)
+    inertance: np.ndarray  #: (n,)
+    state_names: tuple[str, ...]  #: corner-major: states of corner 1, then corner 2, ...
+
+
 class Actuator:
     """Base class; subclasses define ``kind``, ``params_type`` and ``linear_blocks``."""
 
@@ -151,6 +165,28 @@ class Actuator:
 
     def command_limit(self, params) -> float:
         raise NotImplementedError
+
+    def stacked_blocks(self, params, spring_stiffness) -> StackedBlocks:
+        """All corners at once; ``spring_stiffness`` is the array of corner springs.
+
+        The corners share the actuator parameters, so only ``Ca`` may differ between
+        them (it may depend on the corner's spring).  Subclasses override this with a
+        direct construction (it sits on the parameter-draw hot path).
+        """
+        k = np.asarray(spring_stiffness, dtype=float)
+        n = k.size
+        bl = [self.linear_blocks(params, float(ki)) for ki in k]
+        m = bl[0].Aa.shape[0]
+        eye = np.eye(n)
+        Aa = np.kron(eye, bl[0].Aa)
+        Ba = np.kron(eye, bl[0].Ba)
+        Ea = np.kron(eye, bl[0].Ea)
+        Ca = np.zeros((n, n * m))
+        for i, b in enumerate(bl):
+            Ca[i, i * m:(i + 1) * m] = b.Ca[0]
+        names = tuple(t.format(i=i + 1) for i in range(n) for t in bl[0].state_names)
+        return StackedBlocks(Aa, Ba, Ea, Ca, np.array([b.Da for b in bl]),
+                             np.array([b.inertance for b in bl]), names)
 
     def from_action(self, action, params) -> np.ndarray:
         """Map a normalised action in ``[-1, 1]`` to the physical command (linear)."""
@@ -180,6 +216,27 @@ class IdealForce(Actuator):
 
     def command_limit(self, params):
         return params.f_max
+
+    def stacked_blocks(self, params, spring_stiffness):
+        n = len(spring_stiffness)
+        z = np.zeros((0, n))
+        return StackedBlocks(np.zeros((0, 0)), z, z, z.T, np.ones(n), np.zeros(n), ())
+
+
+def _names(templates, n):
+    return _names_cached(tuple(templates), n)
+
+
+@functools.lru_cache(maxsize=64)
+def _names_cached(templates, n):
+    return tuple(t.format(i=i + 1) for i in range(n) for t in templates)
+
+
+def _diag_blocks(n, a, b, e, c, inertance, template):
+    from .model import _eye
+    eye = _eye(n)
+    return StackedBlocks(a * eye, b * eye, e * eye, c * eye, np.zeros(n),
+                         np.full(n, float(inertance)), _names((template,), n))
 
 
 class MRDamper(Actuator):
@@ -233,6 +290,10 @@ class MRDamper(Actuator):
 
     def command_limit(self, params):
         return params.f_max
+
+    def stacked_blocks(self, params, spring_stiffness):
+        t = params.tau
+        return _diag_blocks(len(spring_stiffness), -1.0 / t, 1.0 / t, 0.0, 1.0, 0.0, "F{i}")
 
     # -- force-lag form --------------------------------------------------------------
     @staticmethod
@@ -318,6 +379,12 @@ class DCMotorBallScrew(Actuator):
     def command_limit(self, params):
         return params.v_max
 
+    def stacked_blocks(self, params, spring_stiffness):
+        T, K = params.T_mc, params.K_mc
+        e = -K * params.K_emf / T if self.back_emf else 0.0
+        return _diag_blocks(len(spring_stiffness), -1.0 / T, K / T, e, params.Phi,
+                            params.I_d, "i{i}")
+
 
 class SharpActuator(Actuator):
     """Sharp series actuator (seed 002, Section III): command is the extension ``u`` [m].
@@ -339,6 +406,22 @@ class SharpActuator(Actuator):
 
     def command_limit(self, params):
         return params.e_max
+
+    def stacked_blocks(self, params, spring_stiffness):
+        k = np.asarray(spring_stiffness, dtype=float)
+        n = k.size
+        w, d = params.wn, params.delta
+        Aa = np.zeros((2 * n, 2 * n))
+        ev, od = np.arange(0, 2 * n, 2), np.arange(1, 2 * n, 2)
+        Aa[ev, od] = 1.0
+        Aa[od, ev] = -w * w
+        Aa[od, od] = -2.0 * d * w
+        Ba = np.zeros((2 * n, n))
+        Ba[od, np.arange(n)] = w * w
+        Ca = np.zeros((n, 2 * n))
+        Ca[np.arange(n), ev] = k
+        return StackedBlocks(Aa, Ba, np.zeros((2 * n, n)), Ca, np.zeros(n), np.zeros(n),
+                             _names(("e{i}", "e{i}_vel"), n))
 
 
 ACTUATORS = {"ideal": IdealForce, "mr": MRDamper, "motor": DCMotorBallScrew,

@@ -32,6 +32,7 @@ Coordinates are deviations from the static equilibrium under gravity
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +41,14 @@ from .actuators import Actuator
 from .params import FullCarParams, HalfCarParams, QuarterCarParams
 
 G_ACC = 9.80665  #: standard gravity [m/s^2]
+
+
+@functools.lru_cache(maxsize=64)
+def _eye(n: int) -> np.ndarray:
+    """Cached read-only identity (``np.eye`` costs microseconds on the draw hot path)."""
+    e = np.eye(n)
+    e.flags.writeable = False
+    return e
 
 LOAD_NAMES = {"z": "Fs", "pitch": "T_pitch", "roll": "T_roll"}
 
@@ -102,18 +111,44 @@ def mechanics(params) -> Mechanics:
 
 
 def second_order_matrices(mech: Mechanics, inertance=None):
-    """Return ``(M, C, K, S)`` of the second-order form (module docstring)."""
+    """Return ``(M, C, K, S)`` of the second-order form (module docstring).
+
+    Written block-wise (``S = [G, -I]``) rather than as ``S^T Ks S`` products: a parameter
+    draw rebuilds these, and small numpy operations dominate its cost.
+    """
     n, nb = mech.n_corners, mech.n_body
-    S = np.hstack([mech.geometry, -np.eye(n)])
-    M = np.diag(np.r_[mech.body_inertia, mech.mu])
-    if inertance is not None and np.any(inertance):
-        M = M + S.T @ (np.asarray(inertance)[:, None] * S)
-    Ks = np.diag(mech.k) + mech.k_coupling
-    K = S.T @ Ks @ S
-    K[nb:, nb:] += np.diag(mech.kt)
-    C = S.T @ (mech.c[:, None] * S)
-    C[nb:, nb:] += np.diag(mech.ct)
+    nq = n + nb
+    G = mech.geometry
+    S = np.empty((n, nq))
+    S[:, :nb] = G
+    S[:, nb:] = -_eye(n)
+    Ks = mech.k_coupling.copy()
+    Ks.flat[::n + 1] += mech.k
+    K = _sandwich(G, Ks, nb, nq)
+    K.flat[nb * nq + nb::nq + 1] += mech.kt
+    C = _sandwich(G, None, nb, nq, mech.c)
+    C.flat[nb * nq + nb::nq + 1] += mech.ct
+    if inertance is not None and inertance.any():
+        M = _sandwich(G, None, nb, nq, np.asarray(inertance, dtype=float))
+    else:
+        M = np.zeros((nq, nq))
+    M.flat[::nq + 1] += np.concatenate([mech.body_inertia, mech.mu])
     return M, C, K, S
+
+
+def _sandwich(G, Ks, nb, nq, diag=None):
+    """``S^T Ks S`` for ``S = [G, -I]`` (``Ks`` full, or ``diag(diag)``)."""
+    out = np.empty((nq, nq))
+    GtK = G.T @ Ks if diag is None else G.T * diag
+    out[:nb, :nb] = GtK @ G
+    out[:nb, nb:] = -GtK
+    out[nb:, :nb] = -GtK.T
+    if diag is None:
+        out[nb:, nb:] = Ks
+    else:
+        out[nb:, nb:] = 0.0
+        out[nb:, nb:].flat[::nq - nb + 1] = diag
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,6 +222,16 @@ def build_linear_model(plant_params, actuator: Actuator, actuator_params=None,
     Inputs: ``u1..un`` (actuator commands in the actuator's unit), ``zr1..zrn`` (road
     height under each wheel [m]), body loads ``Fs`` [N], ``T_pitch``, ``T_roll`` [N m]
     for the DOFs present.  Outputs: see :data:`OUTPUT_DOC`.
+
+    Every output is a fixed kinematic combination (``Wout``) of the rows of
+    ``X = [q; q'; q''; xa; Fa; tyre force]`` expressed in ``[x; u]``; ``Wout`` and the
+    signal names depend only on the model's structure and geometry and are cached.
+
+    Parameter draws usually change body mass and inertias and actuator time constants
+    only.  With a diagonal mass matrix (no actuator inertance) the body inertias just
+    scale the body rows of ``q''``, so the rest of the model is cached per value of the
+    other parameters and a draw only rescales those rows (:class:`_MassScaledModel`);
+    the result is the same to rounding as the full assembly, which the tests check.
     """
     if not isinstance(actuator, Actuator):
         raise ValueError(f"actuator must be an Actuator instance, got {actuator!r}")
@@ -194,124 +239,200 @@ def build_linear_model(plant_params, actuator: Actuator, actuator_params=None,
         actuator_params = actuator.default_params()
     actuator.check_params(actuator_params)
     mech = mechanics(plant_params)
+    ab = actuator.stacked_blocks(actuator_params, mech.k)
+    if ab.inertance.any():
+        return _build_general(mech, ab, name)
+    key = (mech.body_dofs, ab.state_names, mech.geometry.tobytes(), mech.mu.tobytes(),
+           mech.k.tobytes(), mech.c.tobytes(), mech.kt.tobytes(), mech.ct.tobytes(),
+           mech.k_coupling.tobytes(), ab.Ca.tobytes(), ab.Da.tobytes(), ab.Ea.tobytes())
+    entry = _MASS_CACHE.get(key)
+    if entry is None:
+        entry = _MassScaledModel(_build_general(mech, ab, name, keep=True), mech)
+        if len(_MASS_CACHE) >= 128:
+            _MASS_CACHE.pop(next(iter(_MASS_CACHE)))
+        _MASS_CACHE[key] = entry
+    return entry.instantiate(mech.body_inertia, ab, name)
+
+
+_MASS_CACHE: dict = {}
+
+
+class _MassScaledModel:
+    """A model with the body-inertia scaling of its ``q''`` rows factored out."""
+
+    def __init__(self, built, mech: Mechanics):
+        model, X, st = built
+        nb, nq = mech.n_body, mech.n_body + mech.n_corners
+        self.st, self.nb, self.nq = st, nb, nq
+        AB = np.hstack([model.A, model.B])
+        self.F_body = AB[nq:nq + nb] * mech.body_inertia[:, None]  # unscaled generalised force
+        self.AB0 = AB
+        self.AB0[nq:nq + nb] = 0.0
+        na = st.nx - 2 * nq
+        self.i_act = slice(2 * nq, st.nx)
+        self.n = mech.n_corners
+        # Y = Wout @ X, and of X only the body-acceleration rows change with the body
+        # inertias (X holds q, q', q'' and actuator-output rows, none of them Aa or Ba)
+        acc = slice(2 * nq, 2 * nq + nb)
+        X0 = X.copy()
+        X0[acc] = 0.0
+        self.Wacc = st.Wout[:, acc].copy()
+        self.Y0 = st.Wout @ X0
+        self.na = na
+
+    def instantiate(self, body_inertia, ab, name) -> LinearModel:
+        nq, nb, st, n = self.nq, self.nb, self.st, self.n
+        AB = self.AB0.copy()
+        body = self.F_body / body_inertia[:, None]
+        AB[nq:nq + nb] = body
+        if self.na:
+            AB[self.i_act, 2 * nq:st.nx] = ab.Aa
+            AB[self.i_act, st.nx:st.nx + n] = ab.Ba
+        Y = self.Y0 + self.Wacc @ body
+        nx = st.nx
+        return LinearModel(AB[:, :nx], AB[:, nx:], Y[:, :nx], Y[:, nx:], st.states, st.inputs,
+                           st.outputs, name)
+
+
+def _build_general(mech: Mechanics, ab, name: str, keep: bool = False):
+    """Full assembly from the second-order matrices (any mass matrix)."""
     n, nb = mech.n_corners, mech.n_body
     nq = n + nb
-    blocks = [actuator.linear_blocks(actuator_params, float(mech.k[i])) for i in range(n)]
-    na_i = blocks[0].Aa.shape[0]
-    na = na_i * n
-    inertance = np.array([b.inertance for b in blocks])
-    M, Cm, K, S = second_order_matrices(mech, inertance)
-    Minv = np.linalg.inv(M)
+    M, Cm, K, S = second_order_matrices(mech, ab.inertance)
+    if ab.inertance.any():
+        Minv = np.linalg.inv(M)
+        lmul = Minv.__matmul__  # M^-1 @ X
+    else:  # diagonal mass matrix: scale rows
+        minv = 1.0 / M.flat[::nq + 1]
+        Minv = None
 
-    Aa = np.zeros((na, na))
-    Ba = np.zeros((na, n))
-    Ea = np.zeros((na, n))
-    Ca = np.zeros((n, na))
-    Da = np.zeros((n, n))
-    for i, b in enumerate(blocks):
-        sl = slice(i * na_i, (i + 1) * na_i)
-        Aa[sl, sl] = b.Aa
-        Ba[sl, i] = b.Ba[:, 0]
-        Ea[sl, i] = b.Ea[:, 0]
-        Ca[i, sl] = b.Ca[0]
-        Da[i, i] = b.Da
+        def lmul(X):
+            return X * minv[:, None]
+    # M^-1 Bzrd: velocity shift per unit road height (Bzrd = [0; diag(ct)])
+    ar = np.arange(n)
+    if Minv is not None:
+        Gam = Minv[:, nb:] * mech.ct
+    else:
+        Gam = np.zeros((nq, n))
+        Gam[nb + ar, ar] = minv[nb:] * mech.ct
+    shifted = (Gam != 0.0).any(axis=1)
+    st = _structure(mech.body_dofs, n, ab.state_names, tuple(shifted),
+                    tuple(mech.ct == 0.0), mech.geometry.tobytes(), mech.geometry.shape)
+    na = ab.Aa.shape[0]
+    nx, ni = st.nx, st.ni
+    i_zr = slice(nx + n, nx + 2 * n)
 
-    BF = S.T  # generalised force of the actuator forces
-    Bzr = np.zeros((nq, n))
-    Bzr[nb:] = np.diag(mech.kt)
-    Bzrd = np.zeros((nq, n))
-    Bzrd[nb:] = np.diag(mech.ct)
-    Bw = np.zeros((nq, nb))
-    Bw[:nb] = np.eye(nb)
-    Gam = Minv @ Bzrd  # velocity shift per unit road height
+    # [A | B] row blocks: q' = p + Gam zr ; p' = M^-1 (...) ; xa' = Aa xa + Ba u + Ea D'
+    AB = np.zeros((nx, nx + ni))
+    AB[:nq, nq:2 * nq] = _eye(nq)
+    AB[:nq, i_zr] = Gam
+    MinvST = lmul(S.T)  # actuator forces through M^-1
+    CmGam = Cm @ Gam
+    if na:
+        EaS = ab.Ea @ S
+        AB[2 * nq:, nq:2 * nq] = EaS
+        AB[2 * nq:, 2 * nq:nx] = ab.Aa
+        AB[2 * nq:, nx:nx + n] = ab.Ba
+        AB[2 * nq:, i_zr] = EaS @ Gam
+    rows = AB[nq:2 * nq]
+    rows[:, :nq] = lmul(-K)
+    rows[:, nq:2 * nq] = lmul(-Cm)
+    rows[:, 2 * nq:nx] = MinvST @ ab.Ca
+    rows[:, nx:nx + n] = MinvST * ab.Da
+    Bzr = -CmGam
+    Bzr[nb + ar, ar] += mech.kt
+    rows[:, i_zr] = lmul(Bzr)
+    if Minv is not None:
+        rows[:, nx + 2 * n:] = Minv[:, :nb]
+    else:
+        rows[np.arange(nb), nx + 2 * n + np.arange(nb)] = minv[:nb]
 
-    nx = 2 * nq + na
-    ni = 2 * n + nb
-    A = np.zeros((nx, nx))
-    B = np.zeros((nx, ni))
-    iq, ip, ia = slice(0, nq), slice(nq, 2 * nq), slice(2 * nq, nx)
-    iu, izr, iw = slice(0, n), slice(n, 2 * n), slice(2 * n, ni)
-    A[iq, ip] = np.eye(nq)
-    A[ip, iq] = -Minv @ K
-    A[ip, ip] = -Minv @ Cm
-    A[ip, ia] = Minv @ BF @ Ca
-    A[ia, ip] = Ea @ S
-    A[ia, ia] = Aa
-    B[iq, izr] = Gam
-    B[ip, iu] = Minv @ BF @ Da
-    B[ip, izr] = Minv @ (Bzr - Cm @ Gam)
-    B[ip, iw] = Minv @ Bw
-    B[ia, iu] = Ba
-    B[ia, izr] = Ea @ S @ Gam
+    # X = [q; q'; q''; xa; Fa; tyre spring force; -zr] in terms of [x; u]
+    X = np.zeros((st.nX, nx + ni))
+    X[:nq, :nq] = _eye(nq)
+    X[nq:3 * nq] = AB[:2 * nq]
+    o = 3 * nq
+    X[o:o + na, 2 * nq:nx] = _eye(na)
+    o += na
+    X[o:o + n, 2 * nq:nx] = ab.Ca
+    X[o + ar, nx + ar] = ab.Da
+    o += n
+    X[o + ar, nb + ar] = -mech.kt
+    X[o + ar, nx + n + ar] = mech.kt
+    X[o + n + ar, nx + n + ar] = -1.0
+    Y = st.Wout @ X
+    model = LinearModel(AB[:, :nx], AB[:, nx:], Y[:, :nx], Y[:, nx:], st.states, st.inputs,
+                        st.outputs, name)
+    return (model, X, st) if keep else model
 
-    qn = list(mech.body_dofs) + [f"zu{i + 1}" for i in range(n)]
-    shifted = np.any(Gam != 0.0, axis=1)
+
+@dataclass(frozen=True, eq=False)
+class _Structure:
+    states: tuple
+    inputs: tuple
+    outputs: tuple
+    act_names: tuple
+    nx: int
+    ni: int
+    nX: int
+    Wout: np.ndarray  #: (n_outputs, nX) kinematic map from the rows of X
+
+
+@functools.lru_cache(maxsize=256)
+def _structure(body_dofs, n, act_templates, shifted, ct_zero, geom_bytes, geom_shape):
+    G = np.frombuffer(geom_bytes, dtype=float).reshape(geom_shape)
+    nb = len(body_dofs)
+    nq = nb + n
+    na = len(act_templates)
+    nx, ni = 2 * nq + na, 2 * n + nb
+    qn = list(body_dofs) + [f"zu{i + 1}" for i in range(n)]
     states = qn + [f"{s}_vel_shifted" if sh else f"{s}_vel" for s, sh in zip(qn, shifted)]
-    states += [s.format(i=i + 1) for i, b in enumerate(blocks) for s in b.state_names]
+    states += list(act_templates)
     inputs = ([f"u{i + 1}" for i in range(n)] + [f"zr{i + 1}" for i in range(n)]
-              + [LOAD_NAMES[d] for d in mech.body_dofs])
+              + [LOAD_NAMES[d] for d in body_dofs])
+    # kinematic maps over q: body dofs, wheels, body points above the corners, struts
+    E = np.eye(nq)
+    S = np.hstack([G, -np.eye(n)])
+    Gq = np.hstack([G, np.zeros((n, n))])
+    nX = 3 * nq + na + 3 * n
+    off = {"pos": 0, "vel": nq, "acc": 2 * nq, "act": 3 * nq, "fa": 3 * nq + na,
+           "tf": 3 * nq + na + n, "tire_road": 3 * nq + na + 2 * n}
+    acc_ok = [not s for s in shifted]
+    names, rows = [], []
 
-    Cr, Dr, names = [], [], []
+    def add(label, block, w):
+        r = np.zeros(nX)
+        r[off[block]:off[block] + w.size] = w
+        names.append(label)
+        rows.append(r)
 
-    def add(name, c, d):
-        names.append(name)
-        Cr.append(c)
-        Dr.append(d)
-
-    Zx, Zi = np.zeros(nx), np.zeros(ni)
-    Cq = np.hstack([np.eye(nq), np.zeros((nq, nq + na))])
-    Cv = np.hstack([np.zeros((nq, nq)), np.eye(nq), np.zeros((nq, na))])
-    Dv = np.zeros((nq, ni))
-    Dv[:, izr] = Gam
-    Cacc, Dacc = A[ip], B[ip]
-    acc_ok = ~shifted  # q'' = p' + Gam zr': proper only where Gam row is zero
-    G = mech.geometry
-    for j, d in enumerate(mech.body_dofs):
-        add(d, Cq[j], Zi)
-    for j, d in enumerate(mech.body_dofs):
-        add(f"{d}_vel", Cv[j], Dv[j])
-    for j, d in enumerate(mech.body_dofs):
-        if acc_ok[j]:
-            add(f"{d}_acc", Cacc[j], Dacc[j])
+    for kind, sfx in (("pos", ""), ("vel", "_vel"), ("acc", "_acc")):
+        for j, d in enumerate(body_dofs):
+            if kind != "acc" or acc_ok[j]:
+                add(f"{d}{sfx}", kind, E[j])
+    for kind, sfx in (("pos", ""), ("vel", "_vel"), ("acc", "_acc")):
+        for i in range(n):
+            if kind != "acc" or acc_ok[nb + i]:
+                add(f"zu{i + 1}{sfx}", kind, E[nb + i])
+    for kind, sfx in (("pos", ""), ("vel", "_vel"), ("acc", "_acc")):
+        for i in range(n):
+            if kind != "acc" or all(acc_ok[j] for j in range(nb) if G[i, j] != 0.0):
+                add(f"zs{i + 1}{sfx}", kind, Gq[i])
+    for kind, sfx in (("pos", ""), ("vel", "_vel")):
+        for i in range(n):
+            add(f"defl{i + 1}{sfx}", kind, S[i])
+    for i in range(n):  # tyre deflection zu - zr
+        add(f"tire{i + 1}", "pos", E[nb + i])
+        rows[-1][off["tire_road"] + i] = 1.0
     for i in range(n):
-        add(f"zu{i + 1}", Cq[nb + i], Zi)
+        if ct_zero[i]:
+            add(f"tire_force{i + 1}", "tf", np.eye(n)[i])
     for i in range(n):
-        add(f"zu{i + 1}_vel", Cv[nb + i], Dv[nb + i])
-    for i in range(n):
-        if acc_ok[nb + i]:
-            add(f"zu{i + 1}_acc", Cacc[nb + i], Dacc[nb + i])
-    for i in range(n):  # body point above corner i
-        add(f"zs{i + 1}", G[i] @ Cq[:nb], Zi)
-    for i in range(n):
-        add(f"zs{i + 1}_vel", G[i] @ Cv[:nb], G[i] @ Dv[:nb])
-    for i in range(n):
-        if np.all(acc_ok[:nb][G[i] != 0.0]):
-            add(f"zs{i + 1}_acc", G[i] @ Cacc[:nb], G[i] @ Dacc[:nb])
-    for i in range(n):
-        add(f"defl{i + 1}", S[i] @ Cq, Zi)
-    for i in range(n):
-        add(f"defl{i + 1}_vel", S[i] @ Cv, S[i] @ Dv)
-    for i in range(n):
-        d = Zi.copy()
-        d[n + i] = -1.0
-        add(f"tire{i + 1}", Cq[nb + i], d)
-    for i in range(n):
-        if mech.ct[i] == 0.0:
-            d = Zi.copy()
-            d[n + i] = mech.kt[i]
-            add(f"tire_force{i + 1}", -mech.kt[i] * Cq[nb + i], d)
-    for i in range(n):
-        c = Zx.copy()
-        c[ia] = Ca[i]
-        d = Zi.copy()
-        d[iu] = Da[i]
-        add(f"Fa{i + 1}", c, d)
+        add(f"Fa{i + 1}", "fa", np.eye(n)[i])
     for k in range(na):
-        c = Zx.copy()
-        c[2 * nq + k] = 1.0
-        add(states[2 * nq + k], c, Zi)
-    return LinearModel(A, B, np.array(Cr), np.array(Dr), tuple(states), tuple(inputs),
-                       tuple(names), name)
+        add(states[2 * nq + k], "act", np.eye(na)[k])
+    return _Structure(tuple(states), tuple(inputs), tuple(names), act_templates, nx, ni, nX,
+                      np.array(rows))
 
 
 OUTPUT_DOC = {

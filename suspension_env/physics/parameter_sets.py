@@ -70,6 +70,8 @@ class ParameterSet:
         unknown = set(self.uncertainty.names) - pf - af
         if unknown:
             raise ValueError(f"{self.name}: uncertain names {sorted(unknown)} are not fields")
+        object.__setattr__(self, "_pnames", frozenset(pf))
+        object.__setattr__(self, "_anames", frozenset(af))
         nominal = self.values()
         for p in self.uncertainty.parameters:
             if not math.isclose(p.nominal, nominal[p.name], rel_tol=1e-12):
@@ -92,25 +94,23 @@ class ParameterSet:
         """
         if not values:
             return self.plant, self.actuator_params
-        plant_names = self._plant_names
-        act_names = self._act_names
-        unknown = [k for k in values if k not in plant_names and k not in act_names]
-        if unknown:
-            raise ValueError(f"{self.name}: unknown parameter name(s) {sorted(unknown)}; "
-                             f"valid names are {sorted(plant_names | act_names)}")
-        pv = {k: v for k, v in values.items() if k in plant_names}
-        av = {k: v for k, v in values.items() if k in act_names}
-        plant = self.plant.replace(**pv) if pv else self.plant
-        act = self.actuator_params.replace(**av) if av else self.actuator_params
+        pn, an = self._pnames, self._anames
+        pv, av = {}, {}
+        for k, v in values.items():
+            if k in pn:
+                pv[k] = v
+            elif k in an:
+                av[k] = v
+            else:
+                unknown = sorted(k for k in values if k not in pn and k not in an)
+                raise ValueError(f"{self.name}: unknown parameter name(s) {unknown}; "
+                                 f"valid names are {sorted(pn | an)}")
+        # construct anew (not dataclasses.replace: it introspects fields on every call);
+        # __post_init__ validates every value
+        plant = type(self.plant)(**{**self.plant.__dict__, **pv}) if pv else self.plant
+        act = (type(self.actuator_params)(**{**self.actuator_params.__dict__, **av})
+               if av else self.actuator_params)
         return plant, act
-
-    @property
-    def _plant_names(self):
-        return {f.name for f in fields(self.plant)}
-
-    @property
-    def _act_names(self):
-        return {f.name for f in fields(self.actuator_params)}
 
     def linear_model(self, values: Mapping[str, float] | None = None) -> LinearModel:
         plant, act = self.params(values)
