@@ -121,6 +121,18 @@ def test_action_mapping_and_limits():
         [P.c_min, 0.5 * (P.c_min + P.c_max), P.c_max])
 
 
+def test_command_clipping_counts_and_rejects_nan():
+    p = IdealForceParams(1000.0)
+    u, n = IdealForce().clip_command([200.0, -1500.0, 1000.0, 3000.0], p)
+    assert u == pytest.approx([200.0, -1000.0, 1000.0, 1000.0]) and n == 2
+    m = get_parameter_set("seed001_quarter_motor").actuator_params
+    u, n = DCMotorBallScrew().clip_command(60.0, m)
+    assert float(u) == m.v_max and n == 1
+    for bad in (np.nan, np.inf):
+        with pytest.raises(ValueError, match="NaN or inf"):
+            MRDamper().clip_command([0.0, bad], P)
+
+
 def test_bad_actuator_options():
     with pytest.raises(ValueError, match="form must be one of"):
         MRDamper(form="bouc-wen")

@@ -192,6 +192,18 @@ class Actuator:
         """Map a normalised action in ``[-1, 1]`` to the physical command (linear)."""
         return np.asarray(action, dtype=float) * self.command_limit(params)
 
+    def clip_command(self, u, params) -> tuple[np.ndarray, int]:
+        """Clip physical commands to ``+- command_limit``; returns ``(clipped, n_clipped)``.
+
+        NaN or infinite commands raise ``ValueError`` (they must never reach a state).
+        """
+        u = np.asarray(u, dtype=float)
+        if not np.all(np.isfinite(u)):
+            raise ValueError(f"{type(self).__name__}: command contains NaN or inf: {u!r}")
+        lim = self.command_limit(params)
+        out = np.clip(u, -lim, lim)
+        return out, int(np.count_nonzero(out != u))
+
     def __repr__(self):
         return f"{type(self).__name__}()"
 
