@@ -16,11 +16,12 @@ from suspension_env.physics.metrics import (
     a_w_rms,
     comfort_label,
     dynamic_tire_load_ratio,
+    road_response_rms,
     static_tire_loads,
     travel_usage,
     weighted_acceleration,
 )
-from suspension_env.physics.road import RoadInput, iso8608_gd0, iso8608_psd, iso8608_tracks
+from suspension_env.physics.road import RoadInput, iso8608_tracks
 
 
 def passive_half_car_aw(road_class: str = "C", speed: float = 20.0, seed: int = 0,
@@ -51,14 +52,9 @@ def passive_half_car_aw(road_class: str = "C", speed: float = 20.0, seed: int = 
     travel = travel_usage(y[model.output_index(["defl1", "defl2"])][:, skip:],
                           pset.working_space)
 
-    # frequency domain: a_w^2 = int |Wk(f) (H1(f) + H2(f) e^{-j 2 pi f L/V})|^2 Gd(f) df
-    from suspension_env.physics.iso2631 import weighting_response
-    f = np.geomspace(0.011 * speed, 2.83 * speed, 4000)
-    H = model.select(inputs=["zr1", "zr2"], outputs=["z_acc"]).freqresp(2 * np.pi * f)[0]
-    delay = np.exp(-2j * np.pi * f * pset.plant.wheelbase / speed)
-    Gf = iso8608_psd(f / speed, iso8608_gd0(road_class)) / speed
-    integrand = np.abs(weighting_response(f) * (H[0] + H[1] * delay)) ** 2 * Gf
-    aw_freq = float(np.sqrt(np.trapezoid(integrand, f)))
+    # frequency domain: a_w^2 = int |Wk (H1 + H2 e^{-j 2 pi f L/V})|^2 Gd(f) df
+    aw_freq = road_response_rms(model, "z_acc", pset.plant, speed, road_class,
+                                weighting="Wk")["z_acc"]
     return {"a_w": float(aw), "a_w_frequency_domain": aw_freq,
             "comfort": comfort_label(aw), "dynamic_tire_load_ratio": dtl,
             "travel_peak_ratio": travel["peak_ratio"]}

@@ -160,3 +160,33 @@ def _missing(name):
 def test_half_car_params_wheelbase():
     assert HalfCarParams(**HC.as_dict()).wheelbase == pytest.approx(HC.lf + HC.lr)
     assert get_parameter_set("seed000_halfcar_mr").plant.wheelbase == pytest.approx(2.4)
+
+
+def test_road_response_rms_matches_full_car_simulation():
+    """Spectral r.m.s. (cross-spectra with wheelbase delay and isotropic left/right
+    coherence) against a time simulation of the passive seed-002 full car."""
+    from suspension_env.physics.metrics import road_response_rms
+    from suspension_env.physics.road import RoadInput, iso8608_tracks
+    pset = get_parameter_set("seed002_fullcar_sharp")
+    fc = pset.plant
+    m = pset.linear_model()
+    V, fs = 15.0, 400.0
+    outs = ["z_acc", "pitch_acc", "roll_acc", "defl1", "tire4"]
+    spec = road_response_rms(m, outs, fc, V, "C")
+    rng = np.random.default_rng(5)
+    sims = []
+    for _ in range(3):  # average a few realisations: a sum of sines has no ensemble noise
+        tracks = iso8608_tracks(rng, "C", tracks=2, track_width=fc.tf + fc.tr, n_waves=800)
+        road = RoadInput.for_plant(fc, tracks)
+        t = np.arange(0, 100.0, 1 / fs)
+        u = np.zeros((len(m.inputs), t.size))
+        u[m.input_index(["zr1", "zr2", "zr3", "zr4"])] = road.time_series(t, V)
+        _, y = simulate(m, u, 1 / fs)
+        sims.append(rms(y[m.output_index(outs)][:, int(5 * fs):]))
+    sim = np.mean(sims, axis=0)
+    assert sim == pytest.approx([spec[o] for o in outs], rel=0.08)
+    # no coherence between the tracks means more roll; identical tracks mean none
+    assert road_response_rms(m, "roll_acc", fc, V, "C", coherence=0.0)["roll_acc"] > \
+        spec["roll_acc"]
+    assert road_response_rms(m, "roll_acc", fc, V, "C", coherence=1.0)["roll_acc"] < \
+        1e-6 * spec["z_acc"]

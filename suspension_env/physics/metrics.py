@@ -123,6 +123,72 @@ def travel_usage(deflection, working_space: float) -> dict[str, np.ndarray]:
 __all__ = [
     "COMFORT_BANDS", "WeightingFilter", "a_w_rms", "comfort_label", "dynamic_tire_load_ratio",
     "iae", "liftoff_fraction", "model_transmissibility", "mtvv", "peak", "psd",
-    "rms", "running_rms", "static_tire_loads", "transmissibility", "travel_usage", "vdv",
+    "rms", "road_response_rms", "running_rms", "static_tire_loads", "transmissibility",
+    "travel_usage", "vdv",
     "weight_fft", "weighted_acceleration", "weighting_response",
 ]
+
+
+def road_response_rms(model, outputs, plant_params, speed: float, road_class: str | None = None,
+                      gd0: float | None = None, coherence="isotropic",
+                      track_width: float | None = None, weighting: str | None = None,
+                      wheelbase_delay: bool = True, band=None, n_freq: int = 4000
+                      ) -> dict[str, float]:
+    """Stationary r.m.s. of ``outputs`` of a linear model driven by an ISO 8608 road,
+    from the spectral density (no simulation)::
+
+        S_y(f) = sum_ij H_i(f) S_ij(f) conj(H_j(f)),
+        S_ij(f) = Gd(f / V) / V * rho_ij(f / V) * exp(-j 2 pi f (o_i - o_j) / V)
+
+    with ``H_i`` the response to the road under wheel ``i`` (optionally times an ISO 2631
+    ``weighting``), ``o_i`` the wheel's distance behind the front axle and ``rho_ij`` 1 on
+    one track and the left/right ``coherence`` across tracks (as in
+    :func:`~suspension_env.physics.road.iso8608_tracks`; a full car's default track width
+    is the mean track ``tf + tr``).  Integrated over the road band at speed ``speed``.
+    """
+    from .params import FullCarParams
+    from .road import (
+        DEFAULT_BAND,
+        Flat,
+        RoadInput,
+        _gd0_from,
+        iso8608_psd,
+        isotropic_coherence,
+    )
+    if isinstance(outputs, str):
+        outputs = [outputs]
+    V = float(speed)
+    if not np.isfinite(V) or V <= 0:
+        raise ValueError(f"speed must be > 0 m/s, got {speed!r}")
+    g = _gd0_from(road_class, gd0)
+    band = DEFAULT_BAND if band is None else band
+    geo = RoadInput.for_plant(plant_params, [Flat(), Flat()], wheelbase_delay)
+    nw = geo.n_wheels
+    f = np.geomspace(band[0] * V, band[1] * V, int(n_freq))
+    n = f / V
+    G = iso8608_psd(n, g) / V
+    H = model.select(inputs=[f"zr{i + 1}" for i in range(nw)], outputs=list(outputs)
+                     ).freqresp(2 * np.pi * f)  # (ny, nw, nf)
+    if weighting is not None:
+        H = H * weighting_response(f, weighting)
+    if isinstance(plant_params, FullCarParams) and len(set(geo.wheel_track)) > 1:
+        B = (plant_params.tf + plant_params.tr) if track_width is None else track_width
+        if isinstance(coherence, str):
+            if coherence != "isotropic":
+                raise ValueError(f"coherence must be 'isotropic', a number or a callable, "
+                                 f"got {coherence!r}")
+            rho_lr = isotropic_coherence(n, B)
+        elif callable(coherence):
+            rho_lr = np.asarray(coherence(n), dtype=float) * np.ones_like(n)
+        else:
+            rho_lr = np.full_like(n, float(coherence))
+    else:
+        rho_lr = np.ones_like(n)
+    tau = np.asarray(geo.wheel_offset) / V
+    Sy = np.zeros((H.shape[0], f.size))
+    for i in range(nw):
+        for j in range(nw):
+            rho = 1.0 if geo.wheel_track[i] == geo.wheel_track[j] else rho_lr
+            Sij = G * rho * np.exp(-2j * np.pi * f * (tau[i] - tau[j]))
+            Sy += (H[:, i] * Sij * np.conj(H[:, j])).real
+    return {name: float(np.sqrt(np.trapezoid(Sy[k], f))) for k, name in enumerate(outputs)}
