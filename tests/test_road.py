@@ -239,3 +239,15 @@ def test_bad_road_arguments(rng):
         Bump(0.03, -0.8)
     with pytest.raises(ValueError, match="Sine.frequency"):
         Sine.at_frequency(0.01, 0.0, 10.0)
+
+
+def test_road_input_track_count_checked(rng):
+    qc = get_parameter_set("seed002_quarter_sharp").plant
+    fc = get_parameter_set("seed002_fullcar_sharp").plant
+    with pytest.raises(ValueError, match="at most 1 track"):
+        RoadInput.for_plant(qc, [Flat(), Flat()])
+    with pytest.raises(ValueError, match="at most 2 track"):
+        RoadInput.for_plant(fc, [Flat(), Flat(), Flat()])
+    one = RoadInput.for_plant(fc, SumOfSines.iso8608(rng, "B", n_waves=20))
+    h = one.heights(np.array([50.0]))
+    assert h[0, 0] == h[1, 0] and h[2, 0] == h[3, 0]  # one track on both sides

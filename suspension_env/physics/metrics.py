@@ -146,24 +146,16 @@ def road_response_rms(model, outputs, plant_params, speed: float, road_class: st
     :func:`~suspension_env.physics.road.iso8608_tracks`; a full car's default track width
     is the mean track ``tf + tr``).  Integrated over the road band at speed ``speed``.
     """
-    from .params import FullCarParams
-    from .road import (
-        DEFAULT_BAND,
-        Flat,
-        RoadInput,
-        _gd0_from,
-        iso8608_psd,
-        isotropic_coherence,
-    )
+    from .road import DEFAULT_BAND, coherence_values, iso8608_psd, resolve_gd0, wheel_layout
     if isinstance(outputs, str):
         outputs = [outputs]
     V = float(speed)
     if not np.isfinite(V) or V <= 0:
         raise ValueError(f"speed must be > 0 m/s, got {speed!r}")
-    g = _gd0_from(road_class, gd0)
+    g = resolve_gd0(road_class, gd0)
     band = DEFAULT_BAND if band is None else band
-    geo = RoadInput.for_plant(plant_params, [Flat(), Flat()], wheelbase_delay)
-    nw = geo.n_wheels
+    wheel_track, offset = wheel_layout(plant_params, wheelbase_delay)
+    nw = len(wheel_track)
     f = np.geomspace(band[0] * V, band[1] * V, int(n_freq))
     n = f / V
     G = iso8608_psd(n, g) / V
@@ -171,24 +163,16 @@ def road_response_rms(model, outputs, plant_params, speed: float, road_class: st
                      ).freqresp(2 * np.pi * f)  # (ny, nw, nf)
     if weighting is not None:
         H = H * weighting_response(f, weighting)
-    if isinstance(plant_params, FullCarParams) and len(set(geo.wheel_track)) > 1:
+    if len(set(wheel_track)) > 1:  # a full car: left and right tracks
         B = (plant_params.tf + plant_params.tr) if track_width is None else track_width
-        if isinstance(coherence, str):
-            if coherence != "isotropic":
-                raise ValueError(f"coherence must be 'isotropic', a number or a callable, "
-                                 f"got {coherence!r}")
-            rho_lr = isotropic_coherence(n, B)
-        elif callable(coherence):
-            rho_lr = np.asarray(coherence(n), dtype=float) * np.ones_like(n)
-        else:
-            rho_lr = np.full_like(n, float(coherence))
+        rho_lr = coherence_values(coherence, n, B)
     else:
         rho_lr = np.ones_like(n)
-    tau = np.asarray(geo.wheel_offset) / V
+    tau = np.asarray(offset) / V
     Sy = np.zeros((H.shape[0], f.size))
     for i in range(nw):
         for j in range(nw):
-            rho = 1.0 if geo.wheel_track[i] == geo.wheel_track[j] else rho_lr
+            rho = 1.0 if wheel_track[i] == wheel_track[j] else rho_lr
             Sij = G * rho * np.exp(-2j * np.pi * f * (tau[i] - tau[j]))
             Sy += (H[:, i] * Sij * np.conj(H[:, j])).real
     return {name: float(np.sqrt(np.trapezoid(Sy[k], f))) for k, name in enumerate(outputs)}

@@ -21,6 +21,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.signal import lfilter
 from scipy.special import k1
 
 from .._validation import check_finite, check_nonnegative, check_positive
@@ -56,7 +57,8 @@ def iso8608_band_variance(gd0: float, n_min: float, n_max: float, w: float = 2.0
     return gd0 * N0**w * (n_max ** (1 - w) - n_min ** (1 - w)) / (1 - w)
 
 
-def _gd0_from(road_class, gd0):
+def resolve_gd0(road_class: str | None, gd0: float | None) -> float:
+    """``Gd(n0)`` [m^3] from exactly one of an ISO class name and an explicit value."""
     if (road_class is None) == (gd0 is None):
         raise ValueError("give exactly one of road_class ('A'..'H') and gd0 [m^3]")
     return iso8608_gd0(road_class) if gd0 is None else check_positive("road", "gd0", gd0)
@@ -78,6 +80,40 @@ def isotropic_coherence(n, track_width: float) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         out = x * k1(x)
     return np.where(x == 0, 1.0, out)
+
+
+def coherence_values(coherence, n, track_width: float) -> np.ndarray:
+    """Left/right coherence ``rho(n)`` in ``[0, 1]`` from ``"isotropic"`` (track width
+    ``track_width`` [m]), a constant, or a callable of ``n`` [cycles/m]."""
+    n = np.asarray(n, dtype=float)
+    if isinstance(coherence, str):
+        if coherence != "isotropic":
+            raise ValueError(f"coherence must be 'isotropic', a number in [0, 1] or a "
+                             f"callable, got {coherence!r}")
+        rho = isotropic_coherence(n, check_positive("coherence", "track_width", track_width))
+    elif callable(coherence):
+        rho = np.asarray(coherence(n), dtype=float) * np.ones_like(n)
+    else:
+        rho = np.full(n.shape, check_finite("coherence", "coherence", coherence))
+    if np.any(~np.isfinite(rho)) or np.any(rho < 0) or np.any(rho > 1):
+        raise ValueError("coherence values must lie in [0, 1]")
+    return rho
+
+
+def wheel_layout(plant_params, wheelbase_delay: bool = True):
+    """``(wheel_track, wheel_offset)`` of a quarter (1 wheel, 1 track), half (front, rear
+    on one track) or full car (FL, FR, RL, RR; track 0 left, 1 right); ``wheel_offset``
+    is the distance behind the front axle [m] (0 for all with ``wheelbase_delay=False``).
+    """
+    from .params import FullCarParams, HalfCarParams, QuarterCarParams
+    if isinstance(plant_params, QuarterCarParams):
+        return (0,), (0.0,)
+    if not isinstance(plant_params, HalfCarParams | FullCarParams):
+        raise ValueError(f"unsupported plant {type(plant_params).__name__}")
+    L = plant_params.wheelbase if wheelbase_delay else 0.0
+    if isinstance(plant_params, HalfCarParams):
+        return (0, 0), (0.0, L)
+    return (0, 1, 0, 1), (0.0, 0.0, L, L)
 
 
 # ------------------------------------------------------------------- profile classes
@@ -176,7 +212,7 @@ class SumOfSines(Profile):
         bin's sinusoid sits at the bin's centre and carries exactly the bin's power,
         ``A_i = sqrt(2 integral_bin Gd dn)``, so the variance equals the band integral.
         """
-        return cls._iso(rng, _gd0_from(road_class, gd0), n_min, n_max, n_waves, spacing, w)[0]
+        return cls._iso(rng, resolve_gd0(road_class, gd0), n_min, n_max, n_waves, spacing, w)[0]
 
     @classmethod
     def _iso(cls, rng, gd0, n_min, n_max, n_waves, spacing, w):
@@ -476,7 +512,7 @@ def shaping_filter_road(rng: np.random.Generator, length: float, dx: float,
     ``method="sines"``.
     """
     _check_rng(rng)
-    g = _gd0_from(road_class, gd0)
+    g = resolve_gd0(road_class, gd0)
     length = check_positive("shaping_filter_road", "length", length)
     dx = check_positive("shaping_filter_road", "dx", dx)
     n00 = check_positive("shaping_filter_road", "n00", n00)
@@ -495,8 +531,7 @@ def shaping_filter_road(rng: np.random.Generator, length: float, dx: float,
         xi = rng.standard_normal(n)
         z = np.empty(n)
         z[0] = sigma * xi[0]
-        # z[k] = a z[k-1] + q xi[k]: a first-order recursion (scipy.signal.lfilter)
-        from scipy.signal import lfilter
+        # z[k] = a z[k-1] + q xi[k]: a first-order recursion
         z[1:] = lfilter([q], [1.0, -a], xi[1:], zi=[a * z[0]])[0]
         return z
 
@@ -521,24 +556,13 @@ def iso8608_tracks(rng: np.random.Generator, road_class: str | None = None,
     (``rho = 2 pi n B K1(2 pi n B)``, ``B = track_width``), a constant in ``[0, 1]`` or a
     callable ``rho(n)``.
     """
-    g = _gd0_from(road_class, gd0)
+    g = resolve_gd0(road_class, gd0)
     left, _ = SumOfSines._iso(rng, g, n_min, n_max, n_waves, spacing, 2.0)
     if tracks == 1:
         return [left]
     if tracks != 2:
         raise ValueError(f"tracks must be 1 or 2, got {tracks!r}")
-    if isinstance(coherence, str):
-        if coherence != "isotropic":
-            raise ValueError(f"coherence must be 'isotropic', a number in [0, 1] or a "
-                             f"callable, got {coherence!r}")
-        rho = isotropic_coherence(left.n, check_positive("iso8608_tracks", "track_width",
-                                                         track_width))
-    elif callable(coherence):
-        rho = np.asarray(coherence(left.n), dtype=float) * np.ones_like(left.n)
-    else:
-        rho = np.full(left.n.shape, check_finite("iso8608_tracks", "coherence", coherence))
-    if np.any(~np.isfinite(rho)) or np.any(rho < 0) or np.any(rho > 1):
-        raise ValueError("iso8608_tracks: coherence values must lie in [0, 1]")
+    rho = coherence_values(coherence, left.n, track_width)
     psi = rng.uniform(0.0, 2 * np.pi, left.n.size)
     right = SumOfSines(np.r_[left.n, left.n], np.r_[rho * left.amplitude,
                                                     np.sqrt(1 - rho**2) * left.amplitude],
@@ -587,23 +611,19 @@ class RoadInput:
         ``wheelbase_delay=False`` feeds the rear wheels in phase with the front ones
         (seed 000's sine tests, Eq. (30), excite both wheels with the same signal).
         """
-        from .params import FullCarParams, HalfCarParams, QuarterCarParams
         if isinstance(tracks, Profile):
             tracks = (tracks,)
         tracks = tuple(tracks)
         if not tracks:
             raise ValueError("RoadInput.for_plant needs at least one track")
-        if isinstance(plant_params, QuarterCarParams):
-            return cls(tracks[:1], (0,), (0.0,))
-        if not isinstance(plant_params, HalfCarParams | FullCarParams):
-            raise ValueError(f"unsupported plant {type(plant_params).__name__}")
-        L = plant_params.wheelbase if wheelbase_delay else 0.0
-        if isinstance(plant_params, HalfCarParams):
-            return cls(tracks[:1], (0, 0), (0.0, L))
-        if len(tracks) > 2:
-            raise ValueError(f"a full car takes 1 or 2 tracks, got {len(tracks)}")
-        r = 1 if len(tracks) == 2 else 0
-        return cls(tracks, (0, r, 0, r), (0.0, 0.0, L, L))
+        wheel_track, offset = wheel_layout(plant_params, wheelbase_delay)
+        n_tracks = max(wheel_track) + 1
+        if len(tracks) > n_tracks:
+            raise ValueError(f"a {type(plant_params).__name__} takes at most {n_tracks} "
+                             f"track(s), got {len(tracks)}")
+        if len(tracks) < n_tracks:  # one track on both sides of a full car
+            wheel_track = tuple(0 for _ in wheel_track)
+        return cls(tracks, wheel_track, offset)
 
     def heights(self, x_front) -> np.ndarray:
         """Road heights ``(n_wheels, *x.shape)`` [m] with the front axle at ``x_front``."""
