@@ -71,7 +71,7 @@ def test_seed000_eq27_alone_is_not_dissipative():
 
 def test_force_lag_matches_first_order_step_response():
     # tau F' + F = u (seed 000, Eq. (1)): F(t) = u (1 - exp(-t / tau)) at the samples
-    blocks = MRDamper().linear_blocks(P, 0.0)
+    blocks = MRDamper().stacked_blocks(P, [0.0])
     Ad, Bd = zoh(blocks.Aa, blocks.Ba, 1e-3)
     F, out = 0.0, []
     for _ in range(100):

@@ -3,10 +3,10 @@
 One actuator object per kind (one per corner of the car, all corners share the
 parameters).  Each exposes
 
-* ``linear_blocks(params, spring_stiffness)``: the continuous-time linear element of one
-  corner, ``xa' = Aa xa + Ba u + Ea v``, ``Fa = Ca xa + Da u`` plus an inertance ``b``
-  [kg] between body and wheel, where ``v = D'`` is the strut extension rate and ``Fa``
-  the force pushing body and wheel apart (up on the body);
+* ``stacked_blocks(params, spring_stiffness)``: the continuous-time linear element of
+  every corner, ``xa' = Aa xa + Ba u + Ea v``, ``Fa = Ca xa + Da u`` plus an inertance
+  ``b`` [kg] between body and wheel, where ``v = D'`` is the strut extension rate and
+  ``Fa`` the force pushing body and wheel apart (up on the body);
 * ``command_limit(params)``: the physical bound of the command ``u`` so that an action
   ``a in [-1, 1]`` maps to ``u = a * command_limit`` (``from_action``);
 * for the MR damper, the nonlinear semi-active maps (``project_command``,
@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import check_finite, validate_fields
+from . import _linalg
 from .params import _Params
 
 # --------------------------------------------------------------------------- params
@@ -118,20 +119,6 @@ class SharpParams(_Params):
 
 
 @dataclass(frozen=True)
-class LinearBlocks:
-    """Linear element of one corner: ``xa' = Aa xa + Ba u + Ea v``, ``Fa = Ca xa + Da u``."""
-
-    Aa: np.ndarray
-    Ba: np.ndarray
-    Ea: np.ndarray
-    Ca: np.ndarray
-    Da: float
-    inertance: float
-    #: state name templates, ``{i}`` is replaced by the 1-based corner index
-    state_names: tuple[str, ...]
-
-
-@dataclass(frozen=True)
 class StackedBlocks:
     """The corners' linear elements stacked block-diagonally (``n`` corners)."""
 
@@ -145,7 +132,8 @@ class StackedBlocks:
 
 
 class Actuator:
-    """Base class; subclasses define ``kind``, ``params_type`` and ``linear_blocks``."""
+    """Base class; subclasses define ``kind``, ``params_type``, ``stacked_blocks`` and
+    ``command_limit``."""
 
     kind: str = ""
     params_type: type = _Params
@@ -160,33 +148,17 @@ class Actuator:
             raise ValueError(f"{type(self).__name__} needs {self.params_type.__name__}, "
                              f"got {type(params).__name__}")
 
-    def linear_blocks(self, params, spring_stiffness: float) -> LinearBlocks:
-        raise NotImplementedError
-
     def command_limit(self, params) -> float:
         raise NotImplementedError
 
     def stacked_blocks(self, params, spring_stiffness) -> StackedBlocks:
-        """All corners at once; ``spring_stiffness`` is the array of corner springs.
+        """The linear element of all ``n`` corners at once, stacked block-diagonally.
 
-        The corners share the actuator parameters, so only ``Ca`` may differ between
-        them (it may depend on the corner's spring).  Subclasses override this with a
-        direct construction (it sits on the parameter-draw hot path).
+        ``spring_stiffness`` is the array of the corners' strut springs [N/m] (a Sharp
+        actuator acts through its corner's spring).  The corners share the actuator
+        parameters.
         """
-        k = np.asarray(spring_stiffness, dtype=float)
-        n = k.size
-        bl = [self.linear_blocks(params, float(ki)) for ki in k]
-        m = bl[0].Aa.shape[0]
-        eye = np.eye(n)
-        Aa = np.kron(eye, bl[0].Aa)
-        Ba = np.kron(eye, bl[0].Ba)
-        Ea = np.kron(eye, bl[0].Ea)
-        Ca = np.zeros((n, n * m))
-        for i, b in enumerate(bl):
-            Ca[i, i * m:(i + 1) * m] = b.Ca[0]
-        names = tuple(t.format(i=i + 1) for i in range(n) for t in bl[0].state_names)
-        return StackedBlocks(Aa, Ba, Ea, Ca, np.array([b.Da for b in bl]),
-                             np.array([b.inertance for b in bl]), names)
+        raise NotImplementedError
 
     def from_action(self, action, params) -> np.ndarray:
         """Map a normalised action in ``[-1, 1]`` to the physical command (linear)."""
@@ -221,11 +193,6 @@ class IdealForce(Actuator):
     params_type = IdealForceParams
     command_unit = "N"
 
-    def linear_blocks(self, params, spring_stiffness):
-        e = np.zeros((0, 0))
-        return LinearBlocks(e, np.zeros((0, 1)), np.zeros((0, 1)), np.zeros((1, 0)), 1.0,
-                            0.0, ())
-
     def command_limit(self, params):
         return params.f_max
 
@@ -245,8 +212,7 @@ def _names_cached(templates, n):
 
 
 def _diag_blocks(n, a, b, e, c, inertance, template):
-    from .model import _eye
-    eye = _eye(n)
+    eye = _linalg.eye(n)
     return StackedBlocks(a * eye, b * eye, e * eye, c * eye, np.zeros(n),
                          np.full(n, float(inertance)), _names((template,), n))
 
@@ -294,11 +260,6 @@ class MRDamper(Actuator):
 
     def __repr__(self):
         return f"MRDamper(form={self.form!r})"
-
-    def linear_blocks(self, params, spring_stiffness):
-        t = params.tau
-        return LinearBlocks(np.array([[-1.0 / t]]), np.array([[1.0 / t]]), np.zeros((1, 1)),
-                            np.array([[1.0]]), 0.0, 0.0, ("F{i}",))
 
     def command_limit(self, params):
         return params.f_max
@@ -382,12 +343,6 @@ class DCMotorBallScrew(Actuator):
         from .parameter_sets import SEED001_MOTOR
         return SEED001_MOTOR
 
-    def linear_blocks(self, params, spring_stiffness):
-        T, K = params.T_mc, params.K_mc
-        e = -K * params.K_emf / T if self.back_emf else 0.0
-        return LinearBlocks(np.array([[-1.0 / T]]), np.array([[K / T]]), np.array([[e]]),
-                            np.array([[params.Phi]]), 0.0, params.I_d, ("i{i}",))
-
     def command_limit(self, params):
         return params.v_max
 
@@ -409,12 +364,6 @@ class SharpActuator(Actuator):
     kind = "sharp"
     params_type = SharpParams
     command_unit = "m"
-
-    def linear_blocks(self, params, spring_stiffness):
-        w, d = params.wn, params.delta
-        return LinearBlocks(np.array([[0.0, 1.0], [-w * w, -2.0 * d * w]]),
-                            np.array([[0.0], [w * w]]), np.zeros((2, 1)),
-                            np.array([[spring_stiffness, 0.0]]), 0.0, 0.0, ("e{i}", "e{i}_vel"))
 
     def command_limit(self, params):
         return params.e_max
@@ -448,5 +397,5 @@ def make_actuator(kind: str, **options) -> Actuator:
 
 
 __all__ = ["ACTUATORS", "Actuator", "DCMotorBallScrew", "DCMotorParams", "IdealForce",
-           "IdealForceParams", "LinearBlocks", "MRDamper", "MRDamperParams", "SharpActuator",
-           "SharpParams", "make_actuator"]
+           "IdealForceParams", "MRDamper", "MRDamperParams", "SharpActuator",
+           "SharpParams", "StackedBlocks", "make_actuator"]

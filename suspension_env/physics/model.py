@@ -37,18 +37,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._linalg import eye as _eye
 from .actuators import Actuator
 from .params import FullCarParams, HalfCarParams, QuarterCarParams
 
 G_ACC = 9.80665  #: standard gravity [m/s^2]
 
-
-@functools.lru_cache(maxsize=64)
-def _eye(n: int) -> np.ndarray:
-    """Cached read-only identity (``np.eye`` costs microseconds on the draw hot path)."""
-    e = np.eye(n)
-    e.flags.writeable = False
-    return e
 
 LOAD_NAMES = {"z": "Fs", "pitch": "T_pitch", "roll": "T_roll"}
 
