@@ -292,3 +292,23 @@ def test_cached_mass_scaling_equals_full_assembly(name):
         for a, b in ((fast.A, full.A), (fast.B, full.B), (fast.C, full.C), (fast.D, full.D)):
             assert np.allclose(a, b, rtol=1e-12, atol=1e-12)
         assert fast.outputs == full.outputs and fast.states == full.states
+
+
+def test_seed002_passive_load_dc_gains():
+    # seed 002, Section VI-A/B: passive T_Fs->zs(0) = 1.36e-5, T_Ttheta->ztheta(0) = 8.64e-6,
+    # T_Tphi->zphi(0) = 2.4e-5 (T_theta = -T_pitch and z_theta = -pitch: the sign cancels)
+    m = get_parameter_set("seed002_fullcar_sharp").linear_model()
+    g = m.select(["Fs", "T_pitch", "T_roll"], ["z", "pitch", "roll"]).dcgain()
+    assert np.diag(g) == pytest.approx([1.36e-5, 8.64e-6, 2.4e-5], rel=5e-3)
+    # left-right symmetry: roll decoupled from heave and pitch
+    assert np.abs(g[2, :2]).max() < 1e-12 * g[0, 0] and np.abs(g[:2, 2]).max() < 1e-12 * g[0, 0]
+    # heave and pitch are coupled (lf != lr): four corners of k_eff = k kt / (k + kt) give
+    # K_body = 2 k_eff [[2, lf - lr], [lf - lr, lf^2 + lr^2]]
+    fc = get_parameter_set("seed002_fullcar_sharp").plant
+    k_eff = fc.k_f * fc.kt_f / (fc.k_f + fc.kt_f)
+    Kb = 2 * k_eff * np.array([[2, fc.lf - fc.lr], [fc.lf - fc.lr, fc.lf**2 + fc.lr**2]])
+    assert g[:2, :2] == pytest.approx(np.linalg.inv(Kb), rel=1e-9)
+    # Example 1, Q1 = 0: T_Fs->zs(0) = (ks + kt) / (ks kt)
+    p = get_parameter_set("seed002_quarter_sharp").plant
+    g1 = get_parameter_set("seed002_quarter_sharp").linear_model().select(["Fs"], ["z"])
+    assert g1.dcgain()[0, 0] == pytest.approx((p.ks + p.kt) / (p.ks * p.kt))
