@@ -169,3 +169,16 @@ def test_every_named_set_is_stable_and_documented(name):
     model = pset.linear_model()
     assert np.all(np.linalg.eigvals(model.A).real < 0)
     assert not math.isnan(model.A.sum())
+
+
+def test_project_mr_sets_follow_seed000():
+    from suspension_env.physics.decoupling import bounce_pitch_half_car
+    hc = get_parameter_set("seed000_halfcar_mr").plant
+    qc = get_parameter_set("quarter_mr").plant
+    assert qc.ms == pytest.approx(hc.M * hc.lr / (hc.lf + hc.lr))
+    assert (qc.mu, qc.ks, qc.cs, qc.kt, qc.ct) == (hc.mu_f, hc.k_f, hc.c_f, hc.kt_f, hc.ct_f)
+    fc = get_parameter_set("fullcar_mr")
+    bp = bounce_pitch_half_car(fc.plant)
+    doubled = {k: 2 * v for k, v in hc.as_dict().items() if k not in ("lf", "lr")}
+    assert bp.as_dict() == pytest.approx({**doubled, "lf": hc.lf, "lr": hc.lr})
+    assert len(fc.corners()) == 16

@@ -13,6 +13,8 @@ name                            contents
 ``seed002_quarter_sharp``       seed 002 Example 1 quarter car, Sharp actuator (Section III-A)
 ``seed002_fullcar_sharp``       seed 002 Section VI full car, four Sharp actuators
 ``seed002_halfcar_sharp``       its bounce/pitch half car (Table III, Section VI-A)
+``quarter_mr``                  project: the front corner of the seed 000 car, one MR damper
+``fullcar_mr``                  project: two seed 000 half cars side by side, four MR dampers
 ==============================  ============================================================
 
 Seed 002 gives nominal values only; its uncertainty boxes here are a **project
@@ -255,8 +257,61 @@ SEED002_HC = ParameterSet(
     notes=("Axle quantities are doubled corner quantities (m1 = 2 m_f, k1 = 2 k_f, ...).",),
 )
 
+# ------------------------------------------------- MR sets derived from seed 000 (project)
+
+_SQ = ("project choice: the front corner of the seed 000 car (static load share "
+       "M lr / (lf + lr)), seed 000 ranges scaled alike")
+_FRONT_SHARE = SEED000_HALFCAR.lr / SEED000_HALFCAR.wheelbase  # 1.4 / 2.4
+QUARTER_MR = QuarterCarParams(ms=800.0 * _FRONT_SHARE, mu=45.0, ks=24000.0, cs=600.0,
+                              kt=240000.0, ct=1000.0)
+QUARTER_MR_SET = ParameterSet(
+    name="quarter_mr",
+    description="Quarter car with one MR damper: the front corner of the seed 000 half car",
+    plant=QUARTER_MR, actuator=MRDamper(),
+    actuator_params=MRDamperParams(tau=0.02, f_max=3000.0, c_min=0.0, c_max=9000.0),
+    uncertainty=UncertaintySet((
+        UncertainParameter("ms", QUARTER_MR.ms, 600.0 * _FRONT_SHARE, 800.0 * _FRONT_SHARE,
+                           source=_SQ),
+        UncertainParameter("tau", 0.02, 0.018, 0.022, source=_S0),
+    )),
+    working_space=0.08,
+    source="project choice derived from seed 000, Section 2.2",
+    notes=("ms = M0 lr/(lf + lr) = 466.7 kg is the front axle's static share of seed 000's "
+           "body; wheel, spring, damper and tyre are seed 000's front values.",),
+)
+
+_SF = "project choice: two seed 000 half cars side by side"
+FULLCAR_MR = FullCarParams(M=1600.0, I_pitch=2550.0, I_roll=450.0, lf=1.0, lr=1.4, tf=0.75,
+                           tr=0.75, mu_f=45.0, mu_r=40.0, k_f=24000.0, k_r=20000.0,
+                           c_f=600.0, c_r=600.0, kt_f=240000.0, kt_r=200000.0, ct_f=1000.0,
+                           ct_r=900.0)
+FULLCAR_MR_SET = ParameterSet(
+    name="fullcar_mr",
+    description="Full car with four MR dampers: seed 000's half car as the left and right "
+                "halves (the extension seed 000, Section 6, names as future work)",
+    plant=FULLCAR_MR, actuator=MRDamper(),
+    actuator_params=MRDamperParams(tau=0.02, f_max=3000.0, c_min=0.0, c_max=9000.0),
+    uncertainty=UncertaintySet((
+        UncertainParameter("M", 1600.0, 1200.0, 1600.0, source=_SF),
+        UncertainParameter("I_pitch", 2550.0, 2200.0, 2600.0, source=_SF),
+        UncertainParameter("I_roll", 450.0, 380.0, 450.0,
+                           source="project choice: seed 002's roll inertia for a 1600 kg "
+                                  "body, lowered in proportion to the lighter loads"),
+        UncertainParameter("tau", 0.02, 0.018, 0.022, source=_S0),
+    )),
+    working_space=0.08,
+    source="project choice derived from seed 000 (corners, ranges) and seed 002 (track, "
+           "roll inertia)",
+    notes=("Each corner carries seed 000's front or rear wheel, spring, damper and tyre; "
+           "M and I_pitch are twice seed 000's, so Table III's bounce/pitch half car of this "
+           "car is seed 000's half car with every parameter doubled (same dynamics).",
+           "Half tracks tf = tr = 0.75 m and I_roll = 450 kg m^2 are seed 002's values; no "
+           "anti-roll bars.",),
+)
+
 PARAMETER_SETS: dict[str, ParameterSet] = {
-    p.name: p for p in (SEED000, SEED001, SEED002_QC, SEED002_FC, SEED002_HC)}
+    p.name: p for p in (SEED000, SEED001, SEED002_QC, SEED002_FC, SEED002_HC, QUARTER_MR_SET,
+                        FULLCAR_MR_SET)}
 
 
 def get_parameter_set(name: str) -> ParameterSet:
