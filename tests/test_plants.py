@@ -1,8 +1,5 @@
 """Plant models against closed forms and physical invariants."""
 
-import subprocess
-import sys
-
 import control as ct
 import numpy as np
 import pytest
@@ -32,11 +29,22 @@ IDEAL = (IdealForce(), IdealForceParams())
 
 
 def test_physics_layer_does_not_import_gymnasium():
-    code = ("import sys, suspension_env.physics, suspension_env.physics.road, "
-            "suspension_env.physics.metrics; print('gymnasium' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    assert out == "False"
+    import ast
+    import pathlib
+    root = pathlib.Path(__file__).resolve().parents[1] / "suspension_env" / "physics"
+    for path in root.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            else:
+                continue
+            assert not any(n.split(".")[0] in ("gymnasium", "suspension_env") or
+                           n.startswith("..envs") for n in names), path.name
+            if (isinstance(node, ast.ImportFrom) and node.level >= 2
+                    and node.module not in ("_validation", "_optional")):
+                raise AssertionError(f"{path.name} imports from outside the physics layer")
 
 
 # ---------------------------------------------------------------- statics

@@ -1,0 +1,414 @@
+"""One environment class for the whole family, configured by :data:`ENV_SPECS`."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..physics.actuators import MRDamper
+from ..physics.discretize import zoh
+from ..physics.iso2631 import weighting_statespace
+from ..physics.loads import LoadScenario
+from ..physics.metrics import static_tire_loads
+from ..physics.model import LinearModel
+from .observations import preset_signals, scale_of
+from .rewards import RewardWeights
+from .roads import make_road, parse_road
+from .specs import ENV_SPECS
+
+#: observation bound in scaled units: signals are divided by physical scales of their
+#: normal range, so only a blow-up gets near it (and a bump-stop hit ends the episode first)
+OBS_BOUND = 1000.0
+
+
+class SuspensionEnv(gym.Env):
+    """Vehicle suspension control on a randomised, uncertain linear plant.
+
+    ## Description
+
+    A quarter, half or full car (``suspension_env.physics``) with one actuator per
+    corner drives over a road.  The plant is the linear model of force and moment
+    balance (``env.unwrapped.linear_model()``), simulated exactly: plant, actuator and
+    an ISO 2631-1 Wk filter are discretised together by zero-order hold at
+    ``physics_dt`` and stepped ``control_dt / physics_dt`` times per action, with the
+    road sampled at the physics rate.  Every episode draws the uncertain parameters
+    of the paper's uncertainty set (``randomize=True``).
+
+    | id | plant and actuator | parameter set |
+    |---|---|---|
+    | ``QuarterCarMR-v0`` | quarter car, MR damper | ``quarter_mr`` (seed 000 front corner) |
+    | ``QuarterCarMotor-v0`` | seed 001 quarter car, motor ball screw | ``seed001_quarter_motor`` |
+    | ``QuarterCarSharp-v0`` | seed 002 Example 1, Sharp actuator | ``seed002_quarter_sharp`` |
+    | ``HalfCarMR-v0`` | seed 000 half car, 2 MR dampers | ``seed000_halfcar_mr`` |
+    | ``HalfCarSharp-v0`` | seed 002 bounce/pitch half car | ``seed002_halfcar_sharp`` |
+    | ``FullCarSharp-v0`` | seed 002 full car, 4 Sharp actuators | ``seed002_fullcar_sharp`` |
+    | ``FullCarMR-v0`` | full car, 4 MR dampers | ``fullcar_mr`` |
+
+    ## Action Space
+
+    ``Box(-1, 1, (n,), float32)``, one entry per actuator (wheel order FL, FR, RL, RR;
+    half car front, rear), mapped linearly to the physical command: desired damper force
+    ``a * f_max`` [N] (MR), voltage ``a * v_max`` [V] (motor), extension ``a * e_max`` [m]
+    (Sharp).  Out-of-range entries are clipped and counted in ``info["action_clipped"]``;
+    a NaN or infinite action raises ``ValueError``.  MR dampers are semi-active inside the
+    env: at every physics step the command is projected onto what a damper can do
+    (``MRDamper.project_command``) and a lagged force that would push is dropped
+    (``MRDamper.delivered_force``), so the delivered force never injects power.
+
+    ## Observation Space
+
+    ``Box(-1000, 1000, (m,), float32)``: the signals of ``observation`` divided by the
+    physical scales of ``env.unwrapped.observation_scale`` (names in
+    ``env.unwrapped.observation_names``).  Presets: ``"sensors"`` (default: body
+    accelerations, body vertical velocity above each corner, strut deflections and
+    their rates, actuator state) and ``"full_state"``; or a list of the linear model's
+    output names.  ``preview = k`` appends the road height ``k`` control steps ahead of
+    the front wheel(s) (``preview_1..k``; full cars ``preview_l*``, ``preview_r*``).
+    ``sensor_noise = s`` adds Gaussian noise of ``s`` times each signal's scale.
+
+    ## Rewards
+
+    ``-sum_k w_k term_k`` with the terms of :class:`RewardWeights` (comfort: Wk-weighted
+    heave acceleration; pitch; roll; travel beyond the working space; dynamic tyre load;
+    actuator effort), evaluated at the end of each control step and reported in
+    ``info["reward_terms"]``.
+
+    ## Starting State
+
+    The static equilibrium (all deviations zero), at the start of the road.
+
+    ## Episode End
+
+    ``terminated`` when a strut deflection exceeds the bump stop (1.5 x the working
+    space: the linear model no longer holds) or the state stops being finite, with
+    ``info["termination"]`` saying which; ``truncated`` by the registered time limit
+    (1000 steps = 10 s at the default ``control_dt``) or at ``episode_seconds``.
+
+    ## Arguments
+
+    ``road`` (``"iso:C"``, ``"iso:A".."iso:H"``, ``"bump"``, ``"sine:<Hz>"``, ``"chirp"``,
+    ``"step"``, ``"pothole"``, ``"flat"`` or a physics-layer ``Profile``/``RoadInput``),
+    ``speed`` [m/s], ``load`` (a :class:`~suspension_env.physics.loads.LoadScenario`),
+    ``randomize``, ``control_dt`` [s], ``physics_dt`` [s], ``observation``,
+    ``sensor_noise``, ``preview``, ``reward_weights`` (dict or :class:`RewardWeights`),
+    ``episode_seconds``.  ``reset(options=...)`` takes ``"params"`` (pin parameters by
+    field name), ``"road"`` and ``"load"``.
+
+    ## Version History
+
+    * v0: initial release.
+
+    Example::
+
+        import gymnasium as gym
+        import suspension_env  # registers the ids
+        env = gym.make("HalfCarMR-v0", road="iso:C", speed=20.0)
+        obs, info = env.reset(seed=0, options={"params": {"M": 600, "I": 1100}})
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    """
+
+    metadata = {"render_modes": [], "render_fps": 100}  # noqa: RUF012 (gymnasium API)
+
+    def __init__(self, env_id: str = "HalfCarMR-v0", *, road=None, speed: float | None = None,
+                 load: LoadScenario | None = None, randomize: bool = True,
+                 control_dt: float = 0.01, physics_dt: float = 0.001,
+                 observation="sensors", sensor_noise: float = 0.0, preview: int = 0,
+                 reward_weights=None, episode_seconds: float = 10.0,
+                 render_mode: str | None = None):
+        if env_id not in ENV_SPECS:
+            raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported (supported: "
+                             f"{self.metadata['render_modes']})")
+        self.spec_row = spec = ENV_SPECS[env_id]
+        self.pset = spec.pset
+        self.actuator = self.pset.actuator
+        self._road_spec = parse_road(spec.road if road is None else road)
+        self.speed = _positive("speed", spec.speed if speed is None else speed, allow_zero=True)
+        self._load = _check_load(load)
+        if not isinstance(randomize, bool):
+            raise ValueError(f"randomize must be True or False, got {randomize!r}")
+        self.randomize = randomize
+        self.control_dt = _positive("control_dt", control_dt)
+        self.physics_dt = _positive("physics_dt", physics_dt)
+        ratio = self.control_dt / self.physics_dt
+        self.substeps = int(round(ratio))
+        if self.substeps < 1 or abs(ratio - self.substeps) > 1e-9 * ratio:
+            raise ValueError(f"control_dt ({control_dt}) must be an integer multiple of "
+                             f"physics_dt ({physics_dt})")
+        self.sensor_noise = _positive("sensor_noise", sensor_noise, allow_zero=True)
+        if int(preview) != preview or preview < 0:
+            raise ValueError(f"preview must be an integer >= 0, got {preview!r}")
+        self.preview = int(preview)
+        self.reward_weights = RewardWeights.from_any(reward_weights)
+        self.episode_seconds = _positive("episode_seconds", episode_seconds)
+        self.working_space = self.pset.working_space or spec.working_space
+
+        nominal = self.pset.linear_model()
+        self._outputs = nominal.outputs
+        self._n = sum(1 for s in nominal.inputs if s.startswith("zr"))
+        self._body = tuple(d for d in ("z", "pitch", "roll") if d in nominal.outputs)
+        self._act_states = tuple(nominal.states[2 * (len(self._body) + self._n):])
+        self._loads_in = tuple(nominal.inputs[2 * self._n:])
+        self._full_tracks = "roll" in self._body
+        self._obs_signals = self._resolve_observation(observation)
+        self.observation_names = tuple(self._obs_signals + self._preview_names())
+        lim = self.actuator.command_limit(self.pset.actuator_params)
+        act_scales = self._actuator_scales(lim)
+        self.observation_scale = np.array(
+            [scale_of(s, self.working_space, act_scales) for s in self.observation_names])
+        self._fa_scale = act_scales["force"]
+        self.action_space = spaces.Box(-1.0, 1.0, (self._n,), np.float32)
+        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND,
+                                            (len(self.observation_names),), np.float32)
+        self._root = None
+        self._model = None
+
+    # ------------------------------------------------------------------ public API
+    @property
+    def dt(self) -> float:
+        """Control period [s]."""
+        return self.control_dt
+
+    def linear_model(self, params=None):
+        """Continuous-time ``control.StateSpace`` of plant + actuator for ``params``
+        (field-name dict; default nominal), with named signals in physical units."""
+        return self.pset.statespace(params)
+
+    def road_signal(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(t, zr)``: the episode's road height under each wheel at the physics rate."""
+        t = np.arange(self._zr.shape[1]) * self.physics_dt
+        return t, self._zr.copy()
+
+    def corner_params(self) -> list[dict[str, float]]:
+        """The corner plants (vertices) of the parameter set's uncertainty box."""
+        return self.pset.corners()
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = {} if options is None else dict(options)
+        unknown = set(options) - {"params", "road", "load"}
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: "
+                             "'params', 'road', 'load'")
+        if seed is not None or self._root is None:
+            self._root = np.random.SeedSequence(int(self.np_random.integers(0, 2**63)))
+        # one child per episode, split into parameter, road and noise streams: episode k
+        # does not depend on how many random numbers the earlier ones used
+        ss_params, ss_road, ss_noise = self._root.spawn(1)[0].spawn(3)
+        self._noise_rng = np.random.Generator(np.random.PCG64(ss_noise))
+        values = (self.pset.sample(np.random.Generator(np.random.PCG64(ss_params)))
+                  if self.randomize else {})
+        pinned = options.get("params") or {}
+        if not isinstance(pinned, dict):
+            raise ValueError(f"options['params'] must be a dict, got {pinned!r}")
+        values = {**values, **pinned}
+        self.params = {**self.pset.values(), **values}
+        if "road" in options:
+            self._road_spec = parse_road(options["road"])
+        if "load" in options:
+            self._load = _check_load(options["load"])
+        self._build(values)
+        self._make_inputs(np.random.Generator(np.random.PCG64(ss_road)))
+        self._x = np.zeros(self._Ad.shape[0])
+        self._k = 0  # physics step index
+        self._u = np.zeros(self._n)
+        y = self._outputs_now()
+        return self._observe(y), {"params": dict(self.params), "t": 0.0}
+
+    def _build(self, values):
+        model = self.pset.linear_model(values)
+        plant, act = self.pset.params(values)
+        self._plant, self._act_params = plant, act
+        aug = _append_wk(model)
+        self._Ad, self._Bd = zoh(aug.A, aug.B, self.physics_dt)
+        self._C, self._D = aug.C, aug.D
+        self._model = aug
+        idx = {s: i for i, s in enumerate(aug.outputs)}
+        self._i_obs = [idx[s] for s in self._obs_signals]
+        self._i_defl = [idx[f"defl{i + 1}"] for i in range(self._n)]
+        self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(self._n)]
+        self._i_fa = [idx[f"Fa{i + 1}"] for i in range(self._n)]
+        self._i_tire = [idx[f"tire{i + 1}"] for i in range(self._n)]
+        self._i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(self._n)]
+        self._i_wk = idx["z_acc_wk"]
+        self._i_rot = [idx[f"{d}_acc"] for d in ("pitch", "roll") if d in self._body]
+        self._static = static_tire_loads(plant)
+        from ..physics.model import mechanics
+        mech = mechanics(plant)
+        self._kt, self._ct = mech.kt, mech.ct
+        self._is_mr = isinstance(self.actuator, MRDamper)
+        if self._is_mr:
+            self._i_F = [aug.states.index(f"F{i + 1}") for i in range(self._n)]
+
+    def _make_inputs(self, rng):
+        n_phys = int(math.ceil(self.episode_seconds / self.physics_dt)) + 1
+        look = self.preview * self.substeps
+        t = np.arange(n_phys + look + 1) * self.physics_dt
+        dx = max(self.speed * self.physics_dt, 1e-3)
+        road = make_road(self._road_spec, self._plant, self.speed,
+                         t[-1] + self.control_dt, dx, rng)
+        x = self.speed * t
+        self._zr = road.heights(x)
+        self._zr_vel = road.velocities(x, self.speed)
+        self._n_phys = n_phys
+        nw = len(self._loads_in)
+        self._w = (self._load.evaluate(t, self._loads_in) if self._load is not None
+                   else np.zeros((nw, t.size)))
+
+    # ------------------------------------------------------------------ step
+    def step(self, action):
+        a = np.asarray(action, dtype=float)
+        if a.shape != (self._n,):
+            raise ValueError(f"action must have shape ({self._n},), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action contains NaN or inf: {action!r}")
+        clipped = int(np.count_nonzero(np.abs(a) > 1.0))
+        u = self.actuator.from_action(np.clip(a, -1.0, 1.0), self._act_params)
+        n = self._n
+        for _ in range(self.substeps):
+            k = self._k
+            uin = np.concatenate([u, self._zr[:, k], self._w[:, k]])
+            if self._is_mr:
+                v = self._C[self._i_vel] @ self._x + self._D[self._i_vel] @ uin
+                self._x[self._i_F] = MRDamper.delivered_force(self._x[self._i_F], v)
+                uin[:n] = MRDamper.project_command(u, v, self._act_params)
+            self._x = self._Ad @ self._x + self._Bd @ uin
+            self._k = k + 1
+        self._u = uin[:n]
+        y = self._outputs_now()
+        terms = self._reward_terms(y)
+        w = self.reward_weights
+        reward = -sum(getattr(w, name) * val for name, val in terms.items())
+        terminated, why = False, None
+        if not np.all(np.isfinite(self._x)):
+            terminated, why = True, "numerical_blowup"
+        elif np.max(np.abs(y[self._i_defl])) > 1.5 * self.working_space:
+            terminated, why = True, "bump_stop"
+        truncated = self._k + self.substeps > self._n_phys - 1 and not terminated
+        info = {"reward_terms": terms, "action_clipped": clipped, "t": self._k * self.physics_dt,
+                "params": dict(self.params), "actuator_force": y[self._i_fa].copy(),
+                **dict(zip(self._model.outputs, y.tolist()))}
+        if why:
+            info["termination"] = why
+        return self._observe(y), float(reward), terminated, truncated, info
+
+    def _outputs_now(self):
+        k = self._k
+        uin = np.concatenate([self._u, self._zr[:, k], self._w[:, k]])
+        if self._is_mr:  # the force the damper delivers now (the same, idempotent rule
+            # the next physics step starts with)
+            v = self._C[self._i_vel] @ self._x + self._D[self._i_vel] @ uin
+            self._x[self._i_F] = MRDamper.delivered_force(self._x[self._i_F], v)
+        return self._C @ self._x + self._D @ uin
+
+    def _reward_terms(self, y) -> dict[str, float]:
+        k = self._k
+        ws = self.working_space
+        excess = np.maximum(np.abs(y[self._i_defl]) - ws, 0.0) / ws
+        tire_force = (-self._kt * y[self._i_tire]
+                      + self._ct * (self._zr_vel[:, k] - y[self._i_zu_vel]))
+        terms = {"comfort": float(y[self._i_wk] ** 2)}
+        rot = y[self._i_rot]
+        if "pitch" in self._body:
+            terms["pitch"] = float(rot[0] ** 2)
+        if "roll" in self._body:
+            terms["roll"] = float(rot[-1] ** 2)
+        terms["travel"] = float(np.sum(excess**2))
+        terms["tire"] = float(np.sum((tire_force / self._static) ** 2))
+        terms["effort"] = float(np.sum((y[self._i_fa] / self._fa_scale) ** 2))
+        return terms
+
+    def _observe(self, y):
+        vals = y[self._i_obs]
+        if self.preview:
+            vals = np.concatenate([vals, self._preview_values()])
+        obs = vals / self.observation_scale
+        if self.sensor_noise:
+            obs = obs + self.sensor_noise * self._noise_rng.standard_normal(obs.size)
+        return obs.astype(np.float32)
+
+    def _preview_values(self):
+        k = self._k + self.substeps * np.arange(1, self.preview + 1)
+        fronts = [0, 1] if self._full_tracks else [0]
+        return np.concatenate([self._zr[i, k] for i in fronts])
+
+    # ------------------------------------------------------------------ helpers
+    def _resolve_observation(self, observation) -> list[str]:
+        if isinstance(observation, str):
+            return preset_signals(observation, self._outputs, self._body, self._n,
+                                  self._act_states)
+        try:
+            names = list(observation)
+        except TypeError:
+            raise ValueError(f"observation must be a preset name or a list of signal names, "
+                             f"got {observation!r}") from None
+        bad = [s for s in names if not isinstance(s, str) or (s not in self._outputs
+               and s != "z_acc_wk")]
+        if bad or not names:
+            raise ValueError(f"unknown observation signal(s) {bad}; available: "
+                             f"{list(self._outputs) + ['z_acc_wk']}")
+        return names
+
+    def _preview_names(self) -> list[str]:
+        if not self.preview:
+            return []
+        if self._full_tracks:
+            return ([f"preview_l{k}" for k in range(1, self.preview + 1)]
+                    + [f"preview_r{k}" for k in range(1, self.preview + 1)])
+        return [f"preview_{k}" for k in range(1, self.preview + 1)]
+
+    def _actuator_scales(self, lim: float) -> dict[str, float]:
+        p = self.pset.actuator_params
+        kind = self.actuator.kind
+        if kind == "motor":
+            force = p.Phi * p.K_mc * p.v_max
+        elif kind == "sharp":
+            force = float(max(self.pset.plant.as_dict().get(k, 0.0)
+                              for k in ("ks", "k_f", "k_r"))) * p.e_max
+        else:
+            force = lim
+        return {"force": force, "current": getattr(p, "K_mc", 1.0) * getattr(p, "v_max", 1.0),
+                "extension": getattr(p, "e_max", 1.0),
+                "extension_rate": getattr(p, "e_max", 1.0) * getattr(p, "wn", 1.0)}
+
+
+def _append_wk(model: LinearModel) -> LinearModel:
+    """Plant with the ISO 2631-1 Wk filter on ``z_acc`` appended (output ``z_acc_wk``):
+    the weighted acceleration is then an exact linear output of the discretised model."""
+    Aw, Bw, Cw, Dw = weighting_statespace("Wk")
+    i = model.outputs.index("z_acc")
+    cz, dz = model.C[i:i + 1], model.D[i:i + 1]
+    n, m = model.A.shape[0], Aw.shape[0]
+    A = np.zeros((n + m, n + m))
+    A[:n, :n] = model.A
+    A[n:, :n] = Bw @ cz
+    A[n:, n:] = Aw
+    B = np.vstack([model.B, Bw @ dz])
+    C = np.vstack([np.hstack([model.C, np.zeros((model.C.shape[0], m))]),
+                   np.hstack([Dw @ cz, Cw])])
+    D = np.vstack([model.D, Dw @ dz])
+    states = model.states + tuple(f"wk{j + 1}" for j in range(m))
+    return LinearModel(A, B, C, D, states, model.inputs, model.outputs + ("z_acc_wk",),
+                       model.name)
+
+
+def _positive(name, value, allow_zero=False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        need = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be finite and {need}, got {value!r}")
+    return v
+
+
+def _check_load(load):
+    if load is not None and not isinstance(load, LoadScenario):
+        raise ValueError(f"load must be None or a LoadScenario, got {load!r}")
+    return load

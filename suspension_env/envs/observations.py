@@ -1,0 +1,68 @@
+"""Observation presets and the physical scales that bring each signal to order 1."""
+
+from __future__ import annotations
+
+import re
+
+#: (pattern, scale, unit) -- first match wins; ``{ws}`` is the working space [m] and the
+#: actuator scales come from the actuator's command bound
+SCALES = (
+    (r"z_acc(_wk)?$", 5.0, "m/s^2"),
+    (r"(pitch|roll)_acc$", 5.0, "rad/s^2"),
+    (r"zs\d+_acc$", 5.0, "m/s^2"),
+    (r"zu\d+_acc$", 50.0, "m/s^2"),
+    (r"(z|zs\d+|defl\d+)_vel$", 0.5, "m/s"),
+    (r"(pitch|roll)_vel$", 0.5, "rad/s"),
+    (r"zu\d+_vel$", 1.0, "m/s"),
+    (r"defl\d+$", "ws", "m"),
+    (r"tire\d+$", 0.01, "m"),
+    (r"tire_force\d+$", 2000.0, "N"),
+    (r"(z|zs\d+|zu\d+)$", 0.05, "m"),
+    (r"(pitch|roll)$", 0.05, "rad"),
+    (r"(Fa|F)\d+$", "force", "N"),
+    (r"i\d+$", "current", "A"),
+    (r"e\d+$", "extension", "m"),
+    (r"e\d+_vel$", "extension_rate", "m/s"),
+    (r"preview_[lr]?\d+$", 0.05, "m"),
+)
+
+PRESETS = ("sensors", "full_state")
+
+
+def preset_signals(preset: str, outputs: tuple[str, ...], body_dofs: tuple[str, ...],
+                   n: int, actuator_states: tuple[str, ...]) -> list[str]:
+    """Signal names of a preset.
+
+    ``"sensors"``: what a car measures or estimates: body accelerations (an IMU), the
+    vertical velocity of the body above each corner (integrated accelerometers, as
+    skyhook needs), strut deflections (potentiometers) and their rates, and the
+    actuator's own state (MR force, motor current, Sharp extension).
+    ``"full_state"``: body and wheel positions and velocities and the actuator states.
+    """
+    if preset == "sensors":
+        sig = [f"{d}_acc" for d in body_dofs]
+        sig += [f"zs{i + 1}_vel" for i in range(n)]
+        sig += [f"defl{i + 1}" for i in range(n)] + [f"defl{i + 1}_vel" for i in range(n)]
+        sig += [s for s in actuator_states if not s.endswith("_vel")]
+    elif preset == "full_state":
+        sig = list(body_dofs) + [f"zu{i + 1}" for i in range(n)]
+        sig += [f"{d}_vel" for d in body_dofs] + [f"zu{i + 1}_vel" for i in range(n)]
+        sig += list(actuator_states)
+    else:
+        raise ValueError(f"unknown observation preset {preset!r}; valid presets are {PRESETS}"
+                         " or a list of signal names")
+    missing = [s for s in sig if s not in outputs]
+    if missing:  # cannot happen for the registered plants; guards new ones
+        raise ValueError(f"preset {preset!r} needs signals {missing} the model lacks")
+    return sig
+
+
+def scale_of(name: str, ws: float, actuator_scales: dict[str, float]) -> float:
+    for pat, scale, _unit in SCALES:
+        if re.match(pat, name):
+            if scale == "ws":
+                return ws
+            if isinstance(scale, str):
+                return actuator_scales[scale]
+            return float(scale)
+    raise ValueError(f"no observation scale for signal {name!r}")

@@ -1,0 +1,44 @@
+"""Reward: minus a weighted sum of named, non-negative terms (each reported in ``info``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+from .._validation import replace_checked, validate_fields
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the reward terms (all terms are dimensionless squares).
+
+    ========== ==============================================================
+    term       definition (per control step)
+    ========== ==============================================================
+    comfort    ``(a_wk / 1 m/s^2)^2``: ISO 2631-1 Wk-weighted heave acceleration
+    pitch      ``(pitch_acc / 1 rad/s^2)^2`` (half and full cars)
+    roll       ``(roll_acc / 1 rad/s^2)^2`` (full cars)
+    travel     ``sum_i (max(0, |defl_i| - ws) / ws)^2``: travel beyond the working space
+    tire       ``sum_i (F_dyn,i / F_static,i)^2``: dynamic tyre load ratio squared
+    effort     ``sum_i (Fa_i / Fa_max)^2``: actuator force relative to its bound
+    ========== ==============================================================
+    """
+
+    comfort: float = 1.0
+    pitch: float = 0.5
+    roll: float = 0.5
+    travel: float = 100.0
+    tire: float = 1.0
+    effort: float = 0.01
+
+    def __post_init__(self):
+        validate_fields(self, nonnegative=[f.name for f in fields(self)])
+
+    @classmethod
+    def from_any(cls, weights) -> RewardWeights:
+        if weights is None:
+            return cls()
+        if isinstance(weights, cls):
+            return weights
+        if isinstance(weights, dict):
+            return replace_checked(cls(), **weights)
+        raise ValueError(f"reward_weights must be a dict or RewardWeights, got {weights!r}")

@@ -1,0 +1,191 @@
+"""The environment family: API conformance, physics fidelity, reproducibility, errors."""
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import suspension_env  # noqa: F401  (registers the ids)
+from suspension_env.envs import ENV_SPECS
+from suspension_env.physics import get_parameter_set, simulate
+from suspension_env.physics.loads import braking
+
+IDS = sorted(ENV_SPECS)
+ROADS = ["iso:C", "bump", "sine:2.0", "chirp", "step", "pothole", "flat"]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_gymnasium_check_env(env_id):
+    env = gym.make(env_id)
+    check_env(env.unwrapped, skip_render_check=True)
+    assert env.spec.max_episode_steps == 1000
+    assert env.action_space.shape == (env.unwrapped._n,)
+    assert len(env.unwrapped.observation_names) == env.observation_space.shape[0]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("road", ROADS)
+def test_observations_finite_and_inside_space(env_id, road):
+    env = gym.make(env_id, road=road, speed=10.0, preview=2)
+    obs, _ = env.reset(seed=3)
+    env.action_space.seed(3)
+    for _ in range(250):
+        obs, r, term, trunc, _info = env.step(env.action_space.sample())
+        assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+        assert np.isfinite(r)
+        if term or trunc:
+            break
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_same_seed_same_trajectory_and_pickle(env_id):
+    def run(env, n=60):
+        out = [env.reset(seed=11)[0]]
+        rng = np.random.default_rng(0)
+        for _ in range(n):
+            out.append(env.step(rng.uniform(-1, 1, env.action_space.shape))[0])
+        return np.array(out)
+    a, b = run(gym.make(env_id)), run(gym.make(env_id))
+    assert np.array_equal(a, b)
+    env = gym.make(env_id)
+    env.reset(seed=2)
+    env.step(np.full(env.action_space.shape, 0.3))
+    clone = pickle.loads(pickle.dumps(env))
+    act = np.full(env.action_space.shape, -0.4)
+    assert np.array_equal(env.step(act)[0], clone.step(act)[0])
+
+
+def test_episode_k_does_not_depend_on_earlier_lengths():
+    def second_episode(first_len):
+        env = gym.make("HalfCarMR-v0")
+        env.reset(seed=5)
+        for _ in range(first_len):
+            env.step(env.action_space.sample())
+        _obs, info = env.reset()
+        _t, zr = env.unwrapped.road_signal()
+        return info["params"], zr
+    p1, z1 = second_episode(3)
+    p2, z2 = second_episode(400)
+    assert p1 == p2 and np.array_equal(z1, z2)
+
+
+def test_parameters_randomised_within_box_and_pinnable():
+    env = gym.make("HalfCarMR-v0")
+    box = get_parameter_set("seed000_halfcar_mr").uncertainty
+    seen = []
+    for s in range(20):
+        _, info = env.reset(seed=s)
+        for name in box.names:
+            assert box[name].low <= info["params"][name] <= box[name].high
+        seen.append(info["params"]["M"])
+    assert np.ptp(seen) > 100
+    _, info = env.reset(seed=0, options={"params": {"M": 600, "I": 1100, "tau": 0.018}})
+    assert (info["params"]["M"], info["params"]["I"], info["params"]["tau"]) == (600, 1100,
+                                                                                  0.018)
+    env2 = gym.make("HalfCarMR-v0", randomize=False)
+    assert env2.reset(seed=1)[1]["params"]["M"] == 800.0
+    assert len(env.unwrapped.corner_params()) == 8
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_zero_action_matches_direct_simulation_of_linear_model(env_id):
+    load = braking(1000.0, 4.0, 0.5, t0=0.5) if ENV_SPECS[env_id].loads and \
+        "Quarter" not in env_id else None
+    env = gym.make(env_id, road="iso:D", speed=15.0, load=load)
+    _, info0 = env.reset(seed=4)
+    uw = env.unwrapped
+    steps = 150
+    infos = [env.step(np.zeros(env.action_space.shape))[4] for _ in range(steps)]
+    model = get_parameter_set(ENV_SPECS[env_id].parameter_set).linear_model(info0["params"])
+    n_phys = steps * uw.substeps
+    u = np.zeros((len(model.inputs), n_phys + 1))
+    _, zr = uw.road_signal()
+    u[model.input_index([f"zr{i + 1}" for i in range(uw._n)])] = zr[:, :n_phys + 1]
+    u[len(model.inputs) - len(uw._loads_in):] = uw._w[:, :n_phys + 1]
+    _, y = simulate(model, u, uw.physics_dt)
+    for name in ("z_acc", "defl1", f"tire{uw._n}", "zs1_vel"):
+        sim = y[model.output_index(name)[0], uw.substeps::uw.substeps][:steps]
+        got = np.array([inf[name] for inf in infos])
+        assert got == pytest.approx(sim, rel=1e-7, abs=1e-10 * np.abs(sim).max())
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000), scale=st.floats(0.1, 3.0))
+def test_mr_envs_never_inject_power(seed, scale):
+    for env_id in ("HalfCarMR-v0", "QuarterCarMR-v0"):
+        env = gym.make(env_id, road="iso:D")
+        env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        n = env.action_space.shape[0]
+        for _ in range(40):
+            info = env.step(rng.uniform(-scale, scale, n))[4]
+            for i in range(n):
+                assert info["actuator_force"][i] * info[f"defl{i + 1}_vel"] <= 0.0
+
+
+def test_wk_output_is_the_weighted_acceleration():
+    from suspension_env.physics.metrics import a_w_rms, weighted_acceleration
+    env = gym.make("HalfCarMR-v0", road="iso:C", randomize=False, episode_seconds=60.0)
+    env.reset(seed=0)
+    zacc, wk = [], []
+    for _ in range(5000):
+        info = env.step(np.zeros(2))[4]
+        zacc.append(info["z_acc"])
+        wk.append(info["z_acc_wk"])
+    fs = 1 / env.unwrapped.control_dt
+    ref = a_w_rms(weighted_acceleration(np.array(zacc), fs, "Wk")[500:])
+    assert a_w_rms(np.array(wk)[500:]) == pytest.approx(ref, rel=0.03)
+
+
+def test_bad_arguments_give_clear_errors():
+    with pytest.raises(TypeError, match="wheel_count"):
+        gym.make("HalfCarMR-v0", wheel_count=3)
+    with pytest.raises(ValueError, match="unknown ISO 8608 road class"):
+        gym.make("HalfCarMR-v0", road="iso:Z")
+    with pytest.raises(ValueError, match="unknown road 'gravel'"):
+        gym.make("HalfCarMR-v0", road="gravel")
+    with pytest.raises(ValueError, match="positive frequency"):
+        gym.make("HalfCarMR-v0", road="sine:-2")
+    with pytest.raises(ValueError, match="speed must be"):
+        gym.make("HalfCarMR-v0", speed=-5.0)
+    with pytest.raises(ValueError, match="integer multiple"):
+        gym.make("HalfCarMR-v0", control_dt=0.0105)
+    with pytest.raises(ValueError, match="unknown observation preset"):
+        gym.make("HalfCarMR-v0", observation="cameras")
+    with pytest.raises(ValueError, match="unknown observation signal"):
+        gym.make("HalfCarMR-v0", observation=["z_acc", "roll_acc"])
+    with pytest.raises(ValueError, match="unknown parameter name"):
+        gym.make("HalfCarMR-v0", reward_weights={"smoothness": 1.0})
+    env = gym.make("HalfCarMR-v0")
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"weather": "rain"})
+    with pytest.raises(ValueError, match="unknown parameter name"):
+        env.reset(options={"params": {"mass": 700}})
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN or inf"):
+        env.unwrapped.step(np.array([0.0, np.nan]))
+    with pytest.raises(ValueError, match="shape"):
+        env.unwrapped.step(np.zeros(3))
+
+
+def test_out_of_range_actions_clipped_and_counted():
+    env = gym.make("QuarterCarMotor-v0")
+    env.reset(seed=0)
+    info = env.step(np.array([3.0]))[4]
+    assert info["action_clipped"] == 1
+    assert env.step(np.array([0.5]))[4]["action_clipped"] == 0
+
+
+def test_linear_model_named_signals():
+    env = gym.make("FullCarSharp-v0")
+    sys_ = env.unwrapped.linear_model()
+    assert sys_.input_labels[:8] == ["u1", "u2", "u3", "u4", "zr1", "zr2", "zr3", "zr4"]
+    assert sys_.input_labels[8:] == ["Fs", "T_pitch", "T_roll"]
+    for name in ("z", "pitch", "roll", "z_acc", "pitch_acc", "roll_acc", "defl4", "tire4"):
+        assert name in sys_.output_labels
+    for name in env.unwrapped.observation_names:
+        assert name in sys_.output_labels
