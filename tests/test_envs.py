@@ -103,9 +103,8 @@ def test_zero_action_matches_direct_simulation_of_linear_model(env_id):
     model = get_parameter_set(ENV_SPECS[env_id].parameter_set).linear_model(info0["params"])
     n_phys = steps * uw.substeps
     u = np.zeros((len(model.inputs), n_phys + 1))
-    _, zr = uw.road_signal()
-    u[model.input_index([f"zr{i + 1}" for i in range(uw._n)])] = zr[:, :n_phys + 1]
-    u[len(model.inputs) - len(uw._loads_in):] = uw._w[:, :n_phys + 1]
+    r = uw.input_signal()  # road heights and loads at the physics rate
+    u[uw._n:] = r[:, :n_phys + 1]
     _, y = simulate(model, u, uw.physics_dt)
     for name in ("z_acc", "defl1", f"tire{uw._n}", "zs1_vel"):
         sim = y[model.output_index(name)[0], uw.substeps::uw.substeps][:steps]
@@ -189,3 +188,32 @@ def test_linear_model_named_signals():
         assert name in sys_.output_labels
     for name in env.unwrapped.observation_names:
         assert name in sys_.output_labels
+
+
+@pytest.mark.parametrize("env_id", ["HalfCarMR-v0", "FullCarMR-v0"])
+def test_mr_stepping_equals_physics_step_by_step_reference(env_id):
+    """The stacked / segmented MR step against the plain loop: project the lag force and
+    the command at every physics step, then one exact ZOH step."""
+    from suspension_env.physics import MRDamper
+    env = gym.make(env_id, road="iso:D")
+    env.reset(seed=8)
+    uw = env.unwrapped
+    x = uw._x.copy()
+    Cv, Dv = uw._C[uw._i_vel], uw._D[uw._i_vel]
+    rng = np.random.default_rng(1)
+    for _ in range(120):
+        a = rng.uniform(-1, 1, uw._n)
+        k = uw._k
+        r, _ = uw._inputs(k, k + uw.substeps + 1)
+        u = a * uw._u_lim
+        for j in range(uw.substeps):
+            uin = np.concatenate([u, r[j]])
+            v = Cv @ x + Dv @ uin
+            x[uw._i_F] = MRDamper.delivered_force(x[uw._i_F], v)
+            uin[:uw._n] = MRDamper.project_command(u, v, uw._act_params)
+            x = uw._Ad @ x + uw._Bd @ uin
+        env.step(a)
+        uin = np.concatenate([uin[:uw._n], r[uw.substeps]])
+        v = Cv @ x + Dv @ uin
+        x[uw._i_F] = MRDamper.delivered_force(x[uw._i_F], v)
+        assert uw._x == pytest.approx(x, rel=1e-9, abs=1e-12)

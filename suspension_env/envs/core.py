@@ -16,7 +16,7 @@ from ..physics.metrics import static_tire_loads
 from ..physics.model import LinearModel
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
-from .roads import make_road, parse_road
+from .roads import RoadStream, parse_road
 from .specs import ENV_SPECS
 
 #: observation bound in scaled units: signals are divided by physical scales of their
@@ -144,8 +144,10 @@ class SuspensionEnv(gym.Env):
             raise ValueError(f"preview must be an integer >= 0, got {preview!r}")
         self.preview = int(preview)
         self.reward_weights = RewardWeights.from_any(reward_weights)
+        self._weights = self.reward_weights.as_dict()
         self.episode_seconds = _positive("episode_seconds", episode_seconds)
         self.working_space = self.pset.working_space or spec.working_space
+        self._bump_stop = 1.5 * self.working_space
 
         nominal = self.pset.linear_model()
         self._outputs = nominal.outputs
@@ -179,9 +181,16 @@ class SuspensionEnv(gym.Env):
         return self.pset.statespace(params)
 
     def road_signal(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(t, zr)``: the episode's road height under each wheel at the physics rate."""
-        t = np.arange(self._zr.shape[1]) * self.physics_dt
-        return t, self._zr.copy()
+        """``(t, zr)``: the episode's road height under each wheel, ``(n_wheels, N)``, at
+        the physics rate, for the whole episode."""
+        r, _ = self._road.rows(0, self._n_phys + 1)
+        t = np.arange(self._n_phys + 1) * self.physics_dt
+        return t, r[: self._n_phys + 1, :self._n].T.copy()
+
+    def input_signal(self) -> np.ndarray:
+        """``(n_wheels + n_loads, N)``: road heights and body loads at the physics rate."""
+        r, _ = self._inputs(0, self._n_phys + 1)
+        return r.T.copy()
 
     def corner_params(self) -> list[dict[str, float]]:
         """The corner plants (vertices) of the parameter set's uncertainty box."""
@@ -213,7 +222,10 @@ class SuspensionEnv(gym.Env):
         if "load" in options:
             self._load = _check_load(options["load"])
         self._build(values)
-        self._make_inputs(np.random.Generator(np.random.PCG64(ss_road)))
+        self._road = RoadStream(self._road_spec, self._plant, self.speed, self.physics_dt,
+                                self.episode_seconds, np.random.Generator(np.random.PCG64(ss_road)),
+                                self._load, self._loads_in)
+        self._n_phys = int(math.ceil(self.episode_seconds / self.physics_dt - 1e-9))
         self._x = np.zeros(self._Ad.shape[0])
         self._k = 0  # physics step index
         self._u = np.zeros(self._n)
@@ -236,91 +248,195 @@ class SuspensionEnv(gym.Env):
         self._i_tire = [idx[f"tire{i + 1}"] for i in range(self._n)]
         self._i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(self._n)]
         self._i_wk = idx["z_acc_wk"]
-        self._i_rot = [idx[f"{d}_acc"] for d in ("pitch", "roll") if d in self._body]
-        self._static = static_tire_loads(plant)
+        self._i_rot_named = [(d, idx[f"{d}_acc"]) for d in ("pitch", "roll") if d in self._body]
         from ..physics.model import mechanics
         mech = mechanics(plant)
-        self._kt, self._ct = mech.kt, mech.ct
+        self._static_l = static_tire_loads(plant).tolist()
+        self._kt_l, self._ct_l = mech.kt.tolist(), mech.ct.tolist()
+        self._u_lim = self.actuator.command_limit(act)
         self._is_mr = isinstance(self.actuator, MRDamper)
         if self._is_mr:
             self._i_F = [aug.states.index(f"F{i + 1}") for i in range(self._n)]
+        self._stack()
 
-    def _make_inputs(self, rng):
-        n_phys = int(math.ceil(self.episode_seconds / self.physics_dt)) + 1
-        look = self.preview * self.substeps
-        t = np.arange(n_phys + look + 1) * self.physics_dt
-        dx = max(self.speed * self.physics_dt, 1e-3)
-        road = make_road(self._road_spec, self._plant, self.speed,
-                         t[-1] + self.control_dt, dx, rng)
-        x = self.speed * t
-        self._zr = road.heights(x)
-        self._zr_vel = road.velocities(x, self.speed)
-        self._n_phys = n_phys
-        nw = len(self._loads_in)
-        self._w = (self._load.evaluate(t, self._loads_in) if self._load is not None
-                   else np.zeros((nw, t.size)))
+    def _stack(self):
+        """One matrix ``E`` for a whole control step: ``E @ [x; u; r_k .. r_k+S]`` gives the
+        state after the ``S`` physics steps (exact ZOH, road and loads per physics step)
+        and the outputs then; for MR dampers also the strut velocities and lag forces at
+        every physics step, which show whether a semi-active rule acts within the step
+        (if one does, :meth:`_mr_segments` takes the step instead)."""
+        Ad, Bd = self._Ad, self._Bd
+        nx, n, S = Ad.shape[0], self._n, self.substeps
+        nr = Bd.shape[1] - n
+        Bu, Br = Bd[:, :n], Bd[:, n:]
+        L = nx + n + (S + 1) * nr
+        X = np.zeros((nx, L))  # x_j as a linear map of z
+        X[:, :nx] = np.eye(nx)
+        chk_v, chk_F = [], []
+        for j in range(S):
+            if self._is_mr:  # strut velocities and lag forces at every physics step
+                c = nx + n + j * nr
+                v = self._C[self._i_vel] @ X
+                v[:, c:c + nr] += self._D[self._i_vel][:, n:]
+                chk_v.append(v)
+                chk_F.append(X[self._i_F])
+            X = Ad @ X
+            X[:, nx:nx + n] += Bu
+            X[:, nx + n + j * nr:nx + n + (j + 1) * nr] += Br
+        Y = self._C @ X  # outputs after the step, with the inputs of its last instant
+        Y[:, nx:nx + n] += self._D[:, :n]
+        Y[:, nx + n + S * nr:] += self._D[:, n:]
+        self._nx = nx
+        ny = Y.shape[0]
+        self._E = np.vstack([X, Y] + chk_v + chk_F)
+        self._i_y = slice(nx, nx + ny)
+        self._i_chk_v = slice(nx + ny, nx + ny + S * n)
+        self._i_chk_F = slice(nx + ny + S * n, nx + ny + 2 * S * n)
+        self._z = np.empty(L)
+        self._segments = {}
+        if self._is_mr:  # strut velocity: no direct term in the damper command
+            self._Cv = self._C[self._i_vel]
+            self._Dvr = self._D[self._i_vel][:, n:]
+            assert not self._D[self._i_vel][:, :n].any()
+
+    def _inputs(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
+        """Road + load input rows ``r = [zr, w]`` for physics steps ``k0..k1-1`` and the
+        road velocities there."""
+        return self._road.rows(k0, k1)
 
     # ------------------------------------------------------------------ step
     def step(self, action):
         a = np.asarray(action, dtype=float)
         if a.shape != (self._n,):
             raise ValueError(f"action must have shape ({self._n},), got {a.shape}")
-        if not np.all(np.isfinite(a)):
+        al = a.tolist()
+        if not all(map(math.isfinite, al)):
             raise ValueError(f"action contains NaN or inf: {action!r}")
-        clipped = int(np.count_nonzero(np.abs(a) > 1.0))
-        u = self.actuator.from_action(np.clip(a, -1.0, 1.0), self._act_params)
-        n = self._n
-        for _ in range(self.substeps):
-            k = self._k
-            uin = np.concatenate([u, self._zr[:, k], self._w[:, k]])
-            if self._is_mr:
-                v = self._C[self._i_vel] @ self._x + self._D[self._i_vel] @ uin
-                self._x[self._i_F] = MRDamper.delivered_force(self._x[self._i_F], v)
-                uin[:n] = MRDamper.project_command(u, v, self._act_params)
-            self._x = self._Ad @ self._x + self._Bd @ uin
-            self._k = k + 1
-        self._u = uin[:n]
-        y = self._outputs_now()
-        terms = self._reward_terms(y)
-        w = self.reward_weights
-        reward = -sum(getattr(w, name) * val for name, val in terms.items())
+        clipped = sum(1 for v in al if v > 1.0 or v < -1.0)
+        u = np.array([min(1.0, max(-1.0, v)) for v in al]) * self._u_lim
+        n, S, k = self._n, self.substeps, self._k
+        r, rvel = self._inputs(k, k + S + 1)
+        z = self._z
+        z[:self._nx] = self._x
+        z[self._nx:self._nx + n] = u
+        z[self._nx + n:] = r.ravel()
+        self._k = k + S
+        out = self._E @ z
+        fast = True
+        if self._is_mr:  # the stacked step is exact if no semi-active rule acts in it
+            v = out[self._i_chk_v].reshape(S, n)
+            F = out[self._i_chk_F].reshape(S, n)
+            fast = bool((u * v <= 0.0).all() and (F * v <= 0.0).all())
+        if fast:
+            self._x = out[:self._nx].copy()
+            self._u = u
+            y = out[self._i_y]
+            if self._is_mr and any(f * v > 0.0 for f, v in zip(y[self._i_fa].tolist(),
+                                                              y[self._i_vel].tolist())):
+                y = self._outputs_now(r[S])  # the lagged force would push now: drop it
+        else:
+            self._mr_segments(u, r)
+            y = self._outputs_now(r[S])
+        yl = y.tolist()
+        terms = self._reward_terms(yl, rvel[S].tolist())
+        reward = -sum(self._weights[name] * val for name, val in terms.items())
         terminated, why = False, None
-        if not np.all(np.isfinite(self._x)):
+        if not math.isfinite(math.fsum(yl)):
             terminated, why = True, "numerical_blowup"
-        elif np.max(np.abs(y[self._i_defl])) > 1.5 * self.working_space:
+        elif max(abs(yl[i]) for i in self._i_defl) > self._bump_stop:
             terminated, why = True, "bump_stop"
-        truncated = self._k + self.substeps > self._n_phys - 1 and not terminated
-        info = {"reward_terms": terms, "action_clipped": clipped, "t": self._k * self.physics_dt,
-                "params": dict(self.params), "actuator_force": y[self._i_fa].copy(),
-                **dict(zip(self._model.outputs, y.tolist()))}
+        truncated = self._k + S > self._n_phys and not terminated
+        info = dict(zip(self._model.outputs, yl))
+        info.update(reward_terms=terms, action_clipped=clipped, t=self._k * self.physics_dt,
+                    params=dict(self.params), actuator_force=y[self._i_fa])
         if why:
             info["termination"] = why
-        return self._observe(y), float(reward), terminated, truncated, info
+        return self._observe(y), reward, terminated, truncated, info
 
-    def _outputs_now(self):
-        k = self._k
-        uin = np.concatenate([self._u, self._zr[:, k], self._w[:, k]])
+    def _mr_segments(self, u, r):
+        """The MR control step, exact: between two instants where a semi-active rule
+        switches (a command projection changes, or a lagged force would push) the system
+        is linear, so it is propagated in one matrix product per segment, and the physics
+        step where the next switch happens is found from the same product."""
+        n, S, nx = self._n, self.substeps, self._nx
+        x = self._x
+        j0 = 0
+        iF, Cv, Dv = self._i_F, self._Cv, self._Dvr
+        while True:
+            v = Cv @ x + Dv @ r[j0]
+            x[iF] = MRDamper.delivered_force(x[iF], v)
+            held = MRDamper.project_command(u, v, self._act_params)
+            M = self._segment(j0)
+            m = S - j0
+            zz = np.concatenate([x, held, r[j0:].ravel()])
+            out = M @ zz
+            X = out[:m * nx].reshape(m, nx)  # x_{j0+1} .. x_S
+            V = out[m * nx:m * (nx + n)].reshape(m, n)  # v_{j0} .. v_{S-1}
+            F = out[m * (nx + n):].reshape(m, n)
+            bad = ((MRDamper.project_command(u, V, self._act_params) != held).any(axis=1)
+                   | (F * V > 0.0).any(axis=1))
+            bad[0] = False
+            if not bad.any():
+                self._x, self._u = X[-1].copy(), held
+                return
+            j1 = int(np.argmax(bad))  # first physics step (relative) where a rule switches
+            x = X[j1 - 1].copy()
+            j0 += j1
+
+    def _segment(self, j0: int) -> np.ndarray:
+        """Map ``[x_j0; u_held; r_j0 .. r_S]`` to the states after each physics step
+        ``j0+1 .. S``, the strut velocities and the lag forces at ``j0 .. S-1``."""
+        M = self._segments.get(j0)
+        if M is not None:
+            return M
+        Ad, Bd = self._Ad, self._Bd
+        nx, n, S = Ad.shape[0], self._n, self.substeps
+        nr = Bd.shape[1] - n
+        L = nx + n + (S - j0 + 1) * nr
+        X = np.zeros((nx, L))
+        X[:, :nx] = np.eye(nx)
+        xs, vs, fs = [], [], []
+        for j in range(S - j0):
+            c = nx + n + j * nr
+            v = self._Cv @ X
+            v[:, c:c + nr] += self._Dvr
+            vs.append(v)
+            fs.append(X[self._i_F])
+            X = Ad @ X
+            X[:, nx:nx + n] += Bd[:, :n]
+            X[:, c:c + nr] += Bd[:, n:]
+            xs.append(X)
+        M = np.vstack(xs + vs + fs)
+        self._segments[j0] = M
+        return M
+
+    def _outputs_now(self, r_now=None):
+        """Outputs at physics step ``k`` (``r_now``: its road/load input row)."""
+        if r_now is None:
+            r_now = self._inputs(self._k, self._k + 1)[0][0]
+        uin = np.concatenate([self._u, r_now])
         if self._is_mr:  # the force the damper delivers now (the same, idempotent rule
             # the next physics step starts with)
             v = self._C[self._i_vel] @ self._x + self._D[self._i_vel] @ uin
             self._x[self._i_F] = MRDamper.delivered_force(self._x[self._i_F], v)
         return self._C @ self._x + self._D @ uin
 
-    def _reward_terms(self, y) -> dict[str, float]:
-        k = self._k
+    def _reward_terms(self, yl: list, zr_vel: list) -> dict[str, float]:
+        """The reward terms from the outputs (plain floats: a handful of scalars)."""
         ws = self.working_space
-        excess = np.maximum(np.abs(y[self._i_defl]) - ws, 0.0) / ws
-        tire_force = (-self._kt * y[self._i_tire]
-                      + self._ct * (self._zr_vel[:, k] - y[self._i_zu_vel]))
-        terms = {"comfort": float(y[self._i_wk] ** 2)}
-        rot = y[self._i_rot]
-        if "pitch" in self._body:
-            terms["pitch"] = float(rot[0] ** 2)
-        if "roll" in self._body:
-            terms["roll"] = float(rot[-1] ** 2)
-        terms["travel"] = float(np.sum(excess**2))
-        terms["tire"] = float(np.sum((tire_force / self._static) ** 2))
-        terms["effort"] = float(np.sum((y[self._i_fa] / self._fa_scale) ** 2))
+        travel = tire = effort = 0.0
+        for i in range(self._n):
+            ex = abs(yl[self._i_defl[i]]) - ws
+            if ex > 0.0:
+                travel += (ex / ws) ** 2
+            f = (-self._kt_l[i] * yl[self._i_tire[i]]
+                 + self._ct_l[i] * (zr_vel[i] - yl[self._i_zu_vel[i]]))
+            tire += (f / self._static_l[i]) ** 2
+            effort += (yl[self._i_fa[i]] / self._fa_scale) ** 2
+        terms = {"comfort": yl[self._i_wk] ** 2}
+        for name, i in self._i_rot_named:
+            terms[name] = yl[i] ** 2
+        terms.update(travel=travel, tire=tire, effort=effort)
         return terms
 
     def _observe(self, y):
@@ -334,8 +450,9 @@ class SuspensionEnv(gym.Env):
 
     def _preview_values(self):
         k = self._k + self.substeps * np.arange(1, self.preview + 1)
+        zr, _ = self._road.rows(0, int(k[-1]) + 1)  # (loads in the columns after the wheels)
         fronts = [0, 1] if self._full_tracks else [0]
-        return np.concatenate([self._zr[i, k] for i in fronts])
+        return np.concatenate([zr[k, i] for i in fronts])
 
     # ------------------------------------------------------------------ helpers
     def _resolve_observation(self, observation) -> list[str]:

@@ -33,6 +33,9 @@ class RewardWeights:
     def __post_init__(self):
         validate_fields(self, nonnegative=[f.name for f in fields(self)])
 
+    def as_dict(self) -> dict[str, float]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
     @classmethod
     def from_any(cls, weights) -> RewardWeights:
         if weights is None:

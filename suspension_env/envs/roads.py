@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.signal import lfilter
 
 from ..physics.params import FullCarParams
 from ..physics.road import (
@@ -128,3 +129,98 @@ class _Shifted(Profile):
 
     def slope(self, x):
         return self.base.slope(np.asarray(x, dtype=float) - self.offset)
+
+
+class RoadStream:
+    """The episode's road under each wheel, sampled at the physics rate and generated in
+    chunks as the car drives (so ``reset()`` only pays for the first chunk).
+
+    ``rows(k0, k1)`` returns the input rows (the heights under the ``n_wheels`` wheels,
+    then the body loads of ``load_channels``) and the road vertical velocities at physics
+    steps ``k0 .. k1 - 1`` (time ``k dt``, front axle at ``x = V k dt``).  ISO roads are
+    the exactly discretised shaping filter (Ornstein-Uhlenbeck) stepped in time,
+    ``dx = V dt`` per sample; a wheel ``o`` metres behind the front axle reads the track
+    ``o / dx`` samples back, interpolated linearly,
+    and the track starts far enough behind the car to cover the rear wheels.  Road
+    velocities of sampled tracks are the slopes of that linear interpolation.
+    """
+
+    CHUNK = 1024
+
+    def __init__(self, spec: RoadSpec, plant, speed: float, dt: float, duration: float,
+                 rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = ()):
+        from ..physics.road import wheel_layout
+        self.spec, self.speed, self.dt = spec, float(speed), float(dt)
+        self.rng = rng
+        self.load, self.load_channels = load, tuple(load_channels)
+        self.wheel_track, self.offsets = wheel_layout(plant)
+        self.nw = len(self.wheel_track)
+        self._k_end = 0
+        self._R = np.zeros((0, self.nw + len(self.load_channels)))
+        self._vel = np.zeros((0, self.nw))
+        self.iso = spec.kind == "iso" and self.speed > 0
+        if self.iso:
+            from ..physics.road import shaping_filter_variance
+            gd0 = iso8608_gd0(spec.road_class)
+            n00 = 0.011
+            self._dx = self.speed * self.dt
+            self._a = math.exp(-2 * math.pi * n00 * self._dx)
+            self._sigma = math.sqrt(shaping_filter_variance(gd0, n00))
+            self._q = self._sigma * math.sqrt(1 - self._a**2)
+            self.n_tracks = 2 if max(self.wheel_track) > 0 else 1
+            lag = np.asarray(self.offsets) / self._dx
+            self._back = int(math.ceil(lag.max())) + 1  # track samples behind the car
+            self._shift = np.floor(lag).astype(int)
+            self._frac = lag - self._shift
+            self._tracks = np.zeros((self.n_tracks, 0))
+        elif spec.kind == "iso":  # standing still on a random road: a flat one
+            self.spec = RoadSpec("flat")
+            self._input = make_road(self.spec, plant, speed, duration, 1.0, rng)
+        else:
+            self._input = make_road(spec, plant, speed, duration, max(speed * dt, 1e-3), rng)
+
+    def _extend_tracks(self, n_new: int):
+        a, q = self._a, self._q
+        first = self._tracks.shape[1] == 0
+        xi = self.rng.standard_normal((self.n_tracks, n_new))
+        out = np.empty((self.n_tracks, n_new))
+        for i in range(self.n_tracks):
+            z0 = self._sigma * xi[i, 0] if first else a * self._tracks[i, -1] + q * xi[i, 0]
+            out[i, 0] = z0
+            out[i, 1:] = lfilter([q], [1.0, -a], xi[i, 1:], zi=[a * z0])[0]
+        if self.n_tracks == 2:  # right = c left + sqrt(1 - c^2) independent: same PSD
+            c = ISO_LR_COHERENCE
+            out[1] = c * out[0] + math.sqrt(1 - c * c) * out[1]
+        self._tracks = np.concatenate([self._tracks, out], axis=1)
+
+    def _generate(self, k_end: int):
+        k0, k1 = self._k_end, max(k_end, self._k_end + self.CHUNK)
+        k = np.arange(k0, k1)
+        if self.iso:
+            need = self._back + k1 + 1
+            if self._tracks.shape[1] < need:
+                self._extend_tracks(need - self._tracks.shape[1] + self.CHUNK)
+            h = np.empty((k.size, self.nw))
+            v = np.empty((k.size, self.nw))
+            for w, (tr, s, f) in enumerate(zip(self.wheel_track, self._shift, self._frac)):
+                j = self._back + k - s  # track index at or just ahead of the wheel
+                z1, z0 = self._tracks[tr, j], self._tracks[tr, j - 1]
+                h[:, w] = z1 - f * (z1 - z0)
+                v[:, w] = (z1 - z0) / self.dt  # slope of the linear interpolant
+        else:
+            x = self.speed * self.dt * k
+            h = self._input.heights(x).T
+            v = self._input.velocities(x, self.speed).T
+        if self.load_channels:
+            w = (self.load.evaluate(k * self.dt, self.load_channels).T if self.load is not None
+                 else np.zeros((k.size, len(self.load_channels))))
+            h = np.hstack([h, w])
+        self._R = np.concatenate([self._R, h])
+        self._vel = np.concatenate([self._vel, v])
+        self._k_end = k1
+
+    def rows(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
+        """Input rows ``[zr_1..zr_n, loads]`` and road velocities for steps ``k0..k1-1``."""
+        if k1 > self._k_end:
+            self._generate(k1)
+        return self._R[k0:k1], self._vel[k0:k1]

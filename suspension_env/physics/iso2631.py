@@ -27,6 +27,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -114,13 +115,26 @@ def weighting_sections(weighting: str = "Wk") -> list[tuple[np.ndarray, np.ndarr
     return secs
 
 
+@functools.lru_cache(maxsize=16)
+def _weighting_statespace(weighting: str, band_lowpass: bool):
+    A, B, C, D = _build_weighting_statespace(weighting, band_lowpass)
+    for a in (A, B, C, D):
+        a.flags.writeable = False
+    return A, B, C, D
+
+
 def weighting_statespace(weighting: str = "Wk", band_lowpass: bool = True):
-    """Continuous-time ``(A, B, C, D)`` of the weighting, a series of SOS realisations.
+    """Continuous-time ``(A, B, C, D)`` of the weighting, a series of SOS realisations
+    (cached, read-only arrays).
 
     Useful to append the weighting to a plant so that the weighted acceleration is an
     exact linear output of the discretised model.  ``band_lowpass=False`` leaves out the
     band-limiting low-pass ``Hl``.
     """
+    return _weighting_statespace(get_weighting(weighting).name, bool(band_lowpass))
+
+
+def _build_weighting_statespace(weighting: str, band_lowpass: bool):
     A = np.zeros((0, 0))
     B = np.zeros((0, 1))
     C = np.zeros((1, 0))
