@@ -13,7 +13,7 @@ from ..physics.discretize import zoh
 from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
-from ..physics.model import LinearModel
+from ..physics.model import LinearModel, build_linear_model
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
 from .roads import RoadStream, parse_road
@@ -233,8 +233,8 @@ class SuspensionEnv(gym.Env):
         return self._observe(y), {"params": dict(self.params), "t": 0.0}
 
     def _build(self, values):
-        model = self.pset.linear_model(values)
         plant, act = self.pset.params(values)
+        model = build_linear_model(plant, self.actuator, act, name=self.pset.name)
         self._plant, self._act_params = plant, act
         aug = _append_wk(model)
         self._Ad, self._Bd = zoh(aug.A, aug.B, self.physics_dt)
@@ -257,6 +257,10 @@ class SuspensionEnv(gym.Env):
         self._is_mr = isinstance(self.actuator, MRDamper)
         if self._is_mr:
             self._i_F = [aug.states.index(f"F{i + 1}") for i in range(self._n)]
+            # strut velocity: the damper command has no direct term in it
+            self._Cv = self._C[self._i_vel]
+            self._Dvr = self._D[self._i_vel][:, self._n:]
+            assert not self._D[self._i_vel][:, :self._n].any()
         self._stack()
 
     def _stack(self):
@@ -270,19 +274,33 @@ class SuspensionEnv(gym.Env):
         nr = Bd.shape[1] - n
         Bu, Br = Bd[:, :n], Bd[:, n:]
         L = nx + n + (S + 1) * nr
-        X = np.zeros((nx, L))  # x_j as a linear map of z
-        X[:, :nx] = np.eye(nx)
+        # x_j = Ad^j x_0 + G_j u + sum_{i<j} Ad^(j-1-i) Br r_i, G_j = sum_{i<j} Ad^i Bu
+        P = [np.eye(nx)]
+        for _ in range(S):
+            P.append(Ad @ P[-1])
+        P = np.array(P)  # (S+1, nx, nx)
+        Q = P[:S] @ Br  # Q[m] = Ad^m Br
+        G = np.concatenate([np.zeros((1, nx, n)), np.cumsum(P[:S] @ Bu, axis=0)])
+        X = np.zeros((nx, L))
+        X[:, :nx] = P[S]
+        X[:, nx:nx + n] = G[S]
+        X[:, nx + n:nx + n + S * nr] = Q[::-1].transpose(1, 0, 2).reshape(nx, S * nr)
         chk_v, chk_F = [], []
-        for j in range(S):
-            if self._is_mr:  # strut velocities and lag forces at every physics step
-                c = nx + n + j * nr
-                v = self._C[self._i_vel] @ X
-                v[:, c:c + nr] += self._D[self._i_vel][:, n:]
-                chk_v.append(v)
-                chk_F.append(X[self._i_F])
-            X = Ad @ X
-            X[:, nx:nx + n] += Bu
-            X[:, nx + n + j * nr:nx + n + (j + 1) * nr] += Br
+        if self._is_mr:  # strut velocities and lag forces at every physics step 0..S-1
+            Cv, Dvr = self._C[self._i_vel], self._D[self._i_vel][:, n:]
+            sel = np.zeros((n, nx))
+            sel[np.arange(n), self._i_F] = 1.0
+            for Cm, Dm, out in ((Cv, Dvr, chk_v), (sel, np.zeros((n, nr)), chk_F)):
+                # block lower-triangular Toeplitz over the road slots: slot i of row j
+                # holds Cm Q[j-1-i] (i < j) or Dm (i = j)
+                W = np.concatenate([Dm[None], Cm @ Q])  # W[d] for d = j - i
+                d = np.arange(S)[:, None] - np.arange(S + 1)[None, :]
+                T = np.where((d >= 0)[:, :, None, None], W[np.clip(d, 0, S)], 0.0)
+                blk = np.zeros((S, n, L))
+                blk[:, :, :nx] = Cm @ P[:S]
+                blk[:, :, nx:nx + n] = Cm @ G[:S]
+                blk[:, :, nx + n:] = T.transpose(0, 2, 1, 3).reshape(S, n, (S + 1) * nr)
+                out.append(blk.reshape(S * n, L))
         Y = self._C @ X  # outputs after the step, with the inputs of its last instant
         Y[:, nx:nx + n] += self._D[:, :n]
         Y[:, nx + n + S * nr:] += self._D[:, n:]
@@ -294,10 +312,6 @@ class SuspensionEnv(gym.Env):
         self._i_chk_F = slice(nx + ny + S * n, nx + ny + 2 * S * n)
         self._z = np.empty(L)
         self._segments = {}
-        if self._is_mr:  # strut velocity: no direct term in the damper command
-            self._Cv = self._C[self._i_vel]
-            self._Dvr = self._D[self._i_vel][:, n:]
-            assert not self._D[self._i_vel][:, :n].any()
 
     def _inputs(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
         """Road + load input rows ``r = [zr, w]`` for physics steps ``k0..k1-1`` and the
@@ -320,13 +334,13 @@ class SuspensionEnv(gym.Env):
         z[:self._nx] = self._x
         z[self._nx:self._nx + n] = u
         z[self._nx + n:] = r.ravel()
-        self._k = k + S
         out = self._E @ z
+        self._k = k + S
         fast = True
         if self._is_mr:  # the stacked step is exact if no semi-active rule acts in it
-            v = out[self._i_chk_v].reshape(S, n)
+            V = out[self._i_chk_v].reshape(S, n)
             F = out[self._i_chk_F].reshape(S, n)
-            fast = bool((u * v <= 0.0).all() and (F * v <= 0.0).all())
+            fast = bool((u * V <= 0.0).all() and (F * V <= 0.0).all())
         if fast:
             self._x = out[:self._nx].copy()
             self._u = u

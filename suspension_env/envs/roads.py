@@ -140,27 +140,27 @@ class RoadStream:
     steps ``k0 .. k1 - 1`` (time ``k dt``, front axle at ``x = V k dt``).  ISO roads are
     the exactly discretised shaping filter (Ornstein-Uhlenbeck) stepped in time,
     ``dx = V dt`` per sample; a wheel ``o`` metres behind the front axle reads the track
-    ``o / dx`` samples back, interpolated linearly,
-    and the track starts far enough behind the car to cover the rear wheels.  Road
-    velocities of sampled tracks are the slopes of that linear interpolation.
+    ``o / dx`` samples back, interpolated linearly, and the track starts far enough
+    behind the car to cover the rear wheels.  Road velocities of sampled tracks are the
+    slopes of that linear interpolation.  Two tracks (a full car) are
+    ``left = w1``, ``right = c w1 + sqrt(1 - c^2) w2`` of two independent OU processes.
     """
 
-    CHUNK = 1024
+    CHUNK = 256
 
     def __init__(self, spec: RoadSpec, plant, speed: float, dt: float, duration: float,
                  rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = ()):
-        from ..physics.road import wheel_layout
+        from ..physics.road import shaping_filter_variance, wheel_layout
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
         self.rng = rng
         self.load, self.load_channels = load, tuple(load_channels)
         self.wheel_track, self.offsets = wheel_layout(plant)
         self.nw = len(self.wheel_track)
         self._k_end = 0
-        self._R = np.zeros((0, self.nw + len(self.load_channels)))
-        self._vel = np.zeros((0, self.nw))
+        self._R = _Growing(self.nw + len(self.load_channels))
+        self._vel = _Growing(self.nw)
         self.iso = spec.kind == "iso" and self.speed > 0
         if self.iso:
-            from ..physics.road import shaping_filter_variance
             gd0 = iso8608_gd0(spec.road_class)
             n00 = 0.011
             self._dx = self.speed * self.dt
@@ -172,39 +172,41 @@ class RoadStream:
             self._back = int(math.ceil(lag.max())) + 1  # track samples behind the car
             self._shift = np.floor(lag).astype(int)
             self._frac = lag - self._shift
-            self._tracks = np.zeros((self.n_tracks, 0))
-        elif spec.kind == "iso":  # standing still on a random road: a flat one
-            self.spec = RoadSpec("flat")
-            self._input = make_road(self.spec, plant, speed, duration, 1.0, rng)
+            self._raw = _Growing(self.n_tracks)  # independent OU processes
+            self._tracks = _Growing(self.n_tracks)  # left (and right) track
         else:
+            if spec.kind == "iso":  # standing still on a random road: a flat one
+                self.spec = spec = RoadSpec("flat")
             self._input = make_road(spec, plant, speed, duration, max(speed * dt, 1e-3), rng)
 
     def _extend_tracks(self, n_new: int):
         a, q = self._a, self._q
-        first = self._tracks.shape[1] == 0
-        xi = self.rng.standard_normal((self.n_tracks, n_new))
-        out = np.empty((self.n_tracks, n_new))
+        xi = self.rng.standard_normal((n_new, self.n_tracks))
+        out = np.empty((n_new, self.n_tracks))
+        last = self._raw.data[-1] if len(self._raw) else None
         for i in range(self.n_tracks):
-            z0 = self._sigma * xi[i, 0] if first else a * self._tracks[i, -1] + q * xi[i, 0]
-            out[i, 0] = z0
-            out[i, 1:] = lfilter([q], [1.0, -a], xi[i, 1:], zi=[a * z0])[0]
+            z0 = self._sigma * xi[0, i] if last is None else a * last[i] + q * xi[0, i]
+            out[0, i] = z0
+            out[1:, i] = lfilter([q], [1.0, -a], xi[1:, i], zi=[a * z0])[0]
+        self._raw.extend(out)
         if self.n_tracks == 2:  # right = c left + sqrt(1 - c^2) independent: same PSD
             c = ISO_LR_COHERENCE
-            out[1] = c * out[0] + math.sqrt(1 - c * c) * out[1]
-        self._tracks = np.concatenate([self._tracks, out], axis=1)
+            out = np.column_stack([out[:, 0], c * out[:, 0] + math.sqrt(1 - c * c) * out[:, 1]])
+        self._tracks.extend(out)
 
     def _generate(self, k_end: int):
         k0, k1 = self._k_end, max(k_end, self._k_end + self.CHUNK)
         k = np.arange(k0, k1)
         if self.iso:
             need = self._back + k1 + 1
-            if self._tracks.shape[1] < need:
-                self._extend_tracks(need - self._tracks.shape[1] + self.CHUNK)
+            if len(self._tracks) < need:
+                self._extend_tracks(need - len(self._tracks) + self.CHUNK)
+            tracks = self._tracks.data
             h = np.empty((k.size, self.nw))
             v = np.empty((k.size, self.nw))
             for w, (tr, s, f) in enumerate(zip(self.wheel_track, self._shift, self._frac)):
                 j = self._back + k - s  # track index at or just ahead of the wheel
-                z1, z0 = self._tracks[tr, j], self._tracks[tr, j - 1]
+                z1, z0 = tracks[j, tr], tracks[j - 1, tr]
                 h[:, w] = z1 - f * (z1 - z0)
                 v[:, w] = (z1 - z0) / self.dt  # slope of the linear interpolant
         else:
@@ -215,12 +217,36 @@ class RoadStream:
             w = (self.load.evaluate(k * self.dt, self.load_channels).T if self.load is not None
                  else np.zeros((k.size, len(self.load_channels))))
             h = np.hstack([h, w])
-        self._R = np.concatenate([self._R, h])
-        self._vel = np.concatenate([self._vel, v])
+        self._R.extend(h)
+        self._vel.extend(v)
         self._k_end = k1
 
     def rows(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
         """Input rows ``[zr_1..zr_n, loads]`` and road velocities for steps ``k0..k1-1``."""
         if k1 > self._k_end:
             self._generate(k1)
-        return self._R[k0:k1], self._vel[k0:k1]
+        return self._R.data[k0:k1], self._vel.data[k0:k1]
+
+
+class _Growing:
+    """Rows appended in place with capacity doubling (amortised O(1) per row)."""
+
+    def __init__(self, width: int):
+        self._buf = np.empty((1024, width))
+        self._n = 0
+
+    def __len__(self):
+        return self._n
+
+    @property
+    def data(self) -> np.ndarray:
+        return self._buf[:self._n]
+
+    def extend(self, rows: np.ndarray):
+        m = rows.shape[0]
+        if self._n + m > self._buf.shape[0]:
+            new = np.empty((max(2 * self._buf.shape[0], self._n + m), self._buf.shape[1]))
+            new[:self._n] = self._buf[:self._n]
+            self._buf = new
+        self._buf[self._n:self._n + m] = rows
+        self._n += m

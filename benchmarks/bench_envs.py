@@ -1,0 +1,67 @@
+"""Environment speed, side by side with gymnasium's Pendulum-v1 in the same run.
+
+Targets (issue 3): a single env at least as many steps/s as Pendulum-v1; ``reset()``
+with a new parameter draw under 0.5 ms.
+
+Run: ``python benchmarks/bench_envs.py [--steps 3000] [--blocks 5]``
+
+Each measurement alternates blocks of the env under test and of Pendulum-v1 (both made
+with ``gymnasium.make``, so both carry the standard wrappers) and reports medians over
+the blocks, which keeps a busy machine from favouring either side.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import suspension_env  # noqa: F401  (registers the ids)
+from suspension_env.envs import ENV_SPECS
+
+
+def steps_per_second(env, actions) -> float:
+    t0 = time.perf_counter()
+    for a in actions:
+        _, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            env.reset()
+    return len(actions) / (time.perf_counter() - t0)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--blocks", type=int, default=5)
+    args = ap.parse_args(argv)
+    pend = gym.make("Pendulum-v1")
+    pend.reset(seed=0)
+    pa = [pend.action_space.sample() for _ in range(args.steps)]
+    print("| env | actions | env steps/s | Pendulum-v1 steps/s | ratio | reset [us] |")
+    print("|---|---|---|---|---|---|")
+    for env_id in ENV_SPECS:
+        env = gym.make(env_id)
+        env.reset(seed=0)
+        rng = np.random.default_rng(0)
+        shape = env.action_space.shape
+        for label, acts in (("zero", [np.zeros(shape, np.float32)] * args.steps),
+                            ("random", list(rng.uniform(-1, 1, (args.steps,) + shape)
+                                            .astype(np.float32)))):
+            e_rates, p_rates = [], []
+            for _ in range(args.blocks):
+                e_rates.append(steps_per_second(env, acts))
+                p_rates.append(steps_per_second(pend, pa))
+            resets = []
+            for _ in range(args.blocks * 20):
+                t0 = time.perf_counter()
+                env.reset()
+                resets.append(time.perf_counter() - t0)
+            e, p = np.median(e_rates), np.median(p_rates)
+            print(f"| {env_id} | {label} | {e:,.0f} | {p:,.0f} | {e / p:.2f} | "
+                  f"{np.median(resets) * 1e6:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
