@@ -217,3 +217,25 @@ def test_mr_stepping_equals_physics_step_by_step_reference(env_id):
         v = Cv @ x + Dv @ uin
         x[uw._i_F] = MRDamper.delivered_force(x[uw._i_F], v)
         assert uw._x == pytest.approx(x, rel=1e-9, abs=1e-12)
+
+
+def test_env_iso_road_statistics_across_chunks():
+    """The streamed ISO road (generated in chunks) keeps the shaping filter's variance,
+    its one-step correlation and the left/right coherence over a long episode."""
+    from suspension_env.envs.roads import ISO_LR_COHERENCE
+    from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
+    env = gym.make("FullCarMR-v0", road="iso:C", speed=20.0, episode_seconds=600.0)
+    env.reset(seed=0)
+    t, zr = env.unwrapped.road_signal()
+    var = shaping_filter_variance(iso8608_gd0("C"), 0.011)
+    fl, fr = zr[0], zr[1]
+    assert np.var(fl) == pytest.approx(var, rel=0.12)
+    assert np.var(fr) == pytest.approx(var, rel=0.12)
+    assert np.corrcoef(fl, fr)[0, 1] == pytest.approx(ISO_LR_COHERENCE, abs=0.06)
+    a = np.exp(-2 * np.pi * 0.011 * 20.0 * env.unwrapped.physics_dt)
+    for track in (fl, fr):
+        assert np.corrcoef(track[:-1], track[1:])[0, 1] == pytest.approx(a, abs=2e-4)
+    # the rear wheels see the front track wheelbase / V later
+    L = get_parameter_set("fullcar_mr").plant.wheelbase
+    lag = int(round(L / 20.0 / env.unwrapped.physics_dt))
+    assert np.corrcoef(zr[2, lag:], fl[:-lag])[0, 1] > 0.999
