@@ -226,7 +226,7 @@ def test_env_iso_road_statistics_across_chunks():
     from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
     env = gym.make("FullCarMR-v0", road="iso:C", speed=20.0, episode_seconds=600.0)
     env.reset(seed=0)
-    t, zr = env.unwrapped.road_signal()
+    _, zr = env.unwrapped.road_signal()
     var = shaping_filter_variance(iso8608_gd0("C"), 0.011)
     fl, fr = zr[0], zr[1]
     assert np.var(fl) == pytest.approx(var, rel=0.12)
@@ -239,3 +239,32 @@ def test_env_iso_road_statistics_across_chunks():
     L = get_parameter_set("fullcar_mr").plant.wheelbase
     lag = int(round(L / 20.0 / env.unwrapped.physics_dt))
     assert np.corrcoef(zr[2, lag:], fl[:-lag])[0, 1] > 0.999
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_vector_env_equals_single_envs(env_id):
+    N, steps = 3, 40
+    venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point",
+                        road="iso:D", max_episode_steps=15)
+    singles = [gym.make(env_id, road="iso:D", max_episode_steps=15) for _ in range(N)]
+    vo, _ = venv.reset(seed=21)
+    so = [e.reset(seed=21 + i)[0] for i, e in enumerate(singles)]
+    assert np.allclose(vo, np.stack(so), rtol=1e-9, atol=1e-9)
+    rng = np.random.default_rng(0)
+    pending = [False] * N  # gymnasium NEXT_STEP autoreset, done by hand for the singles
+    ends = 0
+    for _ in range(steps):
+        acts = rng.uniform(-1.2, 1.2, (N,) + singles[0].action_space.shape)
+        vo, vr, vt, vtr, _ = venv.step(acts)
+        for i, e in enumerate(singles):
+            if pending[i]:
+                o, r, t, tr = e.reset()[0], 0.0, False, False
+            else:
+                o, r, t, tr, _ = e.step(acts[i])
+            pending[i] = t or tr
+            ends += pending[i]
+            assert np.allclose(vo[i], o, rtol=1e-8, atol=1e-7)
+            assert vr[i] == pytest.approx(r, rel=1e-8, abs=1e-10)
+            assert (vt[i], vtr[i]) == (t, tr)
+    assert ends >= N  # every car ended an episode (the 15-step limit) and was reset
+    venv.close()

@@ -3,5 +3,6 @@
 from .core import SuspensionEnv
 from .rewards import RewardWeights
 from .specs import ENV_SPECS, EnvSpec
+from .vector import SuspensionVectorEnv
 
-__all__ = ["ENV_SPECS", "EnvSpec", "RewardWeights", "SuspensionEnv"]
+__all__ = ["ENV_SPECS", "EnvSpec", "RewardWeights", "SuspensionEnv", "SuspensionVectorEnv"]

@@ -12,4 +12,5 @@ def register_envs() -> None:
         if env_id in gym.registry:
             continue
         gym.register(id=env_id, entry_point="suspension_env.envs.core:SuspensionEnv",
+                     vector_entry_point="suspension_env.envs.vector:SuspensionVectorEnv",
                      kwargs={"env_id": env_id}, max_episode_steps=spec.max_episode_steps)
