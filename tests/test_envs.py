@@ -241,12 +241,14 @@ def test_env_iso_road_statistics_across_chunks():
     assert np.corrcoef(zr[2, lag:], fl[:-lag])[0, 1] > 0.999
 
 
-@pytest.mark.parametrize("env_id", IDS)
-def test_vector_env_equals_single_envs(env_id):
+@pytest.mark.parametrize("env_id,extra", [(i, {}) for i in IDS] + [
+    ("HalfCarMR-v0", {"preview": 3, "sensor_noise": 0.05}),
+    ("FullCarSharp-v0", {"preview": 2, "road": "bump", "speed": 5.0})])
+def test_vector_env_equals_single_envs(env_id, extra):
     N, steps = 3, 40
-    venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point",
-                        road="iso:D", max_episode_steps=15)
-    singles = [gym.make(env_id, road="iso:D", max_episode_steps=15) for _ in range(N)]
+    kw = {"road": "iso:D", "max_episode_steps": 15, **extra}
+    venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **kw)
+    singles = [gym.make(env_id, **kw) for _ in range(N)]
     vo, _ = venv.reset(seed=21)
     so = [e.reset(seed=21 + i)[0] for i, e in enumerate(singles)]
     assert np.allclose(vo, np.stack(so), rtol=1e-9, atol=1e-9)

@@ -462,8 +462,9 @@ class SuspensionEnv(gym.Env):
             obs = obs + self.sensor_noise * self._noise_rng.standard_normal(obs.size)
         return obs.astype(np.float32)
 
-    def _preview_values(self):
-        k = self._k + self.substeps * np.arange(1, self.preview + 1)
+    def _preview_values(self, k_now: int | None = None):
+        k_now = self._k if k_now is None else k_now
+        k = k_now + self.substeps * np.arange(1, self.preview + 1)
         zr, _ = self._road.rows(0, int(k[-1]) + 1)  # (loads in the columns after the wheels)
         fronts = [0, 1] if self._full_tracks else [0]
         return np.concatenate([zr[k, i] for i in fronts])

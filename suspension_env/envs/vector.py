@@ -64,16 +64,25 @@ class SuspensionVectorEnv(VectorEnv):
             o, info = car.reset(seed=s, options=options)
             obs.append(o)
             infos = self._add_info(infos, info, i)
-        self._E = np.stack([c._E for c in self.cars])
-        self._X = np.stack([c._x for c in self.cars])
+        c = self.cars
+        self._Ad = np.stack([x._Ad for x in c])
+        self._Bd = np.stack([x._Bd for x in c])
+        self._C = np.stack([x._C for x in c])
+        self._D = np.stack([x._D for x in c])
+        self._X = np.stack([x._x for x in c])
+        self._U = np.stack([x._u for x in c])
+        self._k = np.array([x._k for x in c])
+        self._per_car = np.array([[*x._kt_l, *x._ct_l, *x._static_l, x._u_lim] for x in c])
         self._autoreset[:] = False
         self._steps[:] = 0
         return np.stack(obs), infos
 
     def _reset_car(self, i: int):
-        o, info = self.cars[i].reset()
-        self._E[i] = self.cars[i]._E
-        self._X[i] = self.cars[i]._x
+        car = self.cars[i]
+        o, info = car.reset()
+        self._Ad[i], self._Bd[i], self._C[i], self._D[i] = car._Ad, car._Bd, car._C, car._D
+        self._X[i], self._U[i], self._k[i] = car._x, car._u, car._k
+        self._per_car[i] = [*car._kt_l, *car._ct_l, *car._static_l, car._u_lim]
         self._steps[i] = 0
         return o, info
 
@@ -81,76 +90,79 @@ class SuspensionVectorEnv(VectorEnv):
     def step(self, actions):
         a = np.asarray(actions, dtype=float)
         c0 = self.cars[0]
-        n, S, nx = c0._n, c0.substeps, c0._nx
+        n, S = c0._n, c0.substeps
         if a.shape != (self.num_envs, n):
             raise ValueError(f"actions must have shape ({self.num_envs}, {n}), got {a.shape}")
         if not np.all(np.isfinite(a)):
             raise ValueError("actions contain NaN or inf")
         N = self.num_envs
-        obs = np.empty((N, len(self.observation_names)), dtype=np.float32)
+        obs = np.zeros((N, len(self.observation_names)), dtype=np.float32)
         rewards = np.zeros(N)
         term = np.zeros(N, dtype=bool)
         trunc = np.zeros(N, dtype=bool)
         infos: dict = {}
-        reset_now = np.flatnonzero(self._autoreset)
-        for i in reset_now:
+        for i in np.flatnonzero(self._autoreset):
             o, info = self._reset_car(i)
             obs[i] = o
             infos = self._add_info(infos, info, i)
-        active = np.flatnonzero(~self._autoreset)
+        act = np.flatnonzero(~self._autoreset)
         self._autoreset[:] = False
-        if active.size:
-            clipped = np.count_nonzero(np.abs(a[active]) > 1.0, axis=1)
-            u = np.clip(a[active], -1.0, 1.0) * np.array([self.cars[i]._u_lim
-                                                          for i in active])[:, None]
-            rs = [self.cars[i]._inputs(self.cars[i]._k, self.cars[i]._k + S + 1)
-                  for i in active]
-            R = np.stack([r for r, _ in rs])
-            Rv = np.stack([v[S] for _, v in rs])
-            Z = np.concatenate([self._X[active], u, R.reshape(active.size, -1)], axis=1)
-            out = np.matmul(self._E[active], Z[:, :, None])[:, :, 0]
-            Y = out[:, c0._i_y]
-            self._X[active] = out[:, :nx]
-            if c0._is_mr:
-                V = out[:, c0._i_chk_v].reshape(-1, S, n)
-                F = out[:, c0._i_chk_F].reshape(-1, S, n)
-                ok = ((u[:, None, :] * V <= 0.0).all(axis=(1, 2))
-                      & (F * V <= 0.0).all(axis=(1, 2)))
-                for j in np.flatnonzero(~ok):  # a rule switches: exact segments
-                    car = self.cars[active[j]]  # car._x still holds the state before
-                    car._mr_segments(u[j], R[j])
-                    car._k += S
-                    Y[j] = car._outputs_now(R[j, S])
-                    self._X[active[j]] = car._x
-                for j in np.flatnonzero(ok):
-                    car = self.cars[active[j]]
-                    car._x = self._X[active[j]].copy()
-                    car._u = u[j]
-                    car._k += S
-                    if (Y[j, c0._i_fa] * Y[j, c0._i_vel] > 0.0).any():
-                        Y[j] = car._outputs_now(R[j, S])
-                        self._X[active[j]] = car._x
-            else:
-                for j, i in enumerate(active):
-                    car = self.cars[i]
-                    car._x = self._X[i].copy()
-                    car._u = u[j]
-                    car._k += S
-            self._finish(active, Y, Rv, clipped, obs, rewards, term, trunc)
-            infos = self._batch_infos(infos, active, Y, clipped)
-        done = term | trunc
-        self._autoreset[:] = done
+        if act.size:
+            everyone = act.size == N
+            sel = slice(None) if everyone else act
+            clipped = np.count_nonzero(np.abs(a[act]) > 1.0, axis=1)
+            u = np.clip(a[act], -1.0, 1.0) * self._per_car[sel, -1:]
+            k = self._k[act]
+            rows = [self.cars[i]._road.rows(int(ki), int(ki) + S + 1)
+                    for i, ki in zip(act, k)]
+            R = np.stack([r for r, _ in rows])  # (Na, S + 1, nr)
+            Rv = np.stack([v[S] for _, v in rows])
+            Y, X, held = self._physics(sel, self._X[sel], u, R)
+            self._X[sel], self._U[sel] = X, held
+            self._k[act] = k + S
+            self._steps[act] += 1
+            self._finish(act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos)
+        self._autoreset[:] = term | trunc
         return obs, rewards, term, trunc, infos
 
-    def _finish(self, active, Y, Rv, clipped, obs, rewards, term, trunc):
+    def _physics(self, sel, X, u, R):
+        """All physics steps of the control step for the selected cars at once: exact ZOH
+        per physics step, with the MR rules applied at every one (as the single env's
+        segments do)."""
         c0 = self.cars[0]
+        n, S = c0._n, c0.substeps
+        Ad, Bd, C, D = self._Ad[sel], self._Bd[sel], self._C[sel], self._D[sel]
+        mr = c0._is_mr
+        if mr:
+            iF, iv = c0._i_F, c0._i_vel
+            Cv, Dv = C[:, iv], D[:, iv, n:]
+            p = c0._act_params
+        held = u
+        for j in range(S + 1):
+            r = R[:, j]
+            if mr:
+                v = (np.matmul(Cv, X[:, :, None]) + np.matmul(Dv, r[:, :, None]))[:, :, 0]
+                F = X[:, iF]
+                X[:, iF] = np.where(F * v <= 0.0, F, 0.0)
+                if j < S:
+                    uc = np.clip(u, -p.f_max, p.f_max)
+                    held = np.where(uc * v <= 0.0, uc, 0.0)
+            uin = np.concatenate([held, r], axis=1)[:, :, None]
+            if j == S:
+                Y = (np.matmul(C, X[:, :, None]) + np.matmul(D, uin))[:, :, 0]
+                return Y, X, held
+            X = (np.matmul(Ad, X[:, :, None]) + np.matmul(Bd, uin))[:, :, 0]
+        raise AssertionError("unreachable")
+
+    def _finish(self, act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos):
+        c0 = self.cars[0]
+        n = c0._n
         ws = c0.working_space
         w = c0._weights
+        pc = self._per_car[sel]
+        kt, ct, static = pc[:, :n], pc[:, n:2 * n], pc[:, 2 * n:3 * n]
         defl = Y[:, c0._i_defl]
         excess = np.maximum(np.abs(defl) - ws, 0.0) / ws
-        kt = np.array([self.cars[i]._kt_l for i in active])
-        ct = np.array([self.cars[i]._ct_l for i in active])
-        static = np.array([self.cars[i]._static_l for i in active])
         tire_force = -kt * Y[:, c0._i_tire] + ct * (Rv - Y[:, c0._i_zu_vel])
         terms = {"comfort": Y[:, c0._i_wk] ** 2}
         for name, idx in c0._i_rot_named:
@@ -158,37 +170,49 @@ class SuspensionVectorEnv(VectorEnv):
         terms["travel"] = np.sum(excess**2, axis=1)
         terms["tire"] = np.sum((tire_force / static) ** 2, axis=1)
         terms["effort"] = np.sum((Y[:, c0._i_fa] / c0._fa_scale) ** 2, axis=1)
-        rewards[active] = -sum(w[k] * v for k, v in terms.items())
-        self._terms = terms
+        rewards[act] = -sum(w[key] * val for key, val in terms.items())
         blow = ~np.all(np.isfinite(Y), axis=1)
         bump = np.max(np.abs(defl), axis=1) > c0._bump_stop
-        term[active] = blow | bump
-        self._why = np.where(blow, "numerical_blowup", np.where(bump, "bump_stop", ""))
-        self._steps[active] += 1
-        for j, i in enumerate(active):
-            car = self.cars[i]
-            o = Y[j, car._i_obs]
-            if car.preview:
-                o = np.concatenate([o, car._preview_values()])
-            o = o / car.observation_scale
-            if car.sensor_noise:
-                o = o + car.sensor_noise * car._noise_rng.standard_normal(o.size)
-            obs[i] = o
-            t_out = car._k + car.substeps > car._n_phys
-            if self.max_episode_steps is not None and self._steps[i] >= self.max_episode_steps:
-                t_out = True
-            trunc[i] = t_out and not term[i]
+        term[act] = blow | bump
+        t_out = self._k[act] + c0.substeps > c0._n_phys
+        if self.max_episode_steps is not None:
+            t_out |= self._steps[act] >= self.max_episode_steps
+        trunc[act] = t_out & ~term[act]
+        o = Y[:, c0._i_obs]
+        if c0.preview:
+            o = np.concatenate([o, np.stack([self.cars[i]._preview_values(int(k)) for i, k in
+                                             zip(act, self._k[act])])], axis=1)
+        o = o / c0.observation_scale
+        if c0.sensor_noise:
+            o = o + c0.sensor_noise * np.stack([self.cars[i]._noise_rng.standard_normal(
+                o.shape[1]) for i in act])
+        obs[act] = o
+        # infos: arrays over the cars, with gymnasium's "_key" masks
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[act] = True
 
-    def _batch_infos(self, infos, active, Y, clipped):
-        c0 = self.cars[0]
-        for j, i in enumerate(active):
-            info = dict(zip(c0._model.outputs, Y[j].tolist()))
-            info["reward_terms"] = {k: float(v[j]) for k, v in self._terms.items()}
-            info["action_clipped"] = int(clipped[j])
-            info["t"] = self.cars[i]._k * c0.physics_dt
-            info["actuator_force"] = Y[j, c0._i_fa]
-            info["params"] = dict(self.cars[i].params)
-            if self._why[j]:
-                info["termination"] = str(self._why[j])
-            infos = self._add_info(infos, info, i)
-        return infos
+        def put(key, values, dtype=float):
+            arr = np.zeros(self.num_envs, dtype=dtype) if key not in infos else infos[key]
+            arr[act] = values
+            infos[key] = arr
+            infos["_" + key] = mask | infos.get("_" + key, np.zeros(self.num_envs, bool))
+
+        for j, name in enumerate(c0._model.outputs):
+            put(name, Y[:, j])
+        infos["reward_terms"] = {key: _masked(self.num_envs, act, val)
+                                 for key, val in terms.items()}
+        infos["_reward_terms"] = mask.copy()
+        put("action_clipped", clipped, int)
+        put("t", self._k[act] * c0.physics_dt)
+        why = np.where(blow, "numerical_blowup", np.where(bump, "bump_stop", ""))
+        if why.any():
+            arr = np.full(self.num_envs, "", dtype=object)
+            arr[act] = why
+            infos["termination"] = arr
+            infos["_termination"] = mask & (arr != "")
+
+
+def _masked(n, act, values):
+    out = np.zeros(n)
+    out[act] = values
+    return out
