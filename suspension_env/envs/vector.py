@@ -65,8 +65,7 @@ class SuspensionVectorEnv(VectorEnv):
             obs.append(o)
             infos = self._add_info(infos, info, i)
         c = self.cars
-        self._Ad = np.stack([x._Ad for x in c])
-        self._Bd = np.stack([x._Bd for x in c])
+        self._ABd = np.stack([np.hstack([x._Ad, x._Bd]) for x in c])  # x' = [Ad Bd] [x; u]
         self._C = np.stack([x._C for x in c])
         self._D = np.stack([x._D for x in c])
         self._X = np.stack([x._x for x in c])
@@ -80,7 +79,8 @@ class SuspensionVectorEnv(VectorEnv):
     def _reset_car(self, i: int):
         car = self.cars[i]
         o, info = car.reset()
-        self._Ad[i], self._Bd[i], self._C[i], self._D[i] = car._Ad, car._Bd, car._C, car._D
+        self._ABd[i] = np.hstack([car._Ad, car._Bd])
+        self._C[i], self._D[i] = car._C, car._D
         self._X[i], self._U[i], self._k[i] = car._x, car._u, car._k
         self._per_car[i] = [*car._kt_l, *car._ct_l, *car._static_l, car._u_lim]
         self._steps[i] = 0
@@ -131,7 +131,7 @@ class SuspensionVectorEnv(VectorEnv):
         segments do)."""
         c0 = self.cars[0]
         n, S = c0._n, c0.substeps
-        Ad, Bd, C, D = self._Ad[sel], self._Bd[sel], self._C[sel], self._D[sel]
+        ABd, C, D = self._ABd[sel], self._C[sel], self._D[sel]
         mr = c0._is_mr
         if mr:
             iF, iv = c0._i_F, c0._i_vel
@@ -147,11 +147,11 @@ class SuspensionVectorEnv(VectorEnv):
                 if j < S:
                     uc = np.clip(u, -p.f_max, p.f_max)
                     held = np.where(uc * v <= 0.0, uc, 0.0)
-            uin = np.concatenate([held, r], axis=1)[:, :, None]
             if j == S:
+                uin = np.concatenate([held, r], axis=1)[:, :, None]
                 Y = (np.matmul(C, X[:, :, None]) + np.matmul(D, uin))[:, :, 0]
                 return Y, X, held
-            X = (np.matmul(Ad, X[:, :, None]) + np.matmul(Bd, uin))[:, :, 0]
+            X = np.matmul(ABd, np.concatenate([X, held, r], axis=1)[:, :, None])[:, :, 0]
         raise AssertionError("unreachable")
 
     def _finish(self, act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos):
