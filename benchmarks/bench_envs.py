@@ -1,9 +1,10 @@
 """Environment speed, side by side with gymnasium's Pendulum-v1 in the same run.
 
 Targets (issue 3): a single env at least as many steps/s as Pendulum-v1; ``reset()``
-with a new parameter draw under 0.5 ms.
+with a new parameter draw under 0.5 ms; the vector env at least 10 million car-steps/s
+at N = 4096 on ``HalfCarMR-v0``.
 
-Run: ``python benchmarks/bench_envs.py [--steps 3000] [--blocks 5]``
+Run: ``python benchmarks/bench_envs.py [--steps 3000] [--blocks 5] [--num-envs 4096]``
 
 Each measurement alternates blocks of the env under test and of Pendulum-v1 (both made
 with ``gymnasium.make``, so both carry the standard wrappers) and reports medians over
@@ -35,6 +36,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--blocks", type=int, default=5)
+    ap.add_argument("--num-envs", type=int, default=4096)
+    ap.add_argument("--vector-steps", type=int, default=20)
     args = ap.parse_args(argv)
     pend = gym.make("Pendulum-v1")
     pend.reset(seed=0)
@@ -61,6 +64,23 @@ def main(argv=None):
             e, p = np.median(e_rates), np.median(p_rates)
             print(f"| {env_id} | {label} | {e:,.0f} | {p:,.0f} | {e / p:.2f} | "
                   f"{np.median(resets) * 1e6:.0f} |")
+    N = args.num_envs
+    print(f"\n| vector env, N = {N} | actions | car-steps/s | vector reset [s] |")
+    print("|---|---|---|---|")
+    for env_id in ("HalfCarMR-v0", "HalfCarSharp-v0"):
+        venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point")
+        t0 = time.perf_counter()
+        venv.reset(seed=0)
+        t_reset = time.perf_counter() - t0
+        rng = np.random.default_rng(0)
+        shape = venv.action_space.shape
+        for label, act in (("zero", np.zeros(shape)), ("random", rng.uniform(-1, 1, shape))):
+            venv.step(act)
+            t0 = time.perf_counter()
+            for _ in range(args.vector_steps):
+                venv.step(act)
+            rate = N * args.vector_steps / (time.perf_counter() - t0)
+            print(f"| {env_id} | {label} | {rate:,.0f} | {t_reset:.2f} |")
 
 
 if __name__ == "__main__":
