@@ -270,3 +270,23 @@ def test_vector_env_equals_single_envs(env_id, extra):
             assert (vt[i], vtr[i]) == (t, tr)
     assert ends >= N  # every car ended an episode (the 15-step limit) and was reset
     venv.close()
+
+
+@pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "HalfCarMR-v0", "FullCarSharp-v0"])
+def test_rgb_array_rendering(env_id):
+    env = gym.make(env_id, render_mode="rgb_array", road="bump", speed=5.0)
+    check_env(env.unwrapped)  # includes gymnasium's render checks
+    env.reset(seed=0)
+    first = env.render()
+    assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3
+    assert first.shape[1] == (960 if "Full" in env_id else 640)
+    for _ in range(30):  # over the bump: the picture must change
+        env.step(np.zeros(env.action_space.shape))
+    assert np.any(env.render() != first)
+    plain = gym.make(env_id)
+    plain.reset(seed=0)
+    with pytest.warns(UserWarning, match="render_mode"):
+        assert plain.render() is None  # no render_mode: nothing, and a warning
+    from suspension_env.envs import SuspensionEnv
+    with pytest.raises(ValueError, match="render_mode"):
+        SuspensionEnv(env_id, render_mode="ansi")

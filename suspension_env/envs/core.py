@@ -97,6 +97,12 @@ class SuspensionEnv(gym.Env):
     ``episode_seconds``.  ``reset(options=...)`` takes ``"params"`` (pin parameters by
     field name), ``"road"`` and ``"load"``.
 
+    ## Rendering
+
+    ``render_mode="rgb_array"``: a side view of body, struts and wheels over the road just
+    driven (and for full cars a rear view), vertical motion drawn 5x; works with
+    gymnasium's ``RecordVideo``; no display needed.
+
     ## Version History
 
     * v0: initial release.
@@ -110,7 +116,7 @@ class SuspensionEnv(gym.Env):
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     """
 
-    metadata = {"render_modes": [], "render_fps": 100}  # noqa: RUF012 (gymnasium API)
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}  # noqa: RUF012 (gym API)
 
     def __init__(self, env_id: str = "HalfCarMR-v0", *, road=None, speed: float | None = None,
                  load: LoadScenario | None = None, randomize: bool = True,
@@ -120,9 +126,10 @@ class SuspensionEnv(gym.Env):
                  render_mode: str | None = None):
         if env_id not in ENV_SPECS:
             raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
-        if render_mode is not None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not supported (supported: "
                              f"{self.metadata['render_modes']})")
+        self.render_mode = render_mode
         self.spec_row = spec = ENV_SPECS[env_id]
         self.pset = spec.pset
         self.actuator = self.pset.actuator
@@ -179,6 +186,15 @@ class SuspensionEnv(gym.Env):
         """Continuous-time ``control.StateSpace`` of plant + actuator for ``params``
         (field-name dict; default nominal), with named signals in physical units."""
         return self.pset.statespace(params)
+
+    def render(self):
+        """``rgb_array``: side view (and for full cars a rear view), ``(360, W, 3)`` uint8."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode="
+                            "'rgb_array' to the constructor")
+            return None
+        from .render import render
+        return render(self)
 
     def road_signal(self) -> tuple[np.ndarray, np.ndarray]:
         """``(t, zr)``: the episode's road height under each wheel, ``(n_wheels, N)``, at
