@@ -70,6 +70,13 @@ def test_transmissibility_estimate_matches_model():
                                    / (2 * np.pi), rel=0.15)  # body resonance
 
 
+def test_static_tire_loads_closed_form_equals_stiffness_solution(asym_full_car):
+    from suspension_env.physics import static_equilibrium
+    for p in (QC, HC, asym_full_car, get_parameter_set("seed000_halfcar_mr").plant):
+        assert static_tire_loads(p) == pytest.approx(static_equilibrium(p)["tire_load"],
+                                                     rel=1e-10)
+
+
 def test_tire_load_and_travel_metrics():
     loads = static_tire_loads(HC)
     F = np.vstack([np.full(100, 0.5 * loads[0]), np.r_[np.full(90, 0.1), np.full(10, -2e4)]])

@@ -146,7 +146,7 @@ class RoadStream:
     ``left = w1``, ``right = c w1 + sqrt(1 - c^2) w2`` of two independent OU processes.
     """
 
-    CHUNK = 256
+    FIRST_CHUNK, MAX_CHUNK = 32, 2048  #: chunks grow geometrically from the first one
 
     def __init__(self, spec: RoadSpec, plant, speed: float, dt: float, duration: float,
                  rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = ()):
@@ -157,6 +157,7 @@ class RoadStream:
         self.wheel_track, self.offsets = wheel_layout(plant)
         self.nw = len(self.wheel_track)
         self._k_end = 0
+        self._chunk = self.FIRST_CHUNK
         self._R = _Growing(self.nw + len(self.load_channels))
         self._vel = _Growing(self.nw)
         self.iso = spec.kind == "iso" and self.speed > 0
@@ -195,12 +196,13 @@ class RoadStream:
         self._tracks.extend(out)
 
     def _generate(self, k_end: int):
-        k0, k1 = self._k_end, max(k_end, self._k_end + self.CHUNK)
+        k0, k1 = self._k_end, max(k_end, self._k_end + self._chunk)
+        self._chunk = min(2 * self._chunk, self.MAX_CHUNK)
         k = np.arange(k0, k1)
         if self.iso:
             need = self._back + k1 + 1
             if len(self._tracks) < need:
-                self._extend_tracks(need - len(self._tracks) + self.CHUNK)
+                self._extend_tracks(need - len(self._tracks) + self._chunk)
             tracks = self._tracks.data
             h = np.empty((k.size, self.nw))
             v = np.empty((k.size, self.nw))

@@ -82,9 +82,24 @@ def model_transmissibility(model, input_name: str, output_name: str, f) -> np.nd
 
 
 def static_tire_loads(plant_params, g: float = G_ACC) -> np.ndarray:
-    """Static tyre loads [N] of each wheel (weight share of body plus wheel)."""
+    """Static tyre loads [N] of each wheel: the wheel's weight plus the body's share by
+    moment balance about the axles (a full car's left and right wheels share an axle's
+    load equally: its parameters are left-right symmetric).  Equals
+    ``static_equilibrium(...)["tire_load"]`` (tested); written out because a parameter
+    draw needs it."""
+    from .params import FullCarParams, HalfCarParams, QuarterCarParams
+    p = plant_params
+    if isinstance(p, QuarterCarParams):
+        return np.array([(p.ms + p.mu) * g])
+    if isinstance(p, HalfCarParams | FullCarParams):
+        L = p.lf + p.lr
+        front, rear = p.M * g * p.lr / L, p.M * g * p.lf / L
+        if isinstance(p, HalfCarParams):
+            return np.array([front + p.mu_f * g, rear + p.mu_r * g])
+        f, r = front / 2 + p.mu_f * g, rear / 2 + p.mu_r * g
+        return np.array([f, f, r, r])
     from .model import static_equilibrium
-    return static_equilibrium(plant_params, g)["tire_load"]
+    return static_equilibrium(p, g)["tire_load"]
 
 
 def dynamic_tire_load_ratio(tire_force, static_load, axis: int = -1) -> np.ndarray:
