@@ -290,3 +290,14 @@ def test_rgb_array_rendering(env_id):
     from suspension_env.envs import SuspensionEnv
     with pytest.raises(ValueError, match="render_mode"):
         SuspensionEnv(env_id, render_mode="ansi")
+
+
+def test_docstring_example_runs():
+    from suspension_env.envs import SuspensionEnv
+    doc = SuspensionEnv.__doc__
+    block = doc.split("Example::", 1)[1]
+    code = "\n".join(line[8:] for line in block.splitlines() if line.startswith(" " * 8))
+    scope = {}
+    exec(compile(code, "SuspensionEnv docstring", "exec"), scope)
+    assert scope["obs"].shape == scope["env"].observation_space.shape
+    assert scope["info"]["params"]["M"] == 600

@@ -239,8 +239,8 @@ class SuspensionEnv(gym.Env):
             self._load = _check_load(options["load"])
         self._build(values)
         self._road = RoadStream(self._road_spec, self._plant, self.speed, self.physics_dt,
-                                self.episode_seconds, np.random.Generator(np.random.PCG64(ss_road)),
-                                self._load, self._loads_in)
+                                np.random.Generator(np.random.PCG64(ss_road)), self._load,
+                                self._loads_in)
         self._n_phys = int(math.ceil(self.episode_seconds / self.physics_dt - 1e-9))
         self._x = np.zeros(self._Ad.shape[0])
         self._k = 0  # physics step index

@@ -1,12 +1,12 @@
 """Road specifications of the environments: ``"iso:C"``, ``"bump"``, ``"sine:<Hz>"``,
 ``"chirp"``, ``"step"``, ``"pothole"``, ``"flat"`` or a physics-layer road object.
 
-Each episode builds a :class:`~suspension_env.physics.road.RoadInput` from the road's
-own random stream.  ISO roads use the exactly discretised shaping filter
-(:func:`~suspension_env.physics.road.shaping_filter_road`): generating a whole episode
-costs a first-order recursion, which keeps ``reset()`` cheap; a full car's left and
-right tracks get a constant coherence (``ISO_LR_COHERENCE``).  For an isotropic
-coherence pass tracks from :func:`~suspension_env.physics.road.iso8608_tracks`.
+Each episode streams its road from the road's own random stream (:class:`RoadStream`).
+ISO roads are the exactly discretised shaping filter (the Ornstein-Uhlenbeck process of
+:func:`~suspension_env.physics.road.shaping_filter_road`) stepped in time, chunk by
+chunk, which keeps ``reset()`` cheap; a full car's left and right tracks get a constant
+coherence (``ISO_LR_COHERENCE``).  For an isotropic coherence pass tracks from
+:func:`~suspension_env.physics.road.iso8608_tracks` as the road.
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import lfilter
 
-from ..physics.params import FullCarParams
 from ..physics.road import (
     Chirp,
     Flat,
@@ -29,13 +28,13 @@ from ..physics.road import (
     Step,
     iso8608_gd0,
     seed000_bump,
-    shaping_filter_road,
 )
 
 #: constant left/right coherence of the envs' ISO roads (full cars); the isotropic
 #: coherence of a 1.5 m track, averaged over the body-mode band 0.05-0.2 cycles/m, is ~0.5
 ISO_LR_COHERENCE = 0.5
 SINE_AMPLITUDE = 0.01  #: [m], seed 000 Eq. (30)
+CHIRP_SECONDS = 9.0  #: sweep duration of ``"chirp"`` [s] (0.5 -> 20 Hz, log sweep)
 KINDS = ("iso:<A..H>", "bump", "sine:<Hz>", "chirp", "step", "pothole", "flat")
 
 
@@ -86,49 +85,28 @@ def parse_road(road) -> RoadSpec:
     raise ValueError(f"unknown road {road!r}; valid roads are {KINDS} or a road Profile")
 
 
-def make_road(spec: RoadSpec, plant, speed: float, duration: float, dx: float,
-              rng: np.random.Generator) -> RoadInput:
-    """The episode's road under each wheel (front axle at ``x = 0`` when it starts)."""
+def make_road(spec: RoadSpec, plant, speed: float) -> RoadInput:
+    """The deterministic (or user-given) road under each wheel; ISO roads are streamed by
+    :class:`RoadStream` instead."""
     if spec.kind == "input":
         return spec.profile
     if spec.kind == "profile":
         return RoadInput.for_plant(plant, spec.profile)
-    if spec.kind == "iso":
-        back = getattr(plant, "wheelbase", 0.0)
-        n_tracks = 2 if isinstance(plant, FullCarParams) else 1
-        tracks = shaping_filter_road(rng, speed * duration + back + 10.0, dx, spec.road_class,
-                                     tracks=n_tracks, coherence=ISO_LR_COHERENCE)
-        # the tables start at x = 0; shift them so they cover [-back, ...] under the rear
-        shifted = [_Shifted(t, -back) for t in tracks]
-        return RoadInput.for_plant(plant, shifted)
     if spec.kind == "bump":
         profile: Profile = seed000_bump(speed)
     elif spec.kind == "sine":
         profile = Sine.at_frequency(SINE_AMPLITUDE, spec.frequency, speed)
     elif spec.kind == "chirp":
-        profile = Chirp(SINE_AMPLITUDE, 0.5, 20.0, max(duration - 1.0, 1.0), speed,
-                        start=0.5 * speed)
+        profile = Chirp(SINE_AMPLITUDE, 0.5, 20.0, CHIRP_SECONDS, speed, start=0.5 * speed)
     elif spec.kind == "step":
         profile = Step(0.02, start=0.5 * speed)
     elif spec.kind == "pothole":
         profile = Pothole(0.05, 0.5, start=1.0 * speed)
-    else:
+    elif spec.kind == "flat":
         profile = Flat()
+    else:
+        raise ValueError(f"make_road does not build {spec.kind!r} roads")
     return RoadInput.for_plant(plant, profile)
-
-
-@dataclass(frozen=True, eq=False)
-class _Shifted(Profile):
-    """A profile moved by ``offset`` metres: ``z(x) = base(x - offset)``."""
-
-    base: Profile
-    offset: float
-
-    def height(self, x):
-        return self.base.height(np.asarray(x, dtype=float) - self.offset)
-
-    def slope(self, x):
-        return self.base.slope(np.asarray(x, dtype=float) - self.offset)
 
 
 class RoadStream:
@@ -148,7 +126,7 @@ class RoadStream:
 
     FIRST_CHUNK, MAX_CHUNK = 32, 2048  #: chunks grow geometrically from the first one
 
-    def __init__(self, spec: RoadSpec, plant, speed: float, dt: float, duration: float,
+    def __init__(self, spec: RoadSpec, plant, speed: float, dt: float,
                  rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = ()):
         from ..physics.road import shaping_filter_variance, wheel_layout
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
@@ -178,7 +156,7 @@ class RoadStream:
         else:
             if spec.kind == "iso":  # standing still on a random road: a flat one
                 self.spec = spec = RoadSpec("flat")
-            self._input = make_road(spec, plant, speed, duration, max(speed * dt, 1e-3), rng)
+            self._input = make_road(spec, plant, speed)
 
     def _extend_tracks(self, n_new: int):
         a, q = self._a, self._q
