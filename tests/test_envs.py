@@ -159,7 +159,14 @@ def test_bad_arguments_give_clear_errors():
         gym.make("HalfCarMR-v0", observation=["z_acc", "roll_acc"])
     with pytest.raises(ValueError, match="unknown parameter name"):
         gym.make("HalfCarMR-v0", reward_weights={"smoothness": 1.0})
+    from suspension_env.physics.loads import cornering
+    with pytest.raises(ValueError, match="does not have"):
+        gym.make("HalfCarSharp-v0", load=cornering(1600.0, 4.0, 0.5))
+    with pytest.raises(ValueError, match="load must be"):
+        gym.make("HalfCarSharp-v0", load="braking")
     env = gym.make("HalfCarMR-v0")
+    with pytest.raises(ValueError, match="does not have"):
+        env.reset(options={"load": cornering(800.0, 4.0, 0.5)})
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"weather": "rain"})
     with pytest.raises(ValueError, match="unknown parameter name"):

@@ -162,6 +162,7 @@ class SuspensionEnv(gym.Env):
         self._body = tuple(d for d in ("z", "pitch", "roll") if d in nominal.outputs)
         self._act_states = tuple(nominal.states[2 * (len(self._body) + self._n):])
         self._loads_in = tuple(nominal.inputs[2 * self._n:])
+        self._check_load_channels(self._load)
         self._full_tracks = "roll" in self._body
         self._obs_signals = self._resolve_observation(observation)
         self.observation_names = tuple(self._obs_signals + self._preview_names())
@@ -237,6 +238,7 @@ class SuspensionEnv(gym.Env):
             self._road_spec = parse_road(options["road"])
         if "load" in options:
             self._load = _check_load(options["load"])
+            self._check_load_channels(self._load)
         self._build(values)
         self._road = RoadStream(self._road_spec, self._plant, self.speed, self.physics_dt,
                                 np.random.Generator(np.random.PCG64(ss_road)), self._load,
@@ -501,6 +503,14 @@ class SuspensionEnv(gym.Env):
             raise ValueError(f"unknown observation signal(s) {bad}; available: "
                              f"{list(self._outputs) + ['z_acc_wk']}")
         return names
+
+    def _check_load_channels(self, load):
+        if load is not None:
+            missing = [c for c in load.channels if c not in self._loads_in]
+            if missing:
+                raise ValueError(f"load {load.name!r} acts on {missing}, which "
+                                 f"{self.spec_row.env_id} does not have (its load inputs: "
+                                 f"{list(self._loads_in)})")
 
     def _preview_names(self) -> list[str]:
         if not self.preview:
