@@ -236,9 +236,9 @@ class SuspensionEnv(gym.Env):
         self.params = {**self.pset.values(), **values}
         if "road" in options:
             self._road_spec = parse_road(options["road"])
-        if "load" in options:
-            self._load = _check_load(options["load"])
-            self._check_load_channels(self._load)
+        if "load" in options:  # validate before replacing: a bad option changes nothing
+            self._check_load_channels(_check_load(options["load"]))
+            self._load = options["load"]
         self._build(values)
         self._road = RoadStream(self._road_spec, self._plant, self.speed, self.physics_dt,
                                 np.random.Generator(np.random.PCG64(ss_road)), self._load,
