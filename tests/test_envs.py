@@ -250,9 +250,11 @@ def test_env_iso_road_statistics_across_chunks():
 
 @pytest.mark.parametrize("env_id,extra", [(i, {}) for i in IDS] + [
     ("HalfCarMR-v0", {"preview": 3, "sensor_noise": 0.05}),
-    ("FullCarSharp-v0", {"preview": 2, "road": "bump", "speed": 5.0})])
+    ("FullCarSharp-v0", {"preview": 2, "road": "bump", "speed": 5.0}),
+    ("QuarterCarMR-v0", {"max_episode_steps": 140, "steps": 150})])  # past a road window
 def test_vector_env_equals_single_envs(env_id, extra):
-    N, steps = 3, 40
+    N = 3
+    steps = extra.pop("steps", 40)
     kw = {"road": "iso:D", "max_episode_steps": 15, **extra}
     venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **kw)
     singles = [gym.make(env_id, **kw) for _ in range(N)]
@@ -275,7 +277,7 @@ def test_vector_env_equals_single_envs(env_id, extra):
             assert np.allclose(vo[i], o, rtol=1e-8, atol=1e-7)
             assert vr[i] == pytest.approx(r, rel=1e-8, abs=1e-10)
             assert (vt[i], vtr[i]) == (t, tr)
-    assert ends >= N  # every car ended an episode (the 15-step limit) and was reset
+    assert ends >= N  # every car ended an episode (the time limit) and was reset
     venv.close()
 
 

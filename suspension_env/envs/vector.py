@@ -72,6 +72,16 @@ class SuspensionVectorEnv(VectorEnv):
         self._U = np.stack([x._u for x in c])
         self._k = np.array([x._k for x in c])
         self._per_car = np.array([[*x._kt_l, *x._ct_l, *x._static_l, x._u_lim] for x in c])
+        # road windows: rows [base, base + Wlen) of every car's input stream, refilled from
+        # the car's own stream when a step would run past them
+        S = c[0].substeps
+        self._Wlen = 64 * S + 1
+        r0, v0 = c[0]._road.rows(0, 1)
+        self._W = np.zeros((self.num_envs, self._Wlen, r0.shape[1]))
+        self._Wv = np.zeros((self.num_envs, self._Wlen, v0.shape[1]))
+        self._base = np.zeros(self.num_envs, dtype=int)
+        for i in range(self.num_envs):
+            self._refill(i)
         self._autoreset[:] = False
         self._steps[:] = 0
         return np.stack(obs), infos
@@ -84,7 +94,13 @@ class SuspensionVectorEnv(VectorEnv):
         self._X[i], self._U[i], self._k[i] = car._x, car._u, car._k
         self._per_car[i] = [*car._kt_l, *car._ct_l, *car._static_l, car._u_lim]
         self._steps[i] = 0
+        self._refill(i)
         return o, info
+
+    def _refill(self, i: int):
+        k = int(self._k[i])
+        r, v = self.cars[i]._road.rows(k, k + self._Wlen)
+        self._W[i], self._Wv[i], self._base[i] = r, v, k
 
     # ---------------------------------------------------------------- step
     def step(self, actions):
@@ -113,10 +129,11 @@ class SuspensionVectorEnv(VectorEnv):
             clipped = np.count_nonzero(np.abs(a[act]) > 1.0, axis=1)
             u = np.clip(a[act], -1.0, 1.0) * self._per_car[sel, -1:]
             k = self._k[act]
-            rows = [self.cars[i]._road.rows(int(ki), int(ki) + S + 1)
-                    for i, ki in zip(act, k)]
-            R = np.stack([r for r, _ in rows])  # (Na, S + 1, nr)
-            Rv = np.stack([v[S] for _, v in rows])
+            for i in act[k + S + 1 > self._base[act] + self._Wlen]:
+                self._refill(i)
+            off = (k - self._base[act])[:, None] + np.arange(S + 1)
+            R = self._W[act[:, None], off]  # (Na, S + 1, nr)
+            Rv = self._Wv[act, off[:, S]]
             Y, X, held = self._physics(sel, self._X[sel], u, R)
             self._X[sel], self._U[sel] = X, held
             self._k[act] = k + S
