@@ -254,6 +254,7 @@ def test_env_iso_road_statistics_across_chunks():
     ("QuarterCarMR-v0", {"max_episode_steps": 140, "steps": 150})])  # past a road window
 def test_vector_env_equals_single_envs(env_id, extra):
     N = 3
+    extra = dict(extra)
     steps = extra.pop("steps", 40)
     kw = {"road": "iso:D", "max_episode_steps": 15, **extra}
     venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **kw)

@@ -65,7 +65,8 @@ class SuspensionVectorEnv(VectorEnv):
             obs.append(o)
             infos = self._add_info(infos, info, i)
         c = self.cars
-        self._ABd = np.stack([np.hstack([x._Ad, x._Bd]) for x in c])  # x' = [Ad Bd] [x; u]
+        self._mr = c[0]._is_mr
+        self._M = np.stack([self._step_matrix(x) for x in c])
         self._C = np.stack([x._C for x in c])
         self._D = np.stack([x._D for x in c])
         self._X = np.stack([x._x for x in c])
@@ -89,13 +90,28 @@ class SuspensionVectorEnv(VectorEnv):
     def _reset_car(self, i: int):
         car = self.cars[i]
         o, info = car.reset()
-        self._ABd[i] = np.hstack([car._Ad, car._Bd])
+        self._M[i] = self._step_matrix(car)
         self._C[i], self._D[i] = car._C, car._D
         self._X[i], self._U[i], self._k[i] = car._x, car._u, car._k
         self._per_car[i] = [*car._kt_l, *car._ct_l, *car._static_l, car._u_lim]
         self._steps[i] = 0
         self._refill(i)
         return o, info
+
+    def _step_matrix(self, car) -> np.ndarray:
+        """Per car: MR, ``[x_j+1; v_j+1] = M [x_j; u_held; r_j; r_j+1]`` (one physics step
+        and the next strut velocities at once); otherwise the single env's stacked matrix
+        for the whole control step."""
+        if not car._is_mr:
+            return car._E[:car._nx + len(car._model.outputs)]
+        n = car._n
+        Ad, Bd, Cv, Dv = car._Ad, car._Bd, car._Cv, car._Dvr
+        nx, nr = Ad.shape[0], Bd.shape[1] - n
+        M = np.zeros((nx + n, nx + n + 2 * nr))
+        M[:nx, :nx + n + nr] = np.hstack([Ad, Bd])
+        M[nx:, :nx + n + nr] = Cv @ M[:nx, :nx + n + nr]
+        M[nx:, nx + n + nr:] = Dv
+        return M
 
     def _refill(self, i: int):
         k = int(self._k[i])
@@ -143,33 +159,33 @@ class SuspensionVectorEnv(VectorEnv):
         return obs, rewards, term, trunc, infos
 
     def _physics(self, sel, X, u, R):
-        """All physics steps of the control step for the selected cars at once: exact ZOH
-        per physics step, with the MR rules applied at every one (as the single env's
-        segments do)."""
+        """All physics steps of the control step for the selected cars at once (exact
+        ZOH per physics step); MR rules applied at every physics step, as the single env's
+        segments do."""
         c0 = self.cars[0]
-        n, S = c0._n, c0.substeps
-        ABd, C, D = self._ABd[sel], self._C[sel], self._D[sel]
-        mr = c0._is_mr
-        if mr:
-            iF, iv = c0._i_F, c0._i_vel
-            Cv, Dv = C[:, iv], D[:, iv, n:]
-            p = c0._act_params
-        held = u
-        for j in range(S + 1):
-            r = R[:, j]
-            if mr:
-                v = (np.matmul(Cv, X[:, :, None]) + np.matmul(Dv, r[:, :, None]))[:, :, 0]
-                F = X[:, iF]
-                X[:, iF] = np.where(F * v <= 0.0, F, 0.0)
-                if j < S:
-                    uc = np.clip(u, -p.f_max, p.f_max)
-                    held = np.where(uc * v <= 0.0, uc, 0.0)
-            if j == S:
-                uin = np.concatenate([held, r], axis=1)[:, :, None]
-                Y = (np.matmul(C, X[:, :, None]) + np.matmul(D, uin))[:, :, 0]
-                return Y, X, held
-            X = np.matmul(ABd, np.concatenate([X, held, r], axis=1)[:, :, None])[:, :, 0]
-        raise AssertionError("unreachable")
+        n, S, nx = c0._n, c0.substeps, c0._nx
+        M, C, D = self._M[sel], self._C[sel], self._D[sel]
+        if not self._mr:
+            Z = np.concatenate([X, u, R.reshape(R.shape[0], -1)], axis=1)
+            out = np.matmul(M, Z[:, :, None])[:, :, 0]
+            return out[:, nx:], out[:, :nx], u
+        iF, iv = c0._i_F, c0._i_vel
+        f_max = c0._act_params.f_max
+        uc = np.clip(u, -f_max, f_max)
+        v = (np.matmul(C[:, iv], X[:, :, None]) + np.matmul(D[:, iv, n:], R[:, 0, :, None]))[
+            :, :, 0]
+        for j in range(S):
+            F = X[:, iF]
+            X[:, iF] = np.where(F * v <= 0.0, F, 0.0)
+            held = np.where(uc * v <= 0.0, uc, 0.0)
+            out = np.matmul(M, np.concatenate([X, held, R[:, j], R[:, j + 1]], axis=1)[
+                :, :, None])[:, :, 0]
+            X, v = out[:, :nx], out[:, nx:]
+        F = X[:, iF]
+        X[:, iF] = np.where(F * v <= 0.0, F, 0.0)
+        uin = np.concatenate([held, R[:, S]], axis=1)[:, :, None]
+        Y = (np.matmul(C, X[:, :, None]) + np.matmul(D, uin))[:, :, 0]
+        return Y, X, held
 
     def _finish(self, act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos):
         c0 = self.cars[0]
