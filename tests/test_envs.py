@@ -159,6 +159,8 @@ def test_bad_arguments_give_clear_errors():
         gym.make("HalfCarMR-v0", observation=["z_acc", "roll_acc"])
     with pytest.raises(ValueError, match="unknown parameter name"):
         gym.make("HalfCarMR-v0", reward_weights={"smoothness": 1.0})
+    with pytest.raises(ValueError, match="needs speed > 0"):
+        gym.make("HalfCarMR-v0", road="bump", speed=0.0)
     from suspension_env.physics.loads import cornering
     with pytest.raises(ValueError, match="does not have"):
         gym.make("HalfCarSharp-v0", load=cornering(1600.0, 4.0, 0.5))
@@ -176,6 +178,21 @@ def test_bad_arguments_give_clear_errors():
         env.unwrapped.step(np.array([0.0, np.nan]))
     with pytest.raises(ValueError, match="shape"):
         env.unwrapped.step(np.zeros(3))
+
+
+def test_standing_still_with_a_braking_load():
+    """Speed 0: no road input at all; the load alone pitches the car nose down."""
+    env = gym.make("HalfCarSharp-v0", speed=0.0, road="iso:C",
+                   load=braking(1600.0, 6.0, 0.5, t0=0.1, rise=0.1))
+    _, info0 = env.reset(seed=0)
+    for _ in range(300):
+        info = env.step(np.zeros(2))[4]
+    assert np.abs(env.unwrapped.road_signal()[1]).max() == 0.0
+    model = get_parameter_set("seed002_halfcar_sharp").linear_model(info0["params"])
+    g = model.select(["T_pitch"], ["z", "pitch"]).dcgain()[:, 0]  # static compliance
+    T = -1600.0 * 6.0 * 0.5
+    assert info["pitch"] < 0.0  # dive
+    assert [info["z"], info["pitch"]] == pytest.approx(g * T, rel=0.03)
 
 
 def test_out_of_range_actions_clipped_and_counted():

@@ -135,6 +135,7 @@ class SuspensionEnv(gym.Env):
         self.actuator = self.pset.actuator
         self._road_spec = parse_road(spec.road if road is None else road)
         self.speed = _positive("speed", spec.speed if speed is None else speed, allow_zero=True)
+        self._check_road_speed(self._road_spec)
         self._load = _check_load(load)
         if not isinstance(randomize, bool):
             raise ValueError(f"randomize must be True or False, got {randomize!r}")
@@ -235,7 +236,9 @@ class SuspensionEnv(gym.Env):
         values = {**values, **pinned}
         self.params = {**self.pset.values(), **values}
         if "road" in options:
-            self._road_spec = parse_road(options["road"])
+            spec = parse_road(options["road"])
+            self._check_road_speed(spec)
+            self._road_spec = spec
         if "load" in options:  # validate before replacing: a bad option changes nothing
             self._check_load_channels(_check_load(options["load"]))
             self._load = options["load"]
@@ -503,6 +506,11 @@ class SuspensionEnv(gym.Env):
             raise ValueError(f"unknown observation signal(s) {bad}; available: "
                              f"{list(self._outputs) + ['z_acc_wk']}")
         return names
+
+    def _check_road_speed(self, spec):
+        if self.speed == 0 and spec.kind in ("bump", "sine", "chirp", "step", "pothole"):
+            raise ValueError(f"road {spec.label!r} needs speed > 0 m/s (at speed 0 only "
+                             f"'flat', 'iso:*' (then flat) or a given RoadInput make sense)")
 
     def _check_load_channels(self, load):
         if load is not None:
