@@ -33,7 +33,7 @@ def test_observations_finite_and_inside_space(env_id, road):
     env = gym.make(env_id, road=road, speed=10.0, preview=2)
     obs, _ = env.reset(seed=3)
     env.action_space.seed(3)
-    for _ in range(250):
+    for _ in range(1000):  # a whole episode
         obs, r, term, trunc, _info = env.step(env.action_space.sample())
         assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
         assert np.isfinite(r)
