@@ -3,12 +3,13 @@
 ``gymnasium.make_vec("HalfCarMR-v0", num_envs=N, vectorization_mode="vector_entry_point")``
 builds it for every registered id.  Each car has its own parameters, road and random
 streams; car ``i`` is set up exactly as a single :class:`~suspension_env.envs.core.
-SuspensionEnv` reset with seed ``seed + i`` would be (the same code does it), and the
-control step of all cars is one batched product of their stacked step matrices.  MR
-cars in which a semi-active rule switches within the step are finished by the single
-env's exact segment stepping.  Autoreset follows gymnasium 1.x's default ``NEXT_STEP``
-mode: the step after a car's episode ends resets that car (its action is ignored, its
-reward is 0 and ``terminated`` / ``truncated`` are False).
+SuspensionEnv` reset with seed ``seed + i`` would be (the same code does it).  A control
+step of all cars is one batched product of their stacked control-step matrices, or for
+MR cars one batched product per physics step with the semi-active rules applied to all
+cars in between; the trajectories equal N single envs to rounding.  Autoreset follows
+gymnasium 1.x's default ``NEXT_STEP`` mode: the step after a car's episode ends resets
+that car (its action is ignored, its reward is 0 and ``terminated`` / ``truncated`` are
+False).
 """
 
 from __future__ import annotations
@@ -46,7 +47,6 @@ class SuspensionVectorEnv(VectorEnv):
         self.observation_names = c0.observation_names
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._steps = np.zeros(self.num_envs, dtype=int)
-        self._E = None
 
     # ---------------------------------------------------------------- reset
     def reset(self, *, seed=None, options=None):
@@ -70,13 +70,12 @@ class SuspensionVectorEnv(VectorEnv):
         self._C = np.stack([x._C for x in c])
         self._D = np.stack([x._D for x in c])
         self._X = np.stack([x._x for x in c])
-        self._U = np.stack([x._u for x in c])
         self._k = np.array([x._k for x in c])
         self._per_car = np.array([[*x._kt_l, *x._ct_l, *x._static_l, x._u_lim] for x in c])
         # road windows: rows [base, base + Wlen) of every car's input stream, refilled from
         # the car's own stream when a step would run past them
         S = c[0].substeps
-        self._Wlen = 64 * S + 1
+        self._Wlen = 16 * S + 1
         r0, v0 = c[0]._road.rows(0, 1)
         self._W = np.zeros((self.num_envs, self._Wlen, r0.shape[1]))
         self._Wv = np.zeros((self.num_envs, self._Wlen, v0.shape[1]))
@@ -92,7 +91,7 @@ class SuspensionVectorEnv(VectorEnv):
         o, info = car.reset()
         self._M[i] = self._step_matrix(car)
         self._C[i], self._D[i] = car._C, car._D
-        self._X[i], self._U[i], self._k[i] = car._x, car._u, car._k
+        self._X[i], self._k[i] = car._x, car._k
         self._per_car[i] = [*car._kt_l, *car._ct_l, *car._static_l, car._u_lim]
         self._steps[i] = 0
         self._refill(i)
@@ -150,8 +149,8 @@ class SuspensionVectorEnv(VectorEnv):
             off = (k - self._base[act])[:, None] + np.arange(S + 1)
             R = self._W[act[:, None], off]  # (Na, S + 1, nr)
             Rv = self._Wv[act, off[:, S]]
-            Y, X, held = self._physics(sel, self._X[sel], u, R)
-            self._X[sel], self._U[sel] = X, held
+            Y, X, _ = self._physics(sel, self._X[sel], u, R)
+            self._X[sel] = X
             self._k[act] = k + S
             self._steps[act] += 1
             self._finish(act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos)
