@@ -327,7 +327,10 @@ class SuspensionEnv(gym.Env):
         Y[:, nx + n + S * nr:] += self._D[:, n:]
         self._nx = nx
         ny = Y.shape[0]
-        self._E = np.vstack([X, Y] + chk_v + chk_F)
+        obs_rows = Y[self._i_obs] / self.observation_scale[:len(self._i_obs), None]
+        self._E = np.vstack([X, Y] + chk_v + chk_F + [obs_rows])
+        m = self._E.shape[0]
+        self._i_obs_rows = slice(m - len(self._i_obs), m)
         self._i_y = slice(nx, nx + ny)
         self._i_chk_v = slice(nx + ny, nx + ny + S * n)
         self._i_chk_F = slice(nx + ny + S * n, nx + ny + 2 * S * n)
@@ -348,13 +351,18 @@ class SuspensionEnv(gym.Env):
         if not all(map(math.isfinite, al)):
             raise ValueError(f"action contains NaN or inf: {action!r}")
         clipped = sum(1 for v in al if v > 1.0 or v < -1.0)
-        u = np.array([min(1.0, max(-1.0, v)) for v in al]) * self._u_lim
+        lim = self._u_lim
+        u = np.array([lim if v > 1.0 else (-lim if v < -1.0 else v * lim) for v in al])
         n, S, k = self._n, self.substeps, self._k
-        r, rvel = self._inputs(k, k + S + 1)
+        road = self._road
+        if k + S + 1 > road._k_end:
+            road._generate(k + S + 1)
+        r = road._R._buf[k:k + S + 1]
         z = self._z
-        z[:self._nx] = self._x
-        z[self._nx:self._nx + n] = u
-        z[self._nx + n:] = r.ravel()
+        nx = self._nx
+        z[:nx] = self._x
+        z[nx:nx + n] = u
+        z[nx + n:] = r.ravel()
         out = self._E @ z
         self._k = k + S
         fast = True
@@ -362,6 +370,7 @@ class SuspensionEnv(gym.Env):
             V = out[self._i_chk_v].reshape(S, n)
             F = out[self._i_chk_F].reshape(S, n)
             fast = bool((u * V <= 0.0).all() and (F * V <= 0.0).all())
+        stacked_obs = fast  # E's observation rows hold for the stacked result
         if fast:
             self._x = out[:self._nx].copy()
             self._u = u
@@ -369,11 +378,12 @@ class SuspensionEnv(gym.Env):
             if self._is_mr and any(f * v > 0.0 for f, v in zip(y[self._i_fa].tolist(),
                                                               y[self._i_vel].tolist())):
                 y = self._outputs_now(r[S])  # the lagged force would push now: drop it
+                stacked_obs = False
         else:
             self._mr_segments(u, r)
             y = self._outputs_now(r[S])
         yl = y.tolist()
-        terms = self._reward_terms(yl, rvel[S].tolist())
+        terms = self._reward_terms(yl, road._vel._buf[k + S].tolist())
         reward = -sum(self._weights[name] * val for name, val in terms.items())
         terminated, why = False, None
         if not math.isfinite(math.fsum(yl)):
@@ -386,6 +396,8 @@ class SuspensionEnv(gym.Env):
                     params=dict(self.params), actuator_force=y[self._i_fa])
         if why:
             info["termination"] = why
+        if stacked_obs and not self.preview and not self.sensor_noise:
+            return out[self._i_obs_rows].astype(np.float32), reward, terminated, truncated, info
         return self._observe(y), reward, terminated, truncated, info
 
     def _mr_segments(self, u, r):
