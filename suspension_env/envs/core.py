@@ -383,12 +383,11 @@ class SuspensionEnv(gym.Env):
             self._mr_segments(u, r)
             y = self._outputs_now(r[S])
         yl = y.tolist()
-        terms = self._reward_terms(yl, road._vel._buf[k + S].tolist())
-        reward = -sum(self._weights[name] * val for name, val in terms.items())
+        terms, reward, max_defl = self._reward_terms(yl, road._vel._buf[k + S].tolist())
         terminated, why = False, None
         if not math.isfinite(math.fsum(yl)):
             terminated, why = True, "numerical_blowup"
-        elif max(abs(yl[i]) for i in self._i_defl) > self._bump_stop:
+        elif max_defl > self._bump_stop:
             terminated, why = True, "bump_stop"
         truncated = self._k + S > self._n_phys and not terminated
         info = dict(zip(self._model.outputs, yl))
@@ -468,23 +467,30 @@ class SuspensionEnv(gym.Env):
             self._x[self._i_F] = MRDamper.delivered_force(self._x[self._i_F], v)
         return self._C @ self._x + self._D @ uin
 
-    def _reward_terms(self, yl: list, zr_vel: list) -> dict[str, float]:
-        """The reward terms from the outputs (plain floats: a handful of scalars)."""
+    def _reward_terms(self, yl: list, zr_vel: list) -> tuple[dict[str, float], float, float]:
+        """The reward terms from the outputs, the reward and the largest strut deflection
+        (plain floats: a handful of scalars is faster than numpy here)."""
         ws = self.working_space
-        travel = tire = effort = 0.0
+        travel = tire = effort = max_defl = 0.0
         for i in range(self._n):
-            ex = abs(yl[self._i_defl[i]]) - ws
-            if ex > 0.0:
-                travel += (ex / ws) ** 2
+            d = abs(yl[self._i_defl[i]])
+            max_defl = max(max_defl, d)
+            if d > ws:
+                travel += ((d - ws) / ws) ** 2
             f = (-self._kt_l[i] * yl[self._i_tire[i]]
                  + self._ct_l[i] * (zr_vel[i] - yl[self._i_zu_vel[i]]))
             tire += (f / self._static_l[i]) ** 2
             effort += (yl[self._i_fa[i]] / self._fa_scale) ** 2
-        terms = {"comfort": yl[self._i_wk] ** 2}
+        w = self._weights
+        comfort = yl[self._i_wk] ** 2
+        terms = {"comfort": comfort}
+        reward = -w["comfort"] * comfort
         for name, i in self._i_rot_named:
-            terms[name] = yl[i] ** 2
-        terms.update(travel=travel, tire=tire, effort=effort)
-        return terms
+            terms[name] = t = yl[i] ** 2
+            reward -= w[name] * t
+        terms["travel"], terms["tire"], terms["effort"] = travel, tire, effort
+        reward -= w["travel"] * travel + w["tire"] * tire + w["effort"] * effort
+        return terms, reward, max_defl
 
     def _observe(self, y):
         vals = y[self._i_obs]
