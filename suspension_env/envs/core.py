@@ -369,7 +369,7 @@ class SuspensionEnv(gym.Env):
         if self._is_mr:  # the stacked step is exact if no semi-active rule acts in it
             V = out[self._i_chk_v].reshape(S, n)
             F = out[self._i_chk_F].reshape(S, n)
-            fast = bool((u * V <= 0.0).all() and (F * V <= 0.0).all())
+            fast = bool((not any(al) or (u * V <= 0.0).all()) and (F * V <= 0.0).all())
         stacked_obs = fast  # E's observation rows hold for the stacked result
         if fast:
             self._x = out[:self._nx].copy()
@@ -385,7 +385,7 @@ class SuspensionEnv(gym.Env):
         yl = y.tolist()
         terms, reward, max_defl = self._reward_terms(yl, road._vel._buf[k + S].tolist())
         terminated, why = False, None
-        if not math.isfinite(math.fsum(yl)):
+        if not math.isfinite(sum(yl)):  # a NaN or inf anywhere makes the sum non-finite
             terminated, why = True, "numerical_blowup"
         elif max_defl > self._bump_stop:
             terminated, why = True, "bump_stop"
