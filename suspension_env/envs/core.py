@@ -282,6 +282,10 @@ class SuspensionEnv(gym.Env):
             self._Cv = self._C[self._i_vel]
             self._Dvr = self._D[self._i_vel][:, self._n:]
             assert not self._D[self._i_vel][:, :self._n].any()
+            nx, nr = self._Ad.shape[0], self._Bd.shape[1] - self._n
+            AB = np.hstack([self._Ad, self._Bd])
+            self._M_fused = np.hstack([np.vstack([AB, self._Cv @ AB]),
+                                       np.vstack([np.zeros((nx, nr)), self._Dvr])])
         self._stack()
 
     def _stack(self):
@@ -289,7 +293,7 @@ class SuspensionEnv(gym.Env):
         state after the ``S`` physics steps (exact ZOH, road and loads per physics step)
         and the outputs then; for MR dampers also the strut velocities and lag forces at
         every physics step, which show whether a semi-active rule acts within the step
-        (if one does, :meth:`_mr_segments` takes the step instead)."""
+        (if one does, :meth:`_mr_loop` takes the step instead)."""
         Ad, Bd = self._Ad, self._Bd
         nx, n, S = Ad.shape[0], self._n, self.substeps
         nr = Bd.shape[1] - n
@@ -335,7 +339,6 @@ class SuspensionEnv(gym.Env):
         self._i_chk_v = slice(nx + ny, nx + ny + S * n)
         self._i_chk_F = slice(nx + ny + S * n, nx + ny + 2 * S * n)
         self._z = np.empty(L)
-        self._segments = {}
 
     def _inputs(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
         """Road + load input rows ``r = [zr, w]`` for physics steps ``k0..k1-1`` and the
@@ -380,7 +383,7 @@ class SuspensionEnv(gym.Env):
                 y = self._outputs_now(r[S])  # the lagged force would push now: drop it
                 stacked_obs = False
         else:
-            self._mr_segments(u, r)
+            self._mr_loop(u, r)
             y = self._outputs_now(r[S])
         yl = y.tolist()
         terms, reward, max_defl = self._reward_terms(yl, road._vel._buf[k + S].tolist())
@@ -399,62 +402,27 @@ class SuspensionEnv(gym.Env):
             return out[self._i_obs_rows].astype(np.float32), reward, terminated, truncated, info
         return self._observe(y), reward, terminated, truncated, info
 
-    def _mr_segments(self, u, r):
-        """The MR control step, exact: between two instants where a semi-active rule
-        switches (a command projection changes, or a lagged force would push) the system
-        is linear, so it is propagated in one matrix product per segment, and the physics
-        step where the next switch happens is found from the same product."""
-        n, S, nx = self._n, self.substeps, self._nx
+    def _mr_loop(self, u, r):
+        """The MR control step physics step by physics step, exactly: the semi-active
+        rules are applied at every physics step (on a handful of plain floats) and one
+        product advances the state and gives the next strut velocities,
+        ``[x_j+1; v_j+1] = M [x_j; u_held; r_j; r_j+1]``."""
+        n, nx = self._n, self._nx
+        iF, M = self._i_F, self._M_fused
+        f_max = self._act_params.f_max
+        ul = [min(f_max, max(-f_max, c)) for c in u.tolist()]
         x = self._x
-        j0 = 0
-        iF, Cv, Dv = self._i_F, self._Cv, self._Dvr
-        while True:
-            v = Cv @ x + Dv @ r[j0]
-            x[iF] = MRDamper.delivered_force(x[iF], v)
-            held = MRDamper.project_command(u, v, self._act_params)
-            M = self._segment(j0)
-            m = S - j0
-            zz = np.concatenate([x, held, r[j0:].ravel()])
-            out = M @ zz
-            X = out[:m * nx].reshape(m, nx)  # x_{j0+1} .. x_S
-            V = out[m * nx:m * (nx + n)].reshape(m, n)  # v_{j0} .. v_{S-1}
-            F = out[m * (nx + n):].reshape(m, n)
-            bad = ((MRDamper.project_command(u, V, self._act_params) != held).any(axis=1)
-                   | (F * V > 0.0).any(axis=1))
-            bad[0] = False
-            if not bad.any():
-                self._x, self._u = X[-1].copy(), held
-                return
-            j1 = int(np.argmax(bad))  # first physics step (relative) where a rule switches
-            x = X[j1 - 1].copy()
-            j0 += j1
-
-    def _segment(self, j0: int) -> np.ndarray:
-        """Map ``[x_j0; u_held; r_j0 .. r_S]`` to the states after each physics step
-        ``j0+1 .. S``, the strut velocities and the lag forces at ``j0 .. S-1``."""
-        M = self._segments.get(j0)
-        if M is not None:
-            return M
-        Ad, Bd = self._Ad, self._Bd
-        nx, n, S = Ad.shape[0], self._n, self.substeps
-        nr = Bd.shape[1] - n
-        L = nx + n + (S - j0 + 1) * nr
-        X = np.zeros((nx, L))
-        X[:, :nx] = np.eye(nx)
-        xs, vs, fs = [], [], []
-        for j in range(S - j0):
-            c = nx + n + j * nr
-            v = self._Cv @ X
-            v[:, c:c + nr] += self._Dvr
-            vs.append(v)
-            fs.append(X[self._i_F])
-            X = Ad @ X
-            X[:, nx:nx + n] += Bd[:, :n]
-            X[:, c:c + nr] += Bd[:, n:]
-            xs.append(X)
-        M = np.vstack(xs + vs + fs)
-        self._segments[j0] = M
-        return M
+        v = (self._Cv @ x + self._Dvr @ r[0]).tolist()
+        held = [0.0] * n
+        for j in range(self.substeps):
+            Fl = x[iF].tolist()
+            if any(f * vi > 0.0 for f, vi in zip(Fl, v)):  # the lagged force would push
+                x[iF] = [0.0 if f * vi > 0.0 else f for f, vi in zip(Fl, v)]
+            held = [c if c * vi <= 0.0 else 0.0 for c, vi in zip(ul, v)]
+            out = M @ np.concatenate([x, held, r[j], r[j + 1]])
+            x = out[:nx]
+            v = out[nx:].tolist()
+        self._x, self._u = x.copy(), np.array(held)
 
     def _outputs_now(self, r_now=None):
         """Outputs at physics step ``k`` (``r_now``: its road/load input row)."""

@@ -159,8 +159,8 @@ class SuspensionVectorEnv(VectorEnv):
 
     def _physics(self, sel, X, u, R):
         """All physics steps of the control step for the selected cars at once (exact
-        ZOH per physics step); MR rules applied at every physics step, as the single env's
-        segments do."""
+        ZOH per physics step); MR rules applied at every physics step, as in the single
+        env."""
         c0 = self.cars[0]
         n, S, nx = c0._n, c0.substeps, c0._nx
         M, C, D = self._M[sel], self._C[sel], self._D[sel]
