@@ -9,7 +9,7 @@ from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import suspension_env  # noqa: F401  (registers the ids)
+import suspension_env  # registers the ids
 from suspension_env.envs import ENV_SPECS
 from suspension_env.physics import get_parameter_set, simulate
 from suspension_env.physics.loads import braking
@@ -328,3 +328,21 @@ def test_docstring_example_runs():
     exec(compile(code, "SuspensionEnv docstring", "exec"), scope)
     assert scope["obs"].shape == scope["env"].observation_space.shape
     assert scope["info"]["params"]["M"] == 600
+
+
+def test_reset_options_switch_the_road_and_register_envs_works():
+    gym.register_envs(suspension_env)
+    env = gym.make("QuarterCarSharp-v0", road="flat")
+    env.reset(seed=0)
+    assert np.abs(env.unwrapped.road_signal()[1]).max() == 0.0
+    env.reset(seed=0, options={"road": "bump"})
+    z = env.unwrapped.road_signal()[1][0]
+    assert z.max() == pytest.approx(0.03, rel=1e-3)  # seed 000's 30 mm bump
+    env.reset(seed=0, options={"road": "iso:E"})
+    z_e = env.unwrapped.road_signal()[1][0]
+    env.reset(seed=0, options={"road": "iso:A"})
+    z_a = env.unwrapped.road_signal()[1][0]
+    # four classes apart: Gd x 4**4, so the same random stream scaled by 16
+    assert np.std(z_e) / np.std(z_a) == pytest.approx(16.0, rel=1e-9)
+    with pytest.raises(ValueError, match="unknown road"):
+        env.reset(options={"road": "cobbles"})
