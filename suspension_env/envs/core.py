@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import gymnasium as gym
@@ -177,6 +178,7 @@ class SuspensionEnv(gym.Env):
                                             (len(self.observation_names),), np.float32)
         self._root = None
         self._model = None
+        self._nominal_values = self.pset.values()
 
     # ------------------------------------------------------------------ public API
     @property
@@ -224,9 +226,9 @@ class SuspensionEnv(gym.Env):
                              "'params', 'road', 'load'")
         if seed is not None or self._root is None:
             self._root = np.random.SeedSequence(int(self.np_random.integers(0, 2**63)))
-        # one child per episode, split into parameter, road and noise streams: episode k
-        # does not depend on how many random numbers the earlier ones used
-        ss_params, ss_road, ss_noise = self._root.spawn(1)[0].spawn(3)
+        # three children per episode: parameter, road and noise streams; episode k does
+        # not depend on how many random numbers the earlier ones used
+        ss_params, ss_road, ss_noise = self._root.spawn(3)
         self._noise_rng = np.random.Generator(np.random.PCG64(ss_noise))
         values = (self.pset.sample(np.random.Generator(np.random.PCG64(ss_params)))
                   if self.randomize else {})
@@ -234,7 +236,7 @@ class SuspensionEnv(gym.Env):
         if not isinstance(pinned, dict):
             raise ValueError(f"options['params'] must be a dict, got {pinned!r}")
         values = {**values, **pinned}
-        self.params = {**self.pset.values(), **values}
+        self.params = {**self._nominal_values, **values}
         if "road" in options:
             spec = parse_road(options["road"])
             self._check_road_speed(spec)
@@ -288,6 +290,12 @@ class SuspensionEnv(gym.Env):
                                        np.vstack([np.zeros((nx, nr)), self._Dvr])])
         self._stack()
 
+    @staticmethod
+    @functools.lru_cache(maxsize=8)
+    def _toeplitz_index(S: int):
+        d = np.arange(S)[:, None] - np.arange(S + 1)[None, :]
+        return np.clip(d, 0, S), (d >= 0)[:, :, None, None]
+
     def _stack(self):
         """One matrix ``E`` for a whole control step: ``E @ [x; u; r_k .. r_k+S]`` gives the
         state after the ``S`` physics steps (exact ZOH, road and loads per physics step)
@@ -319,8 +327,8 @@ class SuspensionEnv(gym.Env):
                 # block lower-triangular Toeplitz over the road slots: slot i of row j
                 # holds Cm Q[j-1-i] (i < j) or Dm (i = j)
                 W = np.concatenate([Dm[None], Cm @ Q])  # W[d] for d = j - i
-                d = np.arange(S)[:, None] - np.arange(S + 1)[None, :]
-                T = np.where((d >= 0)[:, :, None, None], W[np.clip(d, 0, S)], 0.0)
+                d, lower = self._toeplitz_index(S)
+                T = np.where(lower, W[d], 0.0)
                 blk = np.zeros((S, n, L))
                 blk[:, :, :nx] = Cm @ P[:S]
                 blk[:, :, nx:nx + n] = Cm @ G[:S]

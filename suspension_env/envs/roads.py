@@ -28,6 +28,8 @@ from ..physics.road import (
     Step,
     iso8608_gd0,
     seed000_bump,
+    shaping_filter_variance,
+    wheel_layout,
 )
 
 #: constant left/right coherence of the envs' ISO roads (full cars); the isotropic
@@ -128,7 +130,6 @@ class RoadStream:
 
     def __init__(self, spec: RoadSpec, plant, speed: float, dt: float,
                  rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = ()):
-        from ..physics.road import shaping_filter_variance, wheel_layout
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
         self.rng = rng
         self.load, self.load_channels = load, tuple(load_channels)
