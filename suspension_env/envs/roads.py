@@ -28,7 +28,7 @@ from ..physics.road import (
     Step,
     iso8608_gd0,
     seed000_bump,
-    shaping_filter_variance,
+    shaping_filter_step,
     wheel_layout,
 )
 
@@ -144,9 +144,7 @@ class RoadStream:
             gd0 = iso8608_gd0(spec.road_class)
             n00 = 0.011
             self._dx = self.speed * self.dt
-            self._a = math.exp(-2 * math.pi * n00 * self._dx)
-            self._sigma = math.sqrt(shaping_filter_variance(gd0, n00))
-            self._q = self._sigma * math.sqrt(1 - self._a**2)
+            self._a, self._q, self._sigma = shaping_filter_step(gd0, n00, self._dx)
             self.n_tracks = 2 if max(self.wheel_track) > 0 else 1
             lag = np.asarray(self.offsets) / self._dx
             self._back = int(math.ceil(lag.max())) + 1  # track samples behind the car

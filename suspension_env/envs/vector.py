@@ -18,6 +18,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..physics.actuators import MRDamper
 from .core import SuspensionEnv
 
 
@@ -103,14 +104,7 @@ class SuspensionVectorEnv(VectorEnv):
         for the whole control step."""
         if not car._is_mr:
             return car._E[:car._nx + len(car._model.outputs)]
-        n = car._n
-        Ad, Bd, Cv, Dv = car._Ad, car._Bd, car._Cv, car._Dvr
-        nx, nr = Ad.shape[0], Bd.shape[1] - n
-        M = np.zeros((nx + n, nx + n + 2 * nr))
-        M[:nx, :nx + n + nr] = np.hstack([Ad, Bd])
-        M[nx:, :nx + n + nr] = Cv @ M[:nx, :nx + n + nr]
-        M[nx:, nx + n + nr:] = Dv
-        return M
+        return car._M_fused
 
     def _refill(self, i: int):
         k = int(self._k[i])
@@ -169,19 +163,16 @@ class SuspensionVectorEnv(VectorEnv):
             out = np.matmul(M, Z[:, :, None])[:, :, 0]
             return out[:, nx:], out[:, :nx], u
         iF, iv = c0._i_F, c0._i_vel
-        f_max = c0._act_params.f_max
-        uc = np.clip(u, -f_max, f_max)
+        p = c0._act_params
         v = (np.matmul(C[:, iv], X[:, :, None]) + np.matmul(D[:, iv, n:], R[:, 0, :, None]))[
             :, :, 0]
         for j in range(S):
-            F = X[:, iF]
-            X[:, iF] = np.where(F * v <= 0.0, F, 0.0)
-            held = np.where(uc * v <= 0.0, uc, 0.0)
+            X[:, iF] = MRDamper.delivered_force(X[:, iF], v)
+            held = MRDamper.project_command(u, v, p)
             out = np.matmul(M, np.concatenate([X, held, R[:, j], R[:, j + 1]], axis=1)[
                 :, :, None])[:, :, 0]
             X, v = out[:, :nx], out[:, nx:]
-        F = X[:, iF]
-        X[:, iF] = np.where(F * v <= 0.0, F, 0.0)
+        X[:, iF] = MRDamper.delivered_force(X[:, iF], v)
         uin = np.concatenate([held, R[:, S]], axis=1)[:, :, None]
         Y = (np.matmul(C, X[:, :, None]) + np.matmul(D, uin))[:, :, 0]
         return Y, X, held

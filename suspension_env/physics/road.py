@@ -488,6 +488,15 @@ def shaping_filter_variance(gd0: float, n00: float) -> float:
     return math.pi * N0**2 * gd0 / (2.0 * n00)
 
 
+def shaping_filter_step(gd0: float, n00: float, dx: float) -> tuple[float, float, float]:
+    """Exact discretisation of the shaping filter over ``dx`` [m]: ``(a, q, sigma)`` with
+    ``z[k+1] = a z[k] + q xi[k]``, ``a = exp(-2 pi n00 dx)``, ``q = sigma sqrt(1 - a^2)``
+    and ``sigma^2`` the stationary variance (:func:`shaping_filter_variance`)."""
+    a = math.exp(-2 * math.pi * n00 * dx)
+    sigma = math.sqrt(shaping_filter_variance(gd0, n00))
+    return a, sigma * math.sqrt(1.0 - a * a), sigma
+
+
 def shaping_filter_psd(n, gd0: float, n00: float) -> np.ndarray:
     """One-sided PSD [m^3] of the shaping-filter road at ``n`` [cycles/m]."""
     n = np.asarray(n, dtype=float)
@@ -523,9 +532,7 @@ def shaping_filter_road(rng: np.random.Generator, length: float, dx: float,
         raise ValueError(f"tracks must be 1 or 2, got {tracks!r}")
     n = int(math.ceil(length / dx)) + 1
     x = np.arange(n) * dx
-    a = math.exp(-2 * math.pi * n00 * dx)
-    sigma = math.sqrt(shaping_filter_variance(g, n00))
-    q = sigma * math.sqrt(1.0 - a * a)
+    a, q, sigma = shaping_filter_step(g, n00, dx)
 
     def one():
         xi = rng.standard_normal(n)
