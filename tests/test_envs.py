@@ -216,8 +216,8 @@ def test_linear_model_named_signals():
 
 @pytest.mark.parametrize("env_id", ["HalfCarMR-v0", "FullCarMR-v0"])
 def test_mr_stepping_equals_physics_step_by_step_reference(env_id):
-    """The stacked / segmented MR step against the plain loop: project the lag force and
-    the command at every physics step, then one exact ZOH step."""
+    """The compiled MR step against the plain numpy loop: project the lag force and the
+    command at every physics step, then one exact ZOH step."""
     from suspension_env.physics import MRDamper
     env = gym.make(env_id, road="iso:D")
     env.reset(seed=8)
@@ -292,8 +292,10 @@ def test_vector_env_equals_single_envs(env_id, extra):
                 o, r, t, tr, _ = e.step(acts[i])
             pending[i] = t or tr
             ends += pending[i]
-            assert np.allclose(vo[i], o, rtol=1e-8, atol=1e-7)
-            assert vr[i] == pytest.approx(r, rel=1e-8, abs=1e-10)
+            # one compiled kernel steps a car in both: bit-identical states and outputs
+            assert np.array_equal(vo[i], o)
+            assert np.array_equal(venv.unwrapped._X[i], e.unwrapped._x)
+            assert vr[i] == pytest.approx(r, rel=1e-12, abs=1e-15)
             assert (vt[i], vtr[i]) == (t, tr)
     assert ends >= N  # every car ended an episode (the time limit) and was reset
     venv.close()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 
 import gymnasium as gym
@@ -15,6 +14,7 @@ from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
 from ..physics.model import LinearModel, build_linear_model
+from ._kernels import car_step
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
 from .roads import RoadStream, parse_road
@@ -278,75 +278,27 @@ class SuspensionEnv(gym.Env):
         self._kt_l, self._ct_l = mech.kt.tolist(), mech.ct.tolist()
         self._u_lim = self.actuator.command_limit(act)
         self._is_mr = isinstance(self.actuator, MRDamper)
+        nx, n = self._Ad.shape[0], self._n
+        AB = np.hstack([self._Ad, self._Bd])  # x_j+1 = AB [x_j; u; r_j]
         if self._is_mr:
-            self._i_F = [aug.states.index(f"F{i + 1}") for i in range(self._n)]
-            # strut velocity: the damper command has no direct term in it
-            self._Cv = self._C[self._i_vel]
-            self._Dvr = self._D[self._i_vel][:, self._n:]
-            assert not self._D[self._i_vel][:, :self._n].any()
-            nx, nr = self._Ad.shape[0], self._Bd.shape[1] - self._n
-            AB = np.hstack([self._Ad, self._Bd])
-            self._M_fused = np.hstack([np.vstack([AB, self._Cv @ AB]),
-                                       np.vstack([np.zeros((nx, nr)), self._Dvr])])
-        self._stack()
-
-    @staticmethod
-    @functools.lru_cache(maxsize=8)
-    def _toeplitz_index(S: int):
-        d = np.arange(S)[:, None] - np.arange(S + 1)[None, :]
-        return np.clip(d, 0, S), (d >= 0)[:, :, None, None]
-
-    def _stack(self):
-        """One matrix ``E`` for a whole control step: ``E @ [x; u; r_k .. r_k+S]`` gives the
-        state after the ``S`` physics steps (exact ZOH, road and loads per physics step)
-        and the outputs then; for MR dampers also the strut velocities and lag forces at
-        every physics step, which show whether a semi-active rule acts within the step
-        (if one does, :meth:`_mr_loop` takes the step instead)."""
-        Ad, Bd = self._Ad, self._Bd
-        nx, n, S = Ad.shape[0], self._n, self.substeps
-        nr = Bd.shape[1] - n
-        Bu, Br = Bd[:, :n], Bd[:, n:]
-        L = nx + n + (S + 1) * nr
-        # x_j = Ad^j x_0 + G_j u + sum_{i<j} Ad^(j-1-i) Br r_i, G_j = sum_{i<j} Ad^i Bu
-        P = [np.eye(nx)]
-        for _ in range(S):
-            P.append(Ad @ P[-1])
-        P = np.array(P)  # (S+1, nx, nx)
-        Q = P[:S] @ Br  # Q[m] = Ad^m Br
-        G = np.concatenate([np.zeros((1, nx, n)), np.cumsum(P[:S] @ Bu, axis=0)])
-        X = np.zeros((nx, L))
-        X[:, :nx] = P[S]
-        X[:, nx:nx + n] = G[S]
-        X[:, nx + n:nx + n + S * nr] = Q[::-1].transpose(1, 0, 2).reshape(nx, S * nr)
-        chk_v, chk_F = [], []
-        if self._is_mr:  # strut velocities and lag forces at every physics step 0..S-1
-            Cv, Dvr = self._C[self._i_vel], self._D[self._i_vel][:, n:]
-            sel = np.zeros((n, nx))
-            sel[np.arange(n), self._i_F] = 1.0
-            for Cm, Dm, out in ((Cv, Dvr, chk_v), (sel, np.zeros((n, nr)), chk_F)):
-                # block lower-triangular Toeplitz over the road slots: slot i of row j
-                # holds Cm Q[j-1-i] (i < j) or Dm (i = j)
-                W = np.concatenate([Dm[None], Cm @ Q])  # W[d] for d = j - i
-                d, lower = self._toeplitz_index(S)
-                T = np.where(lower, W[d], 0.0)
-                blk = np.zeros((S, n, L))
-                blk[:, :, :nx] = Cm @ P[:S]
-                blk[:, :, nx:nx + n] = Cm @ G[:S]
-                blk[:, :, nx + n:] = T.transpose(0, 2, 1, 3).reshape(S, n, (S + 1) * nr)
-                out.append(blk.reshape(S * n, L))
-        Y = self._C @ X  # outputs after the step, with the inputs of its last instant
-        Y[:, nx:nx + n] += self._D[:, :n]
-        Y[:, nx + n + S * nr:] += self._D[:, n:]
+            # [x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1], v the strut velocities (the
+            # damper command has no direct term in them)
+            self._i_F = np.array([aug.states.index(f"F{i + 1}") for i in range(n)])
+            Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
+            assert not Dv[:, :n].any()
+            nr = self._Bd.shape[1] - n
+            M = np.hstack([np.vstack([AB, Cv @ AB]),
+                           np.vstack([np.zeros((nx, nr)), Dv[:, n:]])])
+        else:
+            self._i_F = np.zeros(0, dtype=np.int64)
+            M = AB
+        # transposed and contiguous for the kernel (see _kernels)
+        self._MT = np.ascontiguousarray(M.T)
+        self._CT = np.ascontiguousarray(self._C.T)
+        self._DT = np.ascontiguousarray(self._D.T)
+        self._i_v = np.array(self._i_vel, dtype=np.int64)
         self._nx = nx
-        ny = Y.shape[0]
-        obs_rows = Y[self._i_obs] / self.observation_scale[:len(self._i_obs), None]
-        self._E = np.vstack([X, Y] + chk_v + chk_F + [obs_rows])
-        m = self._E.shape[0]
-        self._i_obs_rows = slice(m - len(self._i_obs), m)
-        self._i_y = slice(nx, nx + ny)
-        self._i_chk_v = slice(nx + ny, nx + ny + S * n)
-        self._i_chk_F = slice(nx + ny + S * n, nx + ny + 2 * S * n)
-        self._z = np.empty(L)
+        self._y = np.empty(self._C.shape[0])
 
     def _inputs(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
         """Road + load input rows ``r = [zr, w]`` for physics steps ``k0..k1-1`` and the
@@ -364,35 +316,15 @@ class SuspensionEnv(gym.Env):
         clipped = sum(1 for v in al if v > 1.0 or v < -1.0)
         lim = self._u_lim
         u = np.array([lim if v > 1.0 else (-lim if v < -1.0 else v * lim) for v in al])
-        n, S, k = self._n, self.substeps, self._k
+        S, k = self.substeps, self._k
         road = self._road
         if k + S + 1 > road._k_end:
             road._generate(k + S + 1)
-        r = road._R._buf[k:k + S + 1]
-        z = self._z
-        nx = self._nx
-        z[:nx] = self._x
-        z[nx:nx + n] = u
-        z[nx + n:] = r.ravel()
-        out = self._E @ z
+        y, held = self._y, u.copy()
+        car_step(self._x, u, road._R._buf, k, S, self._MT, self._CT, self._DT, self._i_F,
+                 self._i_v, self._is_mr, y, held)
         self._k = k + S
-        fast = True
-        if self._is_mr:  # the stacked step is exact if no semi-active rule acts in it
-            V = out[self._i_chk_v].reshape(S, n)
-            F = out[self._i_chk_F].reshape(S, n)
-            fast = bool((not any(al) or (u * V <= 0.0).all()) and (F * V <= 0.0).all())
-        stacked_obs = fast  # E's observation rows hold for the stacked result
-        if fast:
-            self._x = out[:self._nx].copy()
-            self._u = u
-            y = out[self._i_y]
-            if self._is_mr and any(f * v > 0.0 for f, v in zip(y[self._i_fa].tolist(),
-                                                              y[self._i_vel].tolist())):
-                y = self._outputs_now(r[S])  # the lagged force would push now: drop it
-                stacked_obs = False
-        else:
-            self._mr_loop(u, r)
-            y = self._outputs_now(r[S])
+        self._u = held
         yl = y.tolist()
         terms, reward, max_defl = self._reward_terms(yl, road._vel._buf[k + S].tolist())
         terminated, why = False, None
@@ -406,31 +338,7 @@ class SuspensionEnv(gym.Env):
                     params=dict(self.params), actuator_force=y[self._i_fa])
         if why:
             info["termination"] = why
-        if stacked_obs and not self.preview and not self.sensor_noise:
-            return out[self._i_obs_rows].astype(np.float32), reward, terminated, truncated, info
         return self._observe(y), reward, terminated, truncated, info
-
-    def _mr_loop(self, u, r):
-        """The MR control step physics step by physics step, exactly: the semi-active
-        rules are applied at every physics step (on a handful of plain floats) and one
-        product advances the state and gives the next strut velocities,
-        ``[x_j+1; v_j+1] = M [x_j; u_held; r_j; r_j+1]``."""
-        n, nx = self._n, self._nx
-        iF, M = self._i_F, self._M_fused
-        f_max = self._act_params.f_max
-        ul = [min(f_max, max(-f_max, c)) for c in u.tolist()]
-        x = self._x
-        v = (self._Cv @ x + self._Dvr @ r[0]).tolist()
-        held = [0.0] * n
-        for j in range(self.substeps):
-            Fl = x[iF].tolist()
-            if any(f * vi > 0.0 for f, vi in zip(Fl, v)):  # the lagged force would push
-                x[iF] = [0.0 if f * vi > 0.0 else f for f, vi in zip(Fl, v)]
-            held = [c if c * vi <= 0.0 else 0.0 for c, vi in zip(ul, v)]
-            out = M @ np.concatenate([x, held, r[j], r[j + 1]])
-            x = out[:nx]
-            v = out[nx:].tolist()
-        self._x, self._u = x.copy(), np.array(held)
 
     def _outputs_now(self, r_now=None):
         """Outputs at physics step ``k`` (``r_now``: its road/load input row)."""

@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ..physics.actuators import MRDamper
+from ._kernels import cars_step
 from .core import SuspensionEnv
 
 
@@ -27,6 +27,7 @@ class SuspensionVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP,  # noqa: RUF012 (gymnasium API)
                 "render_modes": []}
+    WINDOW_STEPS = 32  #: control steps of road rows held per car between refills
 
     def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1,
                  max_episode_steps: int | None = None, **kwargs):
@@ -66,21 +67,24 @@ class SuspensionVectorEnv(VectorEnv):
             obs.append(o)
             infos = self._add_info(infos, info, i)
         c = self.cars
-        self._mr = c[0]._is_mr
-        self._M = np.stack([self._step_matrix(x) for x in c])
-        self._C = np.stack([x._C for x in c])
-        self._D = np.stack([x._D for x in c])
+        c0 = c[0]
+        self._mr = c0._is_mr
+        self._MT = np.stack([x._MT for x in c])
+        self._CT = np.stack([x._CT for x in c])
+        self._DT = np.stack([x._DT for x in c])
         self._X = np.stack([x._x for x in c])
-        self._k = np.array([x._k for x in c])
+        self._Y = np.zeros((self.num_envs, c0._CT.shape[1]))
+        self._H = np.zeros((self.num_envs, c0._n))
+        self._k = np.array([x._k for x in c], dtype=np.int64)
         self._per_car = np.array([[*x._kt_l, *x._ct_l, *x._static_l, x._u_lim] for x in c])
         # road windows: rows [base, base + Wlen) of every car's input stream, refilled from
         # the car's own stream when a step would run past them
-        S = c[0].substeps
-        self._Wlen = 16 * S + 1
-        r0, v0 = c[0]._road.rows(0, 1)
+        S = c0.substeps
+        self._Wlen = self.WINDOW_STEPS * S + 1
+        r0, v0 = c0._road.rows(0, 1)
         self._W = np.zeros((self.num_envs, self._Wlen, r0.shape[1]))
         self._Wv = np.zeros((self.num_envs, self._Wlen, v0.shape[1]))
-        self._base = np.zeros(self.num_envs, dtype=int)
+        self._base = np.zeros(self.num_envs, dtype=np.int64)
         for i in range(self.num_envs):
             self._refill(i)
         self._autoreset[:] = False
@@ -90,21 +94,12 @@ class SuspensionVectorEnv(VectorEnv):
     def _reset_car(self, i: int):
         car = self.cars[i]
         o, info = car.reset()
-        self._M[i] = self._step_matrix(car)
-        self._C[i], self._D[i] = car._C, car._D
+        self._MT[i], self._CT[i], self._DT[i] = car._MT, car._CT, car._DT
         self._X[i], self._k[i] = car._x, car._k
         self._per_car[i] = [*car._kt_l, *car._ct_l, *car._static_l, car._u_lim]
         self._steps[i] = 0
         self._refill(i)
         return o, info
-
-    def _step_matrix(self, car) -> np.ndarray:
-        """Per car: MR, ``[x_j+1; v_j+1] = M [x_j; u_held; r_j; r_j+1]`` (one physics step
-        and the next strut velocities at once); otherwise the single env's stacked matrix
-        for the whole control step."""
-        if not car._is_mr:
-            return car._E[:car._nx + len(car._model.outputs)]
-        return car._M_fused
 
     def _refill(self, i: int):
         k = int(self._k[i])
@@ -135,47 +130,21 @@ class SuspensionVectorEnv(VectorEnv):
         if act.size:
             everyone = act.size == N
             sel = slice(None) if everyone else act
-            clipped = np.count_nonzero(np.abs(a[act]) > 1.0, axis=1)
-            u = np.clip(a[act], -1.0, 1.0) * self._per_car[sel, -1:]
-            k = self._k[act]
-            for i in act[k + S + 1 > self._base[act] + self._Wlen]:
+            clipped = np.count_nonzero(np.abs(a[sel]) > 1.0, axis=1)
+            U = np.clip(a, -1.0, 1.0) * self._per_car[:, -1:]
+            k = self._k[sel]
+            for i in act[k + S + 1 > self._base[sel] + self._Wlen]:
                 self._refill(i)
-            off = (k - self._base[act])[:, None] + np.arange(S + 1)
-            R = self._W[act[:, None], off]  # (Na, S + 1, nr)
-            Rv = self._Wv[act, off[:, S]]
-            Y, X, _ = self._physics(sel, self._X[sel], u, R)
-            self._X[sel] = X
-            self._k[act] = k + S
-            self._steps[act] += 1
+            K0 = self._k - self._base
+            cars_step(self._X, U, self._W, K0, S, self._MT, self._CT, self._DT, c0._i_F,
+                      c0._i_v, self._mr, self._Y, self._H, act)
+            Rv = self._Wv[act, K0[act] + S]
+            self._k[sel] = k + S
+            self._steps[sel] += 1
+            Y = self._Y if everyone else self._Y[act]
             self._finish(act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos)
         self._autoreset[:] = term | trunc
         return obs, rewards, term, trunc, infos
-
-    def _physics(self, sel, X, u, R):
-        """All physics steps of the control step for the selected cars at once (exact
-        ZOH per physics step); MR rules applied at every physics step, as in the single
-        env."""
-        c0 = self.cars[0]
-        n, S, nx = c0._n, c0.substeps, c0._nx
-        M, C, D = self._M[sel], self._C[sel], self._D[sel]
-        if not self._mr:
-            Z = np.concatenate([X, u, R.reshape(R.shape[0], -1)], axis=1)
-            out = np.matmul(M, Z[:, :, None])[:, :, 0]
-            return out[:, nx:], out[:, :nx], u
-        iF, iv = c0._i_F, c0._i_vel
-        p = c0._act_params
-        v = (np.matmul(C[:, iv], X[:, :, None]) + np.matmul(D[:, iv, n:], R[:, 0, :, None]))[
-            :, :, 0]
-        for j in range(S):
-            X[:, iF] = MRDamper.delivered_force(X[:, iF], v)
-            held = MRDamper.project_command(u, v, p)
-            out = np.matmul(M, np.concatenate([X, held, R[:, j], R[:, j + 1]], axis=1)[
-                :, :, None])[:, :, 0]
-            X, v = out[:, :nx], out[:, nx:]
-        X[:, iF] = MRDamper.delivered_force(X[:, iF], v)
-        uin = np.concatenate([held, R[:, S]], axis=1)[:, :, None]
-        Y = (np.matmul(C, X[:, :, None]) + np.matmul(D, uin))[:, :, 0]
-        return Y, X, held
 
     def _finish(self, act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos):
         c0 = self.cars[0]
@@ -214,14 +183,21 @@ class SuspensionVectorEnv(VectorEnv):
         mask = np.zeros(self.num_envs, dtype=bool)
         mask[act] = True
 
+        everyone = act.size == self.num_envs
+
         def put(key, values, dtype=float):
+            if everyone:  # a fresh array of every car: no masking needed
+                infos[key] = values
+                infos["_" + key] = mask
+                return
             arr = np.zeros(self.num_envs, dtype=dtype) if key not in infos else infos[key]
             arr[act] = values
             infos[key] = arr
             infos["_" + key] = mask | infos.get("_" + key, np.zeros(self.num_envs, bool))
 
+        Yc = Y.T.copy()  # (the kernel's output buffer is reused next step)
         for j, name in enumerate(c0._model.outputs):
-            put(name, Y[:, j])
+            put(name, Yc[j])
         infos["reward_terms"] = {key: _masked(self.num_envs, act, val)
                                  for key, val in terms.items()}
         infos["_reward_terms"] = mask.copy()
