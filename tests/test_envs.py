@@ -203,6 +203,53 @@ def test_out_of_range_actions_clipped_and_counted():
     assert env.step(np.array([0.5]))[4]["action_clipped"] == 0
 
 
+@pytest.mark.parametrize("env_id", IDS)
+def test_reward_terms_from_the_physical_signals(env_id):
+    """Every reward term recomputed from the step's physical signals in ``info`` by the
+    definitions of RewardWeights, the reward their weighted sum, the observation the
+    scaled signals; on a class F road at speed with full actions, so the travel term acts."""
+    from suspension_env.envs import RewardWeights
+    from suspension_env.physics.metrics import static_tire_loads
+    from suspension_env.physics.model import mechanics
+    w = RewardWeights(comfort=1.3, pitch=0.7, roll=0.2, travel=50.0, tire=2.0, effort=0.1)
+    env = gym.make(env_id, road="iso:F", speed=25.0, reward_weights=w)
+    env.reset(seed=5)
+    uw = env.unwrapped
+    n, ws = uw._n, uw.working_space
+    mech = mechanics(uw._plant)
+    static = static_tire_loads(uw._plant)
+    fa_max = uw._fa_scale
+    rng = np.random.default_rng(2)
+    travel_seen = 0.0
+    for _ in range(250):
+        k = uw._k
+        obs, r, term, trunc, info = env.step(rng.choice([-1.0, 1.0], n))
+        zr_vel = uw._road.rows(k + uw.substeps, k + uw.substeps + 1)[1][0]
+        defl = np.array([info[f"defl{i + 1}"] for i in range(n)])
+        f_dyn = np.array([-mech.kt[i] * info[f"tire{i + 1}"]
+                          + mech.ct[i] * (zr_vel[i] - info[f"zu{i + 1}_vel"])
+                          for i in range(n)])
+        want = {"comfort": info["z_acc_wk"] ** 2,
+                "travel": np.sum((np.maximum(np.abs(defl) - ws, 0.0) / ws) ** 2),
+                "tire": np.sum((f_dyn / static) ** 2),
+                "effort": sum((info[f"Fa{i + 1}"] / fa_max) ** 2 for i in range(n))}
+        for d in ("pitch", "roll"):
+            if d in uw._body:
+                want[d] = info[f"{d}_acc"] ** 2
+        terms = info["reward_terms"]
+        assert set(terms) == set(want)
+        for key, val in want.items():
+            assert terms[key] == pytest.approx(val, rel=1e-12, abs=1e-300)
+        assert r == pytest.approx(-sum(getattr(w, key) * v for key, v in want.items()),
+                                  rel=1e-12)
+        sig = np.array([info[s] for s in uw.observation_names])
+        assert np.array_equal(obs, (sig / uw.observation_scale).astype(np.float32))
+        travel_seen += terms["travel"]
+        if term or trunc:
+            break
+    assert travel_seen > 0.0
+
+
 def test_linear_model_named_signals():
     env = gym.make("FullCarSharp-v0")
     sys_ = env.unwrapped.linear_model()

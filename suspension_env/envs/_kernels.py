@@ -22,13 +22,58 @@ made an MR step 10-30x slower than its arithmetic.  numba runs the loop at the s
 the arithmetic and the vector env runs its cars in parallel (``prange``).  Matrices are
 stored transposed (``MT[col, row]``) so the inner loops run over contiguous rows (LLVM
 vectorises them; no ``fastmath``, so every sum is evaluated in one fixed order and a
-car gives bit-identical trajectories in the single and in the vector env).
+car gives bit-identical trajectories in the single and in the vector env).  The
+kernel also maps the action to the command (clip, count), computes the reward terms of
+:class:`~suspension_env.envs.rewards.RewardWeights` and the scaled observation, so that
+the single and the vector env share one definition of each.
+
+Data of a car (built by :func:`pack`): ``P`` float64, per car (parameters change per
+episode)::
+
+    P = [MT (nz x nm) | CT (nx x ny) | DT ((n + nr) x ny) | u_lim | kt (n) | ct (n)
+         | static tyre loads (n)]
+
+``L`` int64, the layout shared by all cars of an env (see :data:`_HEAD`) and ``K``
+float64, the constants shared by all cars (working space, force scale, reward weights,
+observation scales).  ``out`` receives ``[reward, max |defl|, terms..., obs...]``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
+
+# L = [nx, n, nr, ny, mr, n_rot, n_obs, i_wk, iF(n), iv(n), i_defl(n), i_tire(n),
+#      i_zu_vel(n), i_fa(n), i_rot(n_rot), i_obs(n_obs)]
+_HEAD = 8
+# K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, w_rot(n_rot), scale(n_obs)]
+_KHEAD = 6
+
+
+def pack(MT, CT, DT, u_lim, kt, ct, static) -> np.ndarray:
+    """The per-car float block ``P`` (see the module docstring)."""
+    return np.concatenate([MT.ravel(), CT.ravel(), DT.ravel(), [u_lim], kt, ct, static])
+
+
+def layout(nx, n, nr, ny, mr, i_wk, iF, iv, i_defl, i_tire, i_zu_vel, i_fa, i_rot,
+           i_obs) -> np.ndarray:
+    """The shared int layout ``L``."""
+    head = [nx, n, nr, ny, int(mr), len(i_rot), len(i_obs), i_wk]
+    iF = list(iF) if mr else [0] * n
+    iv = list(iv) if mr else [0] * n
+    return np.array(head + iF + iv + list(i_defl) + list(i_tire) + list(i_zu_vel)
+                    + list(i_fa) + list(i_rot) + list(i_obs), dtype=np.int64)
+
+
+def constants(ws, fa_scale, weights: dict, rot_names, scales) -> np.ndarray:
+    """The shared float constants ``K``."""
+    w = [weights[k] for k in ("comfort", "travel", "tire", "effort")]
+    return np.array([ws, fa_scale, *w, *[weights[r] for r in rot_names], *scales], float)
+
+
+def n_out(L) -> int:
+    """Length of ``out``: reward, max deflection, the 4 + n_rot terms, the observation."""
+    return 2 + 4 + int(L[5]) + int(L[6])
 
 
 @njit(cache=True, inline="always")
@@ -44,36 +89,64 @@ def _matvec_t(MT, z, out):
 
 
 @njit(cache=True, inline="always")
-def _car_step(x, u, W, k0, S, MT, CT, DT, iF, iv, mr, y, held, z, nxt):
-    """One control step of one car, in place.
+def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt):
+    """One control step of one car, in place; returns the number of clipped action
+    entries, or -1 (and changes nothing) if the action is not finite.
 
-    ``x`` (nx,) state, advanced; ``u`` (n,) commands within their bounds; ``W``
-    (rows, nr) input rows, ``W[k0 .. k0 + S]`` used; ``MT`` the transposed physics-step
-    matrix, (nx + n + nr, nx), or for MR (nx + n + 2 nr, nx + n); ``CT`` (nx, ny), ``DT``
-    (n + nr, ny) transposed output matrices; ``iF``, ``iv``: lag-force states and
-    strut-velocity outputs (MR); ``y`` (ny,) outputs, written; ``held`` (n,) command
-    held in the last physics step, written; ``z``, ``nxt``: scratch of MT's two sizes.
+    ``x`` (nx,) state, advanced; ``a`` (n,) action in [-1, 1] (clipped); ``W`` input
+    rows (road heights, loads), ``W[k0 .. k0 + S]`` used; ``Wv`` road velocities, row
+    ``k0 + S`` used; ``P``, ``L``, ``K`` see the module docstring; ``y`` (ny,) outputs,
+    ``held`` (n,) command held in the last physics step, ``out`` reward / terms /
+    observation, all written; ``z``, ``nxt`` scratch.
     """
-    nx = x.shape[0]
-    n = u.shape[0]
-    nr = W.shape[1]
+    nx, n, nr, ny = L[0], L[1], L[2], L[3]
+    mr = L[4] != 0
+    n_rot, n_obs, i_wk = L[5], L[6], L[7]
+    o_iF, o_iv = _HEAD, _HEAD + n
+    o_defl, o_tire, o_zuv, o_fa = _HEAD + 2 * n, _HEAD + 3 * n, _HEAD + 4 * n, _HEAD + 5 * n
+    o_rot = _HEAD + 6 * n
+    o_obs = o_rot + n_rot
+    nz = nx + n + (2 * nr if mr else nr)
+    nm = nx + n if mr else nx
+    p0 = nz * nm
+    p1 = p0 + nx * ny
+    p2 = p1 + (n + nr) * ny
+    MT = P[:p0].reshape((nz, nm))
+    CT = P[p0:p1].reshape((nx, ny))
+    DT = P[p1:p2].reshape((n + nr, ny))
+    u_lim = P[p2]
+    kt, ct, static = P[p2 + 1:p2 + 1 + n], P[p2 + 1 + n:p2 + 1 + 2 * n], P[p2 + 1 + 2 * n:]
+    # action -> command: clip to [-1, 1] (counted), scale to the physical bound
+    clipped = 0
+    for i in range(n):
+        if not np.isfinite(a[i]):
+            return -1
+    for i in range(n):
+        ai = a[i]
+        if ai > 1.0:
+            ai = 1.0
+            clipped += 1
+        elif ai < -1.0:
+            ai = -1.0
+            clipped += 1
+        held[i] = ai * u_lim
+    u = held.copy()
     v = nxt[nx:]
     if mr:  # strut velocities at the start: v = C_v x + D_vr r_0
         for i in range(n):
             acc = 0.0
-            r = iv[i]
+            r = L[o_iv + i]
             for j in range(nx):
                 acc += CT[j, r] * x[j]
             for j in range(nr):
                 acc += DT[n + j, r] * W[k0, j]
             v[i] = acc
-    for i in range(n):
-        held[i] = u[i]
     for s in range(S):
         if mr:
             for i in range(n):
-                if not (x[iF[i]] * v[i] <= 0.0):  # the lagged force would push: dropped
-                    x[iF[i]] = 0.0
+                f = L[o_iF + i]
+                if not (x[f] * v[i] <= 0.0):  # the lagged force would push: dropped
+                    x[f] = 0.0
                 held[i] = u[i] if u[i] * v[i] <= 0.0 else 0.0
         for j in range(nx):
             z[j] = x[j]
@@ -89,9 +162,10 @@ def _car_step(x, u, W, k0, S, MT, CT, DT, iF, iv, mr, y, held, z, nxt):
             x[j] = nxt[j]
     if mr:
         for i in range(n):
-            if not (x[iF[i]] * v[i] <= 0.0):
-                x[iF[i]] = 0.0
-    ny = y.shape[0]
+            f = L[o_iF + i]
+            if not (x[f] * v[i] <= 0.0):
+                x[f] = 0.0
+    # outputs y = C x + D [held; r_S]
     for i in range(ny):
         y[i] = 0.0
     for j in range(nx):
@@ -106,26 +180,59 @@ def _car_step(x, u, W, k0, S, MT, CT, DT, iF, iv, mr, y, held, z, nxt):
         rj = W[k0 + S, j]
         for i in range(ny):
             y[i] += DT[n + j, i] * rj
+    # reward terms (RewardWeights): comfort, travel, tire, effort, then pitch / roll
+    ws, fa_scale = K[0], K[1]
+    travel = 0.0
+    tire = 0.0
+    effort = 0.0
+    max_defl = 0.0
+    for i in range(n):
+        d = abs(y[L[o_defl + i]])
+        if d > max_defl or d != d:  # (a NaN deflection propagates)
+            max_defl = d
+        if d > ws:
+            travel += ((d - ws) / ws) ** 2
+        f = -kt[i] * y[L[o_tire + i]] + ct[i] * (Wv[k0 + S, i] - y[L[o_zuv + i]])
+        tire += (f / static[i]) ** 2
+        effort += (y[L[o_fa + i]] / fa_scale) ** 2
+    comfort = y[i_wk] ** 2
+    reward = -(K[2] * comfort + K[3] * travel + K[4] * tire + K[5] * effort)
+    out[2] = comfort
+    out[3] = travel
+    out[4] = tire
+    out[5] = effort
+    for r in range(n_rot):
+        t = y[L[o_rot + r]] ** 2
+        out[6 + r] = t
+        reward -= K[_KHEAD + r] * t
+    out[0] = reward
+    out[1] = max_defl
+    o = 6 + n_rot
+    for i in range(n_obs):
+        out[o + i] = y[L[o_obs + i]] / K[_KHEAD + n_rot + i]
+    return clipped
 
 
 @njit(cache=True)
-def car_step(x, u, W, k0, S, MT, CT, DT, iF, iv, mr, y, held):
+def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out):
     """:func:`_car_step` for one car (the single env)."""
-    z = np.empty(MT.shape[0])
-    nxt = np.empty(MT.shape[1] + (u.shape[0] if MT.shape[1] == x.shape[0] else 0))
-    _car_step(x, u, W, k0, S, MT, CT, DT, iF, iv, mr, y, held, z, nxt)
+    nx, n, nr = L[0], L[1], L[2]
+    mr = L[4] != 0
+    z = np.empty(nx + n + (2 * nr if mr else nr))
+    nxt = np.empty(nx + n)
+    return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt)
 
 
 @njit(cache=True, parallel=True)
-def cars_step(X, U, W, K0, S, MT, CT, DT, iF, iv, mr, Y, H, active):
+def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, CLIP, active):
     """:func:`_car_step` for the cars ``active`` of a batch (the vector env), in
-    parallel; per car ``c``: ``X[c]``, ``U[c]``, ``W[c]`` from row ``K0[c]``, its own
-    matrices ``MT[c]``, ``CT[c]``, ``DT[c]``; writes ``Y[c]`` and ``H[c]``."""
-    nz = MT.shape[1]
-    nn = MT.shape[2] + (U.shape[1] if MT.shape[2] == X.shape[1] else 0)
-    for a in prange(active.shape[0]):
-        c = active[a]
-        z = np.empty(nz)
-        nxt = np.empty(nn)
-        _car_step(X[c], U[c], W[c], K0[c], S, MT[c], CT[c], DT[c], iF, iv, mr, Y[c], H[c],
-                  z, nxt)
+    parallel; car ``c`` uses row ``c`` of every batched argument and the rows of its
+    own road window ``W[c]``, ``Wv[c]`` from ``K0[c]``."""
+    nx, n, nr = L[0], L[1], L[2]
+    mr = L[4] != 0
+    for q in prange(active.shape[0]):
+        c = active[q]
+        z = np.empty(nx + n + (2 * nr if mr else nr))
+        nxt = np.empty(nx + n)
+        CLIP[c] = _car_step(X[c], A[c], W[c], Wv[c], K0[c], S, P[c], L, K, Y[c], H[c],
+                            OUT[c], z, nxt)

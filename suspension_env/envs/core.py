@@ -14,7 +14,7 @@ from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
 from ..physics.model import LinearModel, build_linear_model
-from ._kernels import car_step
+from ._kernels import car_step, constants, layout, n_out, pack
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
 from .roads import RoadStream, parse_road
@@ -178,6 +178,7 @@ class SuspensionEnv(gym.Env):
                                             (len(self.observation_names),), np.float32)
         self._root = None
         self._model = None
+        self._L = None
         self._nominal_values = self.pset.values()
 
     # ------------------------------------------------------------------ public API
@@ -274,8 +275,6 @@ class SuspensionEnv(gym.Env):
         self._i_rot_named = [(d, idx[f"{d}_acc"]) for d in ("pitch", "roll") if d in self._body]
         from ..physics.model import mechanics
         mech = mechanics(plant)
-        self._static_l = static_tire_loads(plant).tolist()
-        self._kt_l, self._ct_l = mech.kt.tolist(), mech.ct.tolist()
         self._u_lim = self.actuator.command_limit(act)
         self._is_mr = isinstance(self.actuator, MRDamper)
         nx, n = self._Ad.shape[0], self._n
@@ -290,13 +289,21 @@ class SuspensionEnv(gym.Env):
             M = np.hstack([np.vstack([AB, Cv @ AB]),
                            np.vstack([np.zeros((nx, nr)), Dv[:, n:]])])
         else:
-            self._i_F = np.zeros(0, dtype=np.int64)
+            self._i_F = []
             M = AB
-        # transposed and contiguous for the kernel (see _kernels)
-        self._MT = np.ascontiguousarray(M.T)
-        self._CT = np.ascontiguousarray(self._C.T)
-        self._DT = np.ascontiguousarray(self._D.T)
-        self._i_v = np.array(self._i_vel, dtype=np.int64)
+        # the kernel's data (see _kernels): per-episode matrices, transposed and packed
+        self._P = pack(M.T, self._C.T, self._D.T, self._u_lim, mech.kt, mech.ct,
+                       static_tire_loads(plant))
+        if self._L is None:  # the layout and constants are the same for every episode
+            rot = [d for d, _ in self._i_rot_named]
+            self._L = layout(nx, n, self._Bd.shape[1] - n, self._C.shape[0], self._is_mr,
+                             self._i_wk, self._i_F, self._i_vel, self._i_defl, self._i_tire,
+                             self._i_zu_vel, self._i_fa, [i for _, i in self._i_rot_named],
+                             self._i_obs)
+            self._K = constants(self.working_space, self._fa_scale, self._weights, rot,
+                                self.observation_scale[:len(self._i_obs)])
+            self.reward_term_names = ("comfort", "travel", "tire", "effort", *rot)
+            self._out = np.empty(n_out(self._L))
         self._nx = nx
         self._y = np.empty(self._C.shape[0])
 
@@ -307,26 +314,24 @@ class SuspensionEnv(gym.Env):
 
     # ------------------------------------------------------------------ step
     def step(self, action):
-        a = np.asarray(action, dtype=float)
+        a = np.ascontiguousarray(action, dtype=float)
         if a.shape != (self._n,):
             raise ValueError(f"action must have shape ({self._n},), got {a.shape}")
-        al = a.tolist()
-        if not all(map(math.isfinite, al)):
-            raise ValueError(f"action contains NaN or inf: {action!r}")
-        clipped = sum(1 for v in al if v > 1.0 or v < -1.0)
-        lim = self._u_lim
-        u = np.array([lim if v > 1.0 else (-lim if v < -1.0 else v * lim) for v in al])
         S, k = self.substeps, self._k
         road = self._road
         if k + S + 1 > road._k_end:
             road._generate(k + S + 1)
-        y, held = self._y, u.copy()
-        car_step(self._x, u, road._R._buf, k, S, self._MT, self._CT, self._DT, self._i_F,
-                 self._i_v, self._is_mr, y, held)
+        y, out, held = self._y, self._out, np.empty(self._n)
+        clipped = car_step(self._x, a, road._R._buf, road._vel._buf, k, S, self._P, self._L,
+                           self._K, y, held, out)
+        if clipped < 0:  # (the kernel checks before it changes anything)
+            raise ValueError(f"action contains NaN or inf: {action!r}")
         self._k = k + S
         self._u = held
+        nt = len(self.reward_term_names)
+        ol = out[:2 + nt].tolist()
+        reward, max_defl = ol[0], ol[1]
         yl = y.tolist()
-        terms, reward, max_defl = self._reward_terms(yl, road._vel._buf[k + S].tolist())
         terminated, why = False, None
         if not math.isfinite(sum(yl)):  # a NaN or inf anywhere makes the sum non-finite
             terminated, why = True, "numerical_blowup"
@@ -334,11 +339,14 @@ class SuspensionEnv(gym.Env):
             terminated, why = True, "bump_stop"
         truncated = self._k + S > self._n_phys and not terminated
         info = dict(zip(self._model.outputs, yl))
-        info.update(reward_terms=terms, action_clipped=clipped, t=self._k * self.physics_dt,
+        info.update(reward_terms=dict(zip(self.reward_term_names, ol[2:])),
+                    action_clipped=clipped, t=self._k * self.physics_dt,
                     params=dict(self.params), actuator_force=y[self._i_fa])
         if why:
             info["termination"] = why
-        return self._observe(y), reward, terminated, truncated, info
+        if self.preview or self.sensor_noise:
+            return self._observe(y), reward, terminated, truncated, info
+        return out[2 + nt:].astype(np.float32), reward, terminated, truncated, info
 
     def _outputs_now(self, r_now=None):
         """Outputs at physics step ``k`` (``r_now``: its road/load input row)."""
@@ -350,31 +358,6 @@ class SuspensionEnv(gym.Env):
             v = self._C[self._i_vel] @ self._x + self._D[self._i_vel] @ uin
             self._x[self._i_F] = MRDamper.delivered_force(self._x[self._i_F], v)
         return self._C @ self._x + self._D @ uin
-
-    def _reward_terms(self, yl: list, zr_vel: list) -> tuple[dict[str, float], float, float]:
-        """The reward terms from the outputs, the reward and the largest strut deflection
-        (plain floats: a handful of scalars is faster than numpy here)."""
-        ws = self.working_space
-        travel = tire = effort = max_defl = 0.0
-        for i in range(self._n):
-            d = abs(yl[self._i_defl[i]])
-            max_defl = max(max_defl, d)
-            if d > ws:
-                travel += ((d - ws) / ws) ** 2
-            f = (-self._kt_l[i] * yl[self._i_tire[i]]
-                 + self._ct_l[i] * (zr_vel[i] - yl[self._i_zu_vel[i]]))
-            tire += (f / self._static_l[i]) ** 2
-            effort += (yl[self._i_fa[i]] / self._fa_scale) ** 2
-        w = self._weights
-        comfort = yl[self._i_wk] ** 2
-        terms = {"comfort": comfort}
-        reward = -w["comfort"] * comfort
-        for name, i in self._i_rot_named:
-            terms[name] = t = yl[i] ** 2
-            reward -= w[name] * t
-        terms["travel"], terms["tire"], terms["effort"] = travel, tire, effort
-        reward -= w["travel"] * travel + w["tire"] * tire + w["effort"] * effort
-        return terms, reward, max_defl
 
     def _observe(self, y):
         vals = y[self._i_obs]

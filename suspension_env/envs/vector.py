@@ -69,14 +69,13 @@ class SuspensionVectorEnv(VectorEnv):
         c = self.cars
         c0 = c[0]
         self._mr = c0._is_mr
-        self._MT = np.stack([x._MT for x in c])
-        self._CT = np.stack([x._CT for x in c])
-        self._DT = np.stack([x._DT for x in c])
+        self._P = np.stack([x._P for x in c])
         self._X = np.stack([x._x for x in c])
-        self._Y = np.zeros((self.num_envs, c0._CT.shape[1]))
+        self._Y = np.zeros((self.num_envs, c0._y.size))
         self._H = np.zeros((self.num_envs, c0._n))
+        self._OUT = np.zeros((self.num_envs, c0._out.size))
+        self._CLIP = np.zeros(self.num_envs, dtype=np.int64)
         self._k = np.array([x._k for x in c], dtype=np.int64)
-        self._per_car = np.array([[*x._kt_l, *x._ct_l, *x._static_l, x._u_lim] for x in c])
         # road windows: rows [base, base + Wlen) of every car's input stream, refilled from
         # the car's own stream when a step would run past them
         S = c0.substeps
@@ -94,9 +93,7 @@ class SuspensionVectorEnv(VectorEnv):
     def _reset_car(self, i: int):
         car = self.cars[i]
         o, info = car.reset()
-        self._MT[i], self._CT[i], self._DT[i] = car._MT, car._CT, car._DT
-        self._X[i], self._k[i] = car._x, car._k
-        self._per_car[i] = [*car._kt_l, *car._ct_l, *car._static_l, car._u_lim]
+        self._P[i], self._X[i], self._k[i] = car._P, car._x, car._k
         self._steps[i] = 0
         self._refill(i)
         return o, info
@@ -108,7 +105,7 @@ class SuspensionVectorEnv(VectorEnv):
 
     # ---------------------------------------------------------------- step
     def step(self, actions):
-        a = np.asarray(actions, dtype=float)
+        a = np.ascontiguousarray(actions, dtype=float)
         c0 = self.cars[0]
         n, S = c0._n, c0.substeps
         if a.shape != (self.num_envs, n):
@@ -130,60 +127,48 @@ class SuspensionVectorEnv(VectorEnv):
         if act.size:
             everyone = act.size == N
             sel = slice(None) if everyone else act
-            clipped = np.count_nonzero(np.abs(a[sel]) > 1.0, axis=1)
-            U = np.clip(a, -1.0, 1.0) * self._per_car[:, -1:]
             k = self._k[sel]
             for i in act[k + S + 1 > self._base[sel] + self._Wlen]:
                 self._refill(i)
             K0 = self._k - self._base
-            cars_step(self._X, U, self._W, K0, S, self._MT, self._CT, self._DT, c0._i_F,
-                      c0._i_v, self._mr, self._Y, self._H, act)
-            Rv = self._Wv[act, K0[act] + S]
+            cars_step(self._X, a, self._W, self._Wv, K0, S, self._P, c0._L, c0._K, self._Y,
+                      self._H, self._OUT, self._CLIP, act)
             self._k[sel] = k + S
             self._steps[sel] += 1
-            Y = self._Y if everyone else self._Y[act]
-            self._finish(act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos)
+            self._finish(act, sel, obs, rewards, term, trunc, infos)
         self._autoreset[:] = term | trunc
         return obs, rewards, term, trunc, infos
 
-    def _finish(self, act, sel, Y, Rv, clipped, obs, rewards, term, trunc, infos):
+    def _finish(self, act, sel, obs, rewards, term, trunc, infos):
         c0 = self.cars[0]
-        n = c0._n
-        ws = c0.working_space
-        w = c0._weights
-        pc = self._per_car[sel]
-        kt, ct, static = pc[:, :n], pc[:, n:2 * n], pc[:, 2 * n:3 * n]
-        defl = Y[:, c0._i_defl]
-        excess = np.maximum(np.abs(defl) - ws, 0.0) / ws
-        tire_force = -kt * Y[:, c0._i_tire] + ct * (Rv - Y[:, c0._i_zu_vel])
-        terms = {"comfort": Y[:, c0._i_wk] ** 2}
-        for name, idx in c0._i_rot_named:
-            terms[name] = Y[:, idx] ** 2
-        terms["travel"] = np.sum(excess**2, axis=1)
-        terms["tire"] = np.sum((tire_force / static) ** 2, axis=1)
-        terms["effort"] = np.sum((Y[:, c0._i_fa] / c0._fa_scale) ** 2, axis=1)
-        rewards[act] = -sum(w[key] * val for key, val in terms.items())
+        everyone = act.size == self.num_envs
+        Y = self._Y if everyone else self._Y[act]
+        OUT = self._OUT if everyone else self._OUT[act]
+        nt = len(c0.reward_term_names)
+        terms = {name: OUT[:, 2 + j].copy() for j, name in enumerate(c0.reward_term_names)}
+        rewards[act] = OUT[:, 0]
         blow = ~np.all(np.isfinite(Y), axis=1)
-        bump = np.max(np.abs(defl), axis=1) > c0._bump_stop
+        bump = OUT[:, 1] > c0._bump_stop
         term[act] = blow | bump
         t_out = self._k[act] + c0.substeps > c0._n_phys
         if self.max_episode_steps is not None:
             t_out |= self._steps[act] >= self.max_episode_steps
         trunc[act] = t_out & ~term[act]
-        o = Y[:, c0._i_obs]
-        if c0.preview:
-            o = np.concatenate([o, np.stack([self.cars[i]._preview_values(int(k)) for i, k in
-                                             zip(act, self._k[act])])], axis=1)
-        o = o / c0.observation_scale
-        if c0.sensor_noise:
-            o = o + c0.sensor_noise * np.stack([self.cars[i]._noise_rng.standard_normal(
-                o.shape[1]) for i in act])
+        if c0.preview or c0.sensor_noise:
+            o = Y[:, c0._i_obs] / c0.observation_scale[:len(c0._i_obs)]
+            if c0.preview:
+                pv = np.stack([self.cars[i]._preview_values(int(k)) for i, k in
+                               zip(act, self._k[act])])
+                o = np.concatenate([o, pv / c0.observation_scale[len(c0._i_obs):]], axis=1)
+            if c0.sensor_noise:
+                o = o + c0.sensor_noise * np.stack([self.cars[i]._noise_rng.standard_normal(
+                    o.shape[1]) for i in act])
+        else:
+            o = OUT[:, 2 + nt:]
         obs[act] = o
         # infos: arrays over the cars, with gymnasium's "_key" masks
         mask = np.zeros(self.num_envs, dtype=bool)
         mask[act] = True
-
-        everyone = act.size == self.num_envs
 
         def put(key, values, dtype=float):
             if everyone:  # a fresh array of every car: no masking needed
@@ -201,7 +186,7 @@ class SuspensionVectorEnv(VectorEnv):
         infos["reward_terms"] = {key: _masked(self.num_envs, act, val)
                                  for key, val in terms.items()}
         infos["_reward_terms"] = mask.copy()
-        put("action_clipped", clipped, int)
+        put("action_clipped", self._CLIP[act], int)
         put("t", self._k[act] * c0.physics_dt)
         why = np.where(blow, "numerical_blowup", np.where(bump, "bump_stop", ""))
         if why.any():
