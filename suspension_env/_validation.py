@@ -47,11 +47,18 @@ def check_nonnegative(owner: str, name: str, value: Any) -> float:
 def validate_fields(obj: Any, positive: Iterable[str] = (), nonnegative: Iterable[str] = (),
                     finite: Iterable[str] = ()) -> None:
     """Validate and normalise (to ``float``) fields of a frozen dataclass in place."""
-    owner = type(obj).__name__
+    d = obj.__dict__
     for checker, names in ((check_positive, positive), (check_nonnegative, nonnegative),
                            (check_finite, finite)):
         for name in names:
-            object.__setattr__(obj, name, checker(owner, name, getattr(obj, name)))
+            v = d[name]
+            # fast path (a parameter draw builds these per episode): a float already in
+            # range; NaN fails every comparison and takes the checker
+            if type(v) is float and ((0.0 < v < math.inf) if checker is check_positive else
+                                     (0.0 <= v < math.inf) if checker is check_nonnegative
+                                     else (-math.inf < v < math.inf)):
+                continue
+            object.__setattr__(obj, name, checker(type(obj).__name__, name, v))
 
 
 def check_known_keys(owner: str, given: Mapping[str, Any] | Iterable[str],

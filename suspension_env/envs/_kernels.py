@@ -27,7 +27,7 @@ kernel also maps the action to the command (clip, count), computes the reward te
 :class:`~suspension_env.envs.rewards.RewardWeights` and the scaled observation, so that
 the single and the vector env share one definition of each.
 
-Data of a car (built by :func:`pack`): ``P`` float64, per car (parameters change per
+Data of a car (built by ``SuspensionEnv._build``): ``P`` float64, per car (parameters change per
 episode)::
 
     P = [MT (nz x nm) | CT (nx x ny) | DT ((n + nr) x ny) | u_lim | kt (n) | ct (n)
@@ -48,11 +48,6 @@ from numba import njit, prange
 _HEAD = 8
 # K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, w_rot(n_rot), scale(n_obs)]
 _KHEAD = 6
-
-
-def pack(MT, CT, DT, u_lim, kt, ct, static) -> np.ndarray:
-    """The per-car float block ``P`` (see the module docstring)."""
-    return np.concatenate([MT.ravel(), CT.ravel(), DT.ravel(), [u_lim], kt, ct, static])
 
 
 def layout(nx, n, nr, ny, mr, i_wk, iF, iv, i_defl, i_tire, i_zu_vel, i_fa, i_rot,

@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from scipy.linalg import expm
 
 from ..physics.actuators import MRDamper
-from ..physics.discretize import zoh
 from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
-from ..physics.model import LinearModel, build_linear_model
-from ._kernels import car_step, constants, layout, n_out, pack
+from ..physics.model import LinearModel, build_linear_model, mechanics
+from ._kernels import car_step, constants, layout, n_out
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
 from .roads import RoadStream, parse_road
@@ -245,7 +246,8 @@ class SuspensionEnv(gym.Env):
         if "load" in options:  # validate before replacing: a bad option changes nothing
             self._check_load_channels(_check_load(options["load"]))
             self._load = options["load"]
-        self._build(values)
+        with _one_blas_thread():
+            self._build(values)
         self._road = RoadStream(self._road_spec, self._plant, self.speed, self.physics_dt,
                                 np.random.Generator(np.random.PCG64(ss_road)), self._load,
                                 self._loads_in)
@@ -253,59 +255,124 @@ class SuspensionEnv(gym.Env):
         self._x = np.zeros(self._Ad.shape[0])
         self._k = 0  # physics step index
         self._u = np.zeros(self._n)
-        y = self._outputs_now()
+        # at rest at the static equilibrium (x = 0, no command): y = D_r r_0
+        y = self._D[:, self._n:] @ self._inputs(0, 1)[0][0]
         return self._observe(y), {"params": dict(self.params), "t": 0.0}
 
     def _build(self, values):
+        """The episode's plant: parameters, linear model with the Wk filter appended,
+        exact ZOH at ``physics_dt`` and the kernel's packed matrices (``_P``)."""
         plant, act = self.pset.params(values)
         model = build_linear_model(plant, self.actuator, act, name=self.pset.name)
         self._plant, self._act_params = plant, act
-        aug = _append_wk(model)
-        self._Ad, self._Bd = zoh(aug.A, aug.B, self.physics_dt)
-        self._C, self._D = aug.C, aug.D
-        self._model = aug
+        if self._L is None:
+            self._init_structure(_append_wk(model))
+        AB = self._discretise(model)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
+        self._Ad, self._Bd = AB[:, :self._nx], AB[:, self._nx:]
+        self._u_lim = self.actuator.command_limit(act)
+        if values.keys() & self._tyre_fields:
+            mech = mechanics(plant)
+            kt, ct = mech.kt, mech.ct
+        else:
+            kt, ct = self._kt_ct
+        # the kernel's data (see _kernels): MT = M.T, with for MR dampers
+        # [x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1], M = [[AB, 0], [Cv AB, Dvr]]
+        # (v the strut velocities; the damper command has no direct term in them)
+        nx, n, nab = self._nx, self._n, AB.shape[1]
+        P = np.empty(self._P_size)
+        nz, nm = self._MT_shape
+        MT = P[:nz * nm].reshape(nz, nm)
+        MT[:nab, :nx] = AB.T
+        if self._is_mr:
+            Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
+            MT[:nab, nx:] = AB.T @ Cv.T
+            MT[nab:, :nx] = 0.0
+            MT[nab:, nx:] = Dv[:, n:].T
+        o = nz * nm
+        ny = self._C.shape[0]
+        P[o:o + nx * ny] = self._C.T.ravel()
+        o += nx * ny
+        P[o:o + nab * ny - nx * ny] = self._D.T.ravel()
+        o += nab * ny - nx * ny
+        P[o] = self._u_lim
+        P[o + 1:o + 1 + n] = kt
+        P[o + 1 + n:o + 1 + 2 * n] = ct
+        P[o + 1 + 2 * n:] = static_tire_loads(plant)
+        self._P = P
+
+    def _discretise(self, model) -> np.ndarray:
+        """``[Ad, Bd]`` of plant + Wk filter (see :func:`_append_wk`) by exact ZOH, the
+        augmented matrices written into buffers kept across episodes (the Wk blocks are
+        constant); sets ``_C``, ``_D`` and ``_model`` of the augmented model."""
+        n, m = model.A.shape[0], self._wk_order
+        nx, nu = n + m, model.B.shape[1]
+        dt = self.physics_dt
+        Aw, Bw, Cw, Dw = weighting_statespace("Wk")
+        i = self._i_zacc
+        cz, dz = model.C[i], model.D[i]
+        if self._blk is None:
+            self._blk = np.zeros((nx + nu, nx + nu))
+            self._blk[n:nx, n:nx] = Aw * dt
+        blk = self._blk
+        blk[:n, :n] = model.A * dt
+        blk[n:nx, :n] = np.outer(Bw[:, 0] * dt, cz)
+        blk[:n, nx:] = model.B * dt
+        blk[n:nx, nx:] = np.outer(Bw[:, 0] * dt, dz)
+        ny = model.C.shape[0]
+        C = np.zeros((ny + 1, nx))
+        C[:ny, :n] = model.C
+        C[ny, :n] = Dw[0, 0] * cz
+        C[ny, n:] = Cw[0]
+        D = np.empty((ny + 1, nu))
+        D[:ny] = model.D
+        D[ny] = Dw[0, 0] * dz
+        self._C, self._D = C, D
+        self._model = LinearModel(blk[:nx, :nx] / dt, blk[:nx, nx:] / dt, C, D,
+                                  _wk_names(model.states, m), model.inputs,
+                                  _wk_names(model.outputs, 0), model.name)
+        return expm(blk)[:nx]
+
+    def _init_structure(self, aug):
+        """What every episode shares: signal indices, the kernel's layout and constants."""
         idx = {s: i for i, s in enumerate(aug.outputs)}
+        n = self._n
+        self._i_zacc = idx["z_acc"]
+        self._wk_order = weighting_statespace("Wk")[0].shape[0]
+        self._blk = None
+        self._nx = nx = aug.A.shape[0]
+        nr = aug.B.shape[1] - n
+        ny = aug.C.shape[0]
         self._i_obs = [idx[s] for s in self._obs_signals]
-        self._i_defl = [idx[f"defl{i + 1}"] for i in range(self._n)]
-        self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(self._n)]
-        self._i_fa = [idx[f"Fa{i + 1}"] for i in range(self._n)]
-        self._i_tire = [idx[f"tire{i + 1}"] for i in range(self._n)]
-        self._i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(self._n)]
+        self._i_defl = [idx[f"defl{i + 1}"] for i in range(n)]
+        self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(n)]
+        self._i_fa = [idx[f"Fa{i + 1}"] for i in range(n)]
+        self._i_tire = [idx[f"tire{i + 1}"] for i in range(n)]
+        self._i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(n)]
         self._i_wk = idx["z_acc_wk"]
         self._i_rot_named = [(d, idx[f"{d}_acc"]) for d in ("pitch", "roll") if d in self._body]
-        from ..physics.model import mechanics
-        mech = mechanics(plant)
-        self._u_lim = self.actuator.command_limit(act)
         self._is_mr = isinstance(self.actuator, MRDamper)
-        nx, n = self._Ad.shape[0], self._n
-        AB = np.hstack([self._Ad, self._Bd])  # x_j+1 = AB [x_j; u; r_j]
         if self._is_mr:
-            # [x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1], v the strut velocities (the
-            # damper command has no direct term in them)
             self._i_F = np.array([aug.states.index(f"F{i + 1}") for i in range(n)])
-            Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
-            assert not Dv[:, :n].any()
-            nr = self._Bd.shape[1] - n
-            M = np.hstack([np.vstack([AB, Cv @ AB]),
-                           np.vstack([np.zeros((nx, nr)), Dv[:, n:]])])
+            if aug.D[self._i_vel][:, :n].any():
+                raise AssertionError("strut velocities must not depend on the command")
+            self._MT_shape = (nx + n + 2 * nr, nx + n)
         else:
             self._i_F = []
-            M = AB
-        # the kernel's data (see _kernels): per-episode matrices, transposed and packed
-        self._P = pack(M.T, self._C.T, self._D.T, self._u_lim, mech.kt, mech.ct,
-                       static_tire_loads(plant))
-        if self._L is None:  # the layout and constants are the same for every episode
-            rot = [d for d, _ in self._i_rot_named]
-            self._L = layout(nx, n, self._Bd.shape[1] - n, self._C.shape[0], self._is_mr,
-                             self._i_wk, self._i_F, self._i_vel, self._i_defl, self._i_tire,
-                             self._i_zu_vel, self._i_fa, [i for _, i in self._i_rot_named],
-                             self._i_obs)
-            self._K = constants(self.working_space, self._fa_scale, self._weights, rot,
-                                self.observation_scale[:len(self._i_obs)])
-            self.reward_term_names = ("comfort", "travel", "tire", "effort", *rot)
-            self._out = np.empty(n_out(self._L))
-        self._nx = nx
-        self._y = np.empty(self._C.shape[0])
+            self._MT_shape = (nx + n + nr, nx)
+        self._P_size = (self._MT_shape[0] * self._MT_shape[1] + (nx + n + nr) * ny + 1
+                        + 3 * n)
+        rot = [d for d, _ in self._i_rot_named]
+        self._L = layout(nx, n, nr, ny, self._is_mr, self._i_wk, self._i_F, self._i_vel,
+                         self._i_defl, self._i_tire, self._i_zu_vel, self._i_fa,
+                         [i for _, i in self._i_rot_named], self._i_obs)
+        self._K = constants(self.working_space, self._fa_scale, self._weights, rot,
+                            self.observation_scale[:len(self._i_obs)])
+        self.reward_term_names = ("comfort", "travel", "tire", "effort", *rot)
+        self._out = np.empty(n_out(self._L))
+        self._y = np.empty(ny)
+        self._tyre_fields = {f for f in self._nominal_values if f.startswith(("kt", "ct"))}
+        mech = mechanics(self.pset.plant)
+        self._kt_ct = (mech.kt.copy(), mech.ct.copy())
 
     def _inputs(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
         """Road + load input rows ``r = [zr, w]`` for physics steps ``k0..k1-1`` and the
@@ -443,9 +510,44 @@ def _append_wk(model: LinearModel) -> LinearModel:
     C = np.vstack([np.hstack([model.C, np.zeros((model.C.shape[0], m))]),
                    np.hstack([Dw @ cz, Cw])])
     D = np.vstack([model.D, Dw @ dz])
-    states = model.states + tuple(f"wk{j + 1}" for j in range(m))
-    return LinearModel(A, B, C, D, states, model.inputs, model.outputs + ("z_acc_wk",),
-                       model.name)
+    return LinearModel(A, B, C, D, _wk_names(model.states, m), model.inputs,
+                       _wk_names(model.outputs, 0), model.name)
+
+
+@functools.lru_cache(maxsize=64)
+def _wk_names(names: tuple[str, ...], m: int) -> tuple[str, ...]:
+    """``names`` with the Wk filter's ``m`` states (or, ``m = 0``, its output) appended."""
+    return names + (tuple(f"wk{j + 1}" for j in range(m)) if m else ("z_acc_wk",))
+
+
+class _OneBlasThread:
+    """Context: BLAS/LAPACK on one thread.  A parameter draw is a few dozen products and
+    one ``expm`` of ~25 x 25 matrices; with numpy's and scipy's OpenBLAS pools starting
+    worker threads on a 2-core machine, ``reset()`` took ~1.5x as long (measured with
+    ``benchmarks/bench_envs.py``).  The libraries are found once by threadpoolctl; the
+    context then costs two ctypes calls per library, and restores what it found."""
+
+    _libs = None
+
+    def __enter__(self):
+        if _OneBlasThread._libs is None:
+            from threadpoolctl import ThreadpoolController
+            _OneBlasThread._libs = [c for c in ThreadpoolController().lib_controllers
+                                    if c.user_api == "blas"]
+        self._saved = [(c, c.get_num_threads()) for c in self._libs]
+        for c, k in self._saved:
+            if k != 1:
+                c.set_num_threads(1)
+        return self
+
+    def __exit__(self, *exc):
+        for c, k in self._saved:
+            if k != 1:
+                c.set_num_threads(k)
+        return False
+
+
+_one_blas_thread = _OneBlasThread
 
 
 def _positive(name, value, allow_zero=False) -> float:

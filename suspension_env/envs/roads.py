@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter
+from numba import njit
 
 from ..physics.road import (
     Chirp,
@@ -150,54 +150,42 @@ class RoadStream:
             self._back = int(math.ceil(lag.max())) + 1  # track samples behind the car
             self._shift = np.floor(lag).astype(int)
             self._frac = lag - self._shift
-            self._raw = _Growing(self.n_tracks)  # independent OU processes
+            self._last = np.zeros(self.n_tracks)  # last state of each OU process
             self._tracks = _Growing(self.n_tracks)  # left (and right) track
+            self._wheel_track_a = np.asarray(self.wheel_track, dtype=np.int64)
         else:
             if spec.kind == "iso":  # standing still on a random road: a flat one
                 self.spec = spec = RoadSpec("flat")
             self._input = make_road(spec, plant, speed)
 
     def _extend_tracks(self, n_new: int):
-        a, q = self._a, self._q
         xi = self.rng.standard_normal((n_new, self.n_tracks))
-        out = np.empty((n_new, self.n_tracks))
-        last = self._raw.data[-1] if len(self._raw) else None
-        for i in range(self.n_tracks):
-            z0 = self._sigma * xi[0, i] if last is None else a * last[i] + q * xi[0, i]
-            out[0, i] = z0
-            out[1:, i] = lfilter([q], [1.0, -a], xi[1:, i], zi=[a * z0])[0]
-        self._raw.extend(out)
-        if self.n_tracks == 2:  # right = c left + sqrt(1 - c^2) independent: same PSD
-            c = ISO_LR_COHERENCE
-            out = np.column_stack([out[:, 0], c * out[:, 0] + math.sqrt(1 - c * c) * out[:, 1]])
-        self._tracks.extend(out)
+        first = len(self._tracks) == 0
+        start = self._tracks.reserve(n_new)
+        _ou_tracks(xi, self._a, self._q, self._sigma, ISO_LR_COHERENCE, first, self._last,
+                   self._tracks._buf[start:start + n_new])
 
     def _generate(self, k_end: int):
         k0, k1 = self._k_end, max(k_end, self._k_end + self._chunk)
         self._chunk = min(2 * self._chunk, self.MAX_CHUNK)
-        k = np.arange(k0, k1)
+        m = k1 - k0
+        i0 = self._R.reserve(m)
+        self._vel.reserve(m)
+        R, V = self._R._buf[i0:i0 + m], self._vel._buf[i0:i0 + m]
         if self.iso:
             need = self._back + k1 + 1
             if len(self._tracks) < need:
                 self._extend_tracks(need - len(self._tracks) + self._chunk)
-            tracks = self._tracks.data
-            h = np.empty((k.size, self.nw))
-            v = np.empty((k.size, self.nw))
-            for w, (tr, s, f) in enumerate(zip(self.wheel_track, self._shift, self._frac)):
-                j = self._back + k - s  # track index at or just ahead of the wheel
-                z1, z0 = tracks[j, tr], tracks[j - 1, tr]
-                h[:, w] = z1 - f * (z1 - z0)
-                v[:, w] = (z1 - z0) / self.dt  # slope of the linear interpolant
+            _wheel_rows(self._tracks._buf, k0, self._back, self._wheel_track_a, self._shift,
+                        self._frac, self.dt, R, V)
         else:
-            x = self.speed * self.dt * k
-            h = self._input.heights(x).T
-            v = self._input.velocities(x, self.speed).T
+            x = self.speed * self.dt * np.arange(k0, k1)
+            R[:, :self.nw] = self._input.heights(x).T
+            V[:] = self._input.velocities(x, self.speed).T
         if self.load_channels:
-            w = (self.load.evaluate(k * self.dt, self.load_channels).T if self.load is not None
-                 else np.zeros((k.size, len(self.load_channels))))
-            h = np.hstack([h, w])
-        self._R.extend(h)
-        self._vel.extend(v)
+            R[:, self.nw:] = (self.load.evaluate(np.arange(k0, k1) * self.dt,
+                                                 self.load_channels).T
+                              if self.load is not None else 0.0)
         self._k_end = k1
 
     def rows(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
@@ -221,11 +209,46 @@ class _Growing:
     def data(self) -> np.ndarray:
         return self._buf[:self._n]
 
-    def extend(self, rows: np.ndarray):
-        m = rows.shape[0]
+    def reserve(self, m: int) -> int:
+        """Append ``m`` rows (to be written by the caller); returns the first one."""
         if self._n + m > self._buf.shape[0]:
             new = np.empty((max(2 * self._buf.shape[0], self._n + m), self._buf.shape[1]))
             new[:self._n] = self._buf[:self._n]
             self._buf = new
-        self._buf[self._n:self._n + m] = rows
         self._n += m
+        return self._n - m
+
+
+@njit(cache=True)
+def _ou_tracks(xi, a, q, sigma, c, first, last, out):
+    """The exactly discretised shaping filter (OU process) driven by the standard normal
+    draws ``xi`` (rows: samples, columns: tracks), continuing from ``last`` (the last
+    state of each process, updated) or, if ``first``, starting in its stationary
+    distribution (``sigma``).  Two tracks: ``left = w1``, ``right = c w1 + sqrt(1 - c^2)
+    w2`` (same PSD, left/right coherence ``c``)."""
+    m, nt = xi.shape
+    for t in range(nt):
+        z = sigma * xi[0, t] if first else a * last[t] + q * xi[0, t]
+        out[0, t] = z
+        for i in range(1, m):
+            z = a * z + q * xi[i, t]
+            out[i, t] = z
+        last[t] = z
+    if nt == 2:
+        s = np.sqrt(1.0 - c * c)
+        for i in range(m):
+            out[i, 1] = c * out[i, 0] + s * out[i, 1]
+
+
+@njit(cache=True)
+def _wheel_rows(tracks, k0, back, wheel_track, shift, frac, dt, R, V):
+    """Heights and velocities under each wheel at physics steps ``k0, k0 + 1, ...``
+    (rows of ``R``, ``V``): wheel ``w`` reads its track ``shift + frac`` samples behind
+    the front axle, interpolated linearly; the velocity is the interpolant's slope."""
+    for i in range(R.shape[0]):
+        for w in range(wheel_track.shape[0]):
+            j = back + k0 + i - shift[w]  # track index at or just ahead of the wheel
+            z1 = tracks[j, wheel_track[w]]
+            z0 = tracks[j - 1, wheel_track[w]]
+            R[i, w] = z1 - frac[w] * (z1 - z0)
+            V[i, w] = (z1 - z0) / dt
