@@ -38,13 +38,16 @@ def main(argv=None):
     ap.add_argument("--blocks", type=int, default=5)
     ap.add_argument("--num-envs", type=int, default=4096)
     ap.add_argument("--vector-steps", type=int, default=20)
+    ap.add_argument("--episode-steps", type=int, default=1000,
+                    help="episode length for the steady-state vector figure")
+    ap.add_argument("--skip-single", action="store_true", help="only the vector env")
     args = ap.parse_args(argv)
     pend = gym.make("Pendulum-v1")
     pend.reset(seed=0)
     pa = [pend.action_space.sample() for _ in range(args.steps)]
     print("| env | actions | env steps/s | Pendulum-v1 steps/s | ratio | reset [us] |")
     print("|---|---|---|---|---|---|")
-    for env_id in ENV_SPECS:
+    for env_id in () if args.skip_single else ENV_SPECS:
         env = gym.make(env_id)
         env.reset(seed=0)
         rng = np.random.default_rng(0)
@@ -65,8 +68,9 @@ def main(argv=None):
             print(f"| {env_id} | {label} | {e:,.0f} | {p:,.0f} | {e / p:.2f} | "
                   f"{np.median(resets) * 1e6:.0f} |")
     N = args.num_envs
-    print(f"\n| vector env, N = {N} | actions | car-steps/s | vector reset [s] |")
-    print("|---|---|---|---|")
+    print(f"\n| vector env, N = {N} | actions | car-steps/s (no resets) | per-car reset [us] | "
+          f"car-steps/s incl. resets, {args.episode_steps}-step episodes | vector reset [s] |")
+    print("|---|---|---|---|---|---|")
     for env_id in ("HalfCarMR-v0", "HalfCarSharp-v0"):
         venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point")
         t0 = time.perf_counter()
@@ -76,11 +80,22 @@ def main(argv=None):
         shape = venv.action_space.shape
         for label, act in (("zero", np.zeros(shape)), ("random", rng.uniform(-1, 1, shape))):
             venv.step(act)
+            rates = []
+            for _ in range(args.blocks):
+                t0 = time.perf_counter()
+                for _ in range(args.vector_steps):
+                    venv.step(act)
+                rates.append(N * args.vector_steps / (time.perf_counter() - t0))
+            rate = float(np.median(rates))
+            u = venv.unwrapped
             t0 = time.perf_counter()
-            for _ in range(args.vector_steps):
-                venv.step(act)
-            rate = N * args.vector_steps / (time.perf_counter() - t0)
-            print(f"| {env_id} | {label} | {rate:,.0f} | {t_reset:.2f} |")
+            for i in range(min(N, 200)):  # an autoreset of one car, as the step does it
+                u._reset_car(i)
+            t_car = (time.perf_counter() - t0) / min(N, 200)
+            # steady state: each car resets once per episode
+            both = 1.0 / (1.0 / rate + t_car / args.episode_steps)
+            print(f"| {env_id} | {label} | {rate:,.0f} | {t_car * 1e6:.0f} | {both:,.0f} | "
+                  f"{t_reset:.2f} |")
 
 
 if __name__ == "__main__":

@@ -250,6 +250,38 @@ def test_reward_terms_from_the_physical_signals(env_id):
     assert travel_seen > 0.0
 
 
+@pytest.mark.parametrize("env_id", IDS)
+def test_terminates_at_the_bump_stop(env_id):
+    """A 0.5 m step in the road drives the struts past 1.5 x the working space."""
+    from suspension_env.physics.road import Step
+    env = gym.make(env_id, road=Step(0.5, start=2.0), speed=10.0)
+    env.reset(seed=0)
+    for _ in range(200):
+        _, _, term, trunc, info = env.step(np.zeros(env.action_space.shape))
+        if term:
+            break
+    assert term and not trunc and info["termination"] == "bump_stop"
+    defl = max(abs(info[f"defl{i + 1}"]) for i in range(env.unwrapped._n))
+    assert defl > 1.5 * env.unwrapped.working_space
+    assert info["t"] > 0.2  # not before the wheel reaches the step (2 m at 10 m/s)
+
+
+@pytest.mark.filterwarnings("ignore:.*(NaN|not within the observation space)")
+def test_terminates_on_numerical_blowup_single_and_vector():
+    env = gym.make("HalfCarMR-v0")
+    env.reset(seed=0)
+    env.unwrapped._x[3] = np.nan
+    _, _, term, _, info = env.step(np.zeros(2))
+    assert term and info["termination"] == "numerical_blowup"
+    venv = gym.make_vec("HalfCarMR-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    venv.unwrapped._X[1, 0] = np.inf
+    _, _, term, trunc, infos = venv.step(np.zeros((3, 2)))
+    assert list(term) == [False, True, False] and not trunc.any()
+    assert infos["termination"][1] == "numerical_blowup"
+    assert list(infos["_termination"]) == [False, True, False]
+
+
 def test_linear_model_named_signals():
     env = gym.make("FullCarSharp-v0")
     sys_ = env.unwrapped.linear_model()

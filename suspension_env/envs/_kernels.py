@@ -35,7 +35,8 @@ episode)::
 
 ``L`` int64, the layout shared by all cars of an env (see :data:`_HEAD`) and ``K``
 float64, the constants shared by all cars (working space, force scale, reward weights,
-observation scales).  ``out`` receives ``[reward, max |defl|, terms..., obs...]``.
+observation scales).  ``out`` receives ``[reward, max |defl| (NaN when any output is
+not finite), terms..., obs...]``.
 """
 
 from __future__ import annotations
@@ -183,7 +184,7 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt):
     max_defl = 0.0
     for i in range(n):
         d = abs(y[L[o_defl + i]])
-        if d > max_defl or d != d:  # (a NaN deflection propagates)
+        if d > max_defl:
             max_defl = d
         if d > ws:
             travel += ((d - ws) / ws) ** 2
@@ -202,6 +203,9 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt):
         reward -= K[_KHEAD + r] * t
     out[0] = reward
     out[1] = max_defl
+    for i in range(ny):  # a blow-up anywhere: max |defl| is reported as NaN
+        if not np.isfinite(y[i]):
+            out[1] = np.nan
     o = 6 + n_rot
     for i in range(n_obs):
         out[o + i] = y[L[o_obs + i]] / K[_KHEAD + n_rot + i]

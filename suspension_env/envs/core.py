@@ -400,7 +400,7 @@ class SuspensionEnv(gym.Env):
         reward, max_defl = ol[0], ol[1]
         yl = y.tolist()
         terminated, why = False, None
-        if not math.isfinite(sum(yl)):  # a NaN or inf anywhere makes the sum non-finite
+        if max_defl != max_defl:  # the kernel's flag: some output is not finite
             terminated, why = True, "numerical_blowup"
         elif max_defl > self._bump_stop:
             terminated, why = True, "bump_stop"

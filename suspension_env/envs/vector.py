@@ -147,7 +147,7 @@ class SuspensionVectorEnv(VectorEnv):
         nt = len(c0.reward_term_names)
         terms = {name: OUT[:, 2 + j].copy() for j, name in enumerate(c0.reward_term_names)}
         rewards[act] = OUT[:, 0]
-        blow = ~np.all(np.isfinite(Y), axis=1)
+        blow = np.isnan(OUT[:, 1])  # the kernel's flag: some output is not finite
         bump = OUT[:, 1] > c0._bump_stop
         term[act] = blow | bump
         t_out = self._k[act] + c0.substeps > c0._n_phys
@@ -188,8 +188,8 @@ class SuspensionVectorEnv(VectorEnv):
         infos["_reward_terms"] = mask.copy()
         put("action_clipped", self._CLIP[act], int)
         put("t", self._k[act] * c0.physics_dt)
-        why = np.where(blow, "numerical_blowup", np.where(bump, "bump_stop", ""))
-        if why.any():
+        if term[act].any():
+            why = np.where(blow, "numerical_blowup", np.where(bump, "bump_stop", ""))
             arr = np.full(self.num_envs, "", dtype=object)
             arr[act] = why
             infos["termination"] = arr
