@@ -33,6 +33,9 @@ episode)::
     P = [MT (nz x nm) | CT (nx x ny) | DT ((n + nr) x ny) | u_lim | kt (n) | ct (n)
          | static tyre loads (n)]
 
+(``nm``, ``ny`` padded with zero columns, :func:`padded`; ``y`` has ``ny`` entries, the
+model's outputs first.)
+
 ``L`` int64, the layout shared by all cars of an env (see :data:`_HEAD`) and ``K``
 float64, the constants shared by all cars (working space, force scale, reward weights,
 observation scales).  ``out`` receives ``[reward, max |defl| (NaN when any output is
@@ -44,9 +47,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-# L = [nx, n, nr, ny, mr, n_rot, n_obs, i_wk, iF(n), iv(n), i_defl(n), i_tire(n),
-#      i_zu_vel(n), i_fa(n), i_rot(n_rot), i_obs(n_obs)]
-_HEAD = 8
+# L = [nx, n, nr, ny (padded), mr, n_rot, n_obs, i_wk, nm (padded), iF(n), iv(n),
+#      i_defl(n), i_tire(n), i_zu_vel(n), i_fa(n), i_rot(n_rot), i_obs(n_obs)]
+_HEAD = 9
+PAD = 8  #: row lengths of MT, CT, DT are padded (zeros) to a multiple of this
+
+
+def padded(m: int) -> int:
+    """``m`` rounded up to a multiple of :data:`PAD`: the inner loops then have no scalar
+    remainder (measured: a 44 x 30 product 1.5x slower than a 44 x 32 one)."""
+    return -(-m // PAD) * PAD
 # K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, w_rot(n_rot), scale(n_obs)]
 _KHEAD = 6
 
@@ -54,7 +64,8 @@ _KHEAD = 6
 def layout(nx, n, nr, ny, mr, i_wk, iF, iv, i_defl, i_tire, i_zu_vel, i_fa, i_rot,
            i_obs) -> np.ndarray:
     """The shared int layout ``L``."""
-    head = [nx, n, nr, ny, int(mr), len(i_rot), len(i_obs), i_wk]
+    head = [nx, n, nr, padded(ny), int(mr), len(i_rot), len(i_obs), i_wk,
+            padded(nx + n if mr else nx)]
     iF = list(iF) if mr else [0] * n
     iv = list(iv) if mr else [0] * n
     return np.array(head + iF + iv + list(i_defl) + list(i_tire) + list(i_zu_vel)
@@ -103,7 +114,7 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt):
     o_rot = _HEAD + 6 * n
     o_obs = o_rot + n_rot
     nz = nx + n + (2 * nr if mr else nr)
-    nm = nx + n if mr else nx
+    nm = L[8]
     p0 = nz * nm
     p1 = p0 + nx * ny
     p2 = p1 + (n + nr) * ny
@@ -218,7 +229,7 @@ def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out):
     nx, n, nr = L[0], L[1], L[2]
     mr = L[4] != 0
     z = np.empty(nx + n + (2 * nr if mr else nr))
-    nxt = np.empty(nx + n)
+    nxt = np.empty(L[8] + n)
     return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt)
 
 
@@ -232,6 +243,6 @@ def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, CLIP, active):
     for q in prange(active.shape[0]):
         c = active[q]
         z = np.empty(nx + n + (2 * nr if mr else nr))
-        nxt = np.empty(nx + n)
+        nxt = np.empty(L[8] + n)
         CLIP[c] = _car_step(X[c], A[c], W[c], Wv[c], K0[c], S, P[c], L, K, Y[c], H[c],
                             OUT[c], z, nxt)

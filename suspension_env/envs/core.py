@@ -15,7 +15,7 @@ from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
 from ..physics.model import LinearModel, build_linear_model, mechanics
-from ._kernels import car_step, constants, layout, n_out
+from ._kernels import car_step, constants, layout, n_out, padded
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
 from .roads import RoadStream, parse_road
@@ -279,21 +279,20 @@ class SuspensionEnv(gym.Env):
         # [x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1], M = [[AB, 0], [Cv AB, Dvr]]
         # (v the strut velocities; the damper command has no direct term in them)
         nx, n, nab = self._nx, self._n, AB.shape[1]
-        P = np.empty(self._P_size)
+        P = np.zeros(self._P_size)  # (zeros: the padding, see _kernels.padded)
         nz, nm = self._MT_shape
         MT = P[:nz * nm].reshape(nz, nm)
         MT[:nab, :nx] = AB.T
         if self._is_mr:
             Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
-            MT[:nab, nx:] = AB.T @ Cv.T
-            MT[nab:, :nx] = 0.0
-            MT[nab:, nx:] = Dv[:, n:].T
+            MT[:nab, nx:nx + n] = AB.T @ Cv.T
+            MT[nab:, nx:nx + n] = Dv[:, n:].T
         o = nz * nm
-        ny = self._C.shape[0]
-        P[o:o + nx * ny] = self._C.T.ravel()
-        o += nx * ny
-        P[o:o + nab * ny - nx * ny] = self._D.T.ravel()
-        o += nab * ny - nx * ny
+        ny, nyp = self._C.shape[0], self._ny_pad
+        P[o:o + nx * nyp].reshape(nx, nyp)[:, :ny] = self._C.T
+        o += nx * nyp
+        P[o:o + (nab - nx) * nyp].reshape(nab - nx, nyp)[:, :ny] = self._D.T
+        o += (nab - nx) * nyp
         P[o] = self._u_lim
         P[o + 1:o + 1 + n] = kt
         P[o + 1 + n:o + 1 + 2 * n] = ct
@@ -346,6 +345,9 @@ class SuspensionEnv(gym.Env):
         self._i_defl = [idx[f"defl{i + 1}"] for i in range(n)]
         self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(n)]
         self._i_fa = [idx[f"Fa{i + 1}"] for i in range(n)]
+        # the delivered forces are consecutive outputs (Fa1..Fan): one slice
+        self._fa_slice = slice(self._i_fa[0], self._i_fa[-1] + 1)
+        assert self._i_fa == list(range(self._i_fa[0], self._i_fa[-1] + 1))
         self._i_tire = [idx[f"tire{i + 1}"] for i in range(n)]
         self._i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(n)]
         self._i_wk = idx["z_acc_wk"]
@@ -355,12 +357,13 @@ class SuspensionEnv(gym.Env):
             self._i_F = np.array([aug.states.index(f"F{i + 1}") for i in range(n)])
             if aug.D[self._i_vel][:, :n].any():
                 raise AssertionError("strut velocities must not depend on the command")
-            self._MT_shape = (nx + n + 2 * nr, nx + n)
+            self._MT_shape = (nx + n + 2 * nr, padded(nx + n))
         else:
             self._i_F = []
-            self._MT_shape = (nx + n + nr, nx)
-        self._P_size = (self._MT_shape[0] * self._MT_shape[1] + (nx + n + nr) * ny + 1
-                        + 3 * n)
+            self._MT_shape = (nx + n + nr, padded(nx))
+        self._ny_pad = padded(ny)
+        self._P_size = (self._MT_shape[0] * self._MT_shape[1] + (nx + n + nr) * self._ny_pad
+                        + 1 + 3 * n)
         rot = [d for d, _ in self._i_rot_named]
         self._L = layout(nx, n, nr, ny, self._is_mr, self._i_wk, self._i_F, self._i_vel,
                          self._i_defl, self._i_tire, self._i_zu_vel, self._i_fa,
@@ -369,7 +372,7 @@ class SuspensionEnv(gym.Env):
                             self.observation_scale[:len(self._i_obs)])
         self.reward_term_names = ("comfort", "travel", "tire", "effort", *rot)
         self._out = np.empty(n_out(self._L))
-        self._y = np.empty(ny)
+        self._y = np.empty(self._ny_pad)  # (the model's outputs, then padding)
         self._tyre_fields = {f for f in self._nominal_values if f.startswith(("kt", "ct"))}
         mech = mechanics(self.pset.plant)
         self._kt_ct = (mech.kt.copy(), mech.ct.copy())
@@ -398,7 +401,7 @@ class SuspensionEnv(gym.Env):
         nt = len(self.reward_term_names)
         ol = out[:2 + nt].tolist()
         reward, max_defl = ol[0], ol[1]
-        yl = y.tolist()
+        yl = y[:self._C.shape[0]].tolist()
         terminated, why = False, None
         if max_defl != max_defl:  # the kernel's flag: some output is not finite
             terminated, why = True, "numerical_blowup"
@@ -408,7 +411,7 @@ class SuspensionEnv(gym.Env):
         info = dict(zip(self._model.outputs, yl))
         info.update(reward_terms=dict(zip(self.reward_term_names, ol[2:])),
                     action_clipped=clipped, t=self._k * self.physics_dt,
-                    params=dict(self.params), actuator_force=y[self._i_fa])
+                    params=dict(self.params), actuator_force=y[self._fa_slice].copy())
         if why:
             info["termination"] = why
         if self.preview or self.sensor_noise:
