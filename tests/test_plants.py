@@ -320,3 +320,18 @@ def test_seed002_passive_load_dc_gains():
     p = get_parameter_set("seed002_quarter_sharp").plant
     g1 = get_parameter_set("seed002_quarter_sharp").linear_model().select(["Fs"], ["z"])
     assert g1.dcgain()[0, 0] == pytest.approx((p.ks + p.kt) / (p.ks * p.kt))
+
+
+def test_full_car_static_roll_stiffness_with_anti_roll_bars(asym_full_car):
+    """Static roll under a roll moment: per axle the struts (2 k t^2) and the anti-roll bar
+    (k_arb) in parallel, in series with the tyres (2 kt t^2); the axles in parallel."""
+    p = asym_full_car
+    m = build_linear_model(p, *IDEAL).select(["T_roll"], ["roll", "z", "pitch"])
+    roll, z, pitch = m.dcgain()[:, 0]
+
+    def axle(k, k_arb, kt, t):
+        return 1.0 / (1.0 / (2 * k * t**2 + k_arb) + 1.0 / (2 * kt * t**2))
+
+    K = axle(p.k_f, p.k_arb_f, p.kt_f, p.tf) + axle(p.k_r, p.k_arb_r, p.kt_r, p.tr)
+    assert roll == pytest.approx(1.0 / K, rel=1e-9)
+    assert abs(z) < 1e-12 and abs(pitch) < 1e-12  # left-right symmetric: pure roll

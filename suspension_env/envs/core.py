@@ -178,7 +178,6 @@ class SuspensionEnv(gym.Env):
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND,
                                             (len(self.observation_names),), np.float32)
         self._root = None
-        self._model = None
         self._L = None
         self._nominal_values = self.pset.values()
 
@@ -300,35 +299,25 @@ class SuspensionEnv(gym.Env):
         self._P = P
 
     def _discretise(self, model) -> np.ndarray:
-        """``[Ad, Bd]`` of plant + Wk filter (see :func:`_append_wk`) by exact ZOH, the
-        augmented matrices written into buffers kept across episodes (the Wk blocks are
-        constant); sets ``_C``, ``_D`` and ``_model`` of the augmented model."""
+        """``[Ad, Bd]`` of plant + Wk filter (see :func:`_append_wk`) by exact ZOH; the
+        augmented matrices are written into buffers kept across episodes (the Wk blocks
+        are constant); sets ``_C``, ``_D`` of the augmented model."""
         n, m = model.A.shape[0], self._wk_order
-        nx, nu = n + m, model.B.shape[1]
+        nx = n + m
         dt = self.physics_dt
-        Aw, Bw, Cw, Dw = weighting_statespace("Wk")
         i = self._i_zacc
         cz, dz = model.C[i], model.D[i]
-        if self._blk is None:
-            self._blk = np.zeros((nx + nu, nx + nu))
-            self._blk[n:nx, n:nx] = Aw * dt
-        blk = self._blk
-        blk[:n, :n] = model.A * dt
-        blk[n:nx, :n] = np.outer(Bw[:, 0] * dt, cz)
-        blk[:n, nx:] = model.B * dt
-        blk[n:nx, nx:] = np.outer(Bw[:, 0] * dt, dz)
+        blk, C, D, bw_dt, dw = self._bufs
+        np.multiply(model.A, dt, out=blk[:n, :n])
+        np.multiply.outer(bw_dt, cz, out=blk[n:nx, :n])
+        np.multiply(model.B, dt, out=blk[:n, nx:])
+        np.multiply.outer(bw_dt, dz, out=blk[n:nx, nx:])
         ny = model.C.shape[0]
-        C = np.zeros((ny + 1, nx))
         C[:ny, :n] = model.C
-        C[ny, :n] = Dw[0, 0] * cz
-        C[ny, n:] = Cw[0]
-        D = np.empty((ny + 1, nu))
+        np.multiply(cz, dw, out=C[ny, :n])
         D[:ny] = model.D
-        D[ny] = Dw[0, 0] * dz
+        np.multiply(dz, dw, out=D[ny])
         self._C, self._D = C, D
-        self._model = LinearModel(blk[:nx, :nx] / dt, blk[:nx, nx:] / dt, C, D,
-                                  _wk_names(model.states, m), model.inputs,
-                                  _wk_names(model.outputs, 0), model.name)
         return expm(blk)[:nx]
 
     def _init_structure(self, aug):
@@ -336,8 +325,17 @@ class SuspensionEnv(gym.Env):
         idx = {s: i for i, s in enumerate(aug.outputs)}
         n = self._n
         self._i_zacc = idx["z_acc"]
-        self._wk_order = weighting_statespace("Wk")[0].shape[0]
-        self._blk = None
+        Aw, Bw, Cw, Dw = weighting_statespace("Wk")
+        self._wk_order = m = Aw.shape[0]
+        nx_p, nu = aug.A.shape[0] - m, aug.B.shape[1]
+        dt = self.physics_dt
+        blk = np.zeros((nx_p + m + nu, nx_p + m + nu))
+        blk[nx_p:nx_p + m, nx_p:nx_p + m] = Aw * dt
+        C = np.zeros(aug.C.shape)
+        C[-1, nx_p:] = Cw[0]
+        self._bufs = (blk, C, np.empty(aug.D.shape), Bw[:, 0] * dt, Dw[0, 0])
+        #: names of the augmented model's signals (the info keys) and states
+        self.signal_names, self.state_names = aug.outputs, aug.states
         self._nx = nx = aug.A.shape[0]
         nr = aug.B.shape[1] - n
         ny = aug.C.shape[0]
@@ -408,7 +406,7 @@ class SuspensionEnv(gym.Env):
         elif max_defl > self._bump_stop:
             terminated, why = True, "bump_stop"
         truncated = self._k + S > self._n_phys and not terminated
-        info = dict(zip(self._model.outputs, yl))
+        info = dict(zip(self.signal_names, yl))
         info.update(reward_terms=dict(zip(self.reward_term_names, ol[2:])),
                     action_clipped=clipped, t=self._k * self.physics_dt,
                     params=dict(self.params), actuator_force=y[self._fa_slice].copy())

@@ -64,7 +64,7 @@ class Canvas:
 
 def render(env) -> np.ndarray:
     """The current frame of a :class:`~suspension_env.envs.core.SuspensionEnv`."""
-    y = dict(zip(env._model.outputs, env._outputs_now().tolist()))
+    y = dict(zip(env.signal_names, env._outputs_now().tolist()))
     n = env._n
     plant = env._plant
     full = "roll" in env._body

@@ -181,7 +181,7 @@ class SuspensionVectorEnv(VectorEnv):
             infos["_" + key] = mask | infos.get("_" + key, np.zeros(self.num_envs, bool))
 
         Yc = Y.T.copy()  # (the kernel's output buffer is reused next step)
-        for j, name in enumerate(c0._model.outputs):
+        for j, name in enumerate(c0.signal_names):
             put(name, Yc[j])
         infos["reward_terms"] = {key: _masked(self.num_envs, act, val)
                                  for key, val in terms.items()}

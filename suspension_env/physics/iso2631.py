@@ -143,12 +143,16 @@ def _build_weighting_statespace(weighting: str, band_lowpass: bool):
     if not band_lowpass:
         secs = secs[:1] + secs[2:]
     for num, den in secs:
-        # controllable canonical form of (b0 s^2 + b1 s + b2)/(s^2 + a1 s + a2)
+        # controllable canonical form of (b0 s^2 + b1 s + b2)/(s^2 + a1 s + a2) with the
+        # first state scaled by w = sqrt(a2): A = [[0, w], [-w, -a1]], entries of order
+        # w instead of w^2 (the 100 Hz band limit made ||A dt|| ~ 400 at 1 ms, and expm's
+        # scaling and squaring pays for every factor of two of it)
         b0, b1, b2 = num
         _, a1, a2 = den
-        As = np.array([[0.0, 1.0], [-a2, -a1]])
+        w = math.sqrt(a2) if a2 > 0 else 1.0
+        As = np.array([[0.0, w], [-w, -a1]])
         Bs = np.array([[0.0], [1.0]])
-        Cs = np.array([[b2 - b0 * a2, b1 - b0 * a1]])
+        Cs = np.array([[(b2 - b0 * a2) / w, b1 - b0 * a1]])
         Ds = np.array([[b0]])
         # series: previous output feeds this section
         n = A.shape[0]

@@ -88,16 +88,16 @@ def mechanics(params) -> Mechanics:
         p = params
         g = np.array([[1.0, p.lf, p.tf], [1.0, p.lf, -p.tf],
                       [1.0, -p.lr, p.tr], [1.0, -p.lr, -p.tr]])
-        kc = np.zeros((4, 4))
         # anti-roll bar: force -/+ kv (D_l - D_r), roll stiffness k_arb = kv (2 t)^2
-        for (il, ir), k_arb, t in (((0, 1), p.k_arb_f, p.tf), ((2, 3), p.k_arb_r, p.tr)):
-            kv = k_arb / (2.0 * t) ** 2
-            kc[np.ix_((il, ir), (il, ir))] += kv * np.array([[1.0, -1.0], [-1.0, 1.0]])
-        two = np.ones(2)
+        vf, vr = p.k_arb_f / (2.0 * p.tf) ** 2, p.k_arb_r / (2.0 * p.tr) ** 2
+        kc = np.array([[vf, -vf, 0.0, 0.0], [-vf, vf, 0.0, 0.0],
+                       [0.0, 0.0, vr, -vr], [0.0, 0.0, -vr, vr]])
         return Mechanics(("z", "pitch", "roll"), np.array([p.M, p.I_pitch, p.I_roll]), g,
-                         np.r_[p.mu_f * two, p.mu_r * two], np.r_[p.k_f * two, p.k_r * two],
-                         np.r_[p.c_f * two, p.c_r * two], np.r_[p.kt_f * two, p.kt_r * two],
-                         np.r_[p.ct_f * two, p.ct_r * two], kc)
+                         np.array([p.mu_f, p.mu_f, p.mu_r, p.mu_r]),
+                         np.array([p.k_f, p.k_f, p.k_r, p.k_r]),
+                         np.array([p.c_f, p.c_f, p.c_r, p.c_r]),
+                         np.array([p.kt_f, p.kt_f, p.kt_r, p.kt_r]),
+                         np.array([p.ct_f, p.ct_f, p.ct_r, p.ct_r]), kc)
     if isinstance(params, Mechanics):
         return params
     raise ValueError("plant parameters must be QuarterCarParams, HalfCarParams, "
