@@ -230,7 +230,9 @@ class SuspensionEnv(gym.Env):
         # three children per episode: parameter, road and noise streams; episode k does
         # not depend on how many random numbers the earlier ones used
         ss_params, ss_road, ss_noise = self._root.spawn(3)
-        self._noise_rng = np.random.Generator(np.random.PCG64(ss_noise))
+        # (the noise generator only where there is noise: seeding one costs ~10 us)
+        self._noise_rng = (np.random.Generator(np.random.PCG64(ss_noise))
+                           if self.sensor_noise else None)
         values = (self.pset.sample(np.random.Generator(np.random.PCG64(ss_params)))
                   if self.randomize else {})
         pinned = options.get("params") or {}
