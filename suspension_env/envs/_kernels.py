@@ -96,7 +96,7 @@ def _matvec_t(MT, z, out):
 
 
 @njit(cache=True, inline="always")
-def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt):
+def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u):
     """One control step of one car, in place; returns the number of clipped action
     entries, or -1 (and changes nothing) if the action is not finite.
 
@@ -104,7 +104,7 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt):
     rows (road heights, loads), ``W[k0 .. k0 + S]`` used; ``Wv`` road velocities, row
     ``k0 + S`` used; ``P``, ``L``, ``K`` see the module docstring; ``y`` (ny,) outputs,
     ``held`` (n,) command held in the last physics step, ``out`` reward / terms /
-    observation, all written; ``z``, ``nxt`` scratch.
+    observation, all written; ``z``, ``nxt``, ``u`` scratch (see :func:`_scratch`).
     """
     nx, n, nr, ny = L[0], L[1], L[2], L[3]
     mr = L[4] != 0
@@ -137,7 +137,7 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt):
             ai = -1.0
             clipped += 1
         held[i] = ai * u_lim
-    u = held.copy()
+    u[:] = held
     v = nxt[nx:]
     if mr:  # strut velocities at the start: v = C_v x + D_vr r_0
         for i in range(n):
@@ -223,26 +223,32 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt):
     return clipped
 
 
+@njit(cache=True, inline="always")
+def _scratch(L):
+    """Scratch arrays of one car's step: ``z``, ``nxt``, ``u``."""
+    nx, n, nr = L[0], L[1], L[2]
+    return (np.empty(nx + n + (2 * nr if L[4] != 0 else nr)), np.empty(L[8] + n),
+            np.empty(n))
+
+
 @njit(cache=True)
 def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out):
     """:func:`_car_step` for one car (the single env)."""
-    nx, n, nr = L[0], L[1], L[2]
-    mr = L[4] != 0
-    z = np.empty(nx + n + (2 * nr if mr else nr))
-    nxt = np.empty(L[8] + n)
-    return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt)
+    z, nxt, u = _scratch(L)
+    return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u)
 
 
 @njit(cache=True, parallel=True)
-def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, CLIP, active):
+def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, CLIP, active, blocks):
     """:func:`_car_step` for the cars ``active`` of a batch (the vector env), in
-    parallel; car ``c`` uses row ``c`` of every batched argument and the rows of its
-    own road window ``W[c]``, ``Wv[c]`` from ``K0[c]``."""
-    nx, n, nr = L[0], L[1], L[2]
-    mr = L[4] != 0
-    for q in prange(active.shape[0]):
-        c = active[q]
-        z = np.empty(nx + n + (2 * nr if mr else nr))
-        nxt = np.empty(L[8] + n)
-        CLIP[c] = _car_step(X[c], A[c], W[c], Wv[c], K0[c], S, P[c], L, K, Y[c], H[c],
-                            OUT[c], z, nxt)
+    parallel: ``blocks`` contiguous blocks of cars (a few per thread), one set of
+    scratch arrays per block; car ``c`` uses row ``c`` of every batched argument and the
+    rows of its own road window ``W[c]``, ``Wv[c]`` from ``K0[c]``."""
+    m = active.shape[0]
+    blocks = max(1, min(m, blocks))
+    for b in prange(blocks):
+        z, nxt, u = _scratch(L)
+        for q in range(b * m // blocks, (b + 1) * m // blocks):
+            c = active[q]
+            CLIP[c] = _car_step(X[c], A[c], W[c], Wv[c], K0[c], S, P[c], L, K, Y[c], H[c],
+                                OUT[c], z, nxt, u)

@@ -1,12 +1,12 @@
-"""Batched numpy vector environment: N cars, one array operation per control step.
+"""Batched vector environment: N cars (numpy arrays), one compiled call per control step.
 
 ``gymnasium.make_vec("HalfCarMR-v0", num_envs=N, vectorization_mode="vector_entry_point")``
 builds it for every registered id.  Each car has its own parameters, road and random
 streams; car ``i`` is set up exactly as a single :class:`~suspension_env.envs.core.
 SuspensionEnv` reset with seed ``seed + i`` would be (the same code does it).  A control
-step of all cars is one batched product of their stacked control-step matrices, or for
-MR cars one batched product per physics step with the semi-active rules applied to all
-cars in between; the trajectories equal N single envs to rounding.  Autoreset follows
+step of all cars is one parallel call (``numba.prange`` over the cars) of the single
+env's kernel (:mod:`suspension_env.envs._kernels`) on the batch's arrays, so the
+trajectories equal N single envs bit for bit.  Autoreset follows
 gymnasium 1.x's default ``NEXT_STEP`` mode: the step after a car's episode ends resets
 that car (its action is ignored, its reward is 0 and ``terminated`` / ``truncated`` are
 False).
@@ -14,6 +14,7 @@ False).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -132,7 +133,7 @@ class SuspensionVectorEnv(VectorEnv):
                 self._refill(i)
             K0 = self._k - self._base
             cars_step(self._X, a, self._W, self._Wv, K0, S, self._P, c0._L, c0._K, self._Y,
-                      self._H, self._OUT, self._CLIP, act)
+                      self._H, self._OUT, self._CLIP, act, 4 * numba.get_num_threads())
             self._k[sel] = k + S
             self._steps[sel] += 1
             self._finish(act, sel, obs, rewards, term, trunc, infos)
