@@ -71,8 +71,11 @@ def main(argv=None):
     print(f"\n| vector env, N = {N} | actions | car-steps/s (no resets) | per-car reset [us] | "
           f"car-steps/s incl. resets, {args.episode_steps}-step episodes | vector reset [s] |")
     print("|---|---|---|---|---|---|")
-    for env_id in ("HalfCarMR-v0", "HalfCarSharp-v0"):
-        venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point")
+    # the last row: one physics step per action (physics_dt = control_dt = 10 ms), to
+    # show how much of the cost is the 10 physics steps of the default
+    for env_id, kw in (("HalfCarMR-v0", {}), ("HalfCarSharp-v0", {}),
+                       ("HalfCarMR-v0", {"physics_dt": 0.01})):
+        venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **kw)
         t0 = time.perf_counter()
         venv.reset(seed=0)
         t_reset = time.perf_counter() - t0
@@ -94,7 +97,8 @@ def main(argv=None):
             t_car = (time.perf_counter() - t0) / min(N, 200)
             # steady state: each car resets once per episode
             both = 1.0 / (1.0 / rate + t_car / args.episode_steps)
-            print(f"| {env_id} | {label} | {rate:,.0f} | {t_car * 1e6:.0f} | {both:,.0f} | "
+            name = env_id + "".join(f", {k}={v}" for k, v in kw.items())
+            print(f"| {name} | {label} | {rate:,.0f} | {t_car * 1e6:.0f} | {both:,.0f} | "
                   f"{t_reset:.2f} |")
 
 

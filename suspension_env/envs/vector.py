@@ -166,7 +166,10 @@ class SuspensionVectorEnv(VectorEnv):
                     o.shape[1]) for i in act])
         else:
             o = OUT[:, 2 + nt:]
-        obs[act] = o
+        if everyone:
+            obs[:] = o
+        else:
+            obs[act] = o
         # infos: arrays over the cars, with gymnasium's "_key" masks
         mask = np.zeros(self.num_envs, dtype=bool)
         mask[act] = True
@@ -181,9 +184,9 @@ class SuspensionVectorEnv(VectorEnv):
             infos[key] = arr
             infos["_" + key] = mask | infos.get("_" + key, np.zeros(self.num_envs, bool))
 
-        Yc = Y.T.copy()  # (the kernel's output buffer is reused next step)
+        Yc = Y[:, :len(c0.signal_names)].copy()  # (the kernel's buffer is reused)
         for j, name in enumerate(c0.signal_names):
-            put(name, Yc[j])
+            put(name, Yc[:, j])
         infos["reward_terms"] = {key: _masked(self.num_envs, act, val)
                                  for key, val in terms.items()}
         infos["_reward_terms"] = mask.copy()
