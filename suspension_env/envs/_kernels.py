@@ -27,8 +27,8 @@ kernel also maps the action to the command (clip, count), computes the reward te
 :class:`~suspension_env.envs.rewards.RewardWeights` and the scaled observation, so that
 the single and the vector env share one definition of each.
 
-Data of a car (built by ``SuspensionEnv._build``): ``P`` float64, per car (parameters change per
-episode)::
+Data of a car (built by ``SuspensionEnv._build``): ``P`` float64, per car (the
+parameters change per episode)::
 
     P = [MT (nz x nm) | CT (nx x ny) | DT ((n + nr) x ny) | u_lim | kt (n) | ct (n)
          | static tyre loads (n)]
@@ -50,6 +50,8 @@ from numba import njit, prange
 # L = [nx, n, nr, ny (padded), mr, n_rot, n_obs, i_wk, nm (padded), iF(n), iv(n),
 #      i_defl(n), i_tire(n), i_zu_vel(n), i_fa(n), i_rot(n_rot), i_obs(n_obs)]
 _HEAD = 9
+# K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, w_rot(n_rot), scale(n_obs)]
+_KHEAD = 6
 PAD = 8  #: row lengths of MT, CT, DT are padded (zeros) to a multiple of this
 
 
@@ -57,8 +59,6 @@ def padded(m: int) -> int:
     """``m`` rounded up to a multiple of :data:`PAD`: the inner loops then have no scalar
     remainder (measured: a 44 x 30 product 1.5x slower than a 44 x 32 one)."""
     return -(-m // PAD) * PAD
-# K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, w_rot(n_rot), scale(n_obs)]
-_KHEAD = 6
 
 
 def layout(nx, n, nr, ny, mr, i_wk, iF, iv, i_defl, i_tire, i_zu_vel, i_fa, i_rot,
