@@ -380,6 +380,30 @@ def test_vector_env_equals_single_envs(env_id, extra):
     venv.close()
 
 
+def test_vector_env_road_memory_bounded_over_a_long_episode():
+    """The vector env's cars release the road they have driven: after a 40 s episode a
+    car's road buffers hold a few chunks, not the episode; the trajectory still equals a
+    single env's, which keeps its whole road (``road_signal``)."""
+    kw = {"road": "iso:D", "episode_seconds": 40.0, "max_episode_steps": 4000}
+    venv = gym.make_vec("FullCarMR-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                        **kw)
+    single = gym.make("FullCarMR-v0", **kw)
+    venv.reset(seed=4)
+    single.reset(seed=5)  # the vector env's car 1
+    rng = np.random.default_rng(0)
+    for _ in range(3990):
+        a = rng.uniform(-1, 1, (2, 4))
+        vo = venv.step(a)[0]
+        so = single.step(a[1])[0]
+    assert np.array_equal(vo[1], so)
+    road = venv.unwrapped.cars[1]._road
+    assert road._R._buf.shape[0] <= 4096 and road._tracks._buf.shape[0] <= 8192
+    assert road.offset > 30000  # released most of the 40 000 rows driven
+    with pytest.raises(ValueError, match="released"):
+        road.rows(0, 10)
+    assert single.unwrapped._road.offset == 0  # a single env keeps its road
+
+
 @pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "HalfCarMR-v0", "FullCarSharp-v0"])
 def test_rgb_array_rendering(env_id):
     env = gym.make(env_id, render_mode="rgb_array", road="bump", speed=5.0)

@@ -203,7 +203,8 @@ class SuspensionEnv(gym.Env):
 
     def road_signal(self) -> tuple[np.ndarray, np.ndarray]:
         """``(t, zr)``: the episode's road height under each wheel, ``(n_wheels, N)``, at
-        the physics rate, for the whole episode."""
+        the physics rate, for the whole episode (a single env's; the cars of the vector
+        env release the road they have driven)."""
         r, _ = self._road.rows(0, self._n_phys + 1)
         t = np.arange(self._n_phys + 1) * self.physics_dt
         return t, r[: self._n_phys + 1, :self._n].T.copy()
@@ -392,8 +393,8 @@ class SuspensionEnv(gym.Env):
         if k + S + 1 > road._k_end:
             road._generate(k + S + 1)
         y, out, held = self._y, self._out, np.empty(self._n)
-        clipped = car_step(self._x, a, road._R._buf, road._vel._buf, k, S, self._P, self._L,
-                           self._K, y, held, out)
+        clipped = car_step(self._x, a, road._R._buf, road._vel._buf, k - road.offset, S,
+                           self._P, self._L, self._K, y, held, out)
         if clipped < 0:  # (the kernel checks before it changes anything)
             raise ValueError(f"action contains NaN or inf: {action!r}")
         self._k = k + S
@@ -441,9 +442,9 @@ class SuspensionEnv(gym.Env):
     def _preview_values(self, k_now: int | None = None):
         k_now = self._k if k_now is None else k_now
         k = k_now + self.substeps * np.arange(1, self.preview + 1)
-        zr, _ = self._road.rows(0, int(k[-1]) + 1)  # (loads in the columns after the wheels)
-        fronts = [0, 1] if self._full_tracks else [0]
-        return np.concatenate([zr[k, i] for i in fronts])
+        zr, _ = self._road.rows(k_now, int(k[-1]) + 1)  # (loads in the columns after the
+        fronts = [0, 1] if self._full_tracks else [0]  # wheels)
+        return np.concatenate([zr[k - k_now, i] for i in fronts])
 
     # ------------------------------------------------------------------ helpers
     def _resolve_observation(self, observation) -> list[str]:

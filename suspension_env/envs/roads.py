@@ -160,7 +160,7 @@ class RoadStream:
 
     def _extend_tracks(self, n_new: int):
         xi = self.rng.standard_normal((n_new, self.n_tracks))
-        first = len(self._tracks) == 0
+        first = self._tracks.end == 0
         start = self._tracks.reserve(n_new)
         _ou_tracks(xi, self._a, self._q, self._sigma, ISO_LR_COHERENCE, first, self._last,
                    self._tracks._buf[start:start + n_new])
@@ -169,15 +169,15 @@ class RoadStream:
         k0, k1 = self._k_end, max(k_end, self._k_end + self._chunk)
         self._chunk = min(2 * self._chunk, self.MAX_CHUNK)
         m = k1 - k0
-        i0 = self._R.reserve(m)
-        self._vel.reserve(m)
-        R, V = self._R._buf[i0:i0 + m], self._vel._buf[i0:i0 + m]
+        i0, j0 = self._R.reserve(m), self._vel.reserve(m)
+        R, V = self._R._buf[i0:i0 + m], self._vel._buf[j0:j0 + m]
         if self.iso:
             need = self._back + k1 + 1
-            if len(self._tracks) < need:
-                self._extend_tracks(need - len(self._tracks) + self._chunk)
-            _wheel_rows(self._tracks._buf, k0, self._back, self._wheel_track_a, self._shift,
-                        self._frac, self.dt, R, V)
+            if self._tracks.end < need:
+                self._extend_tracks(need - self._tracks.end + self._chunk)
+            # (track rows are stored from track index ``_tracks.offset`` on)
+            _wheel_rows(self._tracks._buf, k0, self._back - self._tracks.offset,
+                        self._wheel_track_a, self._shift, self._frac, self.dt, R, V)
         else:
             x = self.speed * self.dt * np.arange(k0, k1)
             R[:, :self.nw] = self._input.heights(x).T
@@ -192,25 +192,73 @@ class RoadStream:
         """Input rows ``[zr_1..zr_n, loads]`` and road velocities for steps ``k0..k1-1``."""
         if k1 > self._k_end:
             self._generate(k1)
-        return self._R.data[k0:k1], self._vel.data[k0:k1]
+        off, offv = self._R.offset, self._vel.offset
+        if k0 < max(off, offv):
+            raise ValueError(f"road rows before physics step {max(off, offv)} were "
+                             f"released (asked for {k0}..{k1 - 1})")
+        return self._R.data[k0 - off:k1 - off], self._vel.data[k0 - offv:k1 - offv]
+
+    @property
+    def offset(self) -> int:
+        """Physics step of the first row kept in the buffers (0 unless released)."""
+        return self._R.offset
+
+    def release(self, k: int):
+        """Allow the rows before physics step ``k`` to be dropped (the vector env, which
+        copies what it needs, keeps a long episode's memory bounded this way)."""
+        self._R.release(k)
+        self._vel.release(k)
+        # (the two buffers grow and drop in step: same lengths, same rule)
+        assert self._R.offset == self._vel.offset
+        if self.iso:  # the wheels at step k read track indices >= back + k - shift - 1
+            self._tracks.release(self._back + k - int(self._shift.max()) - 1)
 
 
 class _Growing:
-    """Rows appended in place with capacity doubling (amortised O(1) per row)."""
+    """Rows appended in place with capacity doubling (amortised O(1) per row).
+
+    Rows are numbered from the start of the stream; ``_buf`` holds rows ``offset ..
+    end - 1`` (``offset`` grows when :meth:`release` drops old rows)."""
 
     def __init__(self, width: int):
         self._buf = np.empty((1024, width))
         self._n = 0
+        self.offset = 0
+        self._drop = 0  # rows before this one may be dropped
 
     def __len__(self):
         return self._n
+
+    @property
+    def end(self) -> int:
+        """One past the last row's number."""
+        return self.offset + self._n
+
+    def release(self, k: int):
+        """Let rows before row number ``k`` go.  They are dropped (the kept rows moved to
+        the front) once they are half the buffer, or when an append would otherwise
+        grow it; so each row moves O(1) times and the buffer stays about twice what is
+        kept plus one append."""
+        self._drop = max(self._drop, k)
+        if 2 * (self._drop - self.offset) >= self._buf.shape[0]:
+            self._compact()
+
+    def _compact(self):
+        d = min(self._drop - self.offset, self._n)
+        if d > 0:
+            self._buf[:self._n - d] = self._buf[d:self._n]
+            self._n -= d
+            self.offset += d
 
     @property
     def data(self) -> np.ndarray:
         return self._buf[:self._n]
 
     def reserve(self, m: int) -> int:
-        """Append ``m`` rows (to be written by the caller); returns the first one."""
+        """Append ``m`` rows (to be written by the caller); returns the first one's index
+        in ``_buf``."""
+        if self._n + m > self._buf.shape[0]:
+            self._compact()
         if self._n + m > self._buf.shape[0]:
             new = np.empty((max(2 * self._buf.shape[0], self._n + m), self._buf.shape[1]))
             new[:self._n] = self._buf[:self._n]

@@ -101,8 +101,10 @@ class SuspensionVectorEnv(VectorEnv):
 
     def _refill(self, i: int):
         k = int(self._k[i])
-        r, v = self.cars[i]._road.rows(k, k + self._Wlen)
+        road = self.cars[i]._road
+        r, v = road.rows(k, k + self._Wlen)
         self._W[i], self._Wv[i], self._base[i] = r, v, k
+        road.release(k)  # the window holds what the steps need: memory stays bounded
 
     # ---------------------------------------------------------------- step
     def step(self, actions):
