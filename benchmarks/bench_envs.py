@@ -4,7 +4,8 @@ Targets (issue 3): a single env at least as many steps/s as Pendulum-v1; ``reset
 with a new parameter draw under 0.5 ms; the vector env at least 10 million car-steps/s
 at N = 4096 on ``HalfCarMR-v0``.
 
-Run: ``python benchmarks/bench_envs.py [--steps 3000] [--blocks 5] [--num-envs 4096]``
+Run: ``python benchmarks/bench_envs.py [--steps 3000] [--blocks 5] [--num-envs 4096]
+[--vector-steps 300] [--skip-single]``
 
 Each measurement alternates blocks of the env under test and of Pendulum-v1 (both made
 with ``gymnasium.make``, so both carry the standard wrappers) and reports medians over
@@ -37,7 +38,8 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--blocks", type=int, default=5)
     ap.add_argument("--num-envs", type=int, default=4096)
-    ap.add_argument("--vector-steps", type=int, default=20)
+    ap.add_argument("--vector-steps", type=int, default=300,
+                    help="vector env steps per measurement (one run, mean rate)")
     ap.add_argument("--episode-steps", type=int, default=1000,
                     help="episode length for the steady-state vector figure")
     ap.add_argument("--skip-single", action="store_true", help="only the vector env")
@@ -68,7 +70,7 @@ def main(argv=None):
             print(f"| {env_id} | {label} | {e:,.0f} | {p:,.0f} | {e / p:.2f} | "
                   f"{np.median(resets) * 1e6:.0f} |")
     N = args.num_envs
-    print(f"\n| vector env, N = {N} | actions | car-steps/s (no resets) | per-car reset [us] | "
+    print(f"\n| vector env, N = {N} | actions | car-steps/s (no autoresets) | per-car reset [us] | "
           f"car-steps/s incl. resets, {args.episode_steps}-step episodes | vector reset [s] |")
     print("|---|---|---|---|---|---|")
     # the last row: one physics step per action (physics_dt = control_dt = 10 ms), to
@@ -83,13 +85,12 @@ def main(argv=None):
         shape = venv.action_space.shape
         for label, act in (("zero", np.zeros(shape)), ("random", rng.uniform(-1, 1, shape))):
             venv.step(act)
-            rates = []
-            for _ in range(args.blocks):
-                t0 = time.perf_counter()
-                for _ in range(args.vector_steps):
-                    venv.step(act)
-                rates.append(N * args.vector_steps / (time.perf_counter() - t0))
-            rate = float(np.median(rates))
+            # one long run: it includes the cars' road-window refills (every 32 steps)
+            # and road chunk generation (every ~200 steps), which a short one misses
+            t0 = time.perf_counter()
+            for _ in range(args.vector_steps):
+                venv.step(act)
+            rate = N * args.vector_steps / (time.perf_counter() - t0)
             u = venv.unwrapped
             t0 = time.perf_counter()
             for i in range(min(N, 200)):  # an autoreset of one car, as the step does it
