@@ -348,7 +348,8 @@ class SuspensionEnv(gym.Env):
         self._i_fa = [idx[f"Fa{i + 1}"] for i in range(n)]
         # the delivered forces are consecutive outputs (Fa1..Fan): one slice
         self._fa_slice = slice(self._i_fa[0], self._i_fa[-1] + 1)
-        assert self._i_fa == list(range(self._i_fa[0], self._i_fa[-1] + 1))
+        if self._i_fa != list(range(self._i_fa[0], self._i_fa[-1] + 1)):
+            raise AssertionError("the model's Fa outputs must be consecutive")
         self._i_tire = [idx[f"tire{i + 1}"] for i in range(n)]
         self._i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(n)]
         self._i_wk = idx["z_acc_wk"]
