@@ -14,7 +14,7 @@ from ..physics.actuators import MRDamper
 from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
-from ..physics.model import LinearModel, build_linear_model, mechanics
+from ..physics.model import build_linear_model, mechanics
 from ._kernels import car_step, constants, layout, n_out, padded
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
@@ -248,7 +248,7 @@ class SuspensionEnv(gym.Env):
         if "load" in options:  # validate before replacing: a bad option changes nothing
             self._check_load_channels(_check_load(options["load"]))
             self._load = options["load"]
-        with _one_blas_thread():
+        with _OneBlasThread():
             self._build(values)
         self._road = RoadStream(self._road_spec, self._plant, self.speed, self.physics_dt,
                                 np.random.Generator(np.random.PCG64(ss_road)), self._load,
@@ -256,9 +256,10 @@ class SuspensionEnv(gym.Env):
         self._n_phys = int(math.ceil(self.episode_seconds / self.physics_dt - 1e-9))
         self._x = np.zeros(self._Ad.shape[0])
         self._k = 0  # physics step index
-        self._u = np.zeros(self._n)
-        # at rest at the static equilibrium (x = 0, no command): y = D_r r_0
+        # at rest at the static equilibrium (x = 0, no command): y = D_r r_0, kept (like
+        # a step's outputs) in _y for render()
         y = self._D[:, self._n:] @ self._inputs(0, 1)[0][0]
+        self._y[:y.size] = y
         return self._observe(y), {"params": dict(self.params), "t": 0.0}
 
     def _build(self, values):
@@ -268,7 +269,7 @@ class SuspensionEnv(gym.Env):
         model = build_linear_model(plant, self.actuator, act, name=self.pset.name)
         self._plant, self._act_params = plant, act
         if self._L is None:
-            self._init_structure(_append_wk(model))
+            self._init_structure(model)
         AB = self._discretise(model)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
         self._Ad, self._Bd = AB[:, :self._nx], AB[:, self._nx:]
         self._u_lim = self.actuator.command_limit(act)
@@ -302,9 +303,11 @@ class SuspensionEnv(gym.Env):
         self._P = P
 
     def _discretise(self, model) -> np.ndarray:
-        """``[Ad, Bd]`` of plant + Wk filter (see :func:`_append_wk`) by exact ZOH; the
-        augmented matrices are written into buffers kept across episodes (the Wk blocks
-        are constant); sets ``_C``, ``_D`` of the augmented model."""
+        """``[Ad, Bd]`` by exact ZOH of the plant with the ISO 2631-1 Wk filter on
+        ``z_acc`` appended (output ``z_acc_wk``, then an exact linear output of the
+        discretised model; the filter's states follow the plant's).  The augmented
+        matrices are written into buffers kept across episodes (the Wk blocks are
+        constant); sets ``_C``, ``_D`` of the augmented model."""
         n, m = model.A.shape[0], self._wk_order
         nx = n + m
         dt = self.physics_dt
@@ -323,25 +326,27 @@ class SuspensionEnv(gym.Env):
         self._C, self._D = C, D
         return expm(blk)[:nx]
 
-    def _init_structure(self, aug):
-        """What every episode shares: signal indices, the kernel's layout and constants."""
-        idx = {s: i for i, s in enumerate(aug.outputs)}
-        n = self._n
-        self._i_zacc = idx["z_acc"]
+    def _init_structure(self, model):
+        """What every episode shares: signal names and indices of the plant + Wk model
+        (:meth:`_discretise`), its buffers, the kernel's layout and constants."""
         Aw, Bw, Cw, Dw = weighting_statespace("Wk")
         self._wk_order = m = Aw.shape[0]
-        nx_p, nu = aug.A.shape[0] - m, aug.B.shape[1]
-        dt = self.physics_dt
-        blk = np.zeros((nx_p + m + nu, nx_p + m + nu))
-        blk[nx_p:nx_p + m, nx_p:nx_p + m] = Aw * dt
-        C = np.zeros(aug.C.shape)
-        C[-1, nx_p:] = Cw[0]
-        self._bufs = (blk, C, np.empty(aug.D.shape), Bw[:, 0] * dt, Dw[0, 0])
+        nx_p, nu = model.A.shape[0], model.B.shape[1]
         #: names of the augmented model's signals (the info keys) and states
-        self.signal_names, self.state_names = aug.outputs, aug.states
-        self._nx = nx = aug.A.shape[0]
-        nr = aug.B.shape[1] - n
-        ny = aug.C.shape[0]
+        self.signal_names = _wk_names(model.outputs, 0)
+        self.state_names = _wk_names(model.states, m)
+        idx = {s: i for i, s in enumerate(self.signal_names)}
+        n = self._n
+        self._i_zacc = idx["z_acc"]
+        self._nx = nx = nx_p + m
+        nr = nu - n
+        ny = len(self.signal_names)
+        dt = self.physics_dt
+        blk = np.zeros((nx + nu, nx + nu))
+        blk[nx_p:nx, nx_p:nx] = Aw * dt
+        C = np.zeros((ny, nx))
+        C[-1, nx_p:] = Cw[0]
+        self._bufs = (blk, C, np.empty((ny, nu)), Bw[:, 0] * dt, Dw[0, 0])
         self._i_obs = [idx[s] for s in self._obs_signals]
         self._i_defl = [idx[f"defl{i + 1}"] for i in range(n)]
         self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(n)]
@@ -356,8 +361,8 @@ class SuspensionEnv(gym.Env):
         self._i_rot_named = [(d, idx[f"{d}_acc"]) for d in ("pitch", "roll") if d in self._body]
         self._is_mr = isinstance(self.actuator, MRDamper)
         if self._is_mr:
-            self._i_F = np.array([aug.states.index(f"F{i + 1}") for i in range(n)])
-            if aug.D[self._i_vel][:, :n].any():
+            self._i_F = np.array([model.states.index(f"F{i + 1}") for i in range(n)])
+            if model.D[self._i_vel][:, :n].any():
                 raise AssertionError("strut velocities must not depend on the command")
             self._MT_shape = (nx + n + 2 * nr, padded(nx + n))
         else:
@@ -399,7 +404,6 @@ class SuspensionEnv(gym.Env):
         if clipped < 0:  # (the kernel checks before it changes anything)
             raise ValueError(f"action contains NaN or inf: {action!r}")
         self._k = k + S
-        self._u = held
         nt = len(self.reward_term_names)
         ol = out[:2 + nt].tolist()
         reward, max_defl = ol[0], ol[1]
@@ -419,17 +423,6 @@ class SuspensionEnv(gym.Env):
         if self.preview or self.sensor_noise:
             return self._observe(y), reward, terminated, truncated, info
         return out[2 + nt:].astype(np.float32), reward, terminated, truncated, info
-
-    def _outputs_now(self, r_now=None):
-        """Outputs at physics step ``k`` (``r_now``: its road/load input row)."""
-        if r_now is None:
-            r_now = self._inputs(self._k, self._k + 1)[0][0]
-        uin = np.concatenate([self._u, r_now])
-        if self._is_mr:  # the force the damper delivers now (the same, idempotent rule
-            # the next physics step starts with)
-            v = self._C[self._i_vel] @ self._x + self._D[self._i_vel] @ uin
-            self._x[self._i_F] = MRDamper.delivered_force(self._x[self._i_F], v)
-        return self._C @ self._x + self._D @ uin
 
     def _observe(self, y):
         vals = y[self._i_obs]
@@ -500,25 +493,6 @@ class SuspensionEnv(gym.Env):
                 "extension_rate": getattr(p, "e_max", 1.0) * getattr(p, "wn", 1.0)}
 
 
-def _append_wk(model: LinearModel) -> LinearModel:
-    """Plant with the ISO 2631-1 Wk filter on ``z_acc`` appended (output ``z_acc_wk``):
-    the weighted acceleration is then an exact linear output of the discretised model."""
-    Aw, Bw, Cw, Dw = weighting_statespace("Wk")
-    i = model.outputs.index("z_acc")
-    cz, dz = model.C[i:i + 1], model.D[i:i + 1]
-    n, m = model.A.shape[0], Aw.shape[0]
-    A = np.zeros((n + m, n + m))
-    A[:n, :n] = model.A
-    A[n:, :n] = Bw @ cz
-    A[n:, n:] = Aw
-    B = np.vstack([model.B, Bw @ dz])
-    C = np.vstack([np.hstack([model.C, np.zeros((model.C.shape[0], m))]),
-                   np.hstack([Dw @ cz, Cw])])
-    D = np.vstack([model.D, Dw @ dz])
-    return LinearModel(A, B, C, D, _wk_names(model.states, m), model.inputs,
-                       _wk_names(model.outputs, 0), model.name)
-
-
 @functools.lru_cache(maxsize=64)
 def _wk_names(names: tuple[str, ...], m: int) -> tuple[str, ...]:
     """``names`` with the Wk filter's ``m`` states (or, ``m = 0``, its output) appended."""
@@ -550,9 +524,6 @@ class _OneBlasThread:
             if k != 1:
                 c.set_num_threads(k)
         return False
-
-
-_one_blas_thread = _OneBlasThread
 
 
 def _positive(name, value, allow_zero=False) -> float:

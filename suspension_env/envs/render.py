@@ -64,7 +64,8 @@ class Canvas:
 
 def render(env) -> np.ndarray:
     """The current frame of a :class:`~suspension_env.envs.core.SuspensionEnv`."""
-    y = dict(zip(env.signal_names, env._outputs_now().tolist()))
+    # the outputs of the last step (or reset): the state the frame shows
+    y = dict(zip(env.signal_names, env._y.tolist()))
     n = env._n
     plant = env._plant
     full = "roll" in env._body

@@ -69,7 +69,6 @@ class SuspensionVectorEnv(VectorEnv):
             infos = self._add_info(infos, info, i)
         c = self.cars
         c0 = c[0]
-        self._mr = c0._is_mr
         self._P = np.stack([x._P for x in c])
         self._X = np.stack([x._x for x in c])
         self._Y = np.zeros((self.num_envs, c0._y.size))
