@@ -170,7 +170,8 @@ class RoadStream:
         self._chunk = min(2 * self._chunk, self.MAX_CHUNK)
         m = k1 - k0
         i0, j0 = self._R.reserve(m), self._vel.reserve(m)
-        R, V = self._R._buf[i0:i0 + m], self._vel._buf[j0:j0 + m]
+        assert i0 == j0  # (the two buffers grow and drop in step: one offset serves both)
+        R, V = self._R._buf[i0:i0 + m], self._vel._buf[i0:i0 + m]
         if self.iso:
             need = self._back + k1 + 1
             if self._tracks.end < need:
@@ -192,11 +193,11 @@ class RoadStream:
         """Input rows ``[zr_1..zr_n, loads]`` and road velocities for steps ``k0..k1-1``."""
         if k1 > self._k_end:
             self._generate(k1)
-        off, offv = self._R.offset, self._vel.offset
-        if k0 < max(off, offv):
-            raise ValueError(f"road rows before physics step {max(off, offv)} were "
-                             f"released (asked for {k0}..{k1 - 1})")
-        return self._R.data[k0 - off:k1 - off], self._vel.data[k0 - offv:k1 - offv]
+        off = self.offset
+        if k0 < off:
+            raise ValueError(f"road rows before physics step {off} were released "
+                             f"(asked for {k0}..{k1 - 1})")
+        return self._R.data[k0 - off:k1 - off], self._vel.data[k0 - off:k1 - off]
 
     @property
     def offset(self) -> int:

@@ -16,13 +16,6 @@ from scipy.linalg import expm
 
 def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Return ``(Ad, Bd)`` of the exact ZOH discretisation over ``dt`` [s]."""
-    E = zoh_rows(A, B, dt)
-    n = A.shape[0]
-    return E[:, :n], E[:, n:]
-
-
-def zoh_rows(A: np.ndarray, B: np.ndarray, dt: float) -> np.ndarray:
-    """``[Ad, Bd]`` (the top block rows of Van Loan's exponential) in one array."""
     dt = float(dt)
     if not np.isfinite(dt) or dt <= 0.0:
         raise ValueError(f"dt must be a finite positive number of seconds, got {dt!r}")
@@ -31,7 +24,8 @@ def zoh_rows(A: np.ndarray, B: np.ndarray, dt: float) -> np.ndarray:
     blk[:n, :n] = A
     blk[:n, n:] = B
     blk *= dt
-    return expm(blk)[:n]
+    E = expm(blk)
+    return E[:n, :n], E[:n, n:]
 
 
 def discretize(model, dt: float):

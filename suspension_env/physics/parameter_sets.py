@@ -135,17 +135,21 @@ SEED000_HALFCAR = HalfCarParams(M=800.0, I=1275.0, lf=1.0, lr=1.4, mu_f=45.0, mu
                                 k_f=24000.0, k_r=20000.0, c_f=600.0, c_r=600.0,
                                 kt_f=240000.0, kt_r=200000.0, ct_f=1000.0, ct_r=900.0)
 _S0 = "seed 000, Section 2.2 (ranges), Section 4.1 (nominal)"
+#: seed 000's MR damper (tau nominal; f_max, c_min, c_max project choices) and its
+#: uncertain time constant, shared by the MR sets derived from seed 000
+SEED000_MR_DAMPER = MRDamperParams(tau=0.02, f_max=3000.0, c_min=0.0, c_max=9000.0)
+_SEED000_TAU = UncertainParameter("tau", 0.02, 0.018, 0.022, source=_S0)
 
 SEED000 = ParameterSet(
     name="seed000_halfcar_mr",
     description="Half car with two MR dampers, uncertain body mass, pitch inertia and "
                 "damper time constant (Jeyasenthil et al. 2021)",
     plant=SEED000_HALFCAR, actuator=MRDamper(),
-    actuator_params=MRDamperParams(tau=0.02, f_max=3000.0, c_min=0.0, c_max=9000.0),
+    actuator_params=SEED000_MR_DAMPER,
     uncertainty=UncertaintySet((
         UncertainParameter("M", 800.0, 600.0, 800.0, source=_S0),
         UncertainParameter("I", 1275.0, 1100.0, 1300.0, source=_S0),
-        UncertainParameter("tau", 0.02, 0.018, 0.022, source=_S0),
+        _SEED000_TAU,
     )),
     working_space=0.08,
     source="seed 000 (Jeyasenthil, Yoon, Choi, Kim, IJRNC 2021), Section 2.2",
@@ -262,17 +266,18 @@ SEED002_HC = ParameterSet(
 _SQ = ("project choice: the front corner of the seed 000 car (static load share "
        "M lr / (lf + lr)), seed 000 ranges scaled alike")
 _FRONT_SHARE = SEED000_HALFCAR.lr / SEED000_HALFCAR.wheelbase  # 1.4 / 2.4
-QUARTER_MR = QuarterCarParams(ms=800.0 * _FRONT_SHARE, mu=45.0, ks=24000.0, cs=600.0,
-                              kt=240000.0, ct=1000.0)
+_H = SEED000_HALFCAR
+QUARTER_MR = QuarterCarParams(ms=_H.M * _FRONT_SHARE, mu=_H.mu_f, ks=_H.k_f, cs=_H.c_f,
+                              kt=_H.kt_f, ct=_H.ct_f)
 QUARTER_MR_SET = ParameterSet(
     name="quarter_mr",
     description="Quarter car with one MR damper: the front corner of the seed 000 half car",
     plant=QUARTER_MR, actuator=MRDamper(),
-    actuator_params=MRDamperParams(tau=0.02, f_max=3000.0, c_min=0.0, c_max=9000.0),
+    actuator_params=SEED000_MR_DAMPER,
     uncertainty=UncertaintySet((
         UncertainParameter("ms", QUARTER_MR.ms, 600.0 * _FRONT_SHARE, 800.0 * _FRONT_SHARE,
                            source=_SQ),
-        UncertainParameter("tau", 0.02, 0.018, 0.022, source=_S0),
+        _SEED000_TAU,
     )),
     working_space=0.08,
     source="project choice derived from seed 000, Section 2.2",
@@ -281,23 +286,23 @@ QUARTER_MR_SET = ParameterSet(
 )
 
 _SF = "project choice: two seed 000 half cars side by side"
-FULLCAR_MR = FullCarParams(M=1600.0, I_pitch=2550.0, I_roll=450.0, lf=1.0, lr=1.4, tf=0.75,
-                           tr=0.75, mu_f=45.0, mu_r=40.0, k_f=24000.0, k_r=20000.0,
-                           c_f=600.0, c_r=600.0, kt_f=240000.0, kt_r=200000.0, ct_f=1000.0,
-                           ct_r=900.0)
+FULLCAR_MR = FullCarParams(M=2 * _H.M, I_pitch=2 * _H.I, I_roll=450.0, lf=_H.lf, lr=_H.lr,
+                           tf=0.75, tr=0.75, mu_f=_H.mu_f, mu_r=_H.mu_r, k_f=_H.k_f,
+                           k_r=_H.k_r, c_f=_H.c_f, c_r=_H.c_r, kt_f=_H.kt_f, kt_r=_H.kt_r,
+                           ct_f=_H.ct_f, ct_r=_H.ct_r)
 FULLCAR_MR_SET = ParameterSet(
     name="fullcar_mr",
     description="Full car with four MR dampers: seed 000's half car as the left and right "
                 "halves (the extension seed 000, Section 6, names as future work)",
     plant=FULLCAR_MR, actuator=MRDamper(),
-    actuator_params=MRDamperParams(tau=0.02, f_max=3000.0, c_min=0.0, c_max=9000.0),
+    actuator_params=SEED000_MR_DAMPER,
     uncertainty=UncertaintySet((
         UncertainParameter("M", 1600.0, 1200.0, 1600.0, source=_SF),
         UncertainParameter("I_pitch", 2550.0, 2200.0, 2600.0, source=_SF),
         UncertainParameter("I_roll", 450.0, 380.0, 450.0,
                            source="project choice: seed 002's roll inertia for a 1600 kg "
                                   "body, lowered in proportion to the lighter loads"),
-        UncertainParameter("tau", 0.02, 0.018, 0.022, source=_S0),
+        _SEED000_TAU,
     )),
     working_space=0.08,
     source="project choice derived from seed 000 (corners, ranges) and seed 002 (track, "
