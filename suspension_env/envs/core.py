@@ -424,10 +424,12 @@ class SuspensionEnv(gym.Env):
             return self._observe(y), reward, terminated, truncated, info
         return out[2 + nt:].astype(np.float32), reward, terminated, truncated, info
 
-    def _observe(self, y):
+    def _observe(self, y, k_now: int | None = None):
+        """The observation from the outputs ``y`` at physics step ``k_now`` (default
+        now), with preview and sensor noise (without them the kernel computes it)."""
         vals = y[self._i_obs]
         if self.preview:
-            vals = np.concatenate([vals, self._preview_values()])
+            vals = np.concatenate([vals, self._preview_values(k_now)])
         obs = vals / self.observation_scale
         if self.sensor_noise:
             obs = obs + self.sensor_noise * self._noise_rng.standard_normal(obs.size)

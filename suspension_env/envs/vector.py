@@ -156,15 +156,9 @@ class SuspensionVectorEnv(VectorEnv):
         if self.max_episode_steps is not None:
             t_out |= self._steps[act] >= self.max_episode_steps
         trunc[act] = t_out & ~term[act]
-        if c0.preview or c0.sensor_noise:
-            o = Y[:, c0._i_obs] / c0.observation_scale[:len(c0._i_obs)]
-            if c0.preview:
-                pv = np.stack([self.cars[i]._preview_values(int(k)) for i, k in
-                               zip(act, self._k[act])])
-                o = np.concatenate([o, pv / c0.observation_scale[len(c0._i_obs):]], axis=1)
-            if c0.sensor_noise:
-                o = o + c0.sensor_noise * np.stack([self.cars[i]._noise_rng.standard_normal(
-                    o.shape[1]) for i in act])
+        if c0.preview or c0.sensor_noise:  # per car (its road stream, its noise stream)
+            o = np.stack([self.cars[i]._observe(Y[q], int(self._k[i]))
+                          for q, i in enumerate(act)])
         else:
             o = OUT[:, 2 + nt:]
         if everyone:
