@@ -137,17 +137,16 @@ class SuspensionVectorEnv(VectorEnv):
                       self._H, self._OUT, self._CLIP, act, 4 * numba.get_num_threads())
             self._k[sel] = k + S
             self._steps[sel] += 1
-            self._finish(act, sel, obs, rewards, term, trunc, infos)
+            self._finish(act, obs, rewards, term, trunc, infos)
         self._autoreset[:] = term | trunc
         return obs, rewards, term, trunc, infos
 
-    def _finish(self, act, sel, obs, rewards, term, trunc, infos):
+    def _finish(self, act, obs, rewards, term, trunc, infos):
         c0 = self.cars[0]
         everyone = act.size == self.num_envs
         Y = self._Y if everyone else self._Y[act]
         OUT = self._OUT if everyone else self._OUT[act]
         nt = len(c0.reward_term_names)
-        terms = {name: OUT[:, 2 + j].copy() for j, name in enumerate(c0.reward_term_names)}
         rewards[act] = OUT[:, 0]
         blow = np.isnan(OUT[:, 1])  # the kernel's flag: some output is not finite
         bump = OUT[:, 1] > c0._bump_stop
@@ -182,8 +181,8 @@ class SuspensionVectorEnv(VectorEnv):
         Yc = Y[:, :len(c0.signal_names)].copy()  # (the kernel's buffer is reused)
         for j, name in enumerate(c0.signal_names):
             put(name, Yc[:, j])
-        infos["reward_terms"] = {key: _masked(self.num_envs, act, val)
-                                 for key, val in terms.items()}
+        infos["reward_terms"] = {name: _masked(self.num_envs, act, OUT[:, 2 + j])
+                                 for j, name in enumerate(c0.reward_term_names)}
         infos["_reward_terms"] = mask.copy()
         put("action_clipped", self._CLIP[act], int)
         put("t", self._k[act] * c0.physics_dt)
