@@ -39,10 +39,21 @@ model's outputs first.)
 ``L`` int64, the layout shared by all cars of an env (see :data:`_HEAD`) and ``K``
 float64, the constants shared by all cars (working space, force scale, reward weights,
 observation scales).  ``out`` receives ``[reward, max |defl| (NaN when any output is
-not finite), terms..., obs...]``.
+not finite), max |obs|, terms..., obs...]``.  An observation entry is an output
+``y[i]`` (``i >= 0`` in the layout) or a state ``x[j]`` (encoded ``-(j + 1)``: the
+``"full_state"`` preset observes the linear model's own states).
+
+``acc`` float64 (:data:`N_ACC_HEAD` + 5 n), the running sums of the episode summary
+(:func:`episode_metrics`), added to at every control step::
+
+    [steps, sum a_wk^2, sum a_wk^4, sum pitch_acc^2, sum roll_acc^2,
+     sum defl_i^2 (n), max |defl_i| (n), steps with |defl_i| > ws (n),
+     sum (F_dyn,i / F_static,i)^2 (n), sum Fa_i^2 (n)]
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit, prange
@@ -79,8 +90,44 @@ def constants(ws, fa_scale, weights: dict, rot_names, scales) -> np.ndarray:
 
 
 def n_out(L) -> int:
-    """Length of ``out``: reward, max deflection, the 4 + n_rot terms, the observation."""
-    return 2 + 4 + int(L[5]) + int(L[6])
+    """Length of ``out``: reward, max deflection, max |obs|, the 4 + n_rot terms, the
+    observation."""
+    return OUT_TERMS + 4 + int(L[5]) + int(L[6])
+
+
+OUT_TERMS = 3  #: index of the first reward term in ``out``
+N_ACC_HEAD = 5  #: the episode sums before the per-corner blocks of ``acc``
+
+
+def n_acc(n: int) -> int:
+    """Length of ``acc`` for ``n`` corners."""
+    return N_ACC_HEAD + 5 * n
+
+
+def episode_metrics(acc, n: int, control_dt: float, rot_names) -> dict:
+    """The episode summary from the running sums ``acc``, as the physics layer's metrics
+    define them on the control-rate samples (``suspension_env.physics.metrics``):
+    ``a_w`` (r.m.s. of the Wk-weighted heave acceleration, ISO 2631-1 Eq. (1)) [m/s^2],
+    ``vdv`` (ISO 2631-1 Eq. (5)) [m/s^1.75], ``pitch_acc_rms`` [rad/s^2] and
+    ``roll_acc_rms``, per corner ``travel_rms`` and ``travel_peak`` [m] and
+    ``working_space_exceed_fraction`` (share of steps beyond the working space), per
+    wheel ``dynamic_tire_load_ratio`` (r.m.s. dynamic over static load), per actuator
+    ``actuator_force_rms`` [N]; ``steps``, ``seconds``."""
+    steps = max(acc[0], 1.0)
+    h = N_ACC_HEAD
+    out = {"steps": int(acc[0]), "seconds": acc[0] * control_dt,
+           "a_w": math.sqrt(acc[1] / steps),
+           "vdv": (acc[2] * control_dt) ** 0.25}
+    for j, name in enumerate(("pitch", "roll")):
+        if name in rot_names:
+            out[f"{name}_acc_rms"] = math.sqrt(acc[3 + j] / steps)
+    blk = [acc[h + b * n:h + (b + 1) * n] for b in range(5)]
+    out["travel_rms"] = np.sqrt(blk[0] / steps)
+    out["travel_peak"] = blk[1].copy()
+    out["working_space_exceed_fraction"] = blk[2] / steps
+    out["dynamic_tire_load_ratio"] = np.sqrt(blk[3] / steps)
+    out["actuator_force_rms"] = np.sqrt(blk[4] / steps)
+    return out
 
 
 @njit(cache=True, inline="always")
@@ -96,7 +143,7 @@ def _matvec_t(MT, z, out):
 
 
 @njit(cache=True, inline="always")
-def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u):
+def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
     """One control step of one car, in place; returns the number of clipped action
     entries, or -1 (and changes nothing) if the action is not finite.
 
@@ -104,7 +151,8 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u):
     rows (road heights, loads), ``W[k0 .. k0 + S]`` used; ``Wv`` road velocities, row
     ``k0 + S`` used; ``P``, ``L``, ``K`` see the module docstring; ``y`` (ny,) outputs,
     ``held`` (n,) command held in the last physics step, ``out`` reward / terms /
-    observation, all written; ``z``, ``nxt``, ``u`` scratch (see :func:`_scratch`).
+    observation, all written; ``acc`` the episode sums, added to; ``z``, ``nxt``, ``u``
+    scratch (see :func:`_scratch`).
     """
     nx, n, nr, ny = L[0], L[1], L[2], L[3]
     mr = L[4] != 0
@@ -141,13 +189,13 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u):
     v = nxt[nx:]
     if mr:  # strut velocities at the start: v = C_v x + D_vr r_0
         for i in range(n):
-            acc = 0.0
+            vi = 0.0
             r = L[o_iv + i]
             for j in range(nx):
-                acc += CT[j, r] * x[j]
+                vi += CT[j, r] * x[j]
             for j in range(nr):
-                acc += DT[n + j, r] * W[k0, j]
-            v[i] = acc
+                vi += DT[n + j, r] * W[k0, j]
+            v[i] = vi
     for s in range(S):
         if mr:
             for i in range(n):
@@ -187,39 +235,59 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u):
         rj = W[k0 + S, j]
         for i in range(ny):
             y[i] += DT[n + j, i] * rj
-    # reward terms (RewardWeights): comfort, travel, tire, effort, then pitch / roll
+    # reward terms (RewardWeights): comfort, travel, tire, effort, then pitch / roll;
+    # and the episode sums (module docstring)
     ws, fa_scale = K[0], K[1]
+    h = N_ACC_HEAD
     travel = 0.0
     tire = 0.0
     effort = 0.0
     max_defl = 0.0
+    acc[0] += 1.0
     for i in range(n):
         d = abs(y[L[o_defl + i]])
         if d > max_defl:
             max_defl = d
         if d > ws:
             travel += ((d - ws) / ws) ** 2
+            acc[h + 2 * n + i] += 1.0
+        acc[h + i] += d * d
+        if d > acc[h + n + i]:
+            acc[h + n + i] = d
         f = -kt[i] * y[L[o_tire + i]] + ct[i] * (Wv[k0 + S, i] - y[L[o_zuv + i]])
         tire += (f / static[i]) ** 2
-        effort += (y[L[o_fa + i]] / fa_scale) ** 2
+        acc[h + 3 * n + i] += (f / static[i]) ** 2
+        fa = y[L[o_fa + i]]
+        effort += (fa / fa_scale) ** 2
+        acc[h + 4 * n + i] += fa * fa
     comfort = y[i_wk] ** 2
+    acc[1] += comfort
+    acc[2] += comfort * comfort
     reward = -(K[2] * comfort + K[3] * travel + K[4] * tire + K[5] * effort)
-    out[2] = comfort
-    out[3] = travel
-    out[4] = tire
-    out[5] = effort
+    o = OUT_TERMS
+    out[o] = comfort
+    out[o + 1] = travel
+    out[o + 2] = tire
+    out[o + 3] = effort
     for r in range(n_rot):
         t = y[L[o_rot + r]] ** 2
-        out[6 + r] = t
+        out[o + 4 + r] = t
+        acc[3 + r] += t  # (rotations are pitch, then roll: present in that order)
         reward -= K[_KHEAD + r] * t
     out[0] = reward
     out[1] = max_defl
     for i in range(ny):  # a blow-up anywhere: max |defl| is reported as NaN
         if not np.isfinite(y[i]):
             out[1] = np.nan
-    o = 6 + n_rot
+    o += 4 + n_rot
+    max_obs = 0.0
     for i in range(n_obs):
-        out[o + i] = y[L[o_obs + i]] / K[_KHEAD + n_rot + i]
+        src = L[o_obs + i]
+        v = (y[src] if src >= 0 else x[-src - 1]) / K[_KHEAD + n_rot + i]
+        out[o + i] = v
+        if abs(v) > max_obs:
+            max_obs = abs(v)
+    out[2] = max_obs
     return clipped
 
 
@@ -232,23 +300,36 @@ def _scratch(L):
 
 
 @njit(cache=True)
-def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out):
+def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc):
     """:func:`_car_step` for one car (the single env)."""
     z, nxt, u = _scratch(L)
-    return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u)
+    return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u)
+
+
+@njit(cache=True, inline="always")
+def _cars_block(b, blocks, X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active):
+    """Block ``b`` of ``blocks`` contiguous blocks of the cars ``active``, with one set of
+    scratch arrays; car ``c`` uses row ``c`` of every batched argument and the rows of
+    its own road window ``W[c]``, ``Wv[c]`` from ``K0[c]``."""
+    m = active.shape[0]
+    z, nxt, u = _scratch(L)
+    for q in range(b * m // blocks, (b + 1) * m // blocks):
+        c = active[q]
+        CLIP[c] = _car_step(X[c], A[c], W[c], Wv[c], K0[c], S, P[c], L, K, Y[c], H[c],
+                            OUT[c], ACC[c], z, nxt, u)
 
 
 @njit(cache=True, parallel=True)
-def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, CLIP, active, blocks):
+def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active, blocks):
     """:func:`_car_step` for the cars ``active`` of a batch (the vector env), in
-    parallel: ``blocks`` contiguous blocks of cars (a few per thread), one set of
-    scratch arrays per block; car ``c`` uses row ``c`` of every batched argument and the
-    rows of its own road window ``W[c]``, ``Wv[c]`` from ``K0[c]``."""
-    m = active.shape[0]
-    blocks = max(1, min(m, blocks))
+    parallel over ``blocks`` blocks of cars (a few per thread; :func:`_cars_block`)."""
+    blocks = max(1, min(active.shape[0], blocks))
     for b in prange(blocks):
-        z, nxt, u = _scratch(L)
-        for q in range(b * m // blocks, (b + 1) * m // blocks):
-            c = active[q]
-            CLIP[c] = _car_step(X[c], A[c], W[c], Wv[c], K0[c], S, P[c], L, K, Y[c], H[c],
-                                OUT[c], z, nxt, u)
+        _cars_block(b, blocks, X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active)
+
+
+@njit(cache=True)
+def cars_step_serial(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active):
+    """:func:`cars_step` on the calling thread (small batches: no thread pool woken, so
+    nothing competes with a learner's threads; see ``SuspensionVectorEnv``)."""
+    _cars_block(0, 1, X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active)

@@ -2,28 +2,14 @@
 
 from __future__ import annotations
 
-import functools
-import math
+import sys
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from scipy.linalg import expm
+from gymnasium.error import ResetNeeded
 
-from ..physics.actuators import MRDamper
-from ..physics.iso2631 import weighting_statespace
-from ..physics.loads import LoadScenario
-from ..physics.metrics import static_tire_loads
-from ..physics.model import build_linear_model, mechanics
-from ._kernels import car_step, constants, layout, n_out, padded
-from .observations import preset_signals, scale_of
-from .rewards import RewardWeights
-from .roads import RoadStream, parse_road
-from .specs import ENV_SPECS
-
-#: observation bound in scaled units: signals are divided by physical scales of their
-#: normal range, so only a blow-up gets near it (and a bump-stop hit ends the episode first)
-OBS_BOUND = 1000.0
+from .car import OBS_BOUND, CarSimulation
 
 
 class SuspensionEnv(gym.Env):
@@ -66,8 +52,9 @@ class SuspensionEnv(gym.Env):
     physical scales of ``env.unwrapped.observation_scale`` (names in
     ``env.unwrapped.observation_names``).  Presets: ``"sensors"`` (default: body
     accelerations, body vertical velocity above each corner, strut deflections and
-    their rates, actuator state) and ``"full_state"``; or a list of the linear model's
-    output names.  ``preview = k`` appends the road height ``k`` control steps ahead of
+    their rates, actuator state) and ``"full_state"`` (exactly the states of
+    ``linear_model()``, in its order, scaled); or a list of the linear model's output
+    (or state) names.  ``preview = k`` appends the road height ``k`` control steps ahead of
     the front wheel(s) (``preview_1..k``; full cars ``preview_l*``, ``preview_r*``).
     ``sensor_noise = s`` adds Gaussian noise of ``s`` times each signal's scale.
 
@@ -80,14 +67,22 @@ class SuspensionEnv(gym.Env):
 
     ## Starting State
 
-    The static equilibrium (all deviations zero), at the start of the road.
+    At rest at the static equilibrium for the road heights and loads under the wheels at
+    ``t = 0``: velocities zero, springs and tyres deflected as the discrete model's
+    steady state for those constant inputs (no jolt when the road starts off zero).
 
     ## Episode End
 
     ``terminated`` when a strut deflection exceeds the bump stop (1.5 x the working
-    space: the linear model no longer holds) or the state stops being finite, with
-    ``info["termination"]`` saying which; ``truncated`` by the registered time limit
-    (1000 steps = 10 s at the default ``control_dt``) or at ``episode_seconds``.
+    space: the linear model no longer holds), the state stops being finite, or an
+    observation leaves the Box (it is clipped into it), with ``info["termination"]``
+    saying which (``"bump_stop"``, ``"numerical_blowup"``, ``"observation_out_of_range"``);
+    ``truncated`` at the episode length: ``episode_seconds`` or ``max_episode_steps``
+    (control steps), the latter given to the env or to ``gymnasium.make``; default
+    10 s; both given and disagreeing is an error.  The last step's ``info`` carries
+    ``episode_metrics`` (a_w, VDV, r.m.s. pitch/roll acceleration, travel, working-space
+    violations, dynamic tyre load, actuator force).  ``step()`` before ``reset()`` or
+    after the episode ended raises ``gymnasium.error.ResetNeeded``.
 
     ## Arguments
 
@@ -96,8 +91,22 @@ class SuspensionEnv(gym.Env):
     ``speed`` [m/s], ``load`` (a :class:`~suspension_env.physics.loads.LoadScenario`),
     ``randomize``, ``control_dt`` [s], ``physics_dt`` [s], ``observation``,
     ``sensor_noise``, ``preview``, ``reward_weights`` (dict or :class:`RewardWeights`),
-    ``episode_seconds``.  ``reset(options=...)`` takes ``"params"`` (pin parameters by
-    field name), ``"road"`` and ``"load"``.
+    ``episode_seconds``, ``max_episode_steps``, ``record_road`` (keep the whole road for
+    ``road_signal()`` / ``input_signal()``; by default the driven road is released, so
+    memory stays bounded).  ``speed`` is 0 (standing still) or at least 0.1 m/s.
+    ``reset(options=...)`` takes ``"params"`` (pin parameters by field name, within
+    their plausible ranges, ``suspension_env.physics.plausibility``), ``"road"`` and
+    ``"load"``; a reset that raises leaves the env as it was.
+
+    ## For controllers
+
+    Public before any reset: ``n_actuators``, ``command_limit`` (per actuator, physical
+    units), ``action_to_command(a)``, ``command_to_action(u)``, ``signal_names``,
+    ``state_names`` (of ``linear_model()``), ``reward_term_names``,
+    ``observation_names``, ``observation_scale``, ``nominal_params``, ``working_space``,
+    ``is_semi_active``, ``force_scale``; during an episode ``state`` (the linear model's
+    state vector) and ``params``.  ``sim`` is the plain car-simulation object
+    (:class:`~suspension_env.envs.car.CarSimulation`) behind it.
 
     ## Rendering
 
@@ -120,77 +129,37 @@ class SuspensionEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100}  # noqa: RUF012 (gym API)
 
-    def __init__(self, env_id: str = "HalfCarMR-v0", *, road=None, speed: float | None = None,
-                 load: LoadScenario | None = None, randomize: bool = True,
-                 control_dt: float = 0.01, physics_dt: float = 0.001,
-                 observation="sensors", sensor_noise: float = 0.0, preview: int = 0,
-                 reward_weights=None, episode_seconds: float = 10.0,
-                 render_mode: str | None = None):
-        if env_id not in ENV_SPECS:
-            raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
+    def __init__(self, env_id: str = "HalfCarMR-v0", *, render_mode: str | None = None,
+                 **kwargs):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not supported (supported: "
                              f"{self.metadata['render_modes']})")
         self.render_mode = render_mode
-        self.spec_row = spec = ENV_SPECS[env_id]
-        self.pset = spec.pset
-        self.actuator = self.pset.actuator
-        self._road_spec = parse_road(spec.road if road is None else road)
-        self.speed = _positive("speed", spec.speed if speed is None else speed, allow_zero=True)
-        self._check_road_speed(self._road_spec)
-        self._load = _check_load(load)
-        if not isinstance(randomize, bool):
-            raise ValueError(f"randomize must be True or False, got {randomize!r}")
-        self.randomize = randomize
-        self.control_dt = _positive("control_dt", control_dt)
-        self.physics_dt = _positive("physics_dt", physics_dt)
-        ratio = self.control_dt / self.physics_dt
-        self.substeps = int(round(ratio))
-        if self.substeps < 1 or abs(ratio - self.substeps) > 1e-9 * ratio:
-            raise ValueError(f"control_dt ({control_dt}) must be an integer multiple of "
-                             f"physics_dt ({physics_dt})")
-        self.sensor_noise = _positive("sensor_noise", sensor_noise, allow_zero=True)
-        if int(preview) != preview or preview < 0:
-            raise ValueError(f"preview must be an integer >= 0, got {preview!r}")
-        self.preview = int(preview)
-        self.reward_weights = RewardWeights.from_any(reward_weights)
-        self._weights = self.reward_weights.as_dict()
-        self.episode_seconds = _positive("episode_seconds", episode_seconds)
-        self.working_space = self.pset.working_space or spec.working_space
-        self._bump_stop = 1.5 * self.working_space
-
-        nominal = self.pset.linear_model()
-        self._outputs = nominal.outputs
-        self._n = sum(1 for s in nominal.inputs if s.startswith("zr"))
-        self._body = tuple(d for d in ("z", "pitch", "roll") if d in nominal.outputs)
-        self._act_states = tuple(nominal.states[2 * (len(self._body) + self._n):])
-        self._loads_in = tuple(nominal.inputs[2 * self._n:])
-        self._check_load_channels(self._load)
-        self._full_tracks = "roll" in self._body
-        self._obs_signals = self._resolve_observation(observation)
-        self.observation_names = tuple(self._obs_signals + self._preview_names())
-        lim = self.actuator.command_limit(self.pset.actuator_params)
-        act_scales = self._actuator_scales(lim)
-        self.observation_scale = np.array(
-            [scale_of(s, self.working_space, act_scales) for s in self.observation_names])
-        self._fa_scale = act_scales["force"]
-        self.action_space = spaces.Box(-1.0, 1.0, (self._n,), np.float32)
-        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND,
-                                            (len(self.observation_names),), np.float32)
-        self._root = None
-        self._L = None
-        self._nominal_values = self.pset.values()
+        #: the car simulation (plain object, no gymnasium) behind this env
+        self.sim = sim = CarSimulation(env_id, **kwargs)
+        self.action_space, self.observation_space = spaces_for(sim)
+        self._needs_reset = True
 
     # ------------------------------------------------------------------ public API
     @property
     def dt(self) -> float:
         """Control period [s]."""
-        return self.control_dt
+        return self.sim.control_dt
 
     def linear_model(self, params=None):
         """Continuous-time ``control.StateSpace`` of plant + actuator for ``params``
         (field-name dict; default nominal), with named signals in physical units."""
-        return self.pset.statespace(params)
+        return self.sim.linear_model(params)
+
+    def action_to_command(self, action) -> np.ndarray:
+        """The env's own action -> command map, vectorised over ``(..., n)``: clipped to
+        ``[-1, 1]`` and scaled by ``command_limit``."""
+        return self.sim.action_to_command(action)
+
+    def command_to_action(self, command) -> np.ndarray:
+        """Physical commands ``(..., n)`` to actions (not clipped; see
+        :meth:`CarSimulation.command_to_action`)."""
+        return self.sim.command_to_action(command)
 
     def render(self):
         """``rgb_array``: side view (and for full cars a rear view), ``(360, W, 3)`` uint8."""
@@ -198,348 +167,106 @@ class SuspensionEnv(gym.Env):
             gym.logger.warn("render() called without render_mode; pass render_mode="
                             "'rgb_array' to the constructor")
             return None
+        if self.sim.road is None:
+            raise ResetNeeded("call reset() before render()")
         from .render import render
-        return render(self)
+        return render(self.sim)
 
     def road_signal(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(t, zr)``: the episode's road height under each wheel, ``(n_wheels, N)``, at
-        the physics rate, for the whole episode (a single env's; the cars of the vector
-        env release the road they have driven)."""
-        r, _ = self._road.rows(0, self._n_phys + 1)
-        t = np.arange(self._n_phys + 1) * self.physics_dt
-        return t, r[: self._n_phys + 1, :self._n].T.copy()
+        """``(t, zr)``: the episode's road under each wheel at the physics rate, for the
+        whole episode; needs ``record_road=True`` (by default the driven road is
+        released, so that memory stays bounded)."""
+        return self.sim.road_signal()
 
     def input_signal(self) -> np.ndarray:
-        """``(n_wheels + n_loads, N)``: road heights and body loads at the physics rate."""
-        r, _ = self._inputs(0, self._n_phys + 1)
-        return r.T.copy()
+        """``(n_wheels + n_loads, N)``: road heights and body loads at the physics rate
+        (needs ``record_road=True``)."""
+        return self.sim.input_signal()
 
     def corner_params(self) -> list[dict[str, float]]:
         """The corner plants (vertices) of the parameter set's uncertainty box."""
-        return self.pset.corners()
+        return self.sim.parameter_set.corners()
 
-    # ------------------------------------------------------------------ reset
+    def road_response_rms(self, outputs, params=None, weighting=None) -> dict[str, float]:
+        """Stationary r.m.s. of ``outputs`` of ``linear_model(params)`` (the passive car:
+        zero command) on this env's ISO road, predicted from its spectrum with the env's
+        road model (the shaping-filter spectrum of its tracks, its left/right coherence
+        ``ISO_LR_COHERENCE``, the wheelbase delay at its speed)."""
+        return self.sim.road_response_rms(outputs, params, weighting)
+
+    # ------------------------------------------------------------------ episodes
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        sim = self.sim
+        plan = sim.check_reset_options(options)  # raises before anything changes
+        steps = _outer_time_limit(self)
+        if steps is not None and steps != sim.episode_steps:
+            if sim.episode_length_given:
+                raise ValueError(
+                    f"the time limit max_episode_steps={steps} (given to gymnasium.make) and "
+                    f"the env's episode length ({sim.episode_steps} steps of {sim.control_dt} s"
+                    ", from episode_seconds or max_episode_steps) disagree; give one")
+            sim.set_episode_steps(steps)  # the length asked for is the length you get
         super().reset(seed=seed)
-        options = {} if options is None else dict(options)
-        unknown = set(options) - {"params", "road", "load"}
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: "
-                             "'params', 'road', 'load'")
-        if seed is not None or self._root is None:
-            self._root = np.random.SeedSequence(int(self.np_random.integers(0, 2**63)))
-        # three children per episode: parameter, road and noise streams; episode k does
-        # not depend on how many random numbers the earlier ones used
-        ss_params, ss_road, ss_noise = self._root.spawn(3)
-        # (the noise generator only where there is noise: seeding one costs ~10 us)
-        self._noise_rng = (np.random.Generator(np.random.PCG64(ss_noise))
-                           if self.sensor_noise else None)
-        values = (self.pset.sample(np.random.Generator(np.random.PCG64(ss_params)))
-                  if self.randomize else {})
-        pinned = options.get("params") or {}
-        if not isinstance(pinned, dict):
-            raise ValueError(f"options['params'] must be a dict, got {pinned!r}")
-        values = {**values, **pinned}
-        self.params = {**self._nominal_values, **values}
-        if "road" in options:
-            spec = parse_road(options["road"])
-            self._check_road_speed(spec)
-            self._road_spec = spec
-        if "load" in options:  # validate before replacing: a bad option changes nothing
-            self._check_load_channels(_check_load(options["load"]))
-            self._load = options["load"]
-        with _OneBlasThread():
-            self._build(values)
-        self._road = RoadStream(self._road_spec, self._plant, self.speed, self.physics_dt,
-                                np.random.Generator(np.random.PCG64(ss_road)), self._load,
-                                self._loads_in)
-        self._n_phys = int(math.ceil(self.episode_seconds / self.physics_dt - 1e-9))
-        self._x = np.zeros(self._Ad.shape[0])
-        self._k = 0  # physics step index
-        # at rest at the static equilibrium (x = 0, no command): y = D_r r_0, kept (like
-        # a step's outputs) in _y for render()
-        y = self._D[:, self._n:] @ self._inputs(0, 1)[0][0]
-        self._y[:y.size] = y
-        return self._observe(y), {"params": dict(self.params), "t": 0.0}
+        if seed is not None or not sim.seeded:
+            sim.reseed(int(self.np_random.integers(0, 2**63)))
+        obs, info = sim.start(plan)
+        self._needs_reset = False
+        return obs, info
 
-    def _build(self, values):
-        """The episode's plant: parameters, linear model with the Wk filter appended,
-        exact ZOH at ``physics_dt`` and the kernel's packed matrices (``_P``)."""
-        plant, act = self.pset.params(values)
-        model = build_linear_model(plant, self.actuator, act, name=self.pset.name)
-        self._plant, self._act_params = plant, act
-        if self._L is None:
-            self._init_structure(model)
-        AB = self._discretise(model)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
-        self._Ad, self._Bd = AB[:, :self._nx], AB[:, self._nx:]
-        self._u_lim = self.actuator.command_limit(act)
-        if values.keys() & self._tyre_fields:
-            mech = mechanics(plant)
-            kt, ct = mech.kt, mech.ct
-        else:
-            kt, ct = self._kt_ct
-        # the kernel's data (see _kernels): MT = M.T, with for MR dampers
-        # [x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1], M = [[AB, 0], [Cv AB, Dvr]]
-        # (v the strut velocities; the damper command has no direct term in them)
-        nx, n, nab = self._nx, self._n, AB.shape[1]
-        P = np.zeros(self._P_size)  # (zeros: the padding, see _kernels.padded)
-        nz, nm = self._MT_shape
-        MT = P[:nz * nm].reshape(nz, nm)
-        MT[:nab, :nx] = AB.T
-        if self._is_mr:
-            Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
-            MT[:nab, nx:nx + n] = AB.T @ Cv.T
-            MT[nab:, nx:nx + n] = Dv[:, n:].T
-        o = nz * nm
-        ny, nyp = self._C.shape[0], self._ny_pad
-        P[o:o + nx * nyp].reshape(nx, nyp)[:, :ny] = self._C.T
-        o += nx * nyp
-        P[o:o + (nab - nx) * nyp].reshape(nab - nx, nyp)[:, :ny] = self._D.T
-        o += (nab - nx) * nyp
-        P[o] = self._u_lim
-        P[o + 1:o + 1 + n] = kt
-        P[o + 1 + n:o + 1 + 2 * n] = ct
-        P[o + 1 + 2 * n:] = static_tire_loads(plant)
-        self._P = P
-
-    def _discretise(self, model) -> np.ndarray:
-        """``[Ad, Bd]`` by exact ZOH of the plant with the ISO 2631-1 Wk filter on
-        ``z_acc`` appended (output ``z_acc_wk``, then an exact linear output of the
-        discretised model; the filter's states follow the plant's).  The augmented
-        matrices are written into buffers kept across episodes (the Wk blocks are
-        constant); sets ``_C``, ``_D`` of the augmented model."""
-        n, m = model.A.shape[0], self._wk_order
-        nx = n + m
-        dt = self.physics_dt
-        i = self._i_zacc
-        cz, dz = model.C[i], model.D[i]
-        blk, C, D, bw_dt, dw = self._bufs
-        np.multiply(model.A, dt, out=blk[:n, :n])
-        np.multiply.outer(bw_dt, cz, out=blk[n:nx, :n])
-        np.multiply(model.B, dt, out=blk[:n, nx:])
-        np.multiply.outer(bw_dt, dz, out=blk[n:nx, nx:])
-        ny = model.C.shape[0]
-        C[:ny, :n] = model.C
-        np.multiply(cz, dw, out=C[ny, :n])
-        D[:ny] = model.D
-        np.multiply(dz, dw, out=D[ny])
-        self._C, self._D = C, D
-        return expm(blk)[:nx]
-
-    def _init_structure(self, model):
-        """What every episode shares: signal names and indices of the plant + Wk model
-        (:meth:`_discretise`), its buffers, the kernel's layout and constants."""
-        Aw, Bw, Cw, Dw = weighting_statespace("Wk")
-        self._wk_order = m = Aw.shape[0]
-        nx_p, nu = model.A.shape[0], model.B.shape[1]
-        #: names of the augmented model's signals (the info keys) and states
-        self.signal_names = _wk_names(model.outputs, 0)
-        self.state_names = _wk_names(model.states, m)
-        idx = {s: i for i, s in enumerate(self.signal_names)}
-        n = self._n
-        self._i_zacc = idx["z_acc"]
-        self._nx = nx = nx_p + m
-        nr = nu - n
-        ny = len(self.signal_names)
-        dt = self.physics_dt
-        blk = np.zeros((nx + nu, nx + nu))
-        blk[nx_p:nx, nx_p:nx] = Aw * dt
-        C = np.zeros((ny, nx))
-        C[-1, nx_p:] = Cw[0]
-        self._bufs = (blk, C, np.empty((ny, nu)), Bw[:, 0] * dt, Dw[0, 0])
-        self._i_obs = [idx[s] for s in self._obs_signals]
-        self._i_defl = [idx[f"defl{i + 1}"] for i in range(n)]
-        self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(n)]
-        self._i_fa = [idx[f"Fa{i + 1}"] for i in range(n)]
-        # the delivered forces are consecutive outputs (Fa1..Fan): one slice
-        self._fa_slice = slice(self._i_fa[0], self._i_fa[-1] + 1)
-        if self._i_fa != list(range(self._i_fa[0], self._i_fa[-1] + 1)):
-            raise AssertionError("the model's Fa outputs must be consecutive")
-        self._i_tire = [idx[f"tire{i + 1}"] for i in range(n)]
-        self._i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(n)]
-        self._i_wk = idx["z_acc_wk"]
-        self._i_rot_named = [(d, idx[f"{d}_acc"]) for d in ("pitch", "roll") if d in self._body]
-        self._is_mr = isinstance(self.actuator, MRDamper)
-        if self._is_mr:
-            self._i_F = np.array([model.states.index(f"F{i + 1}") for i in range(n)])
-            if model.D[self._i_vel][:, :n].any():
-                raise AssertionError("strut velocities must not depend on the command")
-            self._MT_shape = (nx + n + 2 * nr, padded(nx + n))
-        else:
-            self._i_F = []
-            self._MT_shape = (nx + n + nr, padded(nx))
-        self._ny_pad = padded(ny)
-        self._P_size = (self._MT_shape[0] * self._MT_shape[1] + (nx + n + nr) * self._ny_pad
-                        + 1 + 3 * n)
-        rot = [d for d, _ in self._i_rot_named]
-        self._L = layout(nx, n, nr, ny, self._is_mr, self._i_wk, self._i_F, self._i_vel,
-                         self._i_defl, self._i_tire, self._i_zu_vel, self._i_fa,
-                         [i for _, i in self._i_rot_named], self._i_obs)
-        self._K = constants(self.working_space, self._fa_scale, self._weights, rot,
-                            self.observation_scale[:len(self._i_obs)])
-        self.reward_term_names = ("comfort", "travel", "tire", "effort", *rot)
-        self._out = np.empty(n_out(self._L))
-        self._y = np.empty(self._ny_pad)  # (the model's outputs, then padding)
-        self._tyre_fields = {f for f in self._nominal_values if f.startswith(("kt", "ct"))}
-        mech = mechanics(self.pset.plant)
-        self._kt_ct = (mech.kt.copy(), mech.ct.copy())
-
-    def _inputs(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
-        """Road + load input rows ``r = [zr, w]`` for physics steps ``k0..k1-1`` and the
-        road velocities there."""
-        return self._road.rows(k0, k1)
-
-    # ------------------------------------------------------------------ step
     def step(self, action):
-        a = np.ascontiguousarray(action, dtype=float)
-        if a.shape != (self._n,):
-            raise ValueError(f"action must have shape ({self._n},), got {a.shape}")
-        S, k = self.substeps, self._k
-        road = self._road
-        if k + S + 1 > road._k_end:
-            road._generate(k + S + 1)
-        y, out, held = self._y, self._out, np.empty(self._n)
-        clipped = car_step(self._x, a, road._R._buf, road._vel._buf, k - road.offset, S,
-                           self._P, self._L, self._K, y, held, out)
-        if clipped < 0:  # (the kernel checks before it changes anything)
-            raise ValueError(f"action contains NaN or inf: {action!r}")
-        self._k = k + S
-        nt = len(self.reward_term_names)
-        ol = out[:2 + nt].tolist()
-        reward, max_defl = ol[0], ol[1]
-        yl = y[:self._C.shape[0]].tolist()
-        terminated, why = False, None
-        if max_defl != max_defl:  # the kernel's flag: some output is not finite
-            terminated, why = True, "numerical_blowup"
-        elif max_defl > self._bump_stop:
-            terminated, why = True, "bump_stop"
-        truncated = self._k + S > self._n_phys and not terminated
-        info = dict(zip(self.signal_names, yl))
-        info.update(reward_terms=dict(zip(self.reward_term_names, ol[2:])),
-                    action_clipped=clipped, t=self._k * self.physics_dt,
-                    params=dict(self.params), actuator_force=y[self._fa_slice].copy())
-        if why:
-            info["termination"] = why
-        if self.preview or self.sensor_noise:
-            return self._observe(y), reward, terminated, truncated, info
-        return out[2 + nt:].astype(np.float32), reward, terminated, truncated, info
-
-    def _observe(self, y, k_now: int | None = None):
-        """The observation from the outputs ``y`` at physics step ``k_now`` (default
-        now), with preview and sensor noise (without them the kernel computes it)."""
-        vals = y[self._i_obs]
-        if self.preview:
-            vals = np.concatenate([vals, self._preview_values(k_now)])
-        obs = vals / self.observation_scale
-        if self.sensor_noise:
-            obs = obs + self.sensor_noise * self._noise_rng.standard_normal(obs.size)
-        return obs.astype(np.float32)
-
-    def _preview_values(self, k_now: int | None = None):
-        k_now = self._k if k_now is None else k_now
-        k = k_now + self.substeps * np.arange(1, self.preview + 1)
-        zr, _ = self._road.rows(k_now, int(k[-1]) + 1)  # (loads in the columns after the
-        fronts = [0, 1] if self._full_tracks else [0]  # wheels)
-        return np.concatenate([zr[k - k_now, i] for i in fronts])
-
-    # ------------------------------------------------------------------ helpers
-    def _resolve_observation(self, observation) -> list[str]:
-        if isinstance(observation, str):
-            return preset_signals(observation, self._outputs, self._body, self._n,
-                                  self._act_states)
-        try:
-            names = list(observation)
-        except TypeError:
-            raise ValueError(f"observation must be a preset name or a list of signal names, "
-                             f"got {observation!r}") from None
-        bad = [s for s in names if not isinstance(s, str) or (s not in self._outputs
-               and s != "z_acc_wk")]
-        if bad or not names:
-            raise ValueError(f"unknown observation signal(s) {bad}; available: "
-                             f"{list(self._outputs) + ['z_acc_wk']}")
-        return names
-
-    def _check_road_speed(self, spec):
-        if self.speed == 0 and spec.kind in ("bump", "sine", "chirp", "step", "pothole"):
-            raise ValueError(f"road {spec.label!r} needs speed > 0 m/s (at speed 0 only "
-                             f"'flat', 'iso:*' (then flat) or a given RoadInput make sense)")
-
-    def _check_load_channels(self, load):
-        if load is not None:
-            missing = [c for c in load.channels if c not in self._loads_in]
-            if missing:
-                raise ValueError(f"load {load.name!r} acts on {missing}, which "
-                                 f"{self.spec_row.env_id} does not have (its load inputs: "
-                                 f"{list(self._loads_in)})")
-
-    def _preview_names(self) -> list[str]:
-        if not self.preview:
-            return []
-        if self._full_tracks:
-            return ([f"preview_l{k}" for k in range(1, self.preview + 1)]
-                    + [f"preview_r{k}" for k in range(1, self.preview + 1)])
-        return [f"preview_{k}" for k in range(1, self.preview + 1)]
-
-    def _actuator_scales(self, lim: float) -> dict[str, float]:
-        p = self.pset.actuator_params
-        kind = self.actuator.kind
-        if kind == "motor":
-            force = p.Phi * p.K_mc * p.v_max
-        elif kind == "sharp":
-            force = float(max(self.pset.plant.as_dict().get(k, 0.0)
-                              for k in ("ks", "k_f", "k_r"))) * p.e_max
-        else:
-            force = lim
-        return {"force": force, "current": getattr(p, "K_mc", 1.0) * getattr(p, "v_max", 1.0),
-                "extension": getattr(p, "e_max", 1.0),
-                "extension_rate": getattr(p, "e_max", 1.0) * getattr(p, "wn", 1.0)}
+        if self._needs_reset:
+            raise ResetNeeded("step() needs a reset() first: " + (
+                "the env has not been reset" if self.sim.road is None
+                else "the episode has ended (terminated or truncated)"))
+        out = self.sim.step(action)
+        self._needs_reset = out[2] or out[3]
+        return out
 
 
-@functools.lru_cache(maxsize=64)
-def _wk_names(names: tuple[str, ...], m: int) -> tuple[str, ...]:
-    """``names`` with the Wk filter's ``m`` states (or, ``m = 0``, its output) appended."""
-    return names + (tuple(f"wk{j + 1}" for j in range(m)) if m else ("z_acc_wk",))
+def spaces_for(sim: CarSimulation) -> tuple[spaces.Box, spaces.Box]:
+    """The action and observation spaces of a car (one per env; the vector env batches
+    them)."""
+    return (spaces.Box(-1.0, 1.0, (sim.n_actuators,), np.float32),
+            spaces.Box(-OBS_BOUND, OBS_BOUND, (len(sim.observation_names),), np.float32))
 
 
-class _OneBlasThread:
-    """Context: BLAS/LAPACK on one thread.  A parameter draw is a few dozen products and
-    one ``expm`` of ~25 x 25 matrices; with numpy's and scipy's OpenBLAS pools starting
-    worker threads on a 2-core machine, ``reset()`` took ~1.5x as long (measured with
-    ``benchmarks/bench_envs.py``).  The libraries are found once by threadpoolctl; the
-    context then costs two ctypes calls per library, and restores what it found."""
-
-    _libs = None
-
-    def __enter__(self):
-        if _OneBlasThread._libs is None:
-            from threadpoolctl import ThreadpoolController
-            _OneBlasThread._libs = [c for c in ThreadpoolController().lib_controllers
-                                    if c.user_api == "blas"]
-        self._saved = [(c, c.get_num_threads()) for c in self._libs]
-        for c, k in self._saved:
-            if k != 1:
-                c.set_num_threads(1)
-        return self
-
-    def __exit__(self, *exc):
-        for c, k in self._saved:
-            if k != 1:
-                c.set_num_threads(k)
-        return False
+#: what the env shows of its car, read-only properties (``env.unwrapped.<name>``; see
+#: :class:`~suspension_env.envs.car.CarSimulation` for each)
+SIM_ATTRIBUTES = ("env_id", "parameter_set", "actuator", "n_actuators", "speed", "randomize",
+                  "control_dt", "physics_dt", "substeps", "sensor_noise", "preview",
+                  "reward_weights", "working_space", "bump_stop", "signal_names",
+                  "state_names", "reward_term_names", "observation_names",
+                  "observation_scale", "nominal_params", "is_semi_active", "force_scale",
+                  "command_limit", "episode_steps", "params", "state", "outputs",
+                  "record_road", "body_dofs")
 
 
-def _positive(name, value, allow_zero=False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        need = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be finite and {need}, got {value!r}")
-    return v
+def _sim_property(name):
+    return property(lambda self: getattr(self.sim, name),
+                    doc=f"``sim.{name}`` (:class:`~suspension_env.envs.car.CarSimulation`)")
 
 
-def _check_load(load):
-    if load is not None and not isinstance(load, LoadScenario):
-        raise ValueError(f"load must be None or a LoadScenario, got {load!r}")
-    return load
+for _name in SIM_ATTRIBUTES:
+    setattr(SuspensionEnv, _name, _sim_property(_name))
+
+
+def _outer_time_limit(env) -> int | None:
+    """The ``max_episode_steps`` of a gymnasium ``TimeLimit`` wrapped around ``env``
+    that is calling its ``reset`` now, or None.
+
+    Why: ``gymnasium.make(id, max_episode_steps=N)`` hands ``N`` only to the
+    ``TimeLimit`` wrapper it puts around the env, never to the env; the env's own clock
+    (which must exist for ``episode_seconds``) would then end the episode first,
+    silently.  The ids are registered without a time limit, so a ``TimeLimit`` around
+    the env is one the user asked for; the env finds it among the callers of ``reset``
+    (the wrappers' ``reset`` methods, a few frames up) and adopts its length.
+    """
+    frame = sys._getframe(2)
+    for _ in range(12):
+        if frame is None:
+            return None
+        wrapper = frame.f_locals.get("self")
+        if isinstance(wrapper, gym.wrappers.TimeLimit) and wrapper.unwrapped is env:
+            return int(wrapper._max_episode_steps)
+        frame = frame.f_back
+    return None

@@ -13,7 +13,7 @@ SCALES = (
     (r"zu\d+_acc$", 50.0, "m/s^2"),
     (r"(z|zs\d+|defl\d+)_vel$", 0.5, "m/s"),
     (r"(pitch|roll)_vel$", 0.5, "rad/s"),
-    (r"zu\d+_vel$", 1.0, "m/s"),
+    (r"zu\d+_vel(_shifted)?$", 1.0, "m/s"),
     (r"defl\d+$", "ws", "m"),
     (r"tire\d+$", 0.01, "m"),
     (r"tire_force\d+$", 2000.0, "N"),
@@ -29,28 +29,29 @@ SCALES = (
 PRESETS = ("sensors", "full_state")
 
 
-def preset_signals(preset: str, outputs: tuple[str, ...], body_dofs: tuple[str, ...],
-                   n: int, actuator_states: tuple[str, ...]) -> list[str]:
+def preset_signals(preset: str, outputs: tuple[str, ...], states: tuple[str, ...],
+                   body_dofs: tuple[str, ...], n: int) -> list[str]:
     """Signal names of a preset.
 
     ``"sensors"``: what a car measures or estimates: body accelerations (an IMU), the
     vertical velocity of the body above each corner (integrated accelerometers, as
     skyhook needs), strut deflections (potentiometers) and their rates, and the
     actuator's own state (MR force, motor current, Sharp extension).
-    ``"full_state"``: body and wheel positions and velocities and the actuator states.
+    ``"full_state"``: exactly the states of the linear model, in its order (so a
+    full-state controller designed on ``linear_model()`` applies directly; with tyre
+    damping the wheel velocity states are the shifted ``zu<i>_vel_shifted``, see
+    ``suspension_env.physics.model``).
     """
-    if preset == "sensors":
-        sig = [f"{d}_acc" for d in body_dofs]
-        sig += [f"zs{i + 1}_vel" for i in range(n)]
-        sig += [f"defl{i + 1}" for i in range(n)] + [f"defl{i + 1}_vel" for i in range(n)]
-        sig += [s for s in actuator_states if not s.endswith("_vel")]
-    elif preset == "full_state":
-        sig = list(body_dofs) + [f"zu{i + 1}" for i in range(n)]
-        sig += [f"{d}_vel" for d in body_dofs] + [f"zu{i + 1}_vel" for i in range(n)]
-        sig += list(actuator_states)
-    else:
+    if preset == "full_state":
+        return list(states)
+    if preset != "sensors":
         raise ValueError(f"unknown observation preset {preset!r}; valid presets are {PRESETS}"
                          " or a list of signal names")
+    actuator_states = states[2 * (len(body_dofs) + n):]
+    sig = [f"{d}_acc" for d in body_dofs]
+    sig += [f"zs{i + 1}_vel" for i in range(n)]
+    sig += [f"defl{i + 1}" for i in range(n)] + [f"defl{i + 1}_vel" for i in range(n)]
+    sig += [s for s in actuator_states if not s.endswith("_vel")]
     missing = [s for s in sig if s not in outputs]
     if missing:  # cannot happen for the registered plants; guards new ones
         raise ValueError(f"preset {preset!r} needs signals {missing} the model lacks")

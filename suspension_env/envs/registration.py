@@ -1,4 +1,12 @@
-"""Registration of the environment ids with gymnasium (idempotent)."""
+"""Registration of the environment ids with gymnasium (idempotent).
+
+Each id's entry points are :class:`EnvMaker` objects that fix ``env_id`` (so
+``gym.make("HalfCarMR-v0", env_id="FullCarMR-v0")`` is refused instead of building a
+four-damper car under the half car's id).  No id registers a time limit: the env's own
+clock (``episode_seconds`` / ``max_episode_steps``, default 10 s) is the one clock, so
+``gym.make(id, episode_seconds=30)`` runs 30 s; ``gym.make(id, max_episode_steps=N)``
+adds gymnasium's ``TimeLimit``, which the env adopts (``SuspensionEnv.reset``).
+"""
 
 from __future__ import annotations
 
@@ -7,10 +15,36 @@ import gymnasium as gym
 from .specs import ENV_SPECS
 
 
+class EnvMaker:
+    """Entry point of one registered id (single env or, ``vector=True``, the vector env)."""
+
+    def __init__(self, env_id: str, vector: bool = False):
+        self.env_id, self.vector = env_id, vector
+
+    @property
+    def metadata(self):  # (gymnasium.make reads the render modes from the entry point)
+        from .core import SuspensionEnv
+        return SuspensionEnv.metadata
+
+    def __call__(self, **kwargs):
+        if "env_id" in kwargs:
+            raise TypeError(f"env_id is fixed by the registered id {self.env_id!r} (got "
+                            f"env_id={kwargs['env_id']!r}); make that id instead, e.g. "
+                            f"gymnasium.make({kwargs['env_id']!r})")
+        if self.vector:
+            from .vector import SuspensionVectorEnv
+            return SuspensionVectorEnv(self.env_id, **kwargs)
+        from .core import SuspensionEnv
+        return SuspensionEnv(self.env_id, **kwargs)
+
+    def __repr__(self):
+        kind = "SuspensionVectorEnv" if self.vector else "SuspensionEnv"
+        return f"EnvMaker({self.env_id!r}: {kind})"
+
+
 def register_envs() -> None:
-    for env_id, spec in ENV_SPECS.items():
+    for env_id in ENV_SPECS:
         if env_id in gym.registry:
             continue
-        gym.register(id=env_id, entry_point="suspension_env.envs.core:SuspensionEnv",
-                     vector_entry_point="suspension_env.envs.vector:SuspensionVectorEnv",
-                     kwargs={"env_id": env_id}, max_episode_steps=spec.max_episode_steps)
+        gym.register(id=env_id, entry_point=EnvMaker(env_id),
+                     vector_entry_point=EnvMaker(env_id, vector=True))

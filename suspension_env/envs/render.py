@@ -62,13 +62,13 @@ class Canvas:
                       (xb - nrm[0], yb - nrm[1]), (xa - nrm[0], ya - nrm[1])], color)
 
 
-def render(env) -> np.ndarray:
-    """The current frame of a :class:`~suspension_env.envs.core.SuspensionEnv`."""
+def render(car) -> np.ndarray:
+    """The current frame of a :class:`~suspension_env.envs.car.CarSimulation`."""
     # the outputs of the last step (or reset): the state the frame shows
-    y = dict(zip(env.signal_names, env._y.tolist()))
-    n = env._n
-    plant = env._plant
-    full = "roll" in env._body
+    y = car.outputs
+    n = car.n_actuators
+    plant = car.plant
+    full = "roll" in car.body_dofs
     side_w, h = 640, 360
     canvas = Canvas(side_w + (320 if full else 0), h)
     ground_px = h - 70  # pixel row of road height 0
@@ -80,13 +80,11 @@ def render(env) -> np.ndarray:
     xs = np.array([0.0]) if n == 1 else np.array([plant.lf, -plant.lr])
     corners = {1: [0], 2: [0, 1], 4: [0, 2]}[n]  # a full car's side view shows its left side
     # the road under the car, from the stream: what the front wheel met, drawn backwards
-    k = env._k
-    span = (xs.max() - xs.min() + 3.0) if n > 1 else 3.0
-    steps_back = int(span / max(env.speed * env.physics_dt, 1e-9)) if env.speed > 0 else 0
-    k_lo = max(k - min(steps_back, k), 0)
-    r, _ = env._road.rows(k_lo, k + 1)
-    if env.speed > 0 and r.shape[0] > 1:
-        xr = xs.max() - env.speed * env.physics_dt * (k - np.arange(k_lo, k + 1))
+    k = car.k
+    k_lo = max(k - car.render_rows, car.road.offset, 0)  # (what the car keeps of its road)
+    r, _ = car.road.rows(k_lo, k + 1)
+    if car.speed > 0 and r.shape[0] > 1:
+        xr = xs.max() - car.speed * car.physics_dt * (k - np.arange(k_lo, k + 1))
         zr = r[:, 0] * EXAGGERATION
         pts = [to_px(x, z) for x, z in zip(xr, zr)]
         pts = [(0, pts[0][1])] + pts + [(side_w, pts[-1][1]), (side_w, h), (0, h)]

@@ -199,6 +199,18 @@ class RoadStream:
                              f"(asked for {k0}..{k1 - 1})")
         return self._R.data[k0 - off:k1 - off], self._vel.data[k0 - off:k1 - off]
 
+    def window(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """``(R, V, i0)``: the input-row and road-velocity buffers with rows up to step
+        ``k1 - 1`` generated, and the index of step ``k0``'s row in them (for the compiled
+        step, which reads rows ``i0 ..`` in place; :meth:`rows` gives copies-free slices)."""
+        if k1 > self._k_end:
+            self._generate(k1)
+        off = self.offset
+        if k0 < off:
+            raise ValueError(f"road rows before physics step {off} were released "
+                             f"(asked for {k0}..{k1 - 1})")
+        return self._R._buf, self._vel._buf, k0 - off
+
     @property
     def offset(self) -> int:
         """Physics step of the first row kept in the buffers (0 unless released)."""

@@ -3,40 +3,49 @@
 ``SB3VecEnv("HalfCarMR-v0", num_envs=N)`` is a ``stable_baselines3`` ``VecEnv`` over
 :class:`~suspension_env.envs.vector.SuspensionVectorEnv`: same cars, same physics, with
 SB3's conventions: ``reset()`` returns observations only, a finished car is reset in the
-same step, its last observation is in ``infos[i]["terminal_observation"]`` and
-``infos[i]["TimeLimit.truncated"]`` tells a time-limit end from a termination.
+same step (:meth:`SuspensionVectorEnv.reset_car`), its last observation is in
+``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]`` tells a
+time-limit end from a termination.  Like SB3's ``VecMonitor``, the step that ends an
+episode reports ``infos[i]["episode"] = {"r": return, "l": length, "t": seconds since
+the adapter was made}``, so SB3 logs ``rollout/ep_rew_mean`` without a wrapper; the
+episode's comfort and safety summary is in ``infos[i]["episode_metrics"]``.
+
+``get_attr``, ``set_attr`` and ``env_method`` address the cars'
+:class:`~suspension_env.envs.car.CarSimulation` objects (falling back to the vector
+env for attributes a car does not have, such as ``render_mode``).
 """
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from .._optional import require
-from .specs import ENV_SPECS
 from .vector import SuspensionVectorEnv
 
 _vec_env = require("stable_baselines3.common.vec_env")
 
 
 class SB3VecEnv(_vec_env.VecEnv):
-    """``num_envs`` cars of ``env_id`` for Stable-Baselines3; keywords as for the env."""
+    """``num_envs`` cars of ``env_id`` for Stable-Baselines3; keywords as for the vector
+    env (``max_episode_steps``, ``episode_seconds``, ``num_threads``, ...)."""
 
-    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1,
-                 max_episode_steps: int | None = None, **kwargs):
-        if env_id not in ENV_SPECS:
-            raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
-        steps = ENV_SPECS[env_id].max_episode_steps if max_episode_steps is None \
-            else max_episode_steps
-        self.venv = SuspensionVectorEnv(env_id, num_envs, max_episode_steps=steps, **kwargs)
-        super().__init__(num_envs, self.venv.single_observation_space,
+    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1, **kwargs):
+        self.venv = SuspensionVectorEnv(env_id, num_envs, **kwargs)
+        super().__init__(self.venv.num_envs, self.venv.single_observation_space,
                          self.venv.single_action_space)
-        self._seeds: list = [None] * num_envs
         self._actions = None
+        self._returns = np.zeros(self.num_envs)
+        self._lengths = np.zeros(self.num_envs, dtype=np.int64)
+        self._t0 = time.perf_counter()
 
     def reset(self):
         seeds = self._seeds
-        self._seeds = [None] * self.num_envs
+        self._reset_seeds()
         obs, _ = self.venv.reset(seed=seeds if any(s is not None for s in seeds) else None)
+        self._returns[:] = 0.0
+        self._lengths[:] = 0
         return obs
 
     def seed(self, seed: int | None = None):
@@ -50,24 +59,35 @@ class SB3VecEnv(_vec_env.VecEnv):
     def step_wait(self):
         obs, rewards, term, trunc, vinfo = self.venv.step(self._actions)
         done = term | trunc
+        self._returns += rewards
+        self._lengths += 1
         infos = [{} for _ in range(self.num_envs)]
         terms = vinfo.get("reward_terms", {})
         for i in range(self.num_envs):
             infos[i]["reward_terms"] = {k: float(v[i]) for k, v in terms.items()}
+        metrics = vinfo.get("episode_metrics", {})
         for i in np.flatnonzero(done):
-            infos[i]["terminal_observation"] = obs[i].copy()
-            infos[i]["TimeLimit.truncated"] = bool(trunc[i] and not term[i])
-            if "termination" in vinfo and vinfo["termination"][i]:
-                infos[i]["termination"] = vinfo["termination"][i]
-            obs[i], _ = self.venv._reset_car(i)  # SB3 resets in the same step
-        self.venv._autoreset[:] = False
+            info = infos[i]
+            info["terminal_observation"] = obs[i].copy()
+            info["TimeLimit.truncated"] = bool(trunc[i] and not term[i])
+            if term[i]:
+                info["termination"] = vinfo["termination"][i]
+            info["episode"] = {"r": float(self._returns[i]), "l": int(self._lengths[i]),
+                               "t": round(time.perf_counter() - self._t0, 6)}
+            info["episode_metrics"] = {k: (v[i].copy() if isinstance(v, np.ndarray)
+                                           and v.ndim > 1 else v[i].item())
+                                       for k, v in metrics.items() if not k.startswith("_")}
+            obs[i], _ = self.venv.reset_car(i)  # SB3 resets in the same step
+            self._returns[i] = 0.0
+            self._lengths[i] = 0
         return obs, rewards.astype(np.float32), done, infos
 
     def close(self) -> None:
         self.venv.close()
 
     def get_attr(self, attr_name, indices=None):
-        return [getattr(self.venv.cars[i], attr_name) for i in self._indices(indices)]
+        return [getattr(self.venv.cars[i], attr_name) if hasattr(self.venv.cars[i], attr_name)
+                else getattr(self.venv, attr_name) for i in self._indices(indices)]
 
     def set_attr(self, attr_name, value, indices=None) -> None:
         for i in self._indices(indices):

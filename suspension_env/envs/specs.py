@@ -16,7 +16,6 @@ class EnvSpec:
     description: str
     road: str = "iso:C"
     speed: float = 20.0  #: [m/s]
-    max_episode_steps: int = 1000  #: at the default control_dt = 0.01 s: 10 s
     working_space: float = 0.08  #: strut travel limit +- [m] used when the set has none
     loads: bool = False  #: whether the paper behind it uses body load disturbances
 

@@ -1,142 +1,181 @@
-"""Batched vector environment: N cars (numpy arrays), one compiled call per control step.
+"""Batched vector environment: N cars, one compiled call per control step.
 
 ``gymnasium.make_vec("HalfCarMR-v0", num_envs=N, vectorization_mode="vector_entry_point")``
-builds it for every registered id.  Each car has its own parameters, road and random
-streams; car ``i`` is set up exactly as a single :class:`~suspension_env.envs.core.
-SuspensionEnv` reset with seed ``seed + i`` would be (the same code does it).  A control
-step of all cars is one parallel call (``numba.prange`` over the cars) of the single
-env's kernel (:mod:`suspension_env.envs._kernels`) on the batch's arrays, so the
-trajectories equal N single envs bit for bit.  Autoreset follows
-gymnasium 1.x's default ``NEXT_STEP`` mode: the step after a car's episode ends resets
-that car (its action is ignored, its reward is 0 and ``terminated`` / ``truncated`` are
-False).
+builds it for every registered id.  Each car is a
+:class:`~suspension_env.envs.car.CarSimulation` (the object a single env wraps) with its
+own parameters, road and random streams; car ``i`` is set up exactly as a single env
+reset with seed ``seed + i`` would be (the same code does it).  The cars' numeric state
+lives in rows of the batch arrays (:meth:`CarSimulation.bind`), and a control step of
+all cars is one call of the single env's kernel (:mod:`suspension_env.envs._kernels`),
+so the trajectories equal N single envs bit for bit.
+
+Threads: below :data:`PARALLEL_MIN_CARS` cars the step runs on the calling thread (no
+thread pool is woken, so a learner's threads have the cores to themselves: on 2 cores
+numba's pool and torch's fought each other and made PPO on 8 cars ~30x slower);
+from there on numba's pool steps blocks of cars in parallel.  ``num_threads`` overrides.
+
+Autoreset follows gymnasium 1.x's default ``NEXT_STEP`` mode: the step after a car's
+episode ends resets that car (its action is ignored, its reward is 0 and
+``terminated`` / ``truncated`` are False).  :meth:`reset_car` resets one car at once
+(the SB3 adapter's same-step reset).
 """
 
 from __future__ import annotations
 
+import numbers
+
 import numba
 import numpy as np
+from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ._kernels import cars_step
-from .core import SuspensionEnv
+from ._kernels import OUT_TERMS, cars_step, cars_step_serial, n_acc, n_out
+from .car import OBS_BOUND, CarSimulation
+from .core import spaces_for
+
+#: from this many cars on, a step uses numba's thread pool (measured on 2 cores with
+#: ``benchmarks/bench_threads.py``: below it the pool's wake-up costs more than it saves)
+PARALLEL_MIN_CARS = 256
 
 
 class SuspensionVectorEnv(VectorEnv):
-    """``num_envs`` cars of one registered id; keyword arguments as for the single env."""
+    """``num_envs`` cars of one registered id; keyword arguments as for the single env,
+    plus ``num_threads`` (None: by batch size, see the module docstring; 1: the calling
+    thread; k: numba's pool with k threads)."""
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP,  # noqa: RUF012 (gymnasium API)
                 "render_modes": []}
     WINDOW_STEPS = 32  #: control steps of road rows held per car between refills
 
-    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1,
-                 max_episode_steps: int | None = None, **kwargs):
-        if int(num_envs) != num_envs or num_envs < 1:
+    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1, *,
+                 num_threads: int | None = None, render_mode=None, **kwargs):
+        if (isinstance(num_envs, bool) or not isinstance(num_envs, numbers.Integral)
+                or num_envs < 1):
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        if max_episode_steps is not None and (int(max_episode_steps) != max_episode_steps
-                                              or max_episode_steps < 1):
-            raise ValueError(f"max_episode_steps must be a positive integer, got "
-                             f"{max_episode_steps!r}")
-        self.num_envs = int(num_envs)
-        self.cars = [SuspensionEnv(env_id, **kwargs) for _ in range(self.num_envs)]
+        if render_mode is not None:
+            raise ValueError(f"the vector env does not render (render_mode={render_mode!r}); "
+                             "render a single env")
+        self.num_envs = N = int(num_envs)
+        if num_threads is None:
+            num_threads = numba.get_num_threads() if N >= PARALLEL_MIN_CARS else 1
+        if (isinstance(num_threads, bool) or not isinstance(num_threads, numbers.Integral)
+                or not 1 <= num_threads <= numba.config.NUMBA_NUM_THREADS):
+            raise ValueError(f"num_threads must be an integer in [1, "
+                             f"{numba.config.NUMBA_NUM_THREADS}], got {num_threads!r}")
+        self.num_threads = int(num_threads)
+        self.cars = [CarSimulation(env_id, **kwargs) for _ in range(N)]
         c0 = self.cars[0]
         self.env_id = env_id
-        self.max_episode_steps = max_episode_steps
-        self.single_action_space = c0.action_space
-        self.single_observation_space = c0.observation_space
-        self.action_space = batch_space(c0.action_space, self.num_envs)
-        self.observation_space = batch_space(c0.observation_space, self.num_envs)
+        self.single_action_space, self.single_observation_space = spaces_for(c0)
+        self.action_space = batch_space(self.single_action_space, N)
+        self.observation_space = batch_space(self.single_observation_space, N)
         self.observation_names = c0.observation_names
-        self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        self._steps = np.zeros(self.num_envs, dtype=int)
+        # the cars' state: rows of these (CarSimulation.bind)
+        self._X = np.zeros((N, c0.x.size))
+        self._Y = np.zeros((N, c0.y.size))
+        self._P = np.zeros((N, c0.packed.size))
+        self._OUT = np.zeros((N, n_out(c0.layout)))
+        self._ACC = np.zeros((N, n_acc(c0.n_actuators)))
+        self._CLOCK = np.zeros((N, 2), dtype=np.int64)  # [physics step, control steps]
+        self._H = np.zeros((N, c0.n_actuators))
+        self._CLIP = np.zeros(N, dtype=np.int64)
+        for i, car in enumerate(self.cars):
+            car.bind(self._X[i], self._Y[i], self._P[i], self._OUT[i], self._ACC[i],
+                     self._CLOCK[i], self._H[i])
+        # road windows: rows [base, base + Wlen) of every car's input stream, refilled from
+        # the car's own stream when a step would run past them
+        self._Wlen = self.WINDOW_STEPS * c0.substeps + 1
+        self._W = self._Wv = None
+        self._base = np.zeros(N, dtype=np.int64)
+        self._autoreset = np.zeros(N, dtype=bool)
 
     # ---------------------------------------------------------------- reset
     def reset(self, *, seed=None, options=None):
+        N = self.num_envs
         if seed is None:
-            seeds = [None] * self.num_envs
+            seeds = [None] * N
         elif isinstance(seed, int | np.integer):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
+            seeds = [int(seed) + i for i in range(N)]
         else:
             seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed must be an int or a list of {self.num_envs} seeds, got "
+            if len(seeds) != N:
+                raise ValueError(f"seed must be an int or a list of {N} seeds, got "
                                  f"{len(seeds)}")
+        plan = self.cars[0].check_reset_options(options)  # (the same for every car)
         obs, infos = [], {}
-        for i, (car, s) in enumerate(zip(self.cars, seeds)):
-            o, info = car.reset(seed=s, options=options)
+        for i, s in enumerate(seeds):
+            o, info = self._start_car(i, s, plan)
             obs.append(o)
             infos = self._add_info(infos, info, i)
-        c = self.cars
-        c0 = c[0]
-        self._P = np.stack([x._P for x in c])
-        self._X = np.stack([x._x for x in c])
-        self._Y = np.zeros((self.num_envs, c0._y.size))
-        self._H = np.zeros((self.num_envs, c0._n))
-        self._OUT = np.zeros((self.num_envs, c0._out.size))
-        self._CLIP = np.zeros(self.num_envs, dtype=np.int64)
-        self._k = np.array([x._k for x in c], dtype=np.int64)
-        # road windows: rows [base, base + Wlen) of every car's input stream, refilled from
-        # the car's own stream when a step would run past them
-        S = c0.substeps
-        self._Wlen = self.WINDOW_STEPS * S + 1
-        r0, v0 = c0._road.rows(0, 1)
-        self._W = np.zeros((self.num_envs, self._Wlen, r0.shape[1]))
-        self._Wv = np.zeros((self.num_envs, self._Wlen, v0.shape[1]))
-        self._base = np.zeros(self.num_envs, dtype=np.int64)
-        for i in range(self.num_envs):
-            self._refill(i)
-        self._autoreset[:] = False
-        self._steps[:] = 0
         return np.stack(obs), infos
 
-    def _reset_car(self, i: int):
+    def reset_car(self, i: int, seed: int | None = None, options=None):
+        """Reset car ``i`` now (its pending autoreset, if any, is done by this); returns
+        its ``(observation, info)``."""
+        return self._start_car(i, seed, self.cars[i].check_reset_options(options))
+
+    def _start_car(self, i, seed, plan):
         car = self.cars[i]
-        o, info = car.reset()
-        self._P[i], self._X[i], self._k[i] = car._P, car._x, car._k
-        self._steps[i] = 0
+        if seed is not None or not car.seeded:
+            # as SuspensionEnv.reset: the episode streams from gymnasium's np_random
+            rng, _ = seeding.np_random(seed)
+            car.reseed(int(rng.integers(0, 2**63)))
+        o, info = car.start(plan)
+        self._autoreset[i] = False
         self._refill(i)
         return o, info
 
     def _refill(self, i: int):
-        k = int(self._k[i])
-        road = self.cars[i]._road
-        r, v = road.rows(k, k + self._Wlen)
+        car = self.cars[i]
+        k = car.k
+        r, v = car.road.rows(k, k + self._Wlen)
+        if self._W is None:
+            self._W = np.zeros((self.num_envs, self._Wlen, r.shape[1]))
+            self._Wv = np.zeros((self.num_envs, self._Wlen, v.shape[1]))
         self._W[i], self._Wv[i], self._base[i] = r, v, k
-        road.release(k)  # the window holds what the steps need: memory stays bounded
+        car.release_road(k)  # the window holds what the steps need: memory stays bounded
 
     # ---------------------------------------------------------------- step
     def step(self, actions):
-        a = np.ascontiguousarray(actions, dtype=float)
+        a = np.asarray(actions)
+        if a.dtype.kind not in "biuf":
+            raise ValueError(f"actions must be real numbers, got dtype {a.dtype}")
+        a = np.ascontiguousarray(a, dtype=float)
         c0 = self.cars[0]
-        n, S = c0._n, c0.substeps
-        if a.shape != (self.num_envs, n):
-            raise ValueError(f"actions must have shape ({self.num_envs}, {n}), got {a.shape}")
+        n, S, N = c0.n_actuators, c0.substeps, self.num_envs
+        if a.shape != (N, n):
+            raise ValueError(f"actions must have shape ({N}, {n}), got {a.shape}")
         if not np.all(np.isfinite(a)):
             raise ValueError("actions contain NaN or inf")
-        N = self.num_envs
         obs = np.zeros((N, len(self.observation_names)), dtype=np.float32)
         rewards = np.zeros(N)
         term = np.zeros(N, dtype=bool)
         trunc = np.zeros(N, dtype=bool)
         infos: dict = {}
-        for i in np.flatnonzero(self._autoreset):
-            o, info = self._reset_car(i)
+        pending = self._autoreset.copy()  # this step resets these cars instead
+        for i in np.flatnonzero(pending):
+            o, info = self._start_car(i, None, c0.check_reset_options(None))
             obs[i] = o
             infos = self._add_info(infos, info, i)
-        act = np.flatnonzero(~self._autoreset)
-        self._autoreset[:] = False
+        act = np.flatnonzero(~pending)
         if act.size:
             everyone = act.size == N
             sel = slice(None) if everyone else act
-            k = self._k[sel]
+            k = self._CLOCK[sel, 0]
             for i in act[k + S + 1 > self._base[sel] + self._Wlen]:
                 self._refill(i)
-            K0 = self._k - self._base
-            cars_step(self._X, a, self._W, self._Wv, K0, S, self._P, c0._L, c0._K, self._Y,
-                      self._H, self._OUT, self._CLIP, act, 4 * numba.get_num_threads())
-            self._k[sel] = k + S
-            self._steps[sel] += 1
+            K0 = self._CLOCK[:, 0] - self._base
+            args = (self._X, a, self._W, self._Wv, K0, S, self._P, c0.layout, c0.constants,
+                    self._Y, self._H, self._OUT, self._ACC, self._CLIP, act)
+            if self.num_threads == 1:
+                cars_step_serial(*args)
+            else:
+                if numba.get_num_threads() != self.num_threads:
+                    numba.set_num_threads(self.num_threads)
+                cars_step(*args, 4 * self.num_threads)
+            self._CLOCK[sel, 0] = k + S
+            self._CLOCK[sel, 1] += 1
             self._finish(act, obs, rewards, term, trunc, infos)
         self._autoreset[:] = term | trunc
         return obs, rewards, term, trunc, infos
@@ -144,26 +183,25 @@ class SuspensionVectorEnv(VectorEnv):
     def _finish(self, act, obs, rewards, term, trunc, infos):
         c0 = self.cars[0]
         everyone = act.size == self.num_envs
-        Y = self._Y if everyone else self._Y[act]
         OUT = self._OUT if everyone else self._OUT[act]
         nt = len(c0.reward_term_names)
         rewards[act] = OUT[:, 0]
-        blow = np.isnan(OUT[:, 1])  # the kernel's flag: some output is not finite
-        bump = OUT[:, 1] > c0._bump_stop
-        term[act] = blow | bump
-        t_out = self._k[act] + c0.substeps > c0._n_phys
-        if self.max_episode_steps is not None:
-            t_out |= self._steps[act] >= self.max_episode_steps
-        trunc[act] = t_out & ~term[act]
         if c0.preview or c0.sensor_noise:  # per car (its road stream, its noise stream)
-            o = np.stack([self.cars[i]._observe(Y[q], int(self._k[i]))
-                          for q, i in enumerate(act)])
+            o = np.stack([self.cars[i].observe() for i in act])
+            max_obs = np.abs(o).max(axis=1)
         else:
-            o = OUT[:, 2 + nt:]
+            o = OUT[:, OUT_TERMS + nt:]
+            max_obs = OUT[:, 2]
+        why = [c0.termination(d, m) for d, m in zip(OUT[:, 1].tolist(), max_obs.tolist())]
+        ended = np.array([w is not None for w in why])
+        term[act] = ended
+        trunc[act] = ~ended & (self._CLOCK[act, 1] >= c0.episode_steps)
         if everyone:
             obs[:] = o
         else:
             obs[act] = o
+        if ended.any():
+            np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         # infos: arrays over the cars, with gymnasium's "_key" masks
         mask = np.zeros(self.num_envs, dtype=bool)
         mask[act] = True
@@ -178,20 +216,24 @@ class SuspensionVectorEnv(VectorEnv):
             infos[key] = arr
             infos["_" + key] = mask | infos.get("_" + key, np.zeros(self.num_envs, bool))
 
-        Yc = Y[:, :len(c0.signal_names)].copy()  # (the kernel's buffer is reused)
+        Yc = (self._Y if everyone else self._Y[act])[:, :len(c0.signal_names)].copy()
         for j, name in enumerate(c0.signal_names):
             put(name, Yc[:, j])
-        infos["reward_terms"] = {name: _masked(self.num_envs, act, OUT[:, 2 + j])
+        infos["reward_terms"] = {name: _masked(self.num_envs, act, OUT[:, OUT_TERMS + j])
                                  for j, name in enumerate(c0.reward_term_names)}
         infos["_reward_terms"] = mask.copy()
         put("action_clipped", self._CLIP[act], int)
-        put("t", self._k[act] * c0.physics_dt)
-        if term[act].any():
-            why = np.where(blow, "numerical_blowup", np.where(bump, "bump_stop", ""))
+        put("t", self._CLOCK[act, 0] * c0.physics_dt)
+        if ended.any():
             arr = np.full(self.num_envs, "", dtype=object)
-            arr[act] = why
+            arr[act] = [w or "" for w in why]
             infos["termination"] = arr
-            infos["_termination"] = mask & (arr != "")
+            infos["_termination"] = arr != ""
+        done = act[ended | trunc[act]]
+        if done.size:  # the episode summaries of the cars whose episode ends now
+            for i in done:
+                infos = self._add_info(infos, {"episode_metrics":
+                                               self.cars[i].episode_metrics()}, i)
 
 
 def _masked(n, act, values):

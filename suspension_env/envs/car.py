@@ -1,0 +1,675 @@
+"""One simulated car: the plain simulation object behind every env of the family.
+
+:class:`CarSimulation` holds what a car of one configuration (env id and keywords)
+shares across episodes (signal names, the compiled kernel's layout and constants) and,
+per episode, its plant, state, road stream and clock.  It imports no gymnasium: the
+single env (:class:`~suspension_env.envs.core.SuspensionEnv`) wraps one, the vector env
+(:class:`~suspension_env.envs.vector.SuspensionVectorEnv`) steps many in one compiled
+call, the SB3 adapter and the renderer read them.  Everything they use is public here
+and documented; nothing outside reads a car's private attributes.
+
+A car's numeric state lives in a few arrays (:attr:`x`, :attr:`y`, :attr:`packed`,
+:attr:`out`, :attr:`acc`, :attr:`clock`).  A single car owns them; the vector env
+allocates them as rows of its batch arrays and hands each car its rows
+(:meth:`bind`), so a car reset writes straight into the batch and a batched step
+advances every car without copies.
+
+Units: SI throughout (``docs/conventions.md``); the observation is scaled (divided by
+:attr:`observation_scale`), everything in ``info`` is physical.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import numbers
+from collections.abc import Mapping
+
+import numpy as np
+from scipy.linalg import expm
+
+from ..physics.actuators import MRDamper
+from ..physics.iso2631 import weighting_statespace
+from ..physics.loads import LoadScenario
+from ..physics.metrics import static_tire_loads
+from ..physics.model import build_linear_model, mechanics
+from ._kernels import (
+    OUT_TERMS,
+    car_step,
+    constants,
+    episode_metrics,
+    layout,
+    n_acc,
+    n_out,
+    padded,
+)
+from .observations import preset_signals, scale_of
+from .rewards import RewardWeights
+from .roads import RoadStream, parse_road
+from .specs import ENV_SPECS
+
+#: observation bound in scaled units: signals are divided by physical scales of their
+#: normal range, so only a blow-up or an implausible plant gets near it; an episode whose
+#: observation leaves it ends (``"observation_out_of_range"``)
+OBS_BOUND = 1000.0
+#: smallest speed [m/s] other than standing still: the rear wheels read the road
+#: ``wheelbase / V`` behind the front ones, and below walking pace that history
+#: (``wheelbase / (V physics_dt)`` samples) stops being a sensible cost; use ``speed=0``
+#: for a car standing still
+MIN_SPEED = 0.1
+DEFAULT_EPISODE_SECONDS = 10.0  #: when neither ``episode_seconds`` nor ``max_episode_steps``
+RESET_OPTIONS = ("params", "road", "load")
+#: the ways an episode ends early (``info["termination"]``)
+TERMINATIONS = ("bump_stop", "numerical_blowup", "observation_out_of_range")
+
+
+def episode_steps(control_dt: float, episode_seconds=None, max_episode_steps=None) -> int:
+    """The one episode clock: the number of control steps of an episode, from
+    ``episode_seconds`` (a whole number of control steps) or ``max_episode_steps``
+    (default :data:`DEFAULT_EPISODE_SECONDS`); both given and disagreeing is an error."""
+    steps = None
+    if max_episode_steps is not None:
+        if (isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, numbers.Real)
+                or int(max_episode_steps) != max_episode_steps or max_episode_steps < 1):
+            raise ValueError(f"max_episode_steps must be a positive integer, got "
+                             f"{max_episode_steps!r}")
+        steps = int(max_episode_steps)
+    if episode_seconds is not None:
+        secs = positive("episode_seconds", episode_seconds)
+        n = round(secs / control_dt)
+        if n < 1 or abs(n * control_dt - secs) > 1e-9 * max(secs, 1.0):
+            raise ValueError(f"episode_seconds ({episode_seconds!r}) must be a whole number of "
+                             f"control steps (control_dt = {control_dt} s)")
+        if steps is not None and steps != n:
+            raise ValueError(f"episode_seconds={episode_seconds!r} ({n} steps of {control_dt} s)"
+                             f" and max_episode_steps={max_episode_steps!r} disagree; give one")
+        steps = n
+    if steps is None:
+        steps = round(DEFAULT_EPISODE_SECONDS / control_dt)
+    return steps
+
+
+class CarSimulation:
+    """One car of an env id with the env's keywords (see ``SuspensionEnv`` for their
+    meaning); validates them and raises ``ValueError``/``TypeError`` naming what was wrong.
+
+    Fixed by the configuration (available right after construction): ``env_id``,
+    ``parameter_set``, ``actuator``, ``n_actuators``, ``speed``, ``control_dt``,
+    ``physics_dt``, ``substeps``, ``episode_steps``, ``working_space``, ``bump_stop``,
+    ``signal_names``, ``state_names``, ``reward_term_names``, ``observation_names``,
+    ``observation_scale``, ``nominal_params``, ``is_semi_active``, ``force_scale``,
+    ``layout`` and ``constants`` (the kernel's).
+
+    Per episode (after :meth:`start`): ``params``, ``plant``, ``actuator_params``,
+    ``command_limit``, ``road``, ``x`` (the augmented state: the linear model's states,
+    then the Wk filter's), ``y`` (outputs of the last step, in ``signal_names`` order),
+    ``packed`` (the kernel's matrices), ``clock = [physics step k, control steps done]``.
+    """
+
+    def __init__(self, env_id: str = "HalfCarMR-v0", *, road=None, speed=None, load=None,
+                 randomize: bool = True, control_dt: float = 0.01, physics_dt: float = 0.001,
+                 observation="sensors", sensor_noise: float = 0.0, preview: int = 0,
+                 reward_weights=None, episode_seconds=None, max_episode_steps=None,
+                 record_road: bool = False):
+        if not isinstance(env_id, str) or env_id not in ENV_SPECS:
+            raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
+        self.env_id = env_id
+        self.spec_row = spec = ENV_SPECS[env_id]
+        self.parameter_set = pset = spec.pset
+        self.actuator = pset.actuator
+        self.control_dt = positive("control_dt", control_dt)
+        self.physics_dt = positive("physics_dt", physics_dt)
+        ratio = self.control_dt / self.physics_dt
+        self.substeps = int(round(ratio))
+        if self.substeps < 1 or abs(ratio - self.substeps) > 1e-9 * ratio:
+            raise ValueError(f"control_dt ({control_dt}) must be an integer multiple of "
+                             f"physics_dt ({physics_dt})")
+        self.speed = _speed(spec.speed if speed is None else speed)
+        self._road_spec = self.check_road(spec.road if road is None else road)
+        if not isinstance(randomize, bool):
+            raise ValueError(f"randomize must be True or False, got {randomize!r}")
+        self.randomize = randomize
+        if not isinstance(record_road, bool):
+            raise ValueError(f"record_road must be True or False, got {record_road!r}")
+        self.record_road = record_road
+        self.sensor_noise = positive("sensor_noise", sensor_noise, allow_zero=True)
+        if (isinstance(preview, bool) or not isinstance(preview, numbers.Real)
+                or int(preview) != preview or preview < 0):
+            raise ValueError(f"preview must be an integer >= 0, got {preview!r}")
+        self.preview = int(preview)
+        self.reward_weights = RewardWeights.from_any(reward_weights)
+        self.episode_length_given = episode_seconds is not None or max_episode_steps is not None
+        self.episode_steps = episode_steps(self.control_dt, episode_seconds, max_episode_steps)
+        self.working_space = pset.working_space or spec.working_space
+        self.bump_stop = 1.5 * self.working_space  #: strut travel that ends an episode [m]
+        self.nominal_params = pset.values()
+        self.is_semi_active = isinstance(self.actuator, MRDamper)
+
+        model = pset.linear_model()
+        self._outputs, self._states = model.outputs, model.states
+        self.n_actuators = n = sum(1 for s in model.inputs if s.startswith("zr"))
+        self.body_dofs = tuple(d for d in ("z", "pitch", "roll") if d in model.outputs)
+        self._loads_in = tuple(model.inputs[2 * n:])
+        self._load = self.check_load(load)
+        self._full_tracks = "roll" in self.body_dofs
+        self._obs_signals, self._obs_sources = self._resolve_observation(observation, model)
+        self.observation_names = tuple(self._obs_signals + self._preview_names())
+        lim = self.actuator.command_limit(pset.actuator_params)
+        act_scales = self._actuator_scales(lim)
+        self.observation_scale = np.array(
+            [scale_of(s, self.working_space, act_scales) for s in self.observation_names])
+        #: the actuator force that the effort term and the force observations scale by [N]
+        self.force_scale = act_scales["force"]
+        self._init_structure(model)
+        # per-episode state: own arrays until bind() hands rows of a batch
+        self.bind(np.zeros(self._nx), np.zeros(self._ny_pad), np.zeros(self._P_size),
+                  np.zeros(n_out(self.layout)), np.zeros(n_acc(n)), np.zeros(2, np.int64),
+                  np.zeros(n))
+        self.params = None  #: parameter values of the episode (None before the first)
+        self.plant = pset.plant
+        self.actuator_params = pset.actuator_params
+        self.command_limit = np.full(n, float(lim))  #: per actuator, physical units
+        self.road = None  #: the episode's :class:`~suspension_env.envs.roads.RoadStream`
+        self._entropy = None
+        self._episode = 0
+        self._noise_rng = None
+
+    # ------------------------------------------------------------------ arrays
+    def bind(self, x, y, packed, out, acc, clock, held):
+        """Use the given arrays (rows of a vector env's batch) for this car's state."""
+        self.x, self.y, self.packed, self.out, self.acc, self.clock, self.held = (
+            x, y, packed, out, acc, clock, held)
+
+    @property
+    def k(self) -> int:
+        """Physics step of the car (time ``k * physics_dt``)."""
+        return int(self.clock[0])
+
+    @property
+    def steps(self) -> int:
+        """Control steps done in this episode."""
+        return int(self.clock[1])
+
+    @property
+    def state(self) -> np.ndarray:
+        """The state of ``linear_model()`` (its ``state_names`` order, physical units)."""
+        return self.x[:self._nx_plant].copy()
+
+    @property
+    def outputs(self) -> dict[str, float]:
+        """The outputs of the last step (or reset) by signal name, physical units."""
+        return dict(zip(self.signal_names, self.y[:len(self.signal_names)].tolist()))
+
+    @property
+    def seeded(self) -> bool:
+        return self._entropy is not None
+
+    # ------------------------------------------------------------------ design
+    def linear_model(self, params=None):
+        """Continuous-time ``control.StateSpace`` of plant + actuator for ``params``
+        (field-name dict; default nominal), named signals, physical units."""
+        return self.parameter_set.statespace(params)
+
+    def action_to_command(self, action) -> np.ndarray:
+        """The env's mapping of actions ``(..., n)`` to physical commands: clipped to
+        ``[-1, 1]``, times :attr:`command_limit` (N, V or m by actuator)."""
+        a = np.asarray(action, dtype=float)
+        return np.clip(a, -1.0, 1.0) * self.command_limit
+
+    def command_to_action(self, command) -> np.ndarray:
+        """Inverse of :meth:`action_to_command` (not clipped: a command beyond the limit
+        gives ``|a| > 1``, which the env clips and counts in ``info["action_clipped"]``)."""
+        return np.asarray(command, dtype=float) / self.command_limit
+
+    # ------------------------------------------------------------------ episodes
+    def reseed(self, entropy: int):
+        """Seed the episode streams: episode ``j`` after this uses the three children
+        (parameters, road, noise) of ``SeedSequence(entropy, spawn_key=(j,))``, so that it
+        does not depend on how long the earlier episodes were."""
+        self._entropy = int(entropy)
+        self._episode = 0
+
+    def check_reset_options(self, options) -> dict:
+        """Validate ``reset`` options (``params``, ``road``, ``load``) without changing
+        anything; returns what :meth:`start` takes."""
+        if options is None:
+            options = {}
+        if not isinstance(options, Mapping):
+            raise TypeError(f"reset options must be a dict, got {options!r}")
+        unknown = set(options) - set(RESET_OPTIONS)
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {sorted(unknown)}; valid: "
+                             f"{list(RESET_OPTIONS)}")
+        pinned = options.get("params") or {}
+        if not isinstance(pinned, Mapping):
+            raise TypeError(f"options['params'] must be a dict, got {pinned!r}")
+        pinned = dict(pinned)
+        for name, value in pinned.items():
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise TypeError(f"parameter {name!r} must be a real number, got {value!r}")
+        pinned = {k: float(v) for k, v in pinned.items()}
+        self.parameter_set.params(pinned)  # unknown names, non-physical values
+        if hasattr(self.parameter_set, "check_plausible"):  # XXX until merged
+            self.parameter_set.check_plausible(pinned)  # outside the model's domain
+        plan = {"params": pinned}
+        if "road" in options:
+            plan["road"] = self.check_road(options["road"])
+        if "load" in options:
+            plan["load"] = self.check_load(options["load"])
+        return plan
+
+    def start(self, plan: dict | None = None):
+        """Start an episode (``plan`` from :meth:`check_reset_options`): draw the
+        parameters, build the plant, start the road stream, and put the car at the
+        static equilibrium for the road heights and loads at ``t = 0``.  Returns
+        ``(observation, info)``."""
+        plan = self.check_reset_options(None) if plan is None else plan
+        if self._entropy is None:
+            raise RuntimeError("reseed() the car before its first episode")
+        ss = np.random.SeedSequence(self._entropy, spawn_key=(self._episode,))
+        ss_params, ss_road, ss_noise = ss.spawn(3)
+        values = (self.parameter_set.sample(np.random.Generator(np.random.PCG64(ss_params)))
+                  if self.randomize else {})
+        values.update(plan["params"])
+        plant, act = self.parameter_set.params(values)  # (validated: raises before changes)
+        # -- from here on the car changes
+        self._episode += 1
+        self._noise_rng = (np.random.Generator(np.random.PCG64(ss_noise))
+                           if self.sensor_noise else None)
+        self.params = {**self.nominal_params, **values}
+        self._road_spec = plan.get("road", self._road_spec)
+        self._load = plan.get("load", self._load)
+        with _OneBlasThread():
+            self._build(values, plant, act)
+        self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
+                               np.random.Generator(np.random.PCG64(ss_road)), self._load,
+                               self._loads_in)
+        r0 = self.road.rows(0, 1)[0][0]
+        self.clock[:] = 0
+        self.acc[:] = 0.0
+        self.held[:] = 0.0
+        self._equilibrium(r0)
+        return self.observe(), {"params": dict(self.params), "t": 0.0}
+
+    def _equilibrium(self, r0):
+        """At rest at the static equilibrium for the inputs ``r0`` (road heights under
+        the wheels, loads) and no command: the discrete model's steady state
+        ``x = Ad x + Br r0`` (velocities zero, tyres and springs deflected by the road and
+        the loads; the Wk filter at rest), and its outputs ``y = C x + Dr r0``."""
+        n = self.n_actuators
+        self.x[:] = np.linalg.solve(self._I_nx - self._Ad, self._Bd[:, n:] @ r0)
+        y = self._C @ self.x + self._D[:, n:] @ r0
+        self.y[:y.size] = y
+        self.y[y.size:] = 0.0
+
+    def set_episode_steps(self, steps: int):
+        """Change the episode length (control steps); used when the env adopts a time
+        limit given to ``gymnasium.make``."""
+        self.episode_steps = episode_steps(self.control_dt, None, steps)
+
+    @property
+    def n_phys(self) -> int:
+        """Physics steps in an episode."""
+        return self.episode_steps * self.substeps
+
+    # ------------------------------------------------------------------ step
+    def step(self, action):
+        """One control step: ``(observation, reward, terminated, truncated, info)``."""
+        a = np.asarray(action)
+        if a.dtype.kind not in "biuf":  # complex, object (None), strings
+            raise ValueError(f"action must be real numbers, got {action!r}")
+        a = np.ascontiguousarray(a, dtype=float)
+        n = self.n_actuators
+        if a.shape != (n,):
+            raise ValueError(f"action must have shape ({n},), got {a.shape}")
+        S, k = self.substeps, int(self.clock[0])
+        road = self.road
+        W, V, k0 = road.window(k, k + S + 1)
+        clipped = car_step(self.x, a, W, V, k0, S, self.packed, self.layout, self.constants,
+                           self.y, self.held, self.out, self.acc)
+        if clipped < 0:  # (the kernel checks before it changes anything)
+            raise ValueError(f"action contains NaN or inf: {action!r}")
+        k += S
+        self.clock[0] = k
+        self.clock[1] += 1
+        self.release_road(k)
+        out = self.out
+        ol = out[:OUT_TERMS + self._n_terms].tolist()
+        reward = ol[0]
+        if self.preview or self.sensor_noise:
+            obs = self.observe()
+            max_obs = float(np.abs(obs).max())
+        else:
+            obs = out[OUT_TERMS + self._n_terms:].astype(np.float32)
+            max_obs = ol[2]
+        why = self.termination(ol[1], max_obs)
+        if why == "observation_out_of_range":
+            np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
+        truncated = why is None and self.clock[1] >= self.episode_steps
+        info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))
+        info.update(reward_terms=dict(zip(self.reward_term_names, ol[OUT_TERMS:])),
+                    action_clipped=clipped, t=k * self.physics_dt, params=dict(self.params),
+                    actuator_force=self.y[self._fa_slice].copy())
+        if why:
+            info["termination"] = why
+        if why or truncated:
+            info["episode_metrics"] = self.episode_metrics()
+        return obs, reward, why is not None, truncated, info
+
+    def termination(self, max_defl: float, max_obs: float) -> str | None:
+        """Why the episode ends now (one of :data:`TERMINATIONS`), or None: from the
+        largest strut deflection (NaN: some output is not finite) and observation."""
+        if max_defl != max_defl:
+            return "numerical_blowup"
+        if max_defl > self.bump_stop:
+            return "bump_stop"
+        if max_obs > OBS_BOUND:  # (the linear model no longer describes the car)
+            return "observation_out_of_range"
+        return None
+
+    def episode_metrics(self) -> dict:
+        """The episode's comfort and safety summary so far
+        (:func:`~suspension_env.envs._kernels.episode_metrics`)."""
+        return episode_metrics(self.acc, self.n_actuators, self.control_dt,
+                               self.reward_term_names[4:])
+
+    def observe(self) -> np.ndarray:
+        """The observation now (scaled, float32), with preview and sensor noise (a step
+        without them gets it from the kernel)."""
+        y, x = self.y, self.x
+        vals = np.where(self._obs_from_y, y[self._obs_y], x[self._obs_x])
+        if self.preview:
+            vals = np.concatenate([vals, self._preview_values()])
+        obs = vals / self.observation_scale
+        if self.sensor_noise:
+            obs = obs + self.sensor_noise * self._noise_rng.standard_normal(obs.size)
+        return obs.astype(np.float32)
+
+    def _preview_values(self):
+        k_now = self.k
+        k = k_now + self.substeps * np.arange(1, self.preview + 1)
+        zr, _ = self.road.rows(k_now, int(k[-1]) + 1)  # (loads in the columns after the
+        fronts = [0, 1] if self._full_tracks else [0]  # wheels)
+        return np.concatenate([zr[k - k_now, i] for i in fronts])
+
+    # ------------------------------------------------------------------ road
+    @functools.cached_property
+    def render_rows(self) -> int:
+        """Physics steps of road behind the car kept for drawing it (``render``)."""
+        plant = self.parameter_set.plant
+        span = 3.0 + (getattr(plant, "lf", 0.0) + getattr(plant, "lr", 0.0))
+        return int(span / (self.speed * self.physics_dt)) + 1 if self.speed > 0 else 1
+
+    def release_road(self, k: int):
+        """Let the road stream drop what lies behind physics step ``k`` (less what
+        ``render`` draws), unless the whole road is recorded (``record_road``)."""
+        if not self.record_road:
+            self.road.release(k - self.render_rows)
+
+    def road_signal(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(t, zr)``: the episode's road height under each wheel, ``(n_wheels, N)``, at
+        the physics rate, for the whole episode (needs ``record_road=True``)."""
+        r = self.input_signal()
+        return np.arange(r.shape[1]) * self.physics_dt, r[:self.n_actuators].copy()
+
+    def input_signal(self) -> np.ndarray:
+        """``(n_wheels + n_loads, N)``: road heights and body loads at the physics rate,
+        for the whole episode (needs ``record_road=True``)."""
+        if not self.record_road:
+            raise RuntimeError("the road is not recorded: make the env with record_road=True "
+                               "to keep the whole episode's road for road_signal() / "
+                               "input_signal() (by default the driven road is released, so "
+                               "that memory stays bounded over long episodes)")
+        r, _ = self.road.rows(0, self.n_phys + 1)
+        return r.T.copy()
+
+    # ------------------------------------------------------------------ checks
+    def check_road(self, road):
+        """A road argument parsed and checked against this car (speed, physics rate)."""
+        spec = parse_road(road)
+        if self.speed == 0 and spec.kind in ("bump", "sine", "chirp", "step", "pothole"):
+            raise ValueError(f"road {spec.label!r} needs speed > 0 m/s (at speed 0 only "
+                             f"'flat', 'iso:*' (then flat) or a given RoadInput make sense)")
+        nyquist = 0.5 / self.physics_dt
+        if spec.kind == "sine" and spec.frequency >= nyquist:
+            raise ValueError(f"road {spec.label!r}: {spec.frequency:g} Hz is not below the "
+                             f"Nyquist frequency of the physics rate ({nyquist:g} Hz at "
+                             f"physics_dt = {self.physics_dt} s)")
+        return spec
+
+    def check_load(self, load):
+        if load is None:
+            return None
+        if not isinstance(load, LoadScenario):
+            raise ValueError(f"load must be None or a LoadScenario, got {load!r}")
+        missing = [c for c in load.channels if c not in self._loads_in]
+        if missing:
+            raise ValueError(f"load {load.name!r} acts on {missing}, which {self.env_id} does "
+                             f"not have (its load inputs: {list(self._loads_in)})")
+        return load
+
+    # ------------------------------------------------------------------ structure
+    def _build(self, values, plant, act):
+        """The episode's plant: linear model with the Wk filter appended, exact ZOH at
+        ``physics_dt`` and the kernel's packed matrices, written into :attr:`packed`."""
+        model = build_linear_model(plant, self.actuator, act, name=self.parameter_set.name)
+        self.plant, self.actuator_params = plant, act
+        AB = self._discretise(model)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
+        self._Ad, self._Bd = AB[:, :self._nx], AB[:, self._nx:]
+        u_lim = self.actuator.command_limit(act)
+        self.command_limit = np.full(self.n_actuators, float(u_lim))
+        if values.keys() & self._tyre_fields:
+            mech = mechanics(plant)
+            kt, ct = mech.kt, mech.ct
+        else:
+            kt, ct = self._kt_ct
+        # the kernel's data (see _kernels): MT = M.T, with for MR dampers
+        # [x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1], M = [[AB, 0], [Cv AB, Dvr]]
+        # (v the strut velocities; the damper command has no direct term in them)
+        nx, n, nab = self._nx, self.n_actuators, AB.shape[1]
+        P = self.packed
+        P[:] = 0.0  # (zeros: the padding, see _kernels.padded)
+        nz, nm = self._MT_shape
+        MT = P[:nz * nm].reshape(nz, nm)
+        MT[:nab, :nx] = AB.T
+        if self.is_semi_active:
+            Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
+            MT[:nab, nx:nx + n] = AB.T @ Cv.T
+            MT[nab:, nx:nx + n] = Dv[:, n:].T
+        o = nz * nm
+        ny, nyp = self._C.shape[0], self._ny_pad
+        P[o:o + nx * nyp].reshape(nx, nyp)[:, :ny] = self._C.T
+        o += nx * nyp
+        P[o:o + (nab - nx) * nyp].reshape(nab - nx, nyp)[:, :ny] = self._D.T
+        o += (nab - nx) * nyp
+        P[o] = u_lim
+        P[o + 1:o + 1 + n] = kt
+        P[o + 1 + n:o + 1 + 2 * n] = ct
+        P[o + 1 + 2 * n:] = static_tire_loads(plant)
+
+    def _discretise(self, model) -> np.ndarray:
+        """``[Ad, Bd]`` by exact ZOH of the plant with the ISO 2631-1 Wk filter on
+        ``z_acc`` appended (output ``z_acc_wk``, then an exact linear output of the
+        discretised model; the filter's states follow the plant's).  The augmented
+        matrices are written into buffers kept across episodes (the Wk blocks are
+        constant); sets ``_C``, ``_D`` of the augmented model."""
+        n, m = model.A.shape[0], self._wk_order
+        nx = n + m
+        dt = self.physics_dt
+        i = self._i_zacc
+        cz, dz = model.C[i], model.D[i]
+        blk, C, D, bw_dt, dw = self._bufs
+        np.multiply(model.A, dt, out=blk[:n, :n])
+        np.multiply.outer(bw_dt, cz, out=blk[n:nx, :n])
+        np.multiply(model.B, dt, out=blk[:n, nx:])
+        np.multiply.outer(bw_dt, dz, out=blk[n:nx, nx:])
+        ny = model.C.shape[0]
+        C[:ny, :n] = model.C
+        np.multiply(cz, dw, out=C[ny, :n])
+        D[:ny] = model.D
+        np.multiply(dz, dw, out=D[ny])
+        self._C, self._D = C, D
+        return expm(blk)[:nx]
+
+    def _init_structure(self, model):
+        """What every episode shares: signal names and indices of the plant + Wk model
+        (:meth:`_discretise`), its buffers, the kernel's layout and constants."""
+        Aw, Bw, Cw, Dw = weighting_statespace("Wk")
+        self._wk_order = m = Aw.shape[0]
+        nx_p, nu = model.A.shape[0], model.B.shape[1]
+        #: the signals in ``info`` (the linear model's outputs, then ``z_acc_wk``)
+        self.signal_names = _wk_names(model.outputs)
+        #: the states of ``linear_model()``, in its order (:attr:`state`)
+        self.state_names = tuple(model.states)
+        idx = {s: i for i, s in enumerate(self.signal_names)}
+        n = self.n_actuators
+        self._i_zacc = idx["z_acc"]
+        self._nx_plant = nx_p
+        self._nx = nx = nx_p + m
+        self._I_nx = np.eye(nx)
+        nr = nu - n
+        self._ny = ny = len(self.signal_names)
+        dt = self.physics_dt
+        blk = np.zeros((nx + nu, nx + nu))
+        blk[nx_p:nx, nx_p:nx] = Aw * dt
+        C = np.zeros((ny, nx))
+        C[-1, nx_p:] = Cw[0]
+        self._bufs = (blk, C, np.empty((ny, nu)), Bw[:, 0] * dt, Dw[0, 0])
+        # observation sources: outputs (index >= 0) or states (-(j + 1)), see _kernels
+        src = [idx[s] if kind == "y" else -(j + 1) for s, (kind, j) in
+               zip(self._obs_signals, self._obs_sources)]
+        self._obs_from_y = np.array([s >= 0 for s in src])
+        self._obs_y = np.array([max(s, 0) for s in src], dtype=int)
+        self._obs_x = np.array([max(-s - 1, 0) for s in src], dtype=int)
+        i_defl = [idx[f"defl{i + 1}"] for i in range(n)]
+        self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(n)]
+        i_fa = [idx[f"Fa{i + 1}"] for i in range(n)]
+        # the delivered forces are consecutive outputs (Fa1..Fan): one slice
+        if i_fa != list(range(i_fa[0], i_fa[-1] + 1)):
+            raise AssertionError("the model's Fa outputs must be consecutive")
+        self._fa_slice = slice(i_fa[0], i_fa[-1] + 1)
+        i_tire = [idx[f"tire{i + 1}"] for i in range(n)]
+        i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(n)]
+        rot = [d for d in ("pitch", "roll") if d in self.body_dofs]
+        if self.is_semi_active:
+            i_F = [model.states.index(f"F{i + 1}") for i in range(n)]
+            if model.D[self._i_vel][:, :n].any():
+                raise AssertionError("strut velocities must not depend on the command")
+            self._MT_shape = (nx + n + 2 * nr, padded(nx + n))
+        else:
+            i_F = []
+            self._MT_shape = (nx + n + nr, padded(nx))
+        self._ny_pad = padded(ny)
+        self._P_size = (self._MT_shape[0] * self._MT_shape[1] + (nx + n + nr) * self._ny_pad
+                        + 1 + 3 * n)
+        #: the compiled kernel's int layout and float constants (shared by all cars)
+        self.layout = layout(nx, n, nr, ny, self.is_semi_active, idx["z_acc_wk"], i_F,
+                             self._i_vel, i_defl, i_tire, i_zu_vel, i_fa,
+                             [idx[f"{d}_acc"] for d in rot], src)
+        n_sig = len(self._obs_signals)
+        self.constants = constants(self.working_space, self.force_scale,
+                                   self.reward_weights.as_dict(), rot,
+                                   self.observation_scale[:n_sig])
+        #: names of the reward terms, in ``info["reward_terms"]`` order
+        self.reward_term_names = ("comfort", "travel", "tire", "effort", *rot)
+        self._n_terms = len(self.reward_term_names)
+        self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
+        mech = mechanics(self.parameter_set.plant)
+        self._kt_ct = (mech.kt.copy(), mech.ct.copy())
+
+    def _resolve_observation(self, observation, model):
+        """Observation signal names and their sources: ``("y", 0)`` an output (or
+        ``z_acc_wk``), ``("x", j)`` state ``j`` of the linear model."""
+        outputs = set(model.outputs) | {"z_acc_wk"}
+        if isinstance(observation, str):
+            names = preset_signals(observation, model.outputs, model.states, self.body_dofs,
+                                   self.n_actuators)
+            if observation == "full_state":  # the states themselves, not outputs
+                return names, [("x", j) for j in range(len(names))]
+            return names, [("y", 0)] * len(names)
+        try:
+            names = list(observation)
+        except TypeError:
+            raise ValueError(f"observation must be a preset name or a list of signal names, "
+                             f"got {observation!r}") from None
+        states = {s: j for j, s in enumerate(model.states)}
+        bad = [s for s in names if not isinstance(s, str) or (s not in outputs
+               and s not in states)]
+        if bad or not names:
+            raise ValueError(f"unknown observation signal(s) {bad}; available: outputs "
+                             f"{sorted(outputs)} and states {list(model.states)}")
+        return names, [("y", 0) if s in outputs else ("x", states[s]) for s in names]
+
+    def _preview_names(self) -> list[str]:
+        if not self.preview:
+            return []
+        ks = range(1, self.preview + 1)
+        if self._full_tracks:
+            return [f"preview_l{k}" for k in ks] + [f"preview_r{k}" for k in ks]
+        return [f"preview_{k}" for k in ks]
+
+    def _actuator_scales(self, lim: float) -> dict[str, float]:
+        p = self.parameter_set.actuator_params
+        kind = self.actuator.kind
+        if kind == "motor":
+            force = p.Phi * p.K_mc * p.v_max
+        elif kind == "sharp":
+            force = float(max(self.parameter_set.plant.as_dict().get(k, 0.0)
+                              for k in ("ks", "k_f", "k_r"))) * p.e_max
+        else:
+            force = lim
+        return {"force": force, "current": getattr(p, "K_mc", 1.0) * getattr(p, "v_max", 1.0),
+                "extension": getattr(p, "e_max", 1.0),
+                "extension_rate": getattr(p, "e_max", 1.0) * getattr(p, "wn", 1.0)}
+
+
+@functools.lru_cache(maxsize=64)
+def _wk_names(names: tuple[str, ...]) -> tuple[str, ...]:
+    """The model's outputs with the Wk-weighted heave acceleration appended."""
+    return (*names, "z_acc_wk")
+
+
+class _OneBlasThread:
+    """Context: BLAS/LAPACK on one thread.  A parameter draw is a few dozen products and
+    one ``expm`` of ~25 x 25 matrices; with numpy's and scipy's OpenBLAS pools starting
+    worker threads on a 2-core machine, ``reset()`` took ~1.5x as long (measured with
+    ``benchmarks/bench_envs.py``).  The libraries are found once by threadpoolctl; the
+    context then costs two ctypes calls per library, and restores what it found."""
+
+    _libs = None
+
+    def __enter__(self):
+        if _OneBlasThread._libs is None:
+            from threadpoolctl import ThreadpoolController
+            _OneBlasThread._libs = [c for c in ThreadpoolController().lib_controllers
+                                    if c.user_api == "blas"]
+        self._saved = [(c, c.get_num_threads()) for c in self._libs]
+        for c, k in self._saved:
+            if k != 1:
+                c.set_num_threads(1)
+        return self
+
+    def __exit__(self, *exc):
+        for c, k in self._saved:
+            if k != 1:
+                c.set_num_threads(k)
+        return False
+
+
+def positive(name, value, allow_zero=False) -> float:
+    """``value`` as a finite float ``> 0`` (or ``>= 0``); raises naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        need = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be finite and {need}, got {value!r}")
+    return v
+
+
+def _speed(speed) -> float:
+    v = positive("speed", speed, allow_zero=True)
+    if 0 < v < MIN_SPEED:
+        raise ValueError(f"speed must be 0 (standing still) or >= {MIN_SPEED} m/s, got "
+                         f"{speed!r}")
+    return v
