@@ -45,7 +45,9 @@ not finite), terms..., obs...]``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from ._jit import njit_cached
 
 # L = [nx, n, nr, ny (padded), mr, n_rot, n_obs, i_wk, nm (padded), iF(n), iv(n),
 #      i_defl(n), i_tire(n), i_zu_vel(n), i_fa(n), i_rot(n_rot), i_obs(n_obs)]
@@ -83,7 +85,7 @@ def n_out(L) -> int:
     return 2 + 4 + int(L[5]) + int(L[6])
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def _matvec_t(MT, z, out):
     """``out[:m] = MT.T @ z`` (``m = MT.shape[1]``), looping over contiguous rows."""
     nrow = MT.shape[1]
@@ -95,7 +97,7 @@ def _matvec_t(MT, z, out):
             out[i] += MT[j, i] * zj
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u):
     """One control step of one car, in place; returns the number of clipped action
     entries, or -1 (and changes nothing) if the action is not finite.
@@ -223,7 +225,7 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u):
     return clipped
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def _scratch(L):
     """Scratch arrays of one car's step: ``z``, ``nxt``, ``u``."""
     nx, n, nr = L[0], L[1], L[2]
@@ -231,14 +233,14 @@ def _scratch(L):
             np.empty(n))
 
 
-@njit(cache=True)
+@njit_cached()
 def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out):
     """:func:`_car_step` for one car (the single env)."""
     z, nxt, u = _scratch(L)
     return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, z, nxt, u)
 
 
-@njit(cache=True, parallel=True)
+@njit_cached(parallel=True)
 def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, CLIP, active, blocks):
     """:func:`_car_step` for the cars ``active`` of a batch (the vector env), in
     parallel: ``blocks`` contiguous blocks of cars (a few per thread), one set of

@@ -16,7 +16,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ..physics.road import (
     Chirp,
@@ -31,6 +30,7 @@ from ..physics.road import (
     shaping_filter_step,
     wheel_layout,
 )
+from ._jit import njit_cached
 
 #: constant left/right coherence of the envs' ISO roads (full cars); the isotropic
 #: coherence of a 1.5 m track, averaged over the body-mode band 0.05-0.2 cycles/m, is ~0.5
@@ -268,7 +268,7 @@ class _Growing:
         return self._n - m
 
 
-@njit(cache=True)
+@njit_cached()
 def _ou_tracks(xi, a, q, sigma, c, first, last, out):
     """The exactly discretised shaping filter (OU process) driven by the standard normal
     draws ``xi`` (rows: samples, columns: tracks), continuing from ``last`` (the last
@@ -289,7 +289,7 @@ def _ou_tracks(xi, a, q, sigma, c, first, last, out):
             out[i, 1] = c * out[i, 0] + s * out[i, 1]
 
 
-@njit(cache=True)
+@njit_cached()
 def _wheel_rows(tracks, k0, back, wheel_track, shift, frac, dt, R, V):
     """Heights and velocities under each wheel at physics steps ``k0, k0 + 1, ...``
     (rows of ``R``, ``V``): wheel ``w`` reads its track ``shift + frac`` samples behind
