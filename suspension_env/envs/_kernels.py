@@ -56,7 +56,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from ._jit import njit_cached
 
 # L = [nx, n, nr, ny (padded), mr, n_rot, n_obs, i_wk, nm (padded), iF(n), iv(n),
 #      i_defl(n), i_tire(n), i_zu_vel(n), i_fa(n), i_rot(n_rot), i_obs(n_obs)]
@@ -130,7 +132,7 @@ def episode_metrics(acc, n: int, control_dt: float, rot_names) -> dict:
     return out
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def _matvec_t(MT, z, out):
     """``out[:m] = MT.T @ z`` (``m = MT.shape[1]``), looping over contiguous rows."""
     nrow = MT.shape[1]
@@ -142,7 +144,7 @@ def _matvec_t(MT, z, out):
             out[i] += MT[j, i] * zj
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
     """One control step of one car, in place; returns the number of clipped action
     entries, or -1 (and changes nothing) if the action is not finite.
@@ -291,7 +293,7 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
     return clipped
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def _scratch(L):
     """Scratch arrays of one car's step: ``z``, ``nxt``, ``u``."""
     nx, n, nr = L[0], L[1], L[2]
@@ -299,14 +301,14 @@ def _scratch(L):
             np.empty(n))
 
 
-@njit(cache=True)
+@njit_cached()
 def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc):
     """:func:`_car_step` for one car (the single env)."""
     z, nxt, u = _scratch(L)
     return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u)
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def _cars_block(b, blocks, X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active):
     """Block ``b`` of ``blocks`` contiguous blocks of the cars ``active``, with one set of
     scratch arrays; car ``c`` uses row ``c`` of every batched argument and the rows of
@@ -319,7 +321,7 @@ def _cars_block(b, blocks, X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, ac
                             OUT[c], ACC[c], z, nxt, u)
 
 
-@njit(cache=True, parallel=True)
+@njit_cached(parallel=True)
 def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active, blocks):
     """:func:`_car_step` for the cars ``active`` of a batch (the vector env), in
     parallel over ``blocks`` blocks of cars (a few per thread; :func:`_cars_block`)."""
@@ -328,7 +330,7 @@ def cars_step(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active, blocks)
         _cars_block(b, blocks, X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active)
 
 
-@njit(cache=True)
+@njit_cached()
 def cars_step_serial(X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active):
     """:func:`cars_step` on the calling thread (small batches: no thread pool woken, so
     nothing competes with a learner's threads; see ``SuspensionVectorEnv``)."""
