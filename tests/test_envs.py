@@ -22,8 +22,9 @@ ROADS = ["iso:C", "bump", "sine:2.0", "chirp", "step", "pothole", "flat"]
 def test_gymnasium_check_env(env_id):
     env = gym.make(env_id)
     check_env(env.unwrapped, skip_render_check=True)
-    assert env.spec.max_episode_steps == 1000
-    assert env.action_space.shape == (env.unwrapped._n,)
+    # no registered time limit: the env's own clock (10 s) is the one clock
+    assert env.spec.max_episode_steps is None and env.unwrapped.episode_steps == 1000
+    assert env.action_space.shape == (env.unwrapped.n_actuators,)
     assert len(env.unwrapped.observation_names) == env.observation_space.shape[0]
 
 
@@ -61,7 +62,7 @@ def test_same_seed_same_trajectory_and_pickle(env_id):
 
 def test_episode_k_does_not_depend_on_earlier_lengths():
     def second_episode(first_len):
-        env = gym.make("HalfCarMR-v0")
+        env = gym.make("HalfCarMR-v0", record_road=True)
         env.reset(seed=5)
         for _ in range(first_len):
             env.step(env.action_space.sample())
@@ -95,18 +96,24 @@ def test_parameters_randomised_within_box_and_pinnable():
 def test_zero_action_matches_direct_simulation_of_linear_model(env_id):
     load = braking(1000.0, 4.0, 0.5, t0=0.5) if ENV_SPECS[env_id].loads and \
         "Quarter" not in env_id else None
-    env = gym.make(env_id, road="iso:D", speed=15.0, load=load)
+    env = gym.make(env_id, road="iso:D", speed=15.0, load=load, record_road=True)
     _, info0 = env.reset(seed=4)
     uw = env.unwrapped
+    x0 = uw.state  # the static equilibrium for the road (and loads) at t = 0
     steps = 150
     infos = [env.step(np.zeros(env.action_space.shape))[4] for _ in range(steps)]
     model = get_parameter_set(ENV_SPECS[env_id].parameter_set).linear_model(info0["params"])
     n_phys = steps * uw.substeps
     u = np.zeros((len(model.inputs), n_phys + 1))
     r = uw.input_signal()  # road heights and loads at the physics rate
-    u[uw._n:] = r[:, :n_phys + 1]
-    _, y = simulate(model, u, uw.physics_dt)
-    for name in ("z_acc", "defl1", f"tire{uw._n}", "zs1_vel"):
+    n = uw.n_actuators
+    u[n:] = r[:, :n_phys + 1]
+    # closed form: the continuous model's steady state for the inputs at t = 0
+    B_r = model.B[:, n:]
+    assert x0 == pytest.approx(-np.linalg.solve(model.A, B_r @ r[:, 0]), rel=1e-8,
+                               abs=1e-12)
+    _, y = simulate(model, u, uw.physics_dt, x0=x0)
+    for name in ("z_acc", "defl1", f"tire{n}", "zs1_vel"):
         sim = y[model.output_index(name)[0], uw.substeps::uw.substeps][:steps]
         got = np.array([inf[name] for inf in infos])
         assert got == pytest.approx(sim, rel=1e-7, abs=1e-10 * np.abs(sim).max())
@@ -182,7 +189,7 @@ def test_bad_arguments_give_clear_errors():
 
 def test_standing_still_with_a_braking_load():
     """Speed 0: no road input at all; the load alone pitches the car nose down."""
-    env = gym.make("HalfCarSharp-v0", speed=0.0, road="iso:C",
+    env = gym.make("HalfCarSharp-v0", speed=0.0, road="iso:C", record_road=True,
                    load=braking(1600.0, 6.0, 0.5, t0=0.1, rise=0.1))
     _, info0 = env.reset(seed=0)
     for _ in range(300):
@@ -215,16 +222,16 @@ def test_reward_terms_from_the_physical_signals(env_id):
     env = gym.make(env_id, road="iso:F", speed=25.0, reward_weights=w)
     env.reset(seed=5)
     uw = env.unwrapped
-    n, ws = uw._n, uw.working_space
-    mech = mechanics(uw._plant)
-    static = static_tire_loads(uw._plant)
-    fa_max = uw._fa_scale
+    n, ws = uw.n_actuators, uw.working_space
+    mech = mechanics(uw.sim.plant)
+    static = static_tire_loads(uw.sim.plant)
+    fa_max = uw.force_scale
     rng = np.random.default_rng(2)
     travel_seen = 0.0
     for _ in range(250):
-        k = uw._k
+        k = uw.sim.k
         obs, r, term, trunc, info = env.step(rng.choice([-1.0, 1.0], n))
-        zr_vel = uw._road.rows(k + uw.substeps, k + uw.substeps + 1)[1][0]
+        zr_vel = uw.sim.road.rows(k + uw.substeps, k + uw.substeps + 1)[1][0]
         defl = np.array([info[f"defl{i + 1}"] for i in range(n)])
         f_dyn = np.array([-mech.kt[i] * info[f"tire{i + 1}"]
                           + mech.ct[i] * (zr_vel[i] - info[f"zu{i + 1}_vel"])
@@ -234,7 +241,7 @@ def test_reward_terms_from_the_physical_signals(env_id):
                 "tire": np.sum((f_dyn / static) ** 2),
                 "effort": sum((info[f"Fa{i + 1}"] / fa_max) ** 2 for i in range(n))}
         for d in ("pitch", "roll"):
-            if d in uw._body:
+            if d in uw.body_dofs:
                 want[d] = info[f"{d}_acc"] ** 2
         terms = info["reward_terms"]
         assert set(terms) == set(want)
@@ -261,7 +268,7 @@ def test_terminates_at_the_bump_stop(env_id):
         if term:
             break
     assert term and not trunc and info["termination"] == "bump_stop"
-    defl = max(abs(info[f"defl{i + 1}"]) for i in range(env.unwrapped._n))
+    defl = max(abs(info[f"defl{i + 1}"]) for i in range(env.unwrapped.n_actuators))
     assert defl > 1.5 * env.unwrapped.working_space
     assert info["t"] > 0.2  # not before the wheel reaches the step (2 m at 10 m/s)
 
@@ -270,12 +277,12 @@ def test_terminates_at_the_bump_stop(env_id):
 def test_terminates_on_numerical_blowup_single_and_vector():
     env = gym.make("HalfCarMR-v0")
     env.reset(seed=0)
-    env.unwrapped._x[3] = np.nan
+    env.unwrapped.sim.x[3] = np.nan
     _, _, term, _, info = env.step(np.zeros(2))
     assert term and info["termination"] == "numerical_blowup"
     venv = gym.make_vec("HalfCarMR-v0", num_envs=3, vectorization_mode="vector_entry_point")
     venv.reset(seed=0)
-    venv.unwrapped._X[1, 0] = np.inf
+    venv.unwrapped.cars[1].x[0] = np.inf
     _, _, term, trunc, infos = venv.step(np.zeros((3, 2)))
     assert list(term) == [False, True, False] and not trunc.any()
     assert infos["termination"][1] == "numerical_blowup"
@@ -300,26 +307,28 @@ def test_mr_stepping_equals_physics_step_by_step_reference(env_id):
     from suspension_env.physics import MRDamper
     env = gym.make(env_id, road="iso:D")
     env.reset(seed=8)
-    uw = env.unwrapped
-    x = uw._x.copy()
-    Cv, Dv = uw._C[uw._i_vel], uw._D[uw._i_vel]
+    car = env.unwrapped.sim  # (white box: the car's discretised matrices)
+    n, S = car.n_actuators, car.substeps
+    x = car.x.copy()
+    Cv, Dv = car._C[car._i_vel], car._D[car._i_vel]
+    i_F = [car.state_names.index(f"F{i + 1}") for i in range(n)]
     rng = np.random.default_rng(1)
     for _ in range(120):
-        a = rng.uniform(-1, 1, uw._n)
-        k = uw._k
-        r, _ = uw._inputs(k, k + uw.substeps + 1)
-        u = a * uw._u_lim
-        for j in range(uw.substeps):
+        a = rng.uniform(-1, 1, n)
+        k = car.k
+        r, _ = car.road.rows(k, k + S + 1)
+        u = car.action_to_command(a)
+        for j in range(S):
             uin = np.concatenate([u, r[j]])
             v = Cv @ x + Dv @ uin
-            x[uw._i_F] = MRDamper.delivered_force(x[uw._i_F], v)
-            uin[:uw._n] = MRDamper.project_command(u, v, uw._act_params)
-            x = uw._Ad @ x + uw._Bd @ uin
+            x[i_F] = MRDamper.delivered_force(x[i_F], v)
+            uin[:n] = MRDamper.project_command(u, v, car.actuator_params)
+            x = car._Ad @ x + car._Bd @ uin
         env.step(a)
-        uin = np.concatenate([uin[:uw._n], r[uw.substeps]])
+        uin = np.concatenate([uin[:n], r[S]])
         v = Cv @ x + Dv @ uin
-        x[uw._i_F] = MRDamper.delivered_force(x[uw._i_F], v)
-        assert uw._x == pytest.approx(x, rel=1e-9, abs=1e-12)
+        x[i_F] = MRDamper.delivered_force(x[i_F], v)
+        assert car.x == pytest.approx(x, rel=1e-9, abs=1e-12)
 
 
 def test_env_iso_road_statistics_across_chunks():
@@ -327,7 +336,8 @@ def test_env_iso_road_statistics_across_chunks():
     its one-step correlation and the left/right coherence over a long episode."""
     from suspension_env.envs.roads import ISO_LR_COHERENCE
     from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
-    env = gym.make("FullCarMR-v0", road="iso:C", speed=20.0, episode_seconds=600.0)
+    env = gym.make("FullCarMR-v0", road="iso:C", speed=20.0, episode_seconds=600.0,
+                   record_road=True)
     env.reset(seed=0)
     _, zr = env.unwrapped.road_signal()
     var = shaping_filter_variance(iso8608_gd0("C"), 0.011)
@@ -373,7 +383,7 @@ def test_vector_env_equals_single_envs(env_id, extra):
             ends += pending[i]
             # one compiled kernel steps a car in both: bit-identical states and outputs
             assert np.array_equal(vo[i], o)
-            assert np.array_equal(venv.unwrapped._X[i], e.unwrapped._x)
+            assert np.array_equal(venv.unwrapped.cars[i].x, e.unwrapped.sim.x)
             assert vr[i] == pytest.approx(r, rel=1e-12, abs=1e-15)
             assert (vt[i], vtr[i]) == (t, tr)
     assert ends >= N  # every car ended an episode (the time limit) and was reset
@@ -396,12 +406,12 @@ def test_vector_env_road_memory_bounded_over_a_long_episode():
         vo = venv.step(a)[0]
         so = single.step(a[1])[0]
     assert np.array_equal(vo[1], so)
-    road = venv.unwrapped.cars[1]._road
+    road = venv.unwrapped.cars[1].road
     assert road._R._buf.shape[0] <= 4096 and road._tracks._buf.shape[0] <= 8192
     assert road.offset > 30000  # released most of the 40 000 rows driven
     with pytest.raises(ValueError, match="released"):
         road.rows(0, 10)
-    assert single.unwrapped._road.offset == 0  # a single env keeps its road
+    assert single.unwrapped.sim.road.offset > 30000  # a single env releases it too
 
 
 @pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "HalfCarMR-v0", "FullCarSharp-v0"])
@@ -459,7 +469,7 @@ def test_docstring_example_runs():
 
 def test_reset_options_switch_the_road_and_register_envs_works():
     gym.register_envs(suspension_env)
-    env = gym.make("QuarterCarSharp-v0", road="flat")
+    env = gym.make("QuarterCarSharp-v0", road="flat", record_road=True)
     env.reset(seed=0)
     assert np.abs(env.unwrapped.road_signal()[1]).max() == 0.0
     env.reset(seed=0, options={"road": "bump"})

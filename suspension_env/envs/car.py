@@ -345,7 +345,7 @@ class CarSimulation:
         why = self.termination(ol[1], max_obs)
         if why == "observation_out_of_range":
             np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
-        truncated = why is None and self.clock[1] >= self.episode_steps
+        truncated = why is None and int(self.clock[1]) >= self.episode_steps
         info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))
         info.update(reward_terms=dict(zip(self.reward_term_names, ol[OUT_TERMS:])),
                     action_clipped=clipped, t=k * self.physics_dt, params=dict(self.params),
