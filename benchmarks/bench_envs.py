@@ -94,7 +94,7 @@ def main(argv=None):
             u = venv.unwrapped
             t0 = time.perf_counter()
             for i in range(min(N, 200)):  # an autoreset of one car, as the step does it
-                u._reset_car(i)
+                u.reset_car(i)
             t_car = (time.perf_counter() - t0) / min(N, 200)
             # steady state: each car resets once per episode
             both = 1.0 / (1.0 / rate + t_car / args.episode_steps)

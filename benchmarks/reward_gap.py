@@ -16,8 +16,9 @@ For every registered id, on the nominal plant (``randomize=False``), ISO class C
   for MR dampers the env projects the command: the clipped-optimal semi-active law).
   The best of three command penalties (0.01, 1, 100 x effort weight) on these seeds.
 
-The controller reads the plant state from the env (``env.unwrapped._x``): this is a
-check of the reward scale against a good full-information controller, not a baseline.
+The controller reads the plant state through the env's public interface
+(``env.unwrapped.state``, the state of ``linear_model()``): this is a check of the
+reward scale against a good full-information (privileged) controller, not a baseline.
 
 Run: ``python benchmarks/reward_gap.py [--seeds 3] [--ids HalfCarMR-v0 ...]``
 """
@@ -33,6 +34,7 @@ import numpy as np
 import suspension_env  # noqa: F401  (registers the ids)
 from suspension_env.envs import ENV_SPECS
 from suspension_env.physics.metrics import static_tire_loads
+from suspension_env.physics.model import mechanics
 
 
 def lqr_gain(env, effort_weight: float = 0.01, travel_weight: float = 1.0) -> np.ndarray:
@@ -40,11 +42,11 @@ def lqr_gain(env, effort_weight: float = 0.01, travel_weight: float = 1.0) -> np
     uw = env.unwrapped
     sys_ = uw.linear_model()
     names = list(sys_.output_labels)
-    n = uw._n
+    n = uw.n_actuators
     w = uw.reward_weights
-    static = static_tire_loads(uw.pset.plant)
-    from suspension_env.physics.model import mechanics
-    kt = mechanics(uw.pset.plant).kt
+    plant = uw.parameter_set.plant  # the nominal plant the design uses
+    static = static_tire_loads(plant)
+    kt = mechanics(plant).kt
     rows, weights = [], []
     for name, wt in (("z_acc", w.comfort), ("pitch_acc", w.pitch), ("roll_acc", w.roll)):
         if name in names:
@@ -55,7 +57,7 @@ def lqr_gain(env, effort_weight: float = 0.01, travel_weight: float = 1.0) -> np
         weights.append(w.tire)
         rows.append((names.index(f"defl{i + 1}"), 1.0 / uw.working_space))
         weights.append(travel_weight)
-        rows.append((names.index(f"Fa{i + 1}"), 1.0 / uw._fa_scale))
+        rows.append((names.index(f"Fa{i + 1}"), 1.0 / uw.force_scale))
         weights.append(effort_weight)
     Cy = np.array([sys_.C[j] * s for j, s in rows])
     Dy = np.array([sys_.D[j, :n] * s for j, s in rows])
@@ -63,7 +65,7 @@ def lqr_gain(env, effort_weight: float = 0.01, travel_weight: float = 1.0) -> np
     Q = Cy.T @ W @ Cy
     # the command itself costs too (for MR and motor actuators it reaches the force
     # only through the actuator's lag), at the effort weight over the command bound
-    R = Dy.T @ W @ Dy + effort_weight / uw._u_lim**2 * np.eye(n)
+    R = Dy.T @ W @ Dy + effort_weight * np.diag(1.0 / uw.command_limit**2)
     N = Cy.T @ W @ Dy
     B = sys_.B[:, :n]
     K, _, _ = ct.lqr(sys_.A, B, Q, R, N, method="scipy")
@@ -77,16 +79,15 @@ def rollout(env, seed: int, K=None, skyhook: bool = False):
     uw = env.unwrapped
     env.reset(seed=seed)
     total, terms = 0.0, {}
-    nm = uw.linear_model().nstates
-    lim = uw._u_lim
     done, info = False, None
     while not done:
         if K is not None:
-            a = -(K @ uw._x[:nm]) / lim
+            a = uw.command_to_action(-(K @ uw.state))
         elif skyhook and info is not None:
-            a = -C_SKY * np.array([info[f"zs{i + 1}_vel"] for i in range(uw._n)]) / lim
+            a = uw.command_to_action(
+                -C_SKY * np.array([info[f"zs{i + 1}_vel"] for i in range(uw.n_actuators)]))
         else:
-            a = np.zeros(uw._n)
+            a = np.zeros(uw.n_actuators)
         _, r, term, trunc, info = env.step(np.clip(a, -1.0, 1.0))
         total += r
         for k, v in info["reward_terms"].items():
@@ -107,7 +108,7 @@ def main(argv=None):
         env = gym.make(env_id, road="iso:C", speed=20.0, randomize=False)
         env.reset(seed=0)
         candidates = [("passive", {})]
-        if env.unwrapped._is_mr:
+        if env.unwrapped.is_semi_active:
             candidates.append(("skyhook", {"skyhook": True}))
         best = None
         for ew in (0.01, 1.0, 100.0):

@@ -308,6 +308,16 @@ def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc):
     return _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u)
 
 
+@njit_cached()
+def car_run_in(x, W, Wv, k0, S, steps, P, L, K, y, held, out, acc):
+    """``steps`` control steps of one car at zero action from input row ``k0`` (the run-in
+    before an episode on a random road, ``CarSimulation.start``)."""
+    z, nxt, u = _scratch(L)
+    a = np.zeros(L[1])
+    for j in range(steps):
+        _car_step(x, a, W, Wv, k0 + j * S, S, P, L, K, y, held, out, acc, z, nxt, u)
+
+
 @njit_cached(inline="always")
 def _cars_block(b, blocks, X, A, W, Wv, K0, S, P, L, K, Y, H, OUT, ACC, CLIP, active):
     """Block ``b`` of ``blocks`` contiguous blocks of the cars ``active``, with one set of

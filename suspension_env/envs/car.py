@@ -35,6 +35,7 @@ from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ._kernels import (
     OUT_TERMS,
+    car_run_in,
     car_step,
     constants,
     episode_metrics,
@@ -58,6 +59,10 @@ OBS_BOUND = 1000.0
 #: for a car standing still
 MIN_SPEED = 0.1
 DEFAULT_EPISODE_SECONDS = 10.0  #: when neither ``episode_seconds`` nor ``max_episode_steps``
+#: default run-in on a random road, in time constants of the slowest mode of the nominal
+#: plant + Wk filter: the state's variance then lies within exp(-2 x 3) = 0.25 % of the
+#: stationary one (lightly damped MR cars: ~6 s; Sharp and motor cars: ~1.5 s)
+RUN_IN_TIME_CONSTANTS = 3.0
 RESET_OPTIONS = ("params", "road", "load")
 #: the ways an episode ends early (``info["termination"]``)
 TERMINATIONS = ("bump_stop", "numerical_blowup", "observation_out_of_range")
@@ -75,11 +80,7 @@ def episode_steps(control_dt: float, episode_seconds=None, max_episode_steps=Non
                              f"{max_episode_steps!r}")
         steps = int(max_episode_steps)
     if episode_seconds is not None:
-        secs = positive("episode_seconds", episode_seconds)
-        n = round(secs / control_dt)
-        if n < 1 or abs(n * control_dt - secs) > 1e-9 * max(secs, 1.0):
-            raise ValueError(f"episode_seconds ({episode_seconds!r}) must be a whole number of "
-                             f"control steps (control_dt = {control_dt} s)")
+        n = _control_steps("episode_seconds", episode_seconds, control_dt)
         if steps is not None and steps != n:
             raise ValueError(f"episode_seconds={episode_seconds!r} ({n} steps of {control_dt} s)"
                              f" and max_episode_steps={max_episode_steps!r} disagree; give one")
@@ -103,14 +104,15 @@ class CarSimulation:
     Per episode (after :meth:`start`): ``params``, ``plant``, ``actuator_params``,
     ``command_limit``, ``road``, ``x`` (the augmented state: the linear model's states,
     then the Wk filter's), ``y`` (outputs of the last step, in ``signal_names`` order),
-    ``packed`` (the kernel's matrices), ``clock = [physics step k, control steps done]``.
+    ``packed`` (the kernel's matrices), ``clock = [physics step k, control steps done,
+    physics step of the episode's start]`` (the steps before it are the run-in).
     """
 
     def __init__(self, env_id: str = "HalfCarMR-v0", *, road=None, speed=None, load=None,
                  randomize: bool = True, control_dt: float = 0.01, physics_dt: float = 0.001,
                  observation="sensors", sensor_noise: float = 0.0, preview: int = 0,
                  reward_weights=None, episode_seconds=None, max_episode_steps=None,
-                 record_road: bool = False):
+                 run_in_seconds=None, record_road: bool = False):
         if not isinstance(env_id, str) or env_id not in ENV_SPECS:
             raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
         self.env_id = env_id
@@ -140,6 +142,8 @@ class CarSimulation:
         self.reward_weights = RewardWeights.from_any(reward_weights)
         self.episode_length_given = episode_seconds is not None or max_episode_steps is not None
         self.episode_steps = episode_steps(self.control_dt, episode_seconds, max_episode_steps)
+        self._run_in_given = None if run_in_seconds is None else _control_steps(
+            "run_in_seconds", run_in_seconds, self.control_dt, allow_zero=True)
         self.working_space = pset.working_space or spec.working_space
         self.bump_stop = 1.5 * self.working_space  #: strut travel that ends an episode [m]
         self.nominal_params = pset.values()
@@ -163,7 +167,7 @@ class CarSimulation:
         self._init_structure(model)
         # per-episode state: own arrays until bind() hands rows of a batch
         self.bind(np.zeros(self._nx), np.zeros(self._ny_pad), np.zeros(self._P_size),
-                  np.zeros(n_out(self.layout)), np.zeros(n_acc(n)), np.zeros(2, np.int64),
+                  np.zeros(n_out(self.layout)), np.zeros(n_acc(n)), np.zeros(3, np.int64),
                   np.zeros(n))
         self.params = None  #: parameter values of the episode (None before the first)
         self.plant = pset.plant
@@ -189,6 +193,22 @@ class CarSimulation:
     def steps(self) -> int:
         """Control steps done in this episode."""
         return int(self.clock[1])
+
+    @property
+    def t(self) -> float:
+        """Episode time [s] (0 at the start of the episode, after the run-in)."""
+        return float(self.clock[0] - self.clock[2]) * self.physics_dt
+
+    def run_in_steps(self, road_spec=None) -> int:
+        """Control steps of the run-in before an episode on ``road_spec`` (default the
+        current road): ``run_in_seconds`` if given, else on a random (ISO) road at speed
+        :data:`RUN_IN_TIME_CONSTANTS` time constants of the slowest mode, else 0."""
+        if self._run_in_given is not None:
+            return self._run_in_given
+        spec = self._road_spec if road_spec is None else road_spec
+        if spec.kind != "iso" or self.speed == 0:
+            return 0
+        return math.ceil(RUN_IN_TIME_CONSTANTS * self._slowest_tau / self.control_dt - 1e-9)
 
     @property
     def state(self) -> np.ndarray:
@@ -260,9 +280,14 @@ class CarSimulation:
 
     def start(self, plan: dict | None = None):
         """Start an episode (``plan`` from :meth:`check_reset_options`): draw the
-        parameters, build the plant, start the road stream, and put the car at the
-        static equilibrium for the road heights and loads at ``t = 0``.  Returns
-        ``(observation, info)``."""
+        parameters, build the plant, start the road stream and put the car at the
+        static equilibrium for the road heights and loads under it (velocities zero).
+        On a random road the car then drives a run-in (:meth:`run_in_steps`, zero
+        action) before the episode's clock starts, so that the episode begins in the
+        passive car's stationary state on that road rather than at rest (from rest its
+        vibration would take a few time constants of the body modes to build up: the
+        first 0.3 s of a lightly damped MR car would carry a third of the comfort cost
+        of the rest).  Returns ``(observation, info)``."""
         plan = self.check_reset_options(None) if plan is None else plan
         if self._entropy is None:
             raise RuntimeError("reseed() the car before its first episode")
@@ -281,14 +306,19 @@ class CarSimulation:
         self._load = plan.get("load", self._load)
         with _OneBlasThread():
             self._build(values, plant, act)
+        run_in = self.run_in_steps()
+        k0 = run_in * self.substeps  # the episode's first physics step
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
                                np.random.Generator(np.random.PCG64(ss_road)), self._load,
-                               self._loads_in)
-        r0 = self.road.rows(0, 1)[0][0]
-        self.clock[:] = 0
-        self.acc[:] = 0.0
+                               self._loads_in, k_origin=k0)
         self.held[:] = 0.0
-        self._equilibrium(r0)
+        self._equilibrium(self.road.rows(0, 1)[0][0])
+        if run_in:
+            W, V, i0 = self.road.window(0, k0 + 1)
+            car_run_in(self.x, W, V, i0, self.substeps, run_in, self.packed, self.layout,
+                       self.constants, self.y, self.held, self.out, self.acc)
+        self.clock[:] = (k0, 0, k0)
+        self.acc[:] = 0.0
         return self.observe(), {"params": dict(self.params), "t": 0.0}
 
     def _equilibrium(self, r0):
@@ -348,7 +378,7 @@ class CarSimulation:
         truncated = why is None and int(self.clock[1]) >= self.episode_steps
         info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))
         info.update(reward_terms=dict(zip(self.reward_term_names, ol[OUT_TERMS:])),
-                    action_clipped=clipped, t=k * self.physics_dt, params=dict(self.params),
+                    action_clipped=clipped, t=self.t, params=dict(self.params),
                     actuator_force=self.y[self._fa_slice].copy())
         if why:
             info["termination"] = why
@@ -420,7 +450,8 @@ class CarSimulation:
                                "to keep the whole episode's road for road_signal() / "
                                "input_signal() (by default the driven road is released, so "
                                "that memory stays bounded over long episodes)")
-        r, _ = self.road.rows(0, self.n_phys + 1)
+        k0 = int(self.clock[2])
+        r, _ = self.road.rows(k0, k0 + self.n_phys + 1)
         return r.T.copy()
 
     # ------------------------------------------------------------------ checks
@@ -576,6 +607,8 @@ class CarSimulation:
         self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)
         self._kt_ct = (mech.kt.copy(), mech.ct.copy())
+        poles = np.concatenate([np.linalg.eigvals(model.A), np.linalg.eigvals(Aw)])
+        self._slowest_tau = float(1.0 / np.min(-poles.real))  #: [s]
 
     def _resolve_observation(self, observation, model):
         """Observation signal names and their sources: ``("y", 0)`` an output (or
@@ -665,6 +698,16 @@ def positive(name, value, allow_zero=False) -> float:
         need = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name} must be finite and {need}, got {value!r}")
     return v
+
+
+def _control_steps(name, seconds, control_dt, allow_zero=False) -> int:
+    """``seconds`` as a whole number of control steps (raises naming ``name``)."""
+    secs = positive(name, seconds, allow_zero=allow_zero)
+    n = round(secs / control_dt)
+    if abs(n * control_dt - secs) > 1e-9 * max(secs, 1.0) or (n < 1 and not allow_zero):
+        raise ValueError(f"{name} ({seconds!r}) must be a whole number of control steps "
+                         f"(control_dt = {control_dt} s)")
+    return n
 
 
 def _speed(speed) -> float:

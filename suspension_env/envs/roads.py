@@ -70,7 +70,9 @@ def parse_road(road) -> RoadSpec:
     if not isinstance(road, str):
         raise ValueError(f"road must be one of {KINDS} or a road Profile / RoadInput, got "
                          f"{road!r}")
-    kind, _, arg = road.partition(":")
+    # names are case-insensitive: "ISO:C", "iso:c" and "Iso:C" are the same road
+    kind, sep, arg = road.strip().partition(":")
+    kind = kind.lower()
     if kind == "iso":
         iso8608_gd0(arg)  # raises for an unknown class
         return RoadSpec("iso", road_class=arg.upper())
@@ -82,7 +84,9 @@ def parse_road(road) -> RoadSpec:
         if not math.isfinite(f) or f <= 0:
             raise ValueError(f"road 'sine:<Hz>' needs a positive frequency in Hz, got {road!r}")
         return RoadSpec("sine", frequency=f)
-    if kind in ("bump", "chirp", "step", "pothole", "flat") and not arg:
+    if kind in ("bump", "chirp", "step", "pothole", "flat"):
+        if sep:
+            raise ValueError(f"road {kind!r} takes no argument, got {road!r}")
         return RoadSpec(kind)
     raise ValueError(f"unknown road {road!r}; valid roads are {KINDS} or a road Profile")
 
@@ -129,8 +133,12 @@ class RoadStream:
     FIRST_CHUNK, MAX_CHUNK = 32, 2048  #: chunks grow geometrically from the first one
 
     def __init__(self, spec: RoadSpec, plant, speed: float, dt: float,
-                 rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = ()):
+                 rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = (),
+                 k_origin: int = 0):
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
+        #: physics step at which the episode's clock (and the loads' time) starts: the
+        #: run-in on a random road drives the steps before it
+        self.k_origin = int(k_origin)
         self.rng = rng
         self.load, self.load_channels = load, tuple(load_channels)
         self.wheel_track, self.offsets = wheel_layout(plant)
@@ -184,7 +192,7 @@ class RoadStream:
             R[:, :self.nw] = self._input.heights(x).T
             V[:] = self._input.velocities(x, self.speed).T
         if self.load_channels:
-            R[:, self.nw:] = (self.load.evaluate(np.arange(k0, k1) * self.dt,
+            R[:, self.nw:] = (self.load.evaluate((np.arange(k0, k1) - self.k_origin) * self.dt,
                                                  self.load_channels).T
                               if self.load is not None else 0.0)
         self._k_end = k1

@@ -77,7 +77,8 @@ class SuspensionVectorEnv(VectorEnv):
         self._P = np.zeros((N, c0.packed.size))
         self._OUT = np.zeros((N, n_out(c0.layout)))
         self._ACC = np.zeros((N, n_acc(c0.n_actuators)))
-        self._CLOCK = np.zeros((N, 2), dtype=np.int64)  # [physics step, control steps]
+        # [physics step, control steps, physics step of the episode's start]
+        self._CLOCK = np.zeros((N, 3), dtype=np.int64)
         self._H = np.zeros((N, c0.n_actuators))
         self._CLIP = np.zeros(N, dtype=np.int64)
         for i, car in enumerate(self.cars):
@@ -223,7 +224,7 @@ class SuspensionVectorEnv(VectorEnv):
                                  for j, name in enumerate(c0.reward_term_names)}
         infos["_reward_terms"] = mask.copy()
         put("action_clipped", self._CLIP[act], int)
-        put("t", self._CLOCK[act, 0] * c0.physics_dt)
+        put("t", (self._CLOCK[act, 0] - self._CLOCK[act, 2]) * c0.physics_dt)
         if ended.any():
             arr = np.full(self.num_envs, "", dtype=object)
             arr[act] = [w or "" for w in why]
