@@ -2,28 +2,47 @@
 
 Every check raises :class:`ValueError` whose message names the owner, the field and
 the offending value, so that a typo in a parameter set is found at construction and
-never propagates into a simulation.
+never propagates into a simulation.  A value of the wrong type (a string such as
+``"600"``, ``None``, a complex number, a list) is a :class:`ValueError` too, not a
+:class:`TypeError`: one exception type for every bad parameter value, so that a caller
+checking a configuration catches one thing.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Iterable, Mapping
 from typing import Any
+
+import numpy as np
 
 
 def _fmt(owner: str, name: str, value: Any, need: str) -> str:
     return f"{owner}.{name} must be {need}, got {value!r}"
 
 
+def is_real_number(value: Any) -> bool:
+    """True for a real number: Python ``int``/``float`` (not ``bool``), numpy integer and
+    floating scalars, other :class:`numbers.Real` types, and 0-d numpy arrays of an
+    integer or floating dtype.  False for strings, bytes, ``None``, complex numbers,
+    booleans (Python or numpy), sequences and arrays with more than one element."""
+    if isinstance(value, bool | np.bool_):
+        return False
+    if isinstance(value, numbers.Real):  # int, float, np.integer, np.floating, Fraction
+        return True
+    return isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf"
+
+
 def check_finite(owner: str, name: str, value: Any) -> float:
-    """Return ``value`` as float; raise if it is not a finite real number."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(_fmt(owner, name, value, "a real number")) from None
-    if isinstance(value, bool) or not math.isfinite(v):
+    """Return ``value`` as float; raise ``ValueError`` if it is not a finite real number
+    (see :func:`is_real_number`: ``float("600")`` would succeed, so the type is checked,
+    not whether ``float()`` accepts it)."""
+    if not is_real_number(value):
+        raise ValueError(_fmt(owner, name, value, "a real number"))
+    v = float(value)
+    if not math.isfinite(v):
         raise ValueError(_fmt(owner, name, value, "a finite real number"))
     return v
 

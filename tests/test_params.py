@@ -63,6 +63,48 @@ def test_negative_damping_rejected_but_zero_allowed(cls, field):
         cls(**kw)
 
 
+NOT_REAL = ["600", b"600", 600 + 0j, np.complex128(600.0), None, [600.0], (600.0,),
+            np.array([600.0]), True, np.bool_(True), np.array("600"), {"value": 600.0}]
+
+
+@pytest.mark.parametrize("bad", NOT_REAL, ids=repr)
+def test_non_numbers_rejected_naming_owner_field_and_value(bad):
+    # float("600") and float(600 + 0j).real would succeed: the type is what is checked
+    kw = dict(QC.as_dict(), ms=bad)
+    with pytest.raises(ValueError) as err:
+        QuarterCarParams(**kw)
+    assert str(err.value) == f"QuarterCarParams.ms must be a real number, got {bad!r}"
+
+
+def test_numeric_strings_rejected_everywhere_a_parameter_enters():
+    with pytest.raises(ValueError, match=r"HalfCarParams\.M must be a real number, got '800'"):
+        HalfCarParams(**dict(HC.as_dict(), M="800"))
+    with pytest.raises(ValueError, match=r"MRDamperParams\.tau must be a real number"):
+        MRDamperParams(tau="0.02")
+    pset = get_parameter_set("seed000_halfcar_mr")
+    with pytest.raises(ValueError, match=r"HalfCarParams\.M must be a real number, got '600'"):
+        pset.params({"M": "600"})
+    with pytest.raises(ValueError, match=r"MRDamperParams\.tau .*got None"):
+        pset.params({"tau": None})
+    with pytest.raises(ValueError, match=r"HalfCarParams\.I .*got \(1100\+0j\)"):
+        pset.params({"I": 1100 + 0j})
+    with pytest.raises(ValueError, match=r"UncertainParameter\('M'\)\.low must be a real"):
+        UncertainParameter("M", 700.0, "600", 800.0)
+    with pytest.raises(ValueError, match=r"from_hardware\.R must be a real number"):
+        DCMotorParams.from_hardware(J_r=1e-5, J_n=1e-5, P_l=0.02, K_T=0.1, K_E=0.1, R="1.2",
+                                    L=1e-3)
+
+
+@pytest.mark.parametrize("good", [np.float64(600.0), np.float32(600.0), np.int64(600),
+                                  np.int32(600), 600, 600.0, np.array(600.0), np.array(600)],
+                         ids=repr)
+def test_real_numbers_of_any_numeric_type_accepted_as_float(good):
+    p = QuarterCarParams(**dict(QC.as_dict(), ms=good))
+    assert type(p.ms) is float and p.ms == 600.0
+    plant, _ = get_parameter_set("seed000_halfcar_mr").params({"M": good})
+    assert type(plant.M) is float and plant.M == 600.0
+
+
 def test_values_are_normalised_to_float():
     p = QuarterCarParams(ms=250, mu=35, ks=12000, cs=4000, kt=150000)
     assert all(type(v) is float for v in p.as_dict().values())
