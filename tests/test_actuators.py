@@ -134,10 +134,19 @@ def test_command_clipping_counts_and_rejects_nan():
 
 
 def test_bad_actuator_options():
-    with pytest.raises(ValueError, match="form must be one of"):
-        MRDamper(form="bouc-wen")
     with pytest.raises(ValueError, match="unknown actuator kind 'hydraulic'"):
         make_actuator("hydraulic")
     with pytest.raises(ValueError, match="back_emf must be bool"):
         DCMotorBallScrew(back_emf="yes")
-    assert make_actuator("mr", form="coefficient").form == "coefficient"
+
+
+def test_mr_damper_has_one_form():
+    # the force-lag model is the only one; a coefficient-commanding controller uses the
+    # static coefficient_* utilities, so there is no option that nothing reads
+    assert not hasattr(MRDamper, "FORMS")
+    with pytest.raises(TypeError):
+        MRDamper(form="coefficient")
+    with pytest.raises(TypeError):
+        make_actuator("mr", form="coefficient")
+    assert repr(make_actuator("mr")) == "MRDamper()"
+    assert MRDamper() == MRDamper() and hash(MRDamper()) == hash(MRDamper())

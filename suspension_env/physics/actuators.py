@@ -10,7 +10,7 @@ parameters).  Each exposes
 * ``command_limit(params)``: the physical bound of the command ``u`` so that an action
   ``a in [-1, 1]`` maps to ``u = a * command_limit`` (``from_action``);
 * for the MR damper, the nonlinear semi-active maps (``project_command``,
-  ``delivered_force``, and the damping-coefficient form).
+  ``delivered_force``) and damping-coefficient utilities.
 
 Parameters are frozen dataclasses validated on construction.
 """
@@ -218,11 +218,11 @@ def _diag_blocks(n, a, b, e, c, inertance, template):
 
 
 class MRDamper(Actuator):
-    """Semi-active MR damper, in one of two forms.
+    """Semi-active MR damper with a force lag (seed 000, Eq. (1)).
 
-    ``form="force_lag"`` (seed 000, Eq. (1)): the command ``u`` is a desired force [N];
-    the state ``F`` obeys ``tau F' + F = P(u)`` where ``P`` projects the command onto
-    what a damper can do at the current strut velocity ``v``::
+    The command ``u`` is a desired force [N]; the state ``F`` obeys ``tau F' + F = P(u)``
+    where ``P`` projects the command onto what a damper can do at the current strut
+    velocity ``v``::
 
         P(u) = clip(u, -f_max, f_max)  if u * v <= 0   (force opposes the motion)
              = 0                       otherwise
@@ -232,34 +232,26 @@ class MRDamper(Actuator):
 
     *Guarantees* (tested): ``Fd * v <= 0`` at every evaluation (the damper never injects
     power), ``|Fd| <= f_max``; ``Fd`` equals the linear model's lag state whenever the
-    projection is inactive.  It does *not* guarantee ``|Fd| >= c_min |v|``.
-
-    ``form="coefficient"``: the command is a damping coefficient ``c_cmd in [c_min,
-    c_max]``; the state ``c`` obeys ``tau c' + c = c_cmd`` and the force is
-    ``Fd = -c v``.  *Guarantees*: ``c_min <= c <= c_max`` for all time (the lag is a
-    convex combination), hence ``Fd v = -c v^2 <= 0`` and ``c_min |v| <= |Fd| <= c_max |v|``
-    exactly, at every instant, not only at samples.
+    projection is inactive.  It does *not* guarantee ``|Fd| >= c_min |v|``.  The linear
+    model for design is the force lag ``tau F' + F = u`` (:meth:`stacked_blocks`).
 
     Seed 000's own switching law, Eq. (27) (``U = u`` if ``v > 0`` else ``0``), gates on the
     sign of ``v`` only and passes either sign of ``u``; it is available as
     :meth:`seed000_eq27` but does not by itself guarantee dissipation.
 
-    For design, both forms share one linear model: the force lag ``tau F' + F = u``
-    (exact for the force-lag form while the projection is inactive).
+    *Damping-coefficient utilities* (static methods, for controllers that command a
+    coefficient instead of a force; the plant and the envs do not use them): a
+    coefficient ``c_cmd in [c_min, c_max]`` (:meth:`coefficient_from_action`,
+    :meth:`coefficient_for_force`), lagged by ``tau c' + c = c_cmd``
+    (:meth:`coefficient_step`, exact), gives the force ``Fd = -c v``
+    (:meth:`coefficient_force`).  The lagged coefficient is a convex combination of
+    values in ``[c_min, c_max]``, so ``Fd v = -c v^2 <= 0`` and
+    ``c_min |v| <= |Fd| <= c_max |v|`` hold at every instant, not only at samples.
     """
 
     kind = "mr"
     params_type = MRDamperParams
     command_unit = "N"
-    FORMS = ("force_lag", "coefficient")
-
-    def __init__(self, form: str = "force_lag"):
-        if form not in self.FORMS:
-            raise ValueError(f"MRDamper form must be one of {self.FORMS}, got {form!r}")
-        self.form = form
-
-    def __repr__(self):
-        return f"MRDamper(form={self.form!r})"
 
     def command_limit(self, params):
         return params.f_max
@@ -268,7 +260,7 @@ class MRDamper(Actuator):
         t = params.tau
         return _diag_blocks(len(spring_stiffness), -1.0 / t, 1.0 / t, 0.0, 1.0, 0.0, "F{i}")
 
-    # -- force-lag form --------------------------------------------------------------
+    # -- force-lag model -------------------------------------------------------------
     @staticmethod
     def project_command(u, v, params) -> np.ndarray:
         """Project desired forces ``u`` onto the dissipative, bounded set at velocity ``v``."""
@@ -286,7 +278,7 @@ class MRDamper(Actuator):
         """Seed 000 Eq. (27) as printed: pass ``u`` where ``v > 0``, else 0."""
         return np.where(np.asarray(v, dtype=float) > 0.0, np.asarray(u, dtype=float), 0.0)
 
-    # -- damping-coefficient form -----------------------------------------------------
+    # -- damping-coefficient utilities -------------------------------------------------
     @staticmethod
     def coefficient_from_action(action, params) -> np.ndarray:
         """Map ``a in [-1, 1]`` linearly onto ``[c_min, c_max]``."""
@@ -295,9 +287,15 @@ class MRDamper(Actuator):
 
     @staticmethod
     def coefficient_for_force(F_desired, v, params) -> np.ndarray:
-        """Coefficient that best realises a desired force (REFERENCE.md, semi-active):
-        ``c_min`` where the force would have to push (``F* v >= 0``), else
-        ``clip(-F*/v, c_min, c_max)``."""
+        """Coefficient whose force ``-c v`` comes closest to a desired force ``F*``:
+        ``c_min`` where ``F*`` would have to push (``F* v >= 0``), else
+        ``clip(-F*/v, c_min, c_max)``.
+
+        At velocity ``v`` a damper can only deliver ``-c v`` with ``c in [c_min, c_max]``;
+        ``|-c v - F*|`` is minimised over that interval by clipping the unconstrained
+        solution ``-F*/v``, which is below ``c_min`` whenever ``F*`` has the sign of ``v``
+        (the "clipped" semi-active realisation of an active force, e.g. Karnopp, Crosby
+        and Harwood, ASME J. Eng. Ind. 96(2), 1974)."""
         F_desired = np.asarray(F_desired, dtype=float)
         v = np.asarray(v, dtype=float)
         dissipative = F_desired * v < 0.0
