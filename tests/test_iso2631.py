@@ -64,8 +64,9 @@ def test_wd_and_wf_shapes():
 def test_discrete_filter_accurate_at_the_sample_rate(fs, w):
     filt = WeightingFilter(fs, w)
     assert filt.max_error < 0.013
-    # a bilinear transform without prewarping is several percent off here (REFERENCE.md);
-    # this filter is measured on its own check band
+    # a bilinear transform without prewarping is several percent off here (its frequency
+    # warping f_a = (fs/pi) tan(pi f/fs): 7 % in |Wk| at 16 Hz, fs = 100 Hz, see
+    # docs/roads_and_metrics.md); this filter is measured on its own check band
     f = filt.check_band()
     assert np.abs(np.abs(filt.frequency_response(f)) / np.abs(weighting_response(f, w)) - 1
                   ).max() == pytest.approx(filt.max_error)

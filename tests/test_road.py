@@ -144,6 +144,37 @@ def test_isotropic_left_right_coherence(rng):
     assert np.all(np.diff(isotropic_coherence(np.geomspace(0.01, 2, 50), B)) < 0)
 
 
+@pytest.mark.parametrize("n", [0.02, 0.1, 0.5])
+def test_isotropic_coherence_is_the_isotropic_surface_integral(n):
+    """2-D spectrum S(kappa) = kappa^-3 (track PSD ~ n^-2): the cross-PSD of tracks B
+    apart over the track PSD, by quadrature over the lateral wavenumber m."""
+    from scipy.integrate import quad
+    B = 1.5
+
+    def spec(m):
+        return (n * n + m * m) ** -1.5
+
+    track = quad(spec, 0, np.inf)[0]
+    assert track == pytest.approx(1 / n**2, rel=1e-9)  # int_0^inf: half of 2 / n^2
+    cross = quad(spec, 0, np.inf, weight="cos", wvar=2 * np.pi * B)[0]
+    assert cross / track == pytest.approx(float(isotropic_coherence(n, B)), rel=1e-7)
+
+
+def test_constant_coherence_values():
+    from suspension_env.physics.road import coherence_values
+    n = np.geomspace(0.01, 3, 7)
+    assert np.array_equal(coherence_values(0.5, n, 1.5), np.full(7, 0.5))
+    assert np.array_equal(coherence_values(np.float64(0.25), n, 1.5), np.full(7, 0.25))
+    assert coherence_values(lambda n: 0.3 + 0 * n, n, 1.5) == pytest.approx(np.full(7, 0.3))
+    for bad in (1.5, -0.1):
+        with pytest.raises(ValueError, match=r"coherence values must lie in \[0, 1\]"):
+            coherence_values(bad, n, 1.5)
+    with pytest.raises(ValueError, match="coherence.coherence must be a real number"):
+        coherence_values(b"0.5", n, 1.5)
+    with pytest.raises(ValueError, match="coherence must be 'isotropic'"):
+        coherence_values("0.5", n, 1.5)
+
+
 def test_constant_coherence_and_full_car_mapping(rng):
     fc = get_parameter_set("seed002_fullcar_sharp").plant
     left, right = shaping_filter_road(rng, 5000.0, 0.05, "B", tracks=2, coherence=0.6)

@@ -13,7 +13,10 @@
 * :func:`weight_fft` weights a record offline in the frequency domain (exact for a
   periodic record, no sampling error at all);
 * :class:`WeightingFilter` is a causal discrete filter for streaming use.  A bilinear
-  transform is several percent wrong at 16 Hz when sampled at 100 Hz (REFERENCE.md), and
+  transform without prewarping warps frequency: the digital filter at ``f`` has the
+  analogue response at ``(fs / pi) tan(pi f / fs)`` (Oppenheim and Schafer,
+  *Discrete-Time Signal Processing*, bilinear transformation), 17.5 Hz for 16 Hz at
+  ``fs = 100`` Hz, so its Wk magnitude there is 7 % low; and
   the exact ZOH equivalent is exact only for staircase inputs (its ``sinc`` droop is
   1 % at 80 Hz and 1 kHz).  So the filter is the ZOH equivalent of the analogue
   cascade (well-conditioned second-order sections) followed by a short linear-phase

@@ -157,7 +157,7 @@ SEED000 = ParameterSet(
         "b1 = 1 m (front) and b2 = 1.4 m (rear) are CG-to-axle distances; front is "
         "z + lf*pitch as in (A1), not Eq. (7)'s z_c - b1*phi.",
         "Eq. (3) and (A1) pitch rows carry sign typos; the model is derived from moment "
-        "balance instead (see docs/models.md).",
+        "balance instead (see docs/physics.md).",
         "One damper time constant for both corners (the 8 plant cases are the corners of "
         "the (M, I, tau) box).",
         "f_max = 3 kN and c_max = 9 kN s/m are not in the seed: project choice, sized on "

@@ -74,8 +74,18 @@ def _check_band(n_min, n_max):
 
 def isotropic_coherence(n, track_width: float) -> np.ndarray:
     """Coherence ``G_LR / G`` of two tracks ``track_width`` apart on an isotropic road
-    with ``w = 2``: ``2 pi n B K1(2 pi n B)`` (REFERENCE.md).  Its square is the
-    (ensemble) magnitude-squared coherence that ``scipy.signal.coherence`` estimates."""
+    with ``w = 2``: ``2 pi n B K1(2 pi n B)``.  Its square is the (ensemble)
+    magnitude-squared coherence that ``scipy.signal.coherence`` estimates.
+
+    Isotropy (Dodds and Robson, "The description of road surface roughness", J. Sound
+    Vib. 31(2), 1973) makes the 2-D spectrum a function ``S(kappa)`` of the wavenumber
+    magnitude only.  A track's PSD is ``G(n) = int S(sqrt(n^2 + m^2)) dm`` and the
+    cross-PSD of tracks ``B`` apart is ``int S(sqrt(n^2 + m^2)) cos(2 pi m B) dm`` (``m``
+    the lateral wavenumber).  ``G ~ n^-2`` needs ``S ~ kappa^-3``: ``int (n^2 + m^2)^(-3/2)
+    dm = 2 / n^2``, and differentiating ``K0(a n) = int_0^inf cos(a m) / sqrt(n^2 + m^2) dm``
+    (Abramowitz and Stegun 9.6.21) with respect to ``n`` gives
+    ``int_0^inf cos(a m) (n^2 + m^2)^(-3/2) dm = (a / n) K1(a n)``, so the ratio is
+    ``a n K1(a n)`` with ``a = 2 pi B`` (tested against the quadrature)."""
     x = 2 * np.pi * np.asarray(n, dtype=float) * track_width
     with np.errstate(invalid="ignore"):
         out = x * k1(x)
