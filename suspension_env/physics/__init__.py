@@ -23,13 +23,15 @@ from .model import (
 )
 from .parameter_sets import PARAMETER_SETS, ParameterSet, get_parameter_set
 from .params import FullCarParams, HalfCarParams, QuarterCarParams
+from .plausibility import PLAUSIBLE_RANGES, check_plausible
 from .uncertainty import UncertainParameter, UncertaintySet
 
 __all__ = [
-    "G_ACC", "PARAMETER_SETS", "DCMotorBallScrew", "DCMotorParams", "FullCarParams",
-    "HalfCarParams", "IdealForce", "IdealForceParams", "LinearModel", "MRDamper",
-    "MRDamperParams", "Mechanics", "ParameterSet", "QuarterCarParams", "SharpActuator",
-    "SharpParams", "UncertainParameter", "UncertaintySet", "build_linear_model",
-    "discretize", "get_parameter_set", "make_actuator", "mechanics",
-    "second_order_matrices", "simulate", "static_equilibrium", "zoh",
+    "G_ACC", "PARAMETER_SETS", "PLAUSIBLE_RANGES", "DCMotorBallScrew", "DCMotorParams",
+    "FullCarParams", "HalfCarParams", "IdealForce", "IdealForceParams", "LinearModel",
+    "MRDamper", "MRDamperParams", "Mechanics", "ParameterSet", "QuarterCarParams",
+    "SharpActuator", "SharpParams", "UncertainParameter", "UncertaintySet",
+    "build_linear_model", "check_plausible", "discretize", "get_parameter_set",
+    "make_actuator", "mechanics", "second_order_matrices", "simulate",
+    "static_equilibrium", "zoh",
 ]

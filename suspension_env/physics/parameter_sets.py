@@ -41,6 +41,7 @@ from .actuators import (
 from .decoupling import bounce_pitch_half_car
 from .model import LinearModel, build_linear_model
 from .params import FullCarParams, HalfCarParams, QuarterCarParams
+from .plausibility import check_plausible
 from .uncertainty import UncertainParameter, UncertaintySet
 
 
@@ -89,10 +90,20 @@ class ParameterSet:
         """All nominal parameter values by field name."""
         return {**self.plant.as_dict(), **self.actuator_params.as_dict()}
 
+    def _unknown_names(self, values: Mapping[str, float]):
+        """Raise ``ValueError`` listing the names in ``values`` that are not fields."""
+        pn, an = self._pnames, self._anames
+        unknown = sorted(k for k in values if k not in pn and k not in an)
+        if unknown:
+            raise ValueError(f"{self.name}: unknown parameter name(s) {unknown}; "
+                             f"valid names are {sorted(pn | an)}")
+
     def params(self, values: Mapping[str, float] | None = None):
         """``(plant_params, actuator_params)`` with ``values`` overriding the nominal ones.
 
-        Unknown names and non-physical values raise ``ValueError``.
+        Unknown names and non-physical values raise ``ValueError``.  Only what the
+        dataclasses require is checked (a positive mass, ...); :meth:`check_plausible`
+        checks values against the plausible ranges of real vehicles.
         """
         if not values:
             return self.plant, self.actuator_params
@@ -104,15 +115,34 @@ class ParameterSet:
             elif k in an:
                 av[k] = v
             else:
-                unknown = sorted(k for k in values if k not in pn and k not in an)
-                raise ValueError(f"{self.name}: unknown parameter name(s) {unknown}; "
-                                 f"valid names are {sorted(pn | an)}")
+                self._unknown_names(values)
         # construct anew (not dataclasses.replace: it introspects fields on every call);
         # __post_init__ validates every value
         plant = type(self.plant)(**{**self.plant.__dict__, **pv}) if pv else self.plant
         act = (type(self.actuator_params)(**{**self.actuator_params.__dict__, **av})
                if av else self.actuator_params)
         return plant, act
+
+    def check_plausible(self, values: Mapping[str, float] | None = None) -> None:
+        """Raise ``ValueError`` unless ``values`` lie in the plausible ranges of
+        :mod:`~suspension_env.physics.plausibility` (the message names the set, the
+        field, the value and the range with its unit).
+
+        Names that are not fields of this set raise as in :meth:`params`.  With
+        ``values=None`` the whole set is checked: its nominal values and both bounds of
+        every uncertain parameter (so that every draw is plausible too).  It is meant
+        for the environments, on pinned values; the dataclasses themselves do not
+        enforce it (the physics layer may study extreme values).
+        """
+        if values is None:
+            check_plausible(self.values(), self.name)
+            for p in self.uncertainty.parameters:
+                for bound in ("low", "high"):
+                    check_plausible({p.name: getattr(p, bound)},
+                                    f"{self.name} (uncertainty {bound} bound)")
+            return
+        self._unknown_names(values)
+        check_plausible(values, self.name)
 
     def linear_model(self, values: Mapping[str, float] | None = None) -> LinearModel:
         plant, act = self.params(values)
