@@ -99,7 +99,7 @@ def test_zero_action_matches_direct_simulation_of_linear_model(env_id):
     env = gym.make(env_id, road="iso:D", speed=15.0, load=load, record_road=True)
     _, info0 = env.reset(seed=4)
     uw = env.unwrapped
-    x0 = uw.state  # the static equilibrium for the road (and loads) at t = 0
+    x0 = uw.state  # where the run-in left the car at t = 0
     steps = 150
     infos = [env.step(np.zeros(env.action_space.shape))[4] for _ in range(steps)]
     model = get_parameter_set(ENV_SPECS[env_id].parameter_set).linear_model(info0["params"])
@@ -108,10 +108,6 @@ def test_zero_action_matches_direct_simulation_of_linear_model(env_id):
     r = uw.input_signal()  # road heights and loads at the physics rate
     n = uw.n_actuators
     u[n:] = r[:, :n_phys + 1]
-    # closed form: the continuous model's steady state for the inputs at t = 0
-    B_r = model.B[:, n:]
-    assert x0 == pytest.approx(-np.linalg.solve(model.A, B_r @ r[:, 0]), rel=1e-8,
-                               abs=1e-12)
     _, y = simulate(model, u, uw.physics_dt, x0=x0)
     for name in ("z_acc", "defl1", f"tire{n}", "zs1_vel"):
         sim = y[model.output_index(name)[0], uw.substeps::uw.substeps][:steps]
@@ -392,8 +388,8 @@ def test_vector_env_equals_single_envs(env_id, extra):
 
 def test_vector_env_road_memory_bounded_over_a_long_episode():
     """The vector env's cars release the road they have driven: after a 40 s episode a
-    car's road buffers hold a few chunks, not the episode; the trajectory still equals a
-    single env's, which keeps its whole road (``road_signal``)."""
+    car's road buffers hold a few chunks (and the run-in's rows), not the episode; the
+    trajectory still equals a single env's, which releases its road too."""
     kw = {"road": "iso:D", "episode_seconds": 40.0, "max_episode_steps": 4000}
     venv = gym.make_vec("FullCarMR-v0", num_envs=2, vectorization_mode="vector_entry_point",
                         **kw)
@@ -406,8 +402,11 @@ def test_vector_env_road_memory_bounded_over_a_long_episode():
         vo = venv.step(a)[0]
         so = single.step(a[1])[0]
     assert np.array_equal(vo[1], so)
-    road = venv.unwrapped.cars[1].road
-    assert road._R._buf.shape[0] <= 4096 and road._tracks._buf.shape[0] <= 8192
+    car = venv.unwrapped.cars[1]
+    road = car.road
+    # (the buffers held the run-in's rows at once; after that a few chunks)
+    cap = 2 * (car.run_in_steps() * car.substeps + 2 * road.MAX_CHUNK)
+    assert road._R._buf.shape[0] <= cap and road._tracks._buf.shape[0] <= 2 * cap
     assert road.offset > 30000  # released most of the 40 000 rows driven
     with pytest.raises(ValueError, match="released"):
         road.rows(0, 10)

@@ -269,8 +269,7 @@ class CarSimulation:
                 raise TypeError(f"parameter {name!r} must be a real number, got {value!r}")
         pinned = {k: float(v) for k, v in pinned.items()}
         self.parameter_set.params(pinned)  # unknown names, non-physical values
-        if hasattr(self.parameter_set, "check_plausible"):  # XXX until merged
-            self.parameter_set.check_plausible(pinned)  # outside the model's domain
+        self.parameter_set.check_plausible(pinned)  # outside the model's domain
         plan = {"params": pinned}
         if "road" in options:
             plan["road"] = self.check_road(options["road"])

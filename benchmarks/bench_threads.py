@@ -1,0 +1,398 @@
+"""Thread settings, side by side in one run: PPO on ``SB3VecEnv`` and the raw vector env.
+
+Issue 7, item 13: on a 2-core machine PPO on ``SB3VecEnv("HalfCarMR-v0", num_envs=8)``
+ran ~30x slower with the default thread settings than with ``NUMBA_NUM_THREADS=1
+OMP_NUM_THREADS=1`` (numba's pool and torch's fought for the cores).  This script checks
+that the defaults are now within 10 % of the best explicit setting, and whether
+``PARALLEL_MIN_CARS`` (from that many cars on, the vector env uses numba's pool) is a
+sensible threshold on this machine.
+
+Run (from the repository root)::
+
+    python benchmarks/bench_threads.py            # full run, ~4-6 minutes on 2 cores
+    python benchmarks/bench_threads.py --quick    # ~1 minute, coarser
+    python benchmarks/bench_threads.py --skip-vector        # only the PPO table
+    python benchmarks/bench_threads.py --settings a,b,f     # a subset (letters below)
+
+Part 1, PPO training throughput: env steps per second of ``model.learn`` with
+``PPO("MlpPolicy", SB3VecEnv("HalfCarMR-v0", num_envs=8), n_steps=256, batch_size=256,
+n_epochs=4, device="cpu", seed=0)``.  Every measurement is a fresh subprocess (thread
+settings only take effect before numba and torch are imported); it does a warm-up
+``learn`` of one rollout (numba's cached kernels load, torch starts up), then times
+``learn(total_timesteps=--timesteps)``; a callback stops it at the first rollout
+boundary after ``--max-seconds`` so a slow setting cannot eat the time budget (the rate
+is then over the rollouts done, each with its training phase).  Settings:
+
+    a  defaults: no thread variables, no ``torch.set_num_threads``
+    b  ``NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1``
+    c  ``torch.set_num_threads(1)`` only (right after ``import torch``)
+    d  ``OMP_NUM_THREADS=1`` only
+    e  defaults, but the env forced onto numba's pool: ``SB3VecEnv(..., num_threads=2)``
+       (the old behaviour for small batches; what the default now avoids)
+    f  ``NUMBA_NUM_THREADS=1`` only (not in the default list)
+
+The settings run in interleaved rounds (a, b, c, d, e, a, b, ...), so a busy machine
+(another process on a core) hurts all of them alike; the table gives the median over
+the rounds, the range, the background CPU use (cores busy with other processes during
+the timed part, from ``/proc/stat``) and the thread counts each child ended up with.
+The default / best ratio is given both from the medians and as the median of the
+per-round ratios (paired, so less sensitive to load that changes between rounds).
+
+Part 2, the raw ``SB3VecEnv.step`` (and the vector env's own ``step`` under it) without
+a learner: car-steps/s for batch sizes 8 ... 4096 with the env's default thread choice,
+``num_threads=1`` and ``num_threads=2``, interleaved block by block on one env per
+batch size (the trajectory does not depend on the thread count, so every setting steps
+the same states; episodes are long enough that no car resets during the measurement).
+It runs in a subprocess with no thread variables, i.e. numba's default pool size.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+HERE = os.path.abspath(__file__)
+ENV_ID = "HalfCarMR-v0"
+NUM_ENVS = 8
+PPO_KW = {"n_steps": 256, "batch_size": 256, "n_epochs": 4}
+THREAD_VARS = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
+               "OPENBLAS_NUM_THREADS")
+
+#: letter -> (label, environment variables, torch.set_num_threads(k) or None, env num_threads)
+SETTINGS = {
+    "a": ("defaults", {}, None, None),
+    "b": ("NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1",
+          {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, None, None),
+    "c": ("torch.set_num_threads(1)", {}, 1, None),
+    "d": ("OMP_NUM_THREADS=1", {"OMP_NUM_THREADS": "1"}, None, None),
+    "e": ("defaults, env num_threads=2 (old)", {}, None, 2),
+    "f": ("NUMBA_NUM_THREADS=1", {"NUMBA_NUM_THREADS": "1"}, None, None),
+}
+EXPLICIT = "bcdf"  # the user-made thread settings the default is compared with
+
+
+# --------------------------------------------------------------------- CPU accounting
+class CpuMeter:
+    """Wall time, this process's CPU time and the whole machine's busy CPU time (Linux
+    ``/proc/stat``; elsewhere the background figure is None)."""
+
+    def __init__(self):
+        self.tick = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+    def _busy(self):
+        try:
+            with open("/proc/stat") as f:
+                v = [int(x) for x in f.readline().split()[1:]]
+        except (OSError, ValueError):
+            return None
+        idle = v[3] + (v[4] if len(v) > 4 else 0)
+        busy = sum(v[:8]) - idle  # user nice system idle iowait irq softirq steal
+        return busy / self.tick
+
+    def start(self):
+        t = os.times()
+        self._t0, self._own0, self._busy0 = time.perf_counter(), t.user + t.system, self._busy()
+
+    def stop(self) -> dict:
+        wall = time.perf_counter() - self._t0
+        t = os.times()
+        own = t.user + t.system - self._own0
+        busy = self._busy()
+        others = (None if busy is None or self._busy0 is None
+                  else max(0.0, (busy - self._busy0 - own) / wall))
+        return {"wall": wall, "own_cores": own / wall, "others_cores": others}
+
+
+# --------------------------------------------------------------------- PPO child
+def child_ppo(letter: str, timesteps: int, max_seconds: float) -> dict:
+    _, _, torch_threads, env_threads = SETTINGS[letter]
+    t_start = time.perf_counter()
+    import torch
+    if torch_threads is not None:
+        torch.set_num_threads(torch_threads)
+    import numba
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from suspension_env.envs.sb3 import SB3VecEnv
+
+    kw = {} if env_threads is None else {"num_threads": env_threads}
+    venv = SB3VecEnv(ENV_ID, num_envs=NUM_ENVS, **kw)
+    model = PPO("MlpPolicy", venv, **PPO_KW, device="cpu", seed=0, verbose=0)
+    rollout = PPO_KW["n_steps"] * NUM_ENVS
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=rollout)  # warm-up: kernels load, torch starts up
+    warm = time.perf_counter() - t0
+
+    class StopAfter(BaseCallback):
+        """Stops at the first step of a rollout once ``max_seconds`` have passed (so the
+        timed part is whole rollouts, each with its training phase, plus one env step)."""
+
+        def _on_training_start(self):
+            self.t0 = time.perf_counter()
+
+        def _on_step(self):
+            first = (self.n_calls - 1) % PPO_KW["n_steps"] == 0
+            return not (first and self.n_calls > 1
+                        and time.perf_counter() - self.t0 > max_seconds)
+
+    n0 = model.num_timesteps
+    meter = CpuMeter()
+    meter.start()
+    model.learn(total_timesteps=timesteps, reset_num_timesteps=False, callback=StopAfter())
+    m = meter.stop()
+    steps = model.num_timesteps - n0
+    try:
+        layer = numba.threading_layer()
+    except ValueError:  # numba's pool never started
+        layer = "not started"
+    return {"letter": letter, "steps": steps, "rate": steps / m["wall"], **m,
+            "capped": steps < timesteps, "warmup_s": warm,
+            "startup_s": t0 - t_start, "torch_threads": torch.get_num_threads(),
+            "numba_threads": numba.get_num_threads(), "layer": layer,
+            "env_threads": venv.venv.num_threads}
+
+
+def run_child(letter: str, args) -> dict:
+    _, env_vars, _, _ = SETTINGS[letter]
+    env = {k: v for k, v in os.environ.items() if k not in THREAD_VARS}
+    env.update(env_vars)
+    cmd = [sys.executable, HERE, "--child-ppo", letter, "--timesteps", str(args.timesteps),
+           "--max-seconds", str(args.max_seconds)]
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
+    if p.returncode != 0:
+        sys.exit(f"setting {letter} failed (exit {p.returncode}):\n{p.stderr}")
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def fmt_range(xs):
+    return f"{min(xs):,.0f} - {max(xs):,.0f}"
+
+
+def ppo_part(args):
+    letters = args.settings
+    print(f"## PPO on SB3VecEnv(\"{ENV_ID}\", num_envs={NUM_ENVS}), env steps/s of "
+          f"model.learn\n")
+    print(f"PPO(\"MlpPolicy\", n_steps={PPO_KW['n_steps']}, batch_size={PPO_KW['batch_size']}"
+          f", n_epochs={PPO_KW['n_epochs']}, device=\"cpu\", seed=0); timed learn of "
+          f"{args.timesteps} steps (stopped at a rollout boundary after "
+          f"{args.max_seconds:g} s) after a one-rollout warm-up; {args.rounds} interleaved "
+          f"rounds, one fresh process per measurement.\n", flush=True)
+    res = {k: [] for k in letters}
+    t0 = time.perf_counter()
+    for r in range(args.rounds):
+        for k in letters:
+            out = run_child(k, args)
+            res[k].append(out)
+            if args.verbose:
+                print(f"  round {r + 1} {k}: {out['rate']:,.0f} steps/s "
+                      f"({out['steps']} steps, others {out['others_cores']}, "
+                      f"warm-up {out['warmup_s']:.1f} s)", file=sys.stderr, flush=True)
+    print("| setting | steps/s, median | range over rounds | spread | steps timed | "
+          "warm-up [s] | own CPU [cores] | others' CPU [cores] | torch threads | "
+          "numba threads | numba layer | env num_threads |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    med = {}
+    for k in letters:
+        rs = [o["rate"] for o in res[k]]
+        med[k] = statistics.median(rs)
+        oth = [o["others_cores"] for o in res[k] if o["others_cores"] is not None]
+        last = res[k][-1]
+        steps = sorted({o["steps"] for o in res[k]})
+        steps_s = (str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}") + (
+            " (capped)" if any(o["capped"] for o in res[k]) else "")
+        print(f"| ({k}) {SETTINGS[k][0]} | {med[k]:,.0f} | {fmt_range(rs)} | "
+              f"{(max(rs) - min(rs)) / med[k]:.0%} | {steps_s} | "
+              f"{statistics.median(o['warmup_s'] for o in res[k]):.1f} | "
+              f"{statistics.median(o['own_cores'] for o in res[k]):.2f} | "
+              f"{(statistics.median(oth) if oth else float('nan')):.2f} | "
+              f"{last['torch_threads']} | {last['numba_threads']} | {last['layer']} | "
+              f"{last['env_threads']} |")
+    explicit = [k for k in letters if k in EXPLICIT]
+    if "a" in letters and explicit:
+        best = max(explicit, key=med.get)
+        ratio = med["a"] / med[best]
+        paired = statistics.median(
+            res["a"][r]["rate"] / max(res[k][r]["rate"] for k in explicit)
+            for r in range(args.rounds))
+        verdict = "within" if ratio >= 0.9 else "NOT within"
+        print(f"\ndefault / best explicit setting ({best}: {SETTINGS[best][0]}): "
+              f"{ratio:.2f} from the medians, {paired:.2f} as the median of the per-round "
+              f"ratios; the default is {verdict} 10 % of the best (target >= 0.90).")
+    if "e" in letters and "a" in letters:
+        print(f"default / forced pool (e): {med['a'] / med['e']:.2f}x")
+    print(f"\n(part 1 took {time.perf_counter() - t0:.0f} s)\n", flush=True)
+    return res
+
+
+# --------------------------------------------------------------------- vector child
+def child_vector(sizes, rounds: int, block_s: float) -> dict:
+    import numba
+    import numpy as np
+
+    from suspension_env.envs.sb3 import SB3VecEnv
+    from suspension_env.envs.vector import PARALLEL_MIN_CARS
+
+    meter = CpuMeter()
+    pool = min(2, numba.config.NUMBA_NUM_THREADS)
+    out = {"numba_threads": numba.get_num_threads(), "pool": pool,
+           "parallel_min_cars": PARALLEL_MIN_CARS, "rows": []}
+    for N in sizes:
+        t0 = time.perf_counter()
+        venv = SB3VecEnv(ENV_ID, num_envs=N, max_episode_steps=10**7)  # no resets
+        venv.seed(0)
+        venv.reset()
+        make_s = time.perf_counter() - t0
+        inner = venv.venv
+        default = inner.num_threads
+        a = np.random.default_rng(0).uniform(-1, 1, (N, *venv.action_space.shape))
+        modes = {"default": default, "1": 1, "2": pool}
+        # calibrate: steps per block (a multiple of 32, the road-window refill period,
+        # where the block is long enough) so that a block takes about block_s
+        for nt in (1, pool):
+            inner.num_threads = nt
+            for _ in range(8):
+                venv.step(a)
+        inner.num_threads = 1
+        t = time.perf_counter()
+        for _ in range(32):
+            venv.step(a)
+        per_step = (time.perf_counter() - t) / 32
+        steps = max(8, int(block_s / per_step))
+        steps = steps // 32 * 32 if steps >= 64 else steps
+        rates = {(w, m): [] for w in ("adapter", "vector") for m in modes}
+        others = []
+        dones = 0
+        for _ in range(rounds):
+            for m, nt in modes.items():
+                inner.num_threads = nt  # the attribute step() dispatches on
+                meter.start()
+                for _ in range(steps):
+                    dones += venv.step(a)[2].sum()
+                c = meter.stop()
+                rates[("adapter", m)].append(N * steps / c["wall"])
+                others.append(c["others_cores"])
+                meter.start()
+                for _ in range(steps):
+                    inner.step(a)
+                c = meter.stop()
+                rates[("vector", m)].append(N * steps / c["wall"])
+                others.append(c["others_cores"])
+        inner.num_threads = default
+        venv.close()
+        others = [o for o in others if o is not None]
+        out["rows"].append({"N": N, "default": default, "steps": steps, "make_s": make_s,
+                            "dones": int(dones),
+                            "others": statistics.median(others) if others else None,
+                            "rates": {f"{w}/{m}": v for (w, m), v in rates.items()}})
+    return out
+
+
+def vector_part(args):
+    env = {k: v for k, v in os.environ.items() if k not in THREAD_VARS}
+    cmd = [sys.executable, HERE, "--child-vector", ",".join(map(str, args.sizes)),
+           "--vector-rounds", str(args.vector_rounds), "--block-seconds",
+           str(args.block_seconds)]
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
+    if p.returncode != 0:
+        sys.exit(f"vector benchmark failed (exit {p.returncode}):\n{p.stderr}")
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    PARALLEL_MIN_CARS = out["parallel_min_cars"]  # noqa: N806
+    print(f"## Raw env steps, car-steps/s (median of {args.vector_rounds} interleaved "
+          f"blocks of ~{args.block_seconds:g} s; numba's pool: {out['numba_threads']} "
+          f"threads; PARALLEL_MIN_CARS = {PARALLEL_MIN_CARS})\n")
+    for w, title in (("adapter", "SB3VecEnv.step (the adapter: infos, same-step resets)"),
+                     ("vector", "SuspensionVectorEnv.step (the batched env under it)")):
+        print(f"### {title}\n")
+        print("| cars | default (uses) | default | num_threads=1 | num_threads=2 | "
+              "pool speed-up (2 / 1) | range 1 | range 2 | others' CPU [cores] |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for row in out["rows"]:
+            R = row["rates"]
+            m = {k: statistics.median(R[f"{w}/{k}"]) for k in ("default", "1", "2")}
+            oth = "n/a" if row["others"] is None else f"{row['others']:.2f}"
+            print(f"| {row['N']} | {row['default']} | {m['default']:,.0f} | {m['1']:,.0f} | "
+                  f"{m['2']:,.0f} | {m['2'] / m['1']:.2f} | {fmt_range(R[f'{w}/1'])} | "
+                  f"{fmt_range(R[f'{w}/2'])} | {oth} |")
+        print()
+    pays = [row["N"] for row in out["rows"]
+            if statistics.median(row["rates"]["vector/2"])
+            > 1.1 * statistics.median(row["rates"]["vector/1"])]
+    print("smallest batch where the pool is >10 % faster on the vector env's step: "
+          f"{pays[0] if pays else 'none measured'} cars (the threshold is "
+          f"{PARALLEL_MIN_CARS})")
+    print("(steps per block: " + ", ".join(f"{r['N']}: {r['steps']}" for r in out["rows"])
+          + f"; car resets during the blocks: {sum(r['dones'] for r in out['rows'])}; "
+          f"part 2 took {time.perf_counter() - t0:.0f} s)\n")
+
+
+# --------------------------------------------------------------------- main
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true",
+                    help="~1 minute: 2 rounds of settings a, b, c, e, short runs, 5 sizes")
+    ap.add_argument("--settings", default=None,
+                    help="comma-separated letters (default a,b,c,d,e)")
+    ap.add_argument("--rounds", type=int, default=None, help="PPO rounds (default 3)")
+    ap.add_argument("--timesteps", type=int, default=None,
+                    help="timed PPO env steps per measurement (default 40960)")
+    ap.add_argument("--max-seconds", type=float, default=None,
+                    help="stop a timed learn at the next rollout after this (default 12)")
+    ap.add_argument("--sizes", default=None,
+                    help="vector batch sizes (default 8,32,64,128,256,512,1024,4096)")
+    ap.add_argument("--vector-rounds", type=int, default=None, help="default 5")
+    ap.add_argument("--block-seconds", type=float, default=None, help="default 0.25")
+    ap.add_argument("--skip-ppo", action="store_true")
+    ap.add_argument("--skip-vector", action="store_true")
+    ap.add_argument("-v", "--verbose", action="store_true",
+                    help="each PPO measurement on stderr as it finishes")
+    ap.add_argument("--child-ppo", help=argparse.SUPPRESS)
+    ap.add_argument("--child-vector", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    q = args.quick
+    for name, full, quick in (("settings", "a,b,c,d,e", "a,b,c,e"), ("rounds", 3, 2),
+                              ("timesteps", 40960, 8192), ("max_seconds", 12.0, 3.0),
+                              ("sizes", "8,32,64,128,256,512,1024,4096", "8,64,256,512,4096"),
+                              ("vector_rounds", 5, 3), ("block_seconds", 0.25, 0.15)):
+        if getattr(args, name) is None:
+            setattr(args, name, quick if q else full)
+    if args.child_ppo:
+        print(json.dumps(child_ppo(args.child_ppo, args.timesteps, args.max_seconds)))
+        return
+    if args.child_vector:
+        sizes = [int(s) for s in args.child_vector.split(",")]
+        print(json.dumps(child_vector(sizes, args.vector_rounds, args.block_seconds)))
+        return
+    args.settings = [s.strip() for s in args.settings.split(",") if s.strip()]
+    bad = [s for s in args.settings if s not in SETTINGS]
+    if bad:
+        ap.error(f"unknown settings {bad}; choose from {sorted(SETTINGS)}")
+    args.sizes = [int(s) for s in str(args.sizes).split(",")]
+    t0 = time.perf_counter()
+    print(f"# Thread settings ({os.cpu_count()} CPUs, load average "
+          f"{_loadavg()}; python {sys.version.split()[0]})\n")
+    inherited = {k: os.environ[k] for k in THREAD_VARS if k in os.environ}
+    if inherited:
+        print(f"(removed from the children's environment: {inherited})\n")
+    if not args.skip_ppo:
+        ppo_part(args)
+    if not args.skip_vector:
+        vector_part(args)
+    print(f"total {time.perf_counter() - t0:.0f} s; load average at the end {_loadavg()}")
+
+
+def _loadavg():
+    try:
+        return " ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "n/a"
+
+
+if __name__ == "__main__":
+    main()
