@@ -49,3 +49,31 @@ def test_ppo_trains_on_the_adapter():
     assert model.num_timesteps >= 256
     act, _ = model.predict(venv.reset(), deterministic=True)
     assert act.shape == (4, 1) and np.all(np.abs(act) <= 1.0 + 1e-6)
+
+
+def test_adapter_reports_episodes_like_vec_monitor():
+    """The step that ends an episode carries ``episode`` (return, length, time) as SB3's
+    VecMonitor writes it, so PPO fills its ``ep_info_buffer`` (``rollout/ep_rew_mean``)
+    with no wrapper; the return is the sum of the episode's rewards."""
+    from stable_baselines3 import PPO
+
+    from suspension_env.envs.sb3 import SB3VecEnv
+    venv = SB3VecEnv("QuarterCarMR-v0", num_envs=2, max_episode_steps=30)
+    venv.seed(0)
+    venv.reset()
+    total, ends = np.zeros(2), []
+    for _ in range(30):
+        _, rew, done, infos = venv.step(np.zeros((2, 1)))
+        total += rew
+        ends.append(done)
+    assert ends[-1].all() and not np.any(ends[:-1])
+    for i in range(2):
+        ep = infos[i]["episode"]
+        assert ep["l"] == 30 and ep["r"] == pytest.approx(total[i], rel=1e-5)
+        assert infos[i]["episode_metrics"]["steps"] == 30
+        assert infos[i]["episode_metrics"]["travel_rms"].shape == (1,)
+    model = PPO("MlpPolicy", SB3VecEnv("QuarterCarMR-v0", num_envs=2, max_episode_steps=20),
+                n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=64)
+    assert len(model.ep_info_buffer) == 2  # 32 steps per car: one 20-step episode each
+    assert all(e["l"] == 20 for e in model.ep_info_buffer)
