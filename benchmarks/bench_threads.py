@@ -9,7 +9,7 @@ sensible threshold on this machine.
 
 Run (from the repository root)::
 
-    python benchmarks/bench_threads.py            # full run, ~4-6 minutes on 2 cores
+    python benchmarks/bench_threads.py            # full run, ~4-5 minutes on 2 cores
     python benchmarks/bench_threads.py --quick    # ~1 minute, coarser
     python benchmarks/bench_threads.py --skip-vector        # only the PPO table
     python benchmarks/bench_threads.py --settings a,b,f     # a subset (letters below)
@@ -147,14 +147,17 @@ def child_ppo(letter: str, timesteps: int, max_seconds: float) -> dict:
     model.learn(total_timesteps=timesteps, reset_num_timesteps=False, callback=StopAfter())
     m = meter.stop()
     steps = model.num_timesteps - n0
+    torch_threads = torch.get_num_threads()
     try:
         layer = numba.threading_layer()
     except ValueError:  # numba's pool never started
         layer = "not started"
+    # (numba.get_num_threads() would start the pool; with the 'omp' layer that also sets
+    # the OpenMP thread count torch reads, so only the configured size is read here)
     return {"letter": letter, "steps": steps, "rate": steps / m["wall"], **m,
             "capped": steps < timesteps, "warmup_s": warm,
-            "startup_s": t0 - t_start, "torch_threads": torch.get_num_threads(),
-            "numba_threads": numba.get_num_threads(), "layer": layer,
+            "startup_s": t0 - t_start, "torch_threads": torch_threads,
+            "numba_threads": numba.config.NUMBA_NUM_THREADS, "layer": layer,
             "env_threads": venv.venv.num_threads}
 
 
@@ -213,6 +216,13 @@ def ppo_part(args):
               f"{(statistics.median(oth) if oth else float('nan')):.2f} | "
               f"{last['torch_threads']} | {last['numba_threads']} | {last['layer']} | "
               f"{last['env_threads']} |")
+    print("\nper round, steps/s (others' CPU [cores] during the timed learn):\n")
+    print("| setting | " + " | ".join(f"round {r + 1}" for r in range(args.rounds)) + " |")
+    print("|---|" + "---|" * args.rounds)
+    for k in letters:
+        cells = [f"{o['rate']:,.0f} ({o['others_cores']:.2f})" if o["others_cores"]
+                 is not None else f"{o['rate']:,.0f}" for o in res[k]]
+        print(f"| ({k}) | " + " | ".join(cells) + " |")
     explicit = [k for k in letters if k in EXPLICIT]
     if "a" in letters and explicit:
         best = max(explicit, key=med.get)
@@ -265,31 +275,23 @@ def child_vector(sizes, rounds: int, block_s: float) -> dict:
         per_step = (time.perf_counter() - t) / 32
         steps = max(8, int(block_s / per_step))
         steps = steps // 32 * 32 if steps >= 64 else steps
-        rates = {(w, m): [] for w in ("adapter", "vector") for m in modes}
-        others = []
+        rates = {f"{w}/{m}": [] for w in ("adapter", "vector") for m in modes}
+        others = {k: [] for k in rates}  # per block: cores busy with other processes
         dones = 0
         for _ in range(rounds):
             for m, nt in modes.items():
                 inner.num_threads = nt  # the attribute step() dispatches on
-                meter.start()
-                for _ in range(steps):
-                    dones += venv.step(a)[2].sum()
-                c = meter.stop()
-                rates[("adapter", m)].append(N * steps / c["wall"])
-                others.append(c["others_cores"])
-                meter.start()
-                for _ in range(steps):
-                    inner.step(a)
-                c = meter.stop()
-                rates[("vector", m)].append(N * steps / c["wall"])
-                others.append(c["others_cores"])
+                for w, stepper in (("adapter", venv.step), ("vector", inner.step)):
+                    meter.start()
+                    for _ in range(steps):
+                        dones += stepper(a)[2].sum()
+                    c = meter.stop()
+                    rates[f"{w}/{m}"].append(N * steps / c["wall"])
+                    others[f"{w}/{m}"].append(c["others_cores"])
         inner.num_threads = default
         venv.close()
-        others = [o for o in others if o is not None]
         out["rows"].append({"N": N, "default": default, "steps": steps, "make_s": make_s,
-                            "dones": int(dones),
-                            "others": statistics.median(others) if others else None,
-                            "rates": {f"{w}/{m}": v for (w, m), v in rates.items()}})
+                            "dones": int(dones), "rates": rates, "others": others})
     return out
 
 
@@ -303,30 +305,51 @@ def vector_part(args):
     if p.returncode != 0:
         sys.exit(f"vector benchmark failed (exit {p.returncode}):\n{p.stderr}")
     out = json.loads(p.stdout.strip().splitlines()[-1])
-    PARALLEL_MIN_CARS = out["parallel_min_cars"]  # noqa: N806
+    min_cars = out["parallel_min_cars"]
     print(f"## Raw env steps, car-steps/s (median of {args.vector_rounds} interleaved "
           f"blocks of ~{args.block_seconds:g} s; numba's pool: {out['numba_threads']} "
-          f"threads; PARALLEL_MIN_CARS = {PARALLEL_MIN_CARS})\n")
+          f"threads; PARALLEL_MIN_CARS = {min_cars})\n")
+    quiet = args.quiet_below
+    pays = {}
     for w, title in (("adapter", "SB3VecEnv.step (the adapter: infos, same-step resets)"),
                      ("vector", "SuspensionVectorEnv.step (the batched env under it)")):
         print(f"### {title}\n")
-        print("| cars | default (uses) | default | num_threads=1 | num_threads=2 | "
-              "pool speed-up (2 / 1) | range 1 | range 2 | others' CPU [cores] |")
-        print("|---|---|---|---|---|---|---|---|---|")
+        print("| cars | default uses | default | num_threads=1 | num_threads=2 | "
+              "2 / 1 | 2 / 1, quiet rounds | 2 / 1, loaded rounds | range 1 | range 2 |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
+        pays[w] = {}
         for row in out["rows"]:
-            R = row["rates"]
+            R, O = row["rates"], row["others"]
             m = {k: statistics.median(R[f"{w}/{k}"]) for k in ("default", "1", "2")}
-            oth = "n/a" if row["others"] is None else f"{row['others']:.2f}"
+            # paired per round: the pool's block against the calling thread's block, the
+            # round counted as quiet if neither block saw another process busy
+            split = {"quiet": [], "loaded": []}
+            for r1, r2, o1, o2 in zip(R[f"{w}/1"], R[f"{w}/2"], O[f"{w}/1"], O[f"{w}/2"]):
+                load = max(o1 or 0.0, o2 or 0.0)
+                split["quiet" if load < quiet else "loaded"].append(r2 / r1)
+            cell = {k: (f"{statistics.median(v):.2f} (n={len(v)})" if v else "-")
+                    for k, v in split.items()}
+            pays[w][row["N"]] = (statistics.median(split["quiet"]) if split["quiet"]
+                                 else None, m["2"] / m["1"])
             print(f"| {row['N']} | {row['default']} | {m['default']:,.0f} | {m['1']:,.0f} | "
-                  f"{m['2']:,.0f} | {m['2'] / m['1']:.2f} | {fmt_range(R[f'{w}/1'])} | "
-                  f"{fmt_range(R[f'{w}/2'])} | {oth} |")
+                  f"{m['2']:,.0f} | {m['2'] / m['1']:.2f} | {cell['quiet']} | "
+                  f"{cell['loaded']} | {fmt_range(R[f'{w}/1'])} | "
+                  f"{fmt_range(R[f'{w}/2'])} |")
         print()
-    pays = [row["N"] for row in out["rows"]
-            if statistics.median(row["rates"]["vector/2"])
-            > 1.1 * statistics.median(row["rates"]["vector/1"])]
-    print("smallest batch where the pool is >10 % faster on the vector env's step: "
-          f"{pays[0] if pays else 'none measured'} cars (the threshold is "
-          f"{PARALLEL_MIN_CARS})")
+    print(f"(a round is quiet when other processes kept fewer than {quiet:g} cores busy "
+          "during both of its blocks)\n")
+
+    def from_on(ratios):  # smallest N from which on every measured size gains > 10 %
+        Ns = sorted(ratios)
+        ok = [n for n in Ns if all(ratios[k] is not None and ratios[k] > 1.1
+                                   for k in Ns if k >= n)]
+        return f"{ok[0]} cars" if ok else "none of the sizes measured"
+
+    for w in ("vector", "adapter"):
+        print(f"the pool is > 10 % faster than the calling thread ({w} step) from "
+              f"{from_on({n: q for n, (q, _) in pays[w].items()})} on in quiet rounds, from "
+              f"{from_on({n: a for n, (_, a) in pays[w].items()})} on by the medians of all "
+              f"blocks (PARALLEL_MIN_CARS = {min_cars})")
     print("(steps per block: " + ", ".join(f"{r['N']}: {r['steps']}" for r in out["rows"])
           + f"; car resets during the blocks: {sum(r['dones'] for r in out['rows'])}; "
           f"part 2 took {time.perf_counter() - t0:.0f} s)\n")
@@ -336,18 +359,20 @@ def vector_part(args):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true",
-                    help="~1 minute: 2 rounds of settings a, b, c, e, short runs, 5 sizes")
+                    help="~1 minute: 2 rounds of settings a, b, c, short runs, 3 sizes")
     ap.add_argument("--settings", default=None,
                     help="comma-separated letters (default a,b,c,d,e)")
-    ap.add_argument("--rounds", type=int, default=None, help="PPO rounds (default 3)")
+    ap.add_argument("--rounds", type=int, default=None, help="PPO rounds (default 4)")
     ap.add_argument("--timesteps", type=int, default=None,
-                    help="timed PPO env steps per measurement (default 40960)")
+                    help="timed PPO env steps per measurement (default 49152)")
     ap.add_argument("--max-seconds", type=float, default=None,
-                    help="stop a timed learn at the next rollout after this (default 12)")
+                    help="stop a timed learn at the next rollout after this (default 8)")
     ap.add_argument("--sizes", default=None,
                     help="vector batch sizes (default 8,32,64,128,256,512,1024,4096)")
     ap.add_argument("--vector-rounds", type=int, default=None, help="default 5")
     ap.add_argument("--block-seconds", type=float, default=None, help="default 0.25")
+    ap.add_argument("--quiet-below", type=float, default=0.25,
+                    help="a vector round is 'quiet' below this many cores of other load")
     ap.add_argument("--skip-ppo", action="store_true")
     ap.add_argument("--skip-vector", action="store_true")
     ap.add_argument("-v", "--verbose", action="store_true",
@@ -356,10 +381,10 @@ def main(argv=None):
     ap.add_argument("--child-vector", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     q = args.quick
-    for name, full, quick in (("settings", "a,b,c,d,e", "a,b,c,e"), ("rounds", 3, 2),
-                              ("timesteps", 40960, 8192), ("max_seconds", 12.0, 3.0),
-                              ("sizes", "8,32,64,128,256,512,1024,4096", "8,64,256,512,4096"),
-                              ("vector_rounds", 5, 3), ("block_seconds", 0.25, 0.15)):
+    for name, full, quick in (("settings", "a,b,c,d,e", "a,b,c"), ("rounds", 4, 2),
+                              ("timesteps", 49152, 4096), ("max_seconds", 8.0, 1.0),
+                              ("sizes", "8,32,64,128,256,512,1024,4096", "8,256,1024"),
+                              ("vector_rounds", 5, 3), ("block_seconds", 0.25, 0.1)):
         if getattr(args, name) is None:
             setattr(args, name, quick if q else full)
     if args.child_ppo:
