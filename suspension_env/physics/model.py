@@ -189,14 +189,20 @@ class LinearModel:
     def freqresp(self, omega) -> np.ndarray:
         """Complex frequency response ``(n_out, n_in, len(omega))`` at ``omega`` [rad/s]."""
         omega = np.atleast_1d(np.asarray(omega, dtype=float))
-        n = self.A.shape[0]
-        out = np.empty((self.C.shape[0], self.B.shape[1], omega.size), dtype=complex)
-        for k, w in enumerate(omega):
-            out[:, :, k] = self.C @ np.linalg.solve(1j * w * np.eye(n) - self.A, self.B) + self.D
-        return out
+        return frequency_response(self.A, self.B, self.C, self.D, 1j * omega)
 
     def dcgain(self) -> np.ndarray:
         return self.D - self.C @ np.linalg.solve(self.A, self.B)
+
+
+def frequency_response(A, B, C, D, s) -> np.ndarray:
+    """``C (s I - A)^-1 B + D`` at each complex ``s``, shape ``(n_out, n_in, len(s))``:
+    ``s = j omega`` for a continuous model, ``s = e^(j theta)`` for a discrete one."""
+    s = np.atleast_1d(np.asarray(s, dtype=complex))
+    n = A.shape[0]
+    X = np.linalg.solve(s[:, None, None] * np.eye(n) - A,
+                        np.broadcast_to(np.asarray(B, dtype=complex), (s.size, *B.shape)))
+    return np.moveaxis(C @ X + D, 0, -1)
 
 
 def _indices(names_all, names, what):
