@@ -193,10 +193,10 @@ def road_response_rms(model, outputs, plant_params, speed: float, road_class: st
       ``f_lo`` the integrand is constant and ``[0, f_lo]`` adds ``f_lo S_y(f_lo)``; above
       ``f_hi`` the response is its direct feedthrough ``D`` to a relative ``1e-6``, and
       the tail ``sum D_i D_j rho_ij int_f_hi^inf G df`` is added in closed form for the
-      wheel pairs without relative delay (a delayed pair's tail oscillates and is below
-      ``1 / (pi f_hi delay)`` of that; with a ``weighting`` the tail decays with the
-      weighting's band limit): both are left out.  A ``band`` [cycles/m] restricts the
-      integral to that band instead.
+      wheel pairs without relative delay.  Left out: a delayed pair's tail (it
+      oscillates, and is below ``1 / (pi f_hi delay)`` of an undelayed one) and, with a
+      ``weighting``, the whole tail (the weighting's band limit makes it negligible).
+      A ``band`` [cycles/m] restricts the integral to that band instead.
 
     ``sample_dt`` [s] (``spectrum="shaping_filter"`` only) gives instead the exact
     stationary r.m.s. of the **sampled** simulation that the environments and
