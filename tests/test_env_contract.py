@@ -366,3 +366,30 @@ def test_bad_inputs_get_clear_errors():
         SuspensionEnv("HalfCarMR-v0", speed=True)
     with pytest.raises(ValueError, match="preview"):
         SuspensionEnv("HalfCarMR-v0", preview=True)
+
+
+def test_spectral_prediction_uses_the_envs_road_model():
+    """FullCarMR at zero action on its ISO C road: the measured r.m.s. of heave and roll
+    acceleration (3 x 300 s) matches ``env.unwrapped.road_response_rms`` (the env's
+    shaping-filter tracks with coherence 0.5, sampled at physics_dt) within 3 %, and
+    is > 4 % away from a prediction with isotropic left/right coherence."""
+    from suspension_env.physics.metrics import road_response_rms
+    env = gym.make("FullCarMR-v0", randomize=False, episode_seconds=300.0)
+    uw = env.unwrapped
+    names = ["z_acc", "roll_acc"]
+    sq = np.zeros(2)
+    for s in range(3):
+        env.reset(seed=s)
+        for _ in range(30000):
+            info = env.step(np.zeros(4))[4]
+            sq += [info[n] ** 2 for n in names]
+    measured = np.sqrt(sq / 90000)
+    pred = uw.road_response_rms(names)
+    iso = road_response_rms(uw.parameter_set.linear_model(), names, uw.parameter_set.plant,
+                            uw.speed, road_class="C", spectrum="shaping_filter",
+                            coherence="isotropic", sample_dt=uw.physics_dt)
+    for j, name in enumerate(names):
+        assert measured[j] == pytest.approx(pred[name], rel=0.03)
+        assert abs(measured[j] / iso[name] - 1.0) > 0.04
+    with pytest.raises(ValueError, match="ISO road"):
+        gym.make("FullCarMR-v0", road="bump").unwrapped.road_response_rms(names)

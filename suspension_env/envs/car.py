@@ -46,7 +46,7 @@ from ._kernels import (
 )
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
-from .roads import RoadStream, parse_road
+from .roads import ISO_LR_COHERENCE, SHAPING_FILTER_N00, RoadStream, parse_road
 from .specs import ENV_SPECS
 
 #: observation bound in scaled units: signals are divided by physical scales of their
@@ -452,6 +452,27 @@ class CarSimulation:
         k0 = int(self.clock[2])
         r, _ = self.road.rows(k0, k0 + self.n_phys + 1)
         return r.T.copy()
+
+    def road_response_rms(self, outputs, params=None, weighting=None) -> dict[str, float]:
+        """Stationary r.m.s. of ``outputs`` of the passive car (zero command) with
+        parameters ``params`` (default nominal) on this car's ISO road, predicted from
+        the road's spectrum with the env's road model: the shaping-filter spectrum of
+        its tracks (:data:`~suspension_env.envs.roads.SHAPING_FILTER_N00`), their
+        left/right coherence (:data:`~suspension_env.envs.roads.ISO_LR_COHERENCE`), the
+        wheelbase delay at :attr:`speed` and the sampling at :attr:`physics_dt`
+        (:func:`suspension_env.physics.metrics.road_response_rms`).  ``weighting``: an
+        ISO 2631-1 weighting of the outputs (``"Wk"`` on ``z_acc`` is ``z_acc_wk``)."""
+        from ..physics.metrics import road_response_rms
+        spec = self._road_spec
+        if spec.kind != "iso" or self.speed == 0:
+            raise ValueError(f"a spectral prediction needs an ISO road at speed > 0, not "
+                             f"{spec.label!r} at {self.speed} m/s")
+        plant, act = self.parameter_set.params(params)
+        model = build_linear_model(plant, self.actuator, act)
+        return road_response_rms(model, outputs, plant, self.speed, road_class=spec.road_class,
+                                 spectrum="shaping_filter", n00=SHAPING_FILTER_N00,
+                                 coherence=ISO_LR_COHERENCE, sample_dt=self.physics_dt,
+                                 weighting=weighting)
 
     # ------------------------------------------------------------------ checks
     def check_road(self, road):

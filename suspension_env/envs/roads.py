@@ -35,6 +35,9 @@ from ._jit import njit_cached
 #: constant left/right coherence of the envs' ISO roads (full cars); the isotropic
 #: coherence of a 1.5 m track, averaged over the body-mode band 0.05-0.2 cycles/m, is ~0.5
 ISO_LR_COHERENCE = 0.5
+#: cut-on spatial frequency of the shaping filter of the envs' ISO roads [cycles/m]
+#: (ISO 8608's band starts at 0.011 cycles/m)
+SHAPING_FILTER_N00 = 0.011
 SINE_AMPLITUDE = 0.01  #: [m], seed 000 Eq. (30)
 CHIRP_SECONDS = 9.0  #: sweep duration of ``"chirp"`` [s] (0.5 -> 20 Hz, log sweep)
 KINDS = ("iso:<A..H>", "bump", "sine:<Hz>", "chirp", "step", "pothole", "flat")
@@ -150,7 +153,7 @@ class RoadStream:
         self.iso = spec.kind == "iso" and self.speed > 0
         if self.iso:
             gd0 = iso8608_gd0(spec.road_class)
-            n00 = 0.011
+            n00 = SHAPING_FILTER_N00
             self._dx = self.speed * self.dt
             self._a, self._q, self._sigma = shaping_filter_step(gd0, n00, self._dx)
             self.n_tracks = 2 if max(self.wheel_track) > 0 else 1
