@@ -67,9 +67,13 @@ class SuspensionEnv(gym.Env):
 
     ## Starting State
 
-    At rest at the static equilibrium for the road heights and loads under the wheels at
-    ``t = 0``: velocities zero, springs and tyres deflected as the discrete model's
-    steady state for those constant inputs (no jolt when the road starts off zero).
+    At rest at the static equilibrium for the road heights and loads under the wheels:
+    velocities zero, springs and tyres deflected as the discrete model's steady state
+    for those constant inputs (no jolt when the road starts off zero).  On a random
+    (ISO) road the car then drives a run-in at zero action (``run_in_seconds``, default
+    three time constants of the slowest mode, ~6 s for the MR cars) before the episode's
+    clock starts, so the episode begins in the passive car's stationary state and its
+    first steps carry no start transient; ``run_in_seconds=0`` starts at rest.
 
     ## Episode End
 
@@ -91,9 +95,9 @@ class SuspensionEnv(gym.Env):
     ``speed`` [m/s], ``load`` (a :class:`~suspension_env.physics.loads.LoadScenario`),
     ``randomize``, ``control_dt`` [s], ``physics_dt`` [s], ``observation``,
     ``sensor_noise``, ``preview``, ``reward_weights`` (dict or :class:`RewardWeights`),
-    ``episode_seconds``, ``max_episode_steps``, ``record_road`` (keep the whole road for
-    ``road_signal()`` / ``input_signal()``; by default the driven road is released, so
-    memory stays bounded).  ``speed`` is 0 (standing still) or at least 0.1 m/s.
+    ``episode_seconds``, ``max_episode_steps``, ``run_in_seconds``, ``record_road``
+    (keep the whole road for ``road_signal()`` / ``input_signal()``; by default the
+    driven road is released, so memory stays bounded).  ``speed`` is 0 (standing still) or at least 0.1 m/s.
     ``reset(options=...)`` takes ``"params"`` (pin parameters by field name, within
     their plausible ranges, ``suspension_env.physics.plausibility``), ``"road"`` and
     ``"load"``; a reset that raises leaves the env as it was.
