@@ -38,10 +38,14 @@ model's outputs first.)
 
 ``L`` int64, the layout shared by all cars of an env (see :data:`_HEAD`) and ``K``
 float64, the constants shared by all cars (working space, force scale, reward weights,
-observation scales).  ``out`` receives ``[reward, max |defl| (NaN when any output is
-not finite), max |obs|, terms..., obs...]``.  An observation entry is an output
-``y[i]`` (``i >= 0`` in the layout) or a state ``x[j]`` (encoded ``-(j + 1)``: the
-``"full_state"`` preset observes the linear model's own states).
+observation scales, bump stop, observation bound).  ``out`` receives ``[reward,
+max |defl|, termination code, terms..., obs...]``: the code is 0, or ``1 +`` the index
+in :data:`TERMINATIONS` of why the episode ends (an output not finite; a strut past
+the bump stop; an observation beyond the bound: the linear model no longer describes
+the car), checked in that order: the one rule of the single and the vector env.  An
+observation entry is an output ``y[i]`` (``i >= 0`` in the layout) or a state ``x[j]``
+(encoded ``-(j + 1)``: the ``"full_state"`` preset observes the linear model's own
+states).
 
 ``acc`` float64 (:data:`N_ACC_HEAD` + 5 n), the running sums of the episode summary
 (:func:`episode_metrics`), added to at every control step::
@@ -63,8 +67,11 @@ from ._jit import njit_cached
 # L = [nx, n, nr, ny (padded), mr, n_rot, n_obs, i_wk, nm (padded), iF(n), iv(n),
 #      i_defl(n), i_tire(n), i_zu_vel(n), i_fa(n), i_rot(n_rot), i_obs(n_obs)]
 _HEAD = 9
-# K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, w_rot(n_rot), scale(n_obs)]
-_KHEAD = 6
+# K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, bump stop, obs bound,
+#      w_rot(n_rot), scale(n_obs)]
+_KHEAD = 8
+#: the ways an episode ends early, by the code the kernel writes to ``out[2]`` (0: none)
+TERMINATIONS = ("numerical_blowup", "bump_stop", "observation_out_of_range")
 PAD = 8  #: row lengths of MT, CT, DT are padded (zeros) to a multiple of this
 
 
@@ -85,15 +92,17 @@ def layout(nx, n, nr, ny, mr, i_wk, iF, iv, i_defl, i_tire, i_zu_vel, i_fa, i_ro
                     + list(i_fa) + list(i_rot) + list(i_obs), dtype=np.int64)
 
 
-def constants(ws, fa_scale, weights: dict, rot_names, scales) -> np.ndarray:
+def constants(ws, fa_scale, weights: dict, bump_stop, obs_bound, rot_names,
+              scales) -> np.ndarray:
     """The shared float constants ``K``."""
     w = [weights[k] for k in ("comfort", "travel", "tire", "effort")]
-    return np.array([ws, fa_scale, *w, *[weights[r] for r in rot_names], *scales], float)
+    return np.array([ws, fa_scale, *w, bump_stop, obs_bound,
+                     *[weights[r] for r in rot_names], *scales], float)
 
 
 def n_out(L) -> int:
-    """Length of ``out``: reward, max deflection, max |obs|, the 4 + n_rot terms, the
-    observation."""
+    """Length of ``out``: reward, max deflection, termination code, the 4 + n_rot terms,
+    the observation."""
     return OUT_TERMS + 4 + int(L[5]) + int(L[6])
 
 
@@ -278,9 +287,6 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
         reward -= K[_KHEAD + r] * t
     out[0] = reward
     out[1] = max_defl
-    for i in range(ny):  # a blow-up anywhere: max |defl| is reported as NaN
-        if not np.isfinite(y[i]):
-            out[1] = np.nan
     o += 4 + n_rot
     max_obs = 0.0
     for i in range(n_obs):
@@ -289,7 +295,15 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
         out[o + i] = v
         if abs(v) > max_obs:
             max_obs = abs(v)
-    out[2] = max_obs
+    code = 0.0
+    for i in range(ny):
+        if not np.isfinite(y[i]):
+            code = 1.0
+    if code == 0.0 and max_defl > K[6]:
+        code = 2.0
+    if code == 0.0 and max_obs > K[7]:
+        code = 3.0
+    out[2] = code
     return clipped
 
 

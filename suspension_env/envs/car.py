@@ -35,6 +35,7 @@ from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ._kernels import (
     OUT_TERMS,
+    TERMINATIONS,
     car_run_in,
     car_step,
     constants,
@@ -64,8 +65,6 @@ DEFAULT_EPISODE_SECONDS = 10.0  #: when neither ``episode_seconds`` nor ``max_ep
 #: stationary one (lightly damped MR cars: ~6 s; Sharp and motor cars: ~1.5 s)
 RUN_IN_TIME_CONSTANTS = 3.0
 RESET_OPTIONS = ("params", "road", "load")
-#: the ways an episode ends early (``info["termination"]``)
-TERMINATIONS = ("bump_stop", "numerical_blowup", "observation_out_of_range")
 
 
 def episode_steps(control_dt: float, episode_seconds=None, max_episode_steps=None) -> int:
@@ -365,15 +364,15 @@ class CarSimulation:
         out = self.out
         ol = out[:OUT_TERMS + self._n_terms].tolist()
         reward = ol[0]
+        code = int(ol[2])  # (the kernel's: the physical signals decide)
+        why = TERMINATIONS[code - 1] if code else None
         if self.preview or self.sensor_noise:
             obs = self.observe()
-            max_obs = float(np.abs(obs).max())
+            np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)  # (noise may reach past it)
         else:
             obs = out[OUT_TERMS + self._n_terms:].astype(np.float32)
-            max_obs = ol[2]
-        why = self.termination(ol[1], max_obs)
-        if why == "observation_out_of_range":
-            np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
+            if code == 3:
+                np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         truncated = why is None and int(self.clock[1]) >= self.episode_steps
         info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))
         info.update(reward_terms=dict(zip(self.reward_term_names, ol[OUT_TERMS:])),
@@ -384,17 +383,6 @@ class CarSimulation:
         if why or truncated:
             info["episode_metrics"] = self.episode_metrics()
         return obs, reward, why is not None, truncated, info
-
-    def termination(self, max_defl: float, max_obs: float) -> str | None:
-        """Why the episode ends now (one of :data:`TERMINATIONS`), or None: from the
-        largest strut deflection (NaN: some output is not finite) and observation."""
-        if max_defl != max_defl:
-            return "numerical_blowup"
-        if max_defl > self.bump_stop:
-            return "bump_stop"
-        if max_obs > OBS_BOUND:  # (the linear model no longer describes the car)
-            return "observation_out_of_range"
-        return None
 
     def episode_metrics(self) -> dict:
         """The episode's comfort and safety summary so far
@@ -619,8 +607,8 @@ class CarSimulation:
                              [idx[f"{d}_acc"] for d in rot], src)
         n_sig = len(self._obs_signals)
         self.constants = constants(self.working_space, self.force_scale,
-                                   self.reward_weights.as_dict(), rot,
-                                   self.observation_scale[:n_sig])
+                                   self.reward_weights.as_dict(), self.bump_stop, OBS_BOUND,
+                                   rot, self.observation_scale[:n_sig])
         #: names of the reward terms, in ``info["reward_terms"]`` order
         self.reward_term_names = ("comfort", "travel", "tire", "effort", *rot)
         self._n_terms = len(self.reward_term_names)

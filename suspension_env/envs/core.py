@@ -97,10 +97,11 @@ class SuspensionEnv(gym.Env):
     ``sensor_noise``, ``preview``, ``reward_weights`` (dict or :class:`RewardWeights`),
     ``episode_seconds``, ``max_episode_steps``, ``run_in_seconds``, ``record_road``
     (keep the whole road for ``road_signal()`` / ``input_signal()``; by default the
-    driven road is released, so memory stays bounded).  ``speed`` is 0 (standing still) or at least 0.1 m/s.
-    ``reset(options=...)`` takes ``"params"`` (pin parameters by field name, within
-    their plausible ranges, ``suspension_env.physics.plausibility``), ``"road"`` and
-    ``"load"``; a reset that raises leaves the env as it was.
+    driven road is released, so memory stays bounded).  ``speed`` is 0 (standing
+    still) or at least 0.1 m/s.  ``reset(options=...)`` takes ``"params"`` (pin
+    parameters by field name, within their plausible ranges,
+    ``suspension_env.physics.plausibility``), ``"road"`` and ``"load"``; a reset that
+    raises leaves the env as it was.
 
     ## For controllers
 

@@ -30,7 +30,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ._kernels import OUT_TERMS, cars_step, cars_step_serial, n_acc, n_out
+from ._kernels import OUT_TERMS, TERMINATIONS, cars_step, cars_step_serial, n_acc, n_out
 from .car import OBS_BOUND, CarSimulation
 from .core import spaces_for
 
@@ -189,19 +189,17 @@ class SuspensionVectorEnv(VectorEnv):
         rewards[act] = OUT[:, 0]
         if c0.preview or c0.sensor_noise:  # per car (its road stream, its noise stream)
             o = np.stack([self.cars[i].observe() for i in act])
-            max_obs = np.abs(o).max(axis=1)
         else:
             o = OUT[:, OUT_TERMS + nt:]
-            max_obs = OUT[:, 2]
-        why = [c0.termination(d, m) for d, m in zip(OUT[:, 1].tolist(), max_obs.tolist())]
-        ended = np.array([w is not None for w in why])
+        code = OUT[:, 2].astype(np.int64)  # the kernel's termination codes
+        ended = code > 0
         term[act] = ended
         trunc[act] = ~ended & (self._CLOCK[act, 1] >= c0.episode_steps)
         if everyone:
             obs[:] = o
         else:
             obs[act] = o
-        if ended.any():
+        if ended.any() or c0.preview or c0.sensor_noise:
             np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         # infos: arrays over the cars, with gymnasium's "_key" masks
         mask = np.zeros(self.num_envs, dtype=bool)
@@ -227,7 +225,7 @@ class SuspensionVectorEnv(VectorEnv):
         put("t", (self._CLOCK[act, 0] - self._CLOCK[act, 2]) * c0.physics_dt)
         if ended.any():
             arr = np.full(self.num_envs, "", dtype=object)
-            arr[act] = [w or "" for w in why]
+            arr[act] = np.array(("", *TERMINATIONS), dtype=object)[code]
             infos["termination"] = arr
             infos["_termination"] = arr != ""
         done = act[ended | trunc[act]]
