@@ -171,21 +171,31 @@ def test_pinned_parameters_are_floats_within_plausible_ranges():
         env.reset(options={"params": {"M": 1e-6}})
 
 
-@pytest.mark.filterwarnings("ignore:.*not within the observation space")
-def test_observation_stays_in_its_box_or_the_episode_ends():
-    """A plant the linear model cannot describe: a huge road step at a bump stop far
-    away drives observations past the Box; the episode ends and the observation is
-    clipped into the Box."""
-    from suspension_env.physics.road import Step
-    env = gym.make("QuarterCarMotor-v0", road=Step(0.4, start=1.0), speed=10.0,
-                   observation=["zu1_acc", "defl1"])
+@pytest.mark.parametrize("vector", [False, True])
+def test_observation_beyond_the_bound_ends_the_episode(vector):
+    """The kernel's rule, white box: with the observation bound lowered to 0.05 (scaled
+    units) an ordinary road drives the observation past it; the episode ends with
+    ``"observation_out_of_range"`` and the returned observation is inside the Box."""
+    from suspension_env.envs._kernels import K_OBS_BOUND
+    if vector:
+        env = gym.make_vec("HalfCarSharp-v0", num_envs=2,
+                           vectorization_mode="vector_entry_point")
+        cars = env.unwrapped.cars
+    else:
+        env = gym.make("HalfCarSharp-v0")
+        cars = [env.unwrapped.sim]
     env.reset(seed=0)
-    for _ in range(300):
-        obs, _, term, _, info = env.step(np.zeros(1))
-        assert env.observation_space.contains(obs)
-        if term:
+    cars[0].constants[K_OBS_BOUND] = 0.05  # (the constants are shared by all cars)
+    a = np.zeros((2, 2)) if vector else np.zeros(2)
+    for _ in range(100):
+        obs, _, term, _, info = env.step(a)
+        assert np.all(np.abs(obs) <= 1000.0)
+        if np.any(term):
             break
-    assert term and info["termination"] in ("observation_out_of_range", "bump_stop")
+    why = info["termination"][0] if vector else info["termination"]
+    assert np.all(term) and why == "observation_out_of_range"
+    assert (info["episode_metrics"]["steps"][0] if vector
+            else info["episode_metrics"]["steps"]) >= 1
 
 
 # ---------------------------------------------------------------- controller interface

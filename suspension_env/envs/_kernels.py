@@ -70,6 +70,7 @@ _HEAD = 9
 # K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, bump stop, obs bound,
 #      w_rot(n_rot), scale(n_obs)]
 _KHEAD = 8
+K_BUMP_STOP, K_OBS_BOUND = 6, 7  #: where ``K`` holds the termination thresholds
 #: the ways an episode ends early, by the code the kernel writes to ``out[2]`` (0: none)
 TERMINATIONS = ("numerical_blowup", "bump_stop", "observation_out_of_range")
 PAD = 8  #: row lengths of MT, CT, DT are padded (zeros) to a multiple of this
@@ -299,9 +300,9 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
     for i in range(ny):
         if not np.isfinite(y[i]):
             code = 1.0
-    if code == 0.0 and max_defl > K[6]:
+    if code == 0.0 and max_defl > K[K_BUMP_STOP]:
         code = 2.0
-    if code == 0.0 and max_obs > K[7]:
+    if code == 0.0 and max_obs > K[K_OBS_BOUND]:
         code = 3.0
     out[2] = code
     return clipped
