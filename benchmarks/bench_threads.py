@@ -13,6 +13,7 @@ Run (from the repository root)::
     python benchmarks/bench_threads.py --quick    # ~1 minute, coarser
     python benchmarks/bench_threads.py --skip-vector        # only the PPO table
     python benchmarks/bench_threads.py --settings a,b,f     # a subset (letters below)
+    python benchmarks/bench_threads.py --quick --background-load 1  # one core kept busy
 
 Part 1, PPO training throughput: env steps per second of ``model.learn`` with
 ``PPO("MlpPolicy", SB3VecEnv("HalfCarMR-v0", num_envs=8), n_steps=256, batch_size=256,
@@ -373,6 +374,8 @@ def main(argv=None):
     ap.add_argument("--block-seconds", type=float, default=None, help="default 0.25")
     ap.add_argument("--quiet-below", type=float, default=0.25,
                     help="a vector round is 'quiet' below this many cores of other load")
+    ap.add_argument("--background-load", type=int, default=0, metavar="K",
+                    help="run K busy-loop processes alongside (a busy machine on purpose)")
     ap.add_argument("--skip-ppo", action="store_true")
     ap.add_argument("--skip-vector", action="store_true")
     ap.add_argument("-v", "--verbose", action="store_true",
@@ -405,10 +408,20 @@ def main(argv=None):
     inherited = {k: os.environ[k] for k in THREAD_VARS if k in os.environ}
     if inherited:
         print(f"(removed from the children's environment: {inherited})\n")
-    if not args.skip_ppo:
-        ppo_part(args)
-    if not args.skip_vector:
-        vector_part(args)
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"])
+            for _ in range(args.background_load)]
+    if hogs:
+        print(f"({len(hogs)} busy-loop process(es) run alongside, emulating a busy "
+              "machine)\n")
+    try:
+        if not args.skip_ppo:
+            ppo_part(args)
+        if not args.skip_vector:
+            vector_part(args)
+    finally:
+        for h in hogs:
+            h.kill()
+            h.wait()
     print(f"total {time.perf_counter() - t0:.0f} s; load average at the end {_loadavg()}")
 
 

@@ -154,6 +154,8 @@ def test_a_failed_reset_changes_nothing(bad):
     before = _snapshot(env)
     with pytest.raises((ValueError, TypeError)):
         env.reset(options=bad)
+    with pytest.raises((ValueError, TypeError)):  # nor does a new seed take effect
+        env.reset(seed=99, options=bad)
     after = _snapshot(env)
     assert before[0] == after[0] and before[2:] == after[2:]
     assert np.array_equal(before[1], after[1])
