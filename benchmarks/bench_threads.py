@@ -263,8 +263,9 @@ def child_vector(sizes, rounds: int, block_s: float) -> dict:
         default = inner.num_threads
         a = np.random.default_rng(0).uniform(-1, 1, (N, *venv.action_space.shape))
         modes = {"default": default, "1": 1, "2": pool}
-        # calibrate: steps per block (a multiple of 32, the road-window refill period,
-        # where the block is long enough) so that a block takes about block_s
+        # calibrate: steps per block, about block_s long and a multiple of the
+        # road-window refill period (all cars refill on the same step, a Python loop over
+        # the cars), so that every block holds the same number of refills
         for nt in (1, pool):
             inner.num_threads = nt
             for _ in range(8):
@@ -274,8 +275,8 @@ def child_vector(sizes, rounds: int, block_s: float) -> dict:
         for _ in range(32):
             venv.step(a)
         per_step = (time.perf_counter() - t) / 32
-        steps = max(8, int(block_s / per_step))
-        steps = steps // 32 * 32 if steps >= 64 else steps
+        period = inner.WINDOW_STEPS
+        steps = max(1, round(block_s / per_step / period)) * period
         rates = {f"{w}/{m}": [] for w in ("adapter", "vector") for m in modes}
         others = {k: [] for k in rates}  # per block: cores busy with other processes
         dones = 0
@@ -341,17 +342,20 @@ def vector_part(args):
           "during both of its blocks)\n")
 
     def from_on(ratios):  # smallest N from which on every measured size gains > 10 %
-        Ns = sorted(ratios)
-        ok = [n for n in Ns if all(ratios[k] is not None and ratios[k] > 1.1
-                                   for k in Ns if k >= n)]
-        return f"{ok[0]} cars" if ok else "none of the sizes measured"
+        Ns = sorted(n for n, r in ratios.items() if r is not None)
+        ok = [n for n in Ns if all(ratios[k] > 1.1 for k in Ns if k >= n)]
+        missing = sorted(n for n, r in ratios.items() if r is None)
+        return ((f"{ok[0]} cars" if ok else "none of the sizes measured")
+                + (f" (no data at {missing})" if missing else ""))
 
+    print(f"smallest batch from which on numba's pool is > 10 % faster than the calling "
+          f"thread (PARALLEL_MIN_CARS = {min_cars}):\n")
     for w in ("vector", "adapter"):
-        print(f"the pool is > 10 % faster than the calling thread ({w} step) from "
-              f"{from_on({n: q for n, (q, _) in pays[w].items()})} on in quiet rounds, from "
-              f"{from_on({n: a for n, (_, a) in pays[w].items()})} on by the medians of all "
-              f"blocks (PARALLEL_MIN_CARS = {min_cars})")
-    print("(steps per block: " + ", ".join(f"{r['N']}: {r['steps']}" for r in out["rows"])
+        print(f"- {w} step: quiet rounds: {from_on({n: q for n, (q, _) in pays[w].items()})};"
+              f" medians of all blocks: {from_on({n: a for n, (_, a) in pays[w].items()})}")
+    print()
+    print("(steps per block, a multiple of the road-window refill period: "
+          + ", ".join(f"{r['N']}: {r['steps']}" for r in out["rows"])
           + f"; car resets during the blocks: {sum(r['dones'] for r in out['rows'])}; "
           f"part 2 took {time.perf_counter() - t0:.0f} s)\n")
 

@@ -115,7 +115,7 @@ class CarSimulation:
         if not isinstance(env_id, str) or env_id not in ENV_SPECS:
             raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
         self.env_id = env_id
-        self.spec_row = spec = ENV_SPECS[env_id]
+        spec = ENV_SPECS[env_id]
         self.parameter_set = pset = spec.pset
         self.actuator = pset.actuator
         self.control_dt = positive("control_dt", control_dt)
@@ -149,7 +149,6 @@ class CarSimulation:
         self.is_semi_active = isinstance(self.actuator, MRDamper)
 
         model = pset.linear_model()
-        self._outputs, self._states = model.outputs, model.states
         self.n_actuators = n = sum(1 for s in model.inputs if s.startswith("zr"))
         self.body_dofs = tuple(d for d in ("z", "pitch", "roll") if d in model.outputs)
         self._loads_in = tuple(model.inputs[2 * n:])
@@ -185,7 +184,8 @@ class CarSimulation:
 
     @property
     def k(self) -> int:
-        """Physics step of the car (time ``k * physics_dt``)."""
+        """Physics step of the car on its road, counted from the start of the run-in
+        (the episode starts at step ``clock[2]``)."""
         return int(self.clock[0])
 
     @property
