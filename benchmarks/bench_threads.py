@@ -42,8 +42,11 @@ per-round ratios (paired, so less sensitive to load that changes between rounds)
 Part 2, the raw ``SB3VecEnv.step`` (and the vector env's own ``step`` under it) without
 a learner: car-steps/s for batch sizes 8 ... 4096 with the env's default thread choice,
 ``num_threads=1`` and ``num_threads=2``, interleaved block by block on one env per
-batch size (the trajectory does not depend on the thread count, so every setting steps
-the same states; episodes are long enough that no car resets during the measurement).
+batch size (switched by setting the vector env's ``num_threads`` attribute, which its
+``step`` dispatches on; the trajectory does not depend on the thread count, so every
+setting steps the same states; a block is a whole number of road-window refill periods,
+and episodes are long enough that no car resets during the measurement).  Each round
+is marked quiet or loaded by the other processes' CPU use during its blocks.
 It runs in a subprocess with no thread variables, i.e. numba's default pool size.
 """
 

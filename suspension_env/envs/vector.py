@@ -12,7 +12,10 @@ so the trajectories equal N single envs bit for bit.
 Threads: below :data:`PARALLEL_MIN_CARS` cars the step runs on the calling thread (no
 thread pool is woken, so a learner's threads have the cores to themselves: on 2 cores
 numba's pool and torch's fought each other and made PPO on 8 cars ~30x slower);
-from there on numba's pool steps blocks of cars in parallel.  ``num_threads`` overrides.
+from there on numba's pool steps blocks of cars in parallel.  ``num_threads`` overrides
+(1 is the better choice for large batches too when other processes share the cores).
+numba's ``omp`` pool shares OpenMP's thread setting with torch: starting it with
+``NUMBA_NUM_THREADS=k`` sets torch's thread count to ``k`` as well.
 
 Autoreset follows gymnasium 1.x's default ``NEXT_STEP`` mode: the step after a car's
 episode ends resets that car (its action is ignored, its reward is 0 and
@@ -34,8 +37,11 @@ from ._kernels import OUT_TERMS, TERMINATIONS, cars_step, cars_step_serial, n_ac
 from .car import OBS_BOUND, CarSimulation
 from .core import spaces_for
 
-#: from this many cars on, a step uses numba's thread pool (measured on 2 cores with
-#: ``benchmarks/bench_threads.py``: below it the pool's wake-up costs more than it saves)
+#: from this many cars on, a step uses numba's thread pool.  Measured on 2 cores
+#: (``benchmarks/bench_threads.py``): on a quiet machine the pool steps 64-1024 cars
+#: 1.3-1.6x faster than one thread, but with another busy process (a learner's threads,
+#: a second job) it runs 2-10x slower up to ~1000 cars; at 8 cars the env is ~10 % of a
+#: PPO step.  The threshold keeps the small batches that training uses on one thread.
 PARALLEL_MIN_CARS = 256
 
 
