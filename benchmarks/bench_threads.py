@@ -24,15 +24,19 @@ settings only take effect before numba and torch are imported); it does a warm-u
 boundary after ``--max-seconds`` so a slow setting cannot eat the time budget (the rate
 is then over the rollouts done, each with its training phase).  Settings:
 
-    a  defaults: no thread variables, no ``torch.set_num_threads``
+    a  defaults: no thread variables, no ``torch.set_num_threads``; ``SB3VecEnv``'s
+       ``torch_threads="auto"`` gives torch one thread
     b  ``NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1``
-    c  ``torch.set_num_threads(1)`` only (right after ``import torch``)
+    c  ``torch.set_num_threads(1)`` by the user (right after ``import torch``), the
+       adapter leaving torch alone (``torch_threads=None``)
     d  ``OMP_NUM_THREADS=1`` only
-    e  defaults, but the env forced onto numba's pool: ``SB3VecEnv(..., num_threads=2)``
-       (the old behaviour for small batches; what the default now avoids)
+    e  the old defaults: the env on numba's pool (``num_threads=2``) and torch's own
+       thread count (``torch_threads=None``)
+    g  torch's own thread count (``torch_threads=None``), the env on one thread: what
+       ``torch_threads="auto"`` avoids
     f  ``NUMBA_NUM_THREADS=1`` only (not in the default list)
 
-The settings run in interleaved rounds (a, b, c, d, e, a, b, ...), so a busy machine
+The settings run in interleaved rounds (a, b, c, d, e, g, a, b, ...), so a busy machine
 (another process on a core) hurts all of them alike; the table gives the median over
 the rounds, the range, the background CPU use (cores busy with other processes during
 the timed part, from ``/proc/stat``) and the thread counts each child ended up with.
@@ -67,15 +71,18 @@ PPO_KW = {"n_steps": 256, "batch_size": 256, "n_epochs": 4}
 THREAD_VARS = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
                "OPENBLAS_NUM_THREADS")
 
-#: letter -> (label, environment variables, torch.set_num_threads(k) or None, env num_threads)
+#: letter -> (label, environment variables, torch.set_num_threads(k) or None, SB3VecEnv
+#: keywords)
 SETTINGS = {
-    "a": ("defaults", {}, None, None),
+    "a": ("defaults", {}, None, {}),
     "b": ("NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1",
-          {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, None, None),
-    "c": ("torch.set_num_threads(1)", {}, 1, None),
-    "d": ("OMP_NUM_THREADS=1", {"OMP_NUM_THREADS": "1"}, None, None),
-    "e": ("defaults, env num_threads=2 (old)", {}, None, 2),
-    "f": ("NUMBA_NUM_THREADS=1", {"NUMBA_NUM_THREADS": "1"}, None, None),
+          {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, None, {}),
+    "c": ("torch.set_num_threads(1)", {}, 1, {"torch_threads": None}),
+    "d": ("OMP_NUM_THREADS=1", {"OMP_NUM_THREADS": "1"}, None, {}),
+    "e": ("old defaults: env num_threads=2, torch's own threads", {}, None,
+          {"num_threads": 2, "torch_threads": None}),
+    "f": ("NUMBA_NUM_THREADS=1", {"NUMBA_NUM_THREADS": "1"}, None, {}),
+    "g": ("torch's own threads (torch_threads=None)", {}, None, {"torch_threads": None}),
 }
 EXPLICIT = "bcdf"  # the user-made thread settings the default is compared with
 
@@ -114,7 +121,7 @@ class CpuMeter:
 
 # --------------------------------------------------------------------- PPO child
 def child_ppo(letter: str, timesteps: int, max_seconds: float) -> dict:
-    _, _, torch_threads, env_threads = SETTINGS[letter]
+    _, _, torch_threads, env_kw = SETTINGS[letter]
     t_start = time.perf_counter()
     import torch
     if torch_threads is not None:
@@ -125,8 +132,7 @@ def child_ppo(letter: str, timesteps: int, max_seconds: float) -> dict:
 
     from suspension_env.envs.sb3 import SB3VecEnv
 
-    kw = {} if env_threads is None else {"num_threads": env_threads}
-    venv = SB3VecEnv(ENV_ID, num_envs=NUM_ENVS, **kw)
+    venv = SB3VecEnv(ENV_ID, num_envs=NUM_ENVS, **env_kw)
     model = PPO("MlpPolicy", venv, **PPO_KW, device="cpu", seed=0, verbose=0)
     rollout = PPO_KW["n_steps"] * NUM_ENVS
     t0 = time.perf_counter()
@@ -238,8 +244,9 @@ def ppo_part(args):
         print(f"\ndefault / best explicit setting ({best}: {SETTINGS[best][0]}): "
               f"{ratio:.2f} from the medians, {paired:.2f} as the median of the per-round "
               f"ratios; the default is {verdict} 10 % of the best (target >= 0.90).")
-    if "e" in letters and "a" in letters:
-        print(f"default / forced pool (e): {med['a'] / med['e']:.2f}x")
+    for k in "eg":
+        if k in letters and "a" in letters:
+            print(f"default / ({k}) {SETTINGS[k][0]}: {med['a'] / med[k]:.2f}x")
     print(f"\n(part 1 took {time.perf_counter() - t0:.0f} s)\n", flush=True)
     return res
 
@@ -367,9 +374,9 @@ def vector_part(args):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true",
-                    help="~1 minute: 2 rounds of settings a, b, c, short runs, 3 sizes")
+                    help="~1 minute: 2 rounds of settings a, b, g, short runs, 3 sizes")
     ap.add_argument("--settings", default=None,
-                    help="comma-separated letters (default a,b,c,d,e)")
+                    help="comma-separated letters (default a,b,c,d,e,g)")
     ap.add_argument("--rounds", type=int, default=None, help="PPO rounds (default 4)")
     ap.add_argument("--timesteps", type=int, default=None,
                     help="timed PPO env steps per measurement (default 49152)")
@@ -391,7 +398,7 @@ def main(argv=None):
     ap.add_argument("--child-vector", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     q = args.quick
-    for name, full, quick in (("settings", "a,b,c,d,e", "a,b,c"), ("rounds", 4, 2),
+    for name, full, quick in (("settings", "a,b,c,d,e,g", "a,b,g"), ("rounds", 4, 2),
                               ("timesteps", 49152, 4096), ("max_seconds", 8.0, 1.0),
                               ("sizes", "8,32,64,128,256,512,1024,4096", "8,256,1024"),
                               ("vector_rounds", 5, 3), ("block_seconds", 0.25, 0.1)):

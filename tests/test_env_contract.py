@@ -134,6 +134,9 @@ def test_step_before_reset_and_after_the_end():
         env.step(np.zeros(1))
     env.reset()
     env.step(np.zeros(1))  # a new episode steps again
+    venv = gym.make_vec("QuarterCarMR-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    with pytest.raises(ResetNeeded):
+        venv.step(np.zeros((2, 1)))
 
 
 # ---------------------------------------------------------------- atomic reset

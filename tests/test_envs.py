@@ -124,9 +124,11 @@ def test_mr_envs_never_inject_power(seed, scale):
         rng = np.random.default_rng(seed)
         n = env.action_space.shape[0]
         for _ in range(40):
-            info = env.step(rng.uniform(-scale, scale, n))[4]
+            _, _, term, trunc, info = env.step(rng.uniform(-scale, scale, n))
             for i in range(n):
                 assert info["actuator_force"][i] * info[f"defl{i + 1}_vel"] <= 0.0
+            if term or trunc:  # (class D can reach an MR car's bump stop)
+                env.reset()
 
 
 def test_wk_output_is_the_weighted_acceleration():

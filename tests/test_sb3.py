@@ -77,3 +77,25 @@ def test_adapter_reports_episodes_like_vec_monitor():
     model.learn(total_timesteps=64)
     assert len(model.ep_info_buffer) == 2  # 32 steps per car: one 20-step episode each
     assert all(e["l"] == 20 for e in model.ep_info_buffer)
+
+
+def test_adapter_sets_torch_threads_unless_told_otherwise(monkeypatch):
+    import torch
+
+    from suspension_env.envs.sb3 import SB3VecEnv
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(2)
+        monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+        SB3VecEnv("QuarterCarMR-v0", num_envs=2)
+        assert torch.get_num_threads() == 1  # "auto": small MLPs, one thread
+        torch.set_num_threads(2)
+        SB3VecEnv("QuarterCarMR-v0", num_envs=2, torch_threads=None)
+        assert torch.get_num_threads() == 2  # left alone
+        monkeypatch.setenv("OMP_NUM_THREADS", "2")
+        SB3VecEnv("QuarterCarMR-v0", num_envs=2)
+        assert torch.get_num_threads() == 2  # the user's OMP_NUM_THREADS wins
+        with pytest.raises(ValueError, match="torch_threads"):
+            SB3VecEnv("QuarterCarMR-v0", num_envs=2, torch_threads=0)
+    finally:
+        torch.set_num_threads(before)

@@ -65,6 +65,7 @@ DEFAULT_EPISODE_SECONDS = 10.0  #: when neither ``episode_seconds`` nor ``max_ep
 #: stationary one (lightly damped MR cars: ~6 s; Sharp and motor cars: ~1.5 s)
 RUN_IN_TIME_CONSTANTS = 3.0
 RESET_OPTIONS = ("params", "road", "load")
+RELEASE_EVERY = 1024  #: physics steps between releases of the driven road
 
 
 def episode_steps(control_dt: float, episode_seconds=None, max_episode_steps=None) -> int:
@@ -317,6 +318,7 @@ class CarSimulation:
                        self.constants, self.y, self.held, self.out, self.acc)
         self.clock[:] = (k0, 0, k0)
         self.acc[:] = 0.0
+        self._release_at = 0
         return self.observe(), {"params": dict(self.params), "t": 0.0}
 
     def _equilibrium(self, r0):
@@ -343,10 +345,11 @@ class CarSimulation:
     # ------------------------------------------------------------------ step
     def step(self, action):
         """One control step: ``(observation, reward, terminated, truncated, info)``."""
-        a = np.asarray(action)
-        if a.dtype.kind not in "biuf":  # complex, object (None), strings
-            raise ValueError(f"action must be real numbers, got {action!r}")
-        a = np.ascontiguousarray(a, dtype=float)
+        if type(action) is not np.ndarray or action.dtype.kind != "f":
+            a = np.asarray(action)
+            if a.dtype.kind not in "biuf":  # complex, object (None), strings
+                raise ValueError(f"action must be real numbers, got {action!r}")
+        a = np.ascontiguousarray(action, dtype=float)
         n = self.n_actuators
         if a.shape != (n,):
             raise ValueError(f"action must have shape ({n},), got {a.shape}")
@@ -419,9 +422,12 @@ class CarSimulation:
 
     def release_road(self, k: int):
         """Let the road stream drop what lies behind physics step ``k`` (less what
-        ``render`` draws), unless the whole road is recorded (``record_road``)."""
-        if not self.record_road:
+        ``render`` draws), unless the whole road is recorded (``record_road``).  Done
+        every :data:`RELEASE_EVERY` physics steps (a release costs ~2 us; the road kept
+        grows by at most that many rows in between)."""
+        if k >= self._release_at and not self.record_road:
             self.road.release(k - self.render_rows)
+            self._release_at = k + RELEASE_EVERY
 
     def road_signal(self) -> tuple[np.ndarray, np.ndarray]:
         """``(t, zr)``: the episode's road height under each wheel, ``(n_wheels, N)``, at

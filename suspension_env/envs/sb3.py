@@ -13,10 +13,18 @@ episode's comfort and safety summary is in ``infos[i]["episode_metrics"]``.
 ``get_attr``, ``set_attr`` and ``env_method`` address the cars'
 :class:`~suspension_env.envs.car.CarSimulation` objects (falling back to the vector
 env for attributes a car does not have, such as ``render_mode``).
+
+Threads: ``torch_threads="auto"`` (the default) sets torch's intra-op threads to one,
+unless ``OMP_NUM_THREADS`` says otherwise.  The policies trained on these envs are small
+MLPs on small batches, for which torch's second thread buys nothing and, with any other
+busy process on a 2-core machine, made PPO on 8 cars 3.5x slower (measured with
+``benchmarks/bench_threads.py``).  ``torch_threads=k`` sets ``k`` threads,
+``torch_threads=None`` leaves torch as it is.
 """
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -31,8 +39,19 @@ class SB3VecEnv(_vec_env.VecEnv):
     """``num_envs`` cars of ``env_id`` for Stable-Baselines3; keywords as for the vector
     env (``max_episode_steps``, ``episode_seconds``, ``num_threads``, ...)."""
 
-    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1, **kwargs):
+    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1, *,
+                 torch_threads="auto", **kwargs):
+        if torch_threads == "auto":
+            torch_threads = None if "OMP_NUM_THREADS" in os.environ else 1
+        elif torch_threads is not None and (isinstance(torch_threads, bool) or
+                                            not isinstance(torch_threads, int)
+                                            or torch_threads < 1):
+            raise ValueError(f"torch_threads must be 'auto', None or a positive integer, "
+                             f"got {torch_threads!r}")
         self.venv = SuspensionVectorEnv(env_id, num_envs, **kwargs)
+        if torch_threads is not None:
+            import torch  # (stable-baselines3's own dependency)
+            torch.set_num_threads(torch_threads)
         super().__init__(self.venv.num_envs, self.venv.single_observation_space,
                          self.venv.single_action_space)
         self._actions = None

@@ -29,6 +29,7 @@ import numbers
 
 import numba
 import numpy as np
+from gymnasium.error import ResetNeeded
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -150,6 +151,8 @@ class SuspensionVectorEnv(VectorEnv):
             raise ValueError(f"actions must be real numbers, got dtype {a.dtype}")
         a = np.ascontiguousarray(a, dtype=float)
         c0 = self.cars[0]
+        if c0.road is None:
+            raise ResetNeeded("step() needs a reset() first: the vector env has not been reset")
         n, S, N = c0.n_actuators, c0.substeps, self.num_envs
         if a.shape != (N, n):
             raise ValueError(f"actions must have shape ({N}, {n}), got {a.shape}")
