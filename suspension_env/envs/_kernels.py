@@ -324,13 +324,31 @@ def car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc):
 
 
 @njit_cached()
-def car_run_in(x, W, Wv, k0, S, steps, P, L, K, y, held, out, acc):
-    """``steps`` control steps of one car at zero action from input row ``k0`` (the run-in
-    before an episode on a random road, ``CarSimulation.start``)."""
-    z, nxt, u = _scratch(L)
-    a = np.zeros(L[1])
-    for j in range(steps):
-        _car_step(x, a, W, Wv, k0 + j * S, S, P, L, K, y, held, out, acc, z, nxt, u)
+def car_run_in(x, W, k0, S, steps, P, L):
+    """Advance one car's state ``x`` over ``steps`` control steps of ``S`` physics steps
+    at zero command from input row ``k0`` (the run-in before an episode on a random
+    road, ``CarSimulation.start``).  At zero command from the static equilibrium an MR
+    damper's lag force stays zero and no semi-active rule acts, so the step is the
+    plain ZOH recursion ``x_j+1 = Ad x_j + Br r_j``; no outputs or rewards are computed."""
+    nx, n, nr = L[0], L[1], L[2]
+    mr = L[4] != 0
+    nz = nx + n + (2 * nr if mr else nr)
+    MT = P[:nz * L[8]].reshape((nz, L[8]))
+    z, nxt, _ = _scratch(L)
+    for i in range(n):
+        z[nx + i] = 0.0
+    for j in range(steps * S):
+        r = k0 + j
+        for i in range(nx):
+            z[i] = x[i]
+        for i in range(nr):
+            z[nx + n + i] = W[r, i]
+        if mr:  # (the strut-velocity rows of M read the next row; unused here)
+            for i in range(nr):
+                z[nx + n + nr + i] = W[r + 1, i]
+        _matvec_t(MT, z, nxt)
+        for i in range(nx):
+            x[i] = nxt[i]
 
 
 @njit_cached(inline="always")

@@ -64,6 +64,11 @@ DEFAULT_EPISODE_SECONDS = 10.0  #: when neither ``episode_seconds`` nor ``max_ep
 #: plant + Wk filter: the state's variance then lies within exp(-2 x 3) = 0.25 % of the
 #: stationary one (lightly damped MR cars: ~6 s; Sharp and motor cars: ~1.5 s)
 RUN_IN_TIME_CONSTANTS = 3.0
+#: the run-in's last control steps are simulated at ``physics_dt`` like the episode; the
+#: ones before them take one exact ZOH step per control step on the road sampled at the
+#: control rate (10x cheaper): that settles the slow body modes, and the last 0.5 s at
+#: the physics rate settle the fast ones (wheel hop, tyre) on the full-rate road
+RUN_IN_FINE_STEPS = 50
 RESET_OPTIONS = ("params", "road", "load")
 RELEASE_EVERY = 1024  #: physics steps between releases of the driven road
 
@@ -164,6 +169,7 @@ class CarSimulation:
         #: the actuator force that the effort term and the force observations scale by [N]
         self.force_scale = act_scales["force"]
         self._init_structure(model)
+        self._packed_run_in = np.zeros(self._P_size)  # (the run-in's coarse step)
         # per-episode state: own arrays until bind() hands rows of a batch
         self.bind(np.zeros(self._nx), np.zeros(self._ny_pad), np.zeros(self._P_size),
                   np.zeros(n_out(self.layout)), np.zeros(n_acc(n)), np.zeros(3, np.int64),
@@ -303,19 +309,25 @@ class CarSimulation:
         self.params = {**self.nominal_params, **values}
         self._road_spec = plan.get("road", self._road_spec)
         self._load = plan.get("load", self._load)
-        with _OneBlasThread():
-            self._build(values, plant, act)
         run_in = self.run_in_steps()
-        k0 = run_in * self.substeps  # the episode's first physics step
+        fine = min(run_in, RUN_IN_FINE_STEPS)
+        coarse = run_in - fine
+        with _OneBlasThread():
+            self._build(values, plant, act, run_in_model=coarse > 0)
+        S = self.substeps
+        k0 = run_in * S  # the episode's first physics step
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
                                np.random.Generator(np.random.PCG64(ss_road)), self._load,
                                self._loads_in, k_origin=k0)
         self.held[:] = 0.0
         self._equilibrium(self.road.rows(0, 1)[0][0])
         if run_in:
-            W, V, i0 = self.road.window(0, k0 + 1)
-            car_run_in(self.x, W, V, i0, self.substeps, run_in, self.packed, self.layout,
-                       self.constants, self.y, self.held, self.out, self.acc)
+            W, _, i0 = self.road.window(0, k0 + 1)
+            if coarse:  # one exact ZOH step per control step, on every S-th road row
+                car_run_in(self.x, W[i0:i0 + coarse * S + 1:S], 0, 1, coarse,
+                           self._packed_run_in, self.layout)
+            car_run_in(self.x, W, i0 + coarse * S, S, fine, self.packed, self.layout)
+            self._outputs_now(self.road.rows(k0, k0 + 1)[0][0])
         self.clock[:] = (k0, 0, k0)
         self.acc[:] = 0.0
         self._release_at = 0
@@ -328,7 +340,11 @@ class CarSimulation:
         the loads; the Wk filter at rest), and its outputs ``y = C x + Dr r0``."""
         n = self.n_actuators
         self.x[:] = np.linalg.solve(self._I_nx - self._Ad, self._Bd[:, n:] @ r0)
-        y = self._C @ self.x + self._D[:, n:] @ r0
+        self._outputs_now(r0)
+
+    def _outputs_now(self, r):
+        """``y = C x + Dr r`` at zero command (at rest, or after the run-in)."""
+        y = self._C @ self.x + self._D[:, self.n_actuators:] @ r
         self.y[:y.size] = y
         self.y[y.size:] = 0.0
 
@@ -494,12 +510,14 @@ class CarSimulation:
         return load
 
     # ------------------------------------------------------------------ structure
-    def _build(self, values, plant, act):
+    def _build(self, values, plant, act, run_in_model: bool):
         """The episode's plant: linear model with the Wk filter appended, exact ZOH at
-        ``physics_dt`` and the kernel's packed matrices, written into :attr:`packed`."""
+        ``physics_dt`` and the kernel's packed matrices, written into :attr:`packed`;
+        with ``run_in_model`` also at ``control_dt`` into ``_packed_run_in`` (the
+        coarse part of the run-in, :meth:`start`)."""
         model = build_linear_model(plant, self.actuator, act, name=self.parameter_set.name)
         self.plant, self.actuator_params = plant, act
-        AB = self._discretise(model)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
+        AB = self._discretise(model, self.physics_dt)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
         self._Ad, self._Bd = AB[:, :self._nx], AB[:, self._nx:]
         u_lim = self.actuator.command_limit(act)
         self.command_limit = np.full(self.n_actuators, float(u_lim))
@@ -508,11 +526,17 @@ class CarSimulation:
             kt, ct = mech.kt, mech.ct
         else:
             kt, ct = self._kt_ct
-        # the kernel's data (see _kernels): MT = M.T, with for MR dampers
-        # [x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1], M = [[AB, 0], [Cv AB, Dvr]]
-        # (v the strut velocities; the damper command has no direct term in them)
+        tail = (u_lim, kt, ct, static_tire_loads(plant))
+        self._pack(AB, self.packed, *tail)
+        if run_in_model:
+            self._pack(self._discretise(model, self.control_dt), self._packed_run_in, *tail)
+
+    def _pack(self, AB, P, u_lim, kt, ct, static):
+        """Write the kernel's data for the step ``[Ad, Bd]`` into ``P`` (see _kernels):
+        ``MT = M.T``, with for MR dampers ``[x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1]``,
+        ``M = [[AB, 0], [Cv AB, Dvr]]`` (``v`` the strut velocities; the damper command
+        has no direct term in them)."""
         nx, n, nab = self._nx, self.n_actuators, AB.shape[1]
-        P = self.packed
         P[:] = 0.0  # (zeros: the padding, see _kernels.padded)
         nz, nm = self._MT_shape
         MT = P[:nz * nm].reshape(nz, nm)
@@ -530,20 +554,21 @@ class CarSimulation:
         P[o] = u_lim
         P[o + 1:o + 1 + n] = kt
         P[o + 1 + n:o + 1 + 2 * n] = ct
-        P[o + 1 + 2 * n:] = static_tire_loads(plant)
+        P[o + 1 + 2 * n:] = static
 
-    def _discretise(self, model) -> np.ndarray:
-        """``[Ad, Bd]`` by exact ZOH of the plant with the ISO 2631-1 Wk filter on
-        ``z_acc`` appended (output ``z_acc_wk``, then an exact linear output of the
-        discretised model; the filter's states follow the plant's).  The augmented
-        matrices are written into buffers kept across episodes (the Wk blocks are
-        constant); sets ``_C``, ``_D`` of the augmented model."""
+    def _discretise(self, model, dt: float) -> np.ndarray:
+        """``[Ad, Bd]`` by exact ZOH over ``dt`` (``physics_dt``, or ``control_dt`` for
+        the run-in) of the plant with the ISO 2631-1 Wk filter on ``z_acc`` appended
+        (output ``z_acc_wk``, then an exact linear output of the discretised model; the
+        filter's states follow the plant's).  The augmented matrices are written into
+        buffers kept across episodes (the Wk blocks are constant); sets ``_C``, ``_D``
+        of the augmented model."""
         n, m = model.A.shape[0], self._wk_order
         nx = n + m
-        dt = self.physics_dt
         i = self._i_zacc
         cz, dz = model.C[i], model.D[i]
-        blk, C, D, bw_dt, dw = self._bufs
+        blk, bw_dt = self._blocks[dt]
+        C, D, dw = self._C, self._D, self._dw
         np.multiply(model.A, dt, out=blk[:n, :n])
         np.multiply.outer(bw_dt, cz, out=blk[n:nx, :n])
         np.multiply(model.B, dt, out=blk[:n, nx:])
@@ -553,7 +578,6 @@ class CarSimulation:
         np.multiply(cz, dw, out=C[ny, :n])
         D[:ny] = model.D
         np.multiply(dz, dw, out=D[ny])
-        self._C, self._D = C, D
         return expm(blk)[:nx]
 
     def _init_structure(self, model):
@@ -574,12 +598,17 @@ class CarSimulation:
         self._I_nx = np.eye(nx)
         nr = nu - n
         self._ny = ny = len(self.signal_names)
-        dt = self.physics_dt
-        blk = np.zeros((nx + nu, nx + nu))
-        blk[nx_p:nx, nx_p:nx] = Aw * dt
-        C = np.zeros((ny, nx))
-        C[-1, nx_p:] = Cw[0]
-        self._bufs = (blk, C, np.empty((ny, nu)), Bw[:, 0] * dt, Dw[0, 0])
+        # the buffers of _discretise: Van Loan's block (with the Wk filter's constant
+        # part) per time step, and the augmented model's C, D
+        self._blocks = {}
+        for dt in (self.physics_dt, self.control_dt):
+            blk = np.zeros((nx + nu, nx + nu))
+            blk[nx_p:nx, nx_p:nx] = Aw * dt
+            self._blocks[dt] = (blk, Bw[:, 0] * dt)
+        self._C = np.zeros((ny, nx))
+        self._C[-1, nx_p:] = Cw[0]
+        self._D = np.empty((ny, nu))
+        self._dw = Dw[0, 0]
         # observation sources: outputs (index >= 0) or states (-(j + 1)), see _kernels
         src = [idx[s] if kind == "y" else -(j + 1) for s, (kind, j) in
                zip(self._obs_signals, self._obs_sources)]
