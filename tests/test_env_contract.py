@@ -307,7 +307,7 @@ def test_tiny_speeds():
 # ---------------------------------------------------------------- episode summaries
 @pytest.mark.parametrize("env_id", ["FullCarMR-v0", "QuarterCarMotor-v0"])
 def test_episode_metrics_as_the_physics_layer_defines_them(env_id):
-    env = gym.make(env_id, road="iso:E", episode_seconds=4.0)
+    env = gym.make(env_id, road="iso:D", episode_seconds=4.0)
     uw = env.unwrapped
     env.reset(seed=2)
     rng = np.random.default_rng(0)
@@ -337,7 +337,7 @@ def test_episode_metrics_as_the_physics_layer_defines_them(env_id):
     # the per-wheel dynamic tyre load ratios add up to the tire reward term
     assert np.sum(np.square(m["dynamic_tire_load_ratio"])) * len(rows) == pytest.approx(
         sum(r["reward_terms"]["tire"] for r in rows), rel=1e-9)
-    assert m["steps"] == len(rows) and "episode_metrics" not in rows[0]
+    assert m["steps"] == len(rows) >= 50 and "episode_metrics" not in rows[0]
 
 
 def test_dynamic_tyre_load_ratio_per_wheel_from_the_tyre_force():

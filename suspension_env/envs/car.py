@@ -61,9 +61,10 @@ OBS_BOUND = 1000.0
 MIN_SPEED = 0.1
 DEFAULT_EPISODE_SECONDS = 10.0  #: when neither ``episode_seconds`` nor ``max_episode_steps``
 #: default run-in on a random road, in time constants of the slowest mode of the nominal
-#: plant + Wk filter: the state's variance then lies within exp(-2 x 3) = 0.25 % of the
-#: stationary one (lightly damped MR cars: ~6 s; Sharp and motor cars: ~1.5 s)
-RUN_IN_TIME_CONSTANTS = 3.0
+#: plant + Wk filter: a mode's variance, starting from rest, then lies within
+#: exp(-2 x 2) = 1.8 % of its stationary value, well inside the statistical noise of any
+#: estimate from a few seconds (lightly damped MR cars: ~4 s; Sharp and motor cars: ~1 s)
+RUN_IN_TIME_CONSTANTS = 2.0
 #: the run-in's last control steps are simulated at ``physics_dt`` like the episode; the
 #: ones before them take one exact ZOH step per control step on the road sampled at the
 #: control rate (10x cheaper): that settles the slow body modes, and the last 0.5 s at
