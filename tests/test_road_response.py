@@ -42,7 +42,7 @@ from scipy.linalg import expm, solve_continuous_lyapunov, solve_discrete_lyapuno
 from suspension_env.physics import get_parameter_set, simulate
 from suspension_env.physics.discretize import zoh
 from suspension_env.physics.iso2631 import weighting_statespace
-from suspension_env.physics.metrics import rms, road_response_rms
+from suspension_env.physics.metrics import _weighted_outputs, rms, road_response_rms
 from suspension_env.physics.road import (
     N0,
     RoadInput,
@@ -61,20 +61,7 @@ def _paths(model, outputs, plant, weighting):
     sub = model.select(inputs=[f"zr{i + 1}" for i in range(nw)], outputs=list(outputs))
     A, B, C, D = sub.A, sub.B, sub.C, sub.D
     if weighting is not None:  # the weighting filter in series with every output
-        Aw, Bw, Cw, Dw = weighting_statespace(weighting)
-        nx, ny, m = A.shape[0], C.shape[0], Aw.shape[0]
-        A2 = np.zeros((nx + ny * m, nx + ny * m))
-        A2[:nx, :nx] = A
-        B2 = np.vstack([B, np.zeros((ny * m, nw))])
-        C2 = np.zeros((ny, nx + ny * m))
-        for k in range(ny):
-            s = slice(nx + k * m, nx + (k + 1) * m)
-            A2[s, s] = Aw
-            A2[s, :nx] = Bw @ C[k:k + 1]
-            B2[s] = Bw @ D[k:k + 1]
-            C2[k, s] = Cw[0]
-            C2[k, :nx] = Dw[0, 0] * C[k]
-        A, B, C, D = A2, B2, C2, Dw[0, 0] * D
+        A, B, C, D = _weighted_outputs(A, B, C, D, weighting_statespace(weighting))
     return A, B, C, D
 
 

@@ -201,19 +201,15 @@ class RoadStream:
         self._k_end = k1
 
     def rows(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
-        """Input rows ``[zr_1..zr_n, loads]`` and road velocities for steps ``k0..k1-1``."""
-        if k1 > self._k_end:
-            self._generate(k1)
-        off = self.offset
-        if k0 < off:
-            raise ValueError(f"road rows before physics step {off} were released "
-                             f"(asked for {k0}..{k1 - 1})")
-        return self._R.data[k0 - off:k1 - off], self._vel.data[k0 - off:k1 - off]
+        """Input rows ``[zr_1..zr_n, loads]`` and road velocities for steps ``k0..k1-1``
+        (views of the buffers)."""
+        R, V, i0 = self.window(k0, k1)
+        return R[i0:i0 + k1 - k0], V[i0:i0 + k1 - k0]
 
     def window(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray, int]:
         """``(R, V, i0)``: the input-row and road-velocity buffers with rows up to step
-        ``k1 - 1`` generated, and the index of step ``k0``'s row in them (for the compiled
-        step, which reads rows ``i0 ..`` in place; :meth:`rows` gives copies-free slices)."""
+        ``k1 - 1`` generated, and the index of step ``k0``'s row in them (the compiled
+        step reads rows ``i0 ..`` in place)."""
         if k1 > self._k_end:
             self._generate(k1)
         off = self.offset
