@@ -408,3 +408,39 @@ def test_spectral_prediction_uses_the_envs_road_model():
         assert abs(measured[j] / iso[name] - 1.0) > 0.04
     with pytest.raises(ValueError, match="ISO road"):
         gym.make("FullCarMR-v0", road="bump").unwrapped.road_response_rms(names)
+
+
+def test_vector_env_thread_choice():
+    """Small batches step on the calling thread (numba's pool stays asleep), large ones
+    on the pool; ``num_threads`` overrides and is validated."""
+    import numba
+
+    from suspension_env.envs.vector import PARALLEL_MIN_CARS, SuspensionVectorEnv
+    assert SuspensionVectorEnv("QuarterCarSharp-v0", 8).num_threads == 1
+    big = SuspensionVectorEnv("QuarterCarSharp-v0", PARALLEL_MIN_CARS)
+    assert big.num_threads == numba.get_num_threads()
+    one = SuspensionVectorEnv("QuarterCarSharp-v0", 4, num_threads=1)
+    pool = SuspensionVectorEnv("QuarterCarSharp-v0", 4, num_threads=numba.get_num_threads())
+    for v in (one, pool):  # the same trajectories either way
+        v.reset(seed=0)
+    for _ in range(5):
+        a = np.full((4, 1), 0.3)
+        assert np.array_equal(one.step(a)[0], pool.step(a)[0])
+    for bad in (0, True, 10**6, 1.5):
+        with pytest.raises(ValueError, match="num_threads"):
+            SuspensionVectorEnv("QuarterCarSharp-v0", 2, num_threads=bad)
+
+
+def test_reward_gap_benchmark_runs_on_the_public_interface(capsys):
+    """``benchmarks/reward_gap.py`` (the public interface only): a full-state LQR beats
+    the passive car on the Sharp quarter car."""
+    import importlib.util
+    import pathlib
+    path = pathlib.Path(suspension_env.__file__).parent.parent / "benchmarks/reward_gap.py"
+    spec = importlib.util.spec_from_file_location("reward_gap", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.main(["--seeds", "1", "--ids", "QuarterCarSharp-v0"])
+    rows = [r.split("|") for r in capsys.readouterr().out.splitlines()[2:]]
+    ret = {r[2].strip().split()[0]: float(r[3].replace(",", "")) for r in rows}
+    assert ret["lqr"] > 0.7 * ret["passive"]  # (returns are negative: >= 30 % less cost)
