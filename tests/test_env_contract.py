@@ -444,3 +444,18 @@ def test_reward_gap_benchmark_runs_on_the_public_interface(capsys):
     rows = [r.split("|") for r in capsys.readouterr().out.splitlines()[2:]]
     ret = {r[2].strip().split()[0]: float(r[3].replace(",", "")) for r in rows}
     assert ret["lqr"] > 0.7 * ret["passive"]  # (returns are negative: >= 30 % less cost)
+
+
+def test_run_in_settles_the_car_under_the_loads_of_t0():
+    """A load present at t = 0 on a random road: the run-in drives under it, so the
+    episode starts with the body already pitched by it (its static compliance), not
+    with a load step."""
+    from suspension_env.physics.loads import braking
+    load = braking(1600.0, 6.0, 0.5, t0=0.0, rise=0.0)
+    env = gym.make("HalfCarSharp-v0", road="iso:A", randomize=False, load=load)
+    env.reset(seed=0)
+    uw = env.unwrapped
+    model = uw.parameter_set.linear_model()
+    pitch_static = model.select(["T_pitch"], ["pitch"]).dcgain()[0, 0] * (-1600.0 * 6.0 * 0.5)
+    pitch0 = uw.state[uw.state_names.index("pitch")]
+    assert pitch0 == pytest.approx(pitch_static, rel=0.05)  # (class A: a little road)

@@ -391,7 +391,7 @@ class CarSimulation:
             np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)  # (noise may reach past it)
         else:
             obs = out[OUT_TERMS + self._n_terms:].astype(np.float32)
-            if code == 3:
+            if why == "observation_out_of_range":
                 np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         truncated = why is None and int(self.clock[1]) >= self.episode_steps
         info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))

@@ -140,7 +140,7 @@ class RoadStream:
                  k_origin: int = 0):
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
         #: physics step at which the episode's clock (and the loads' time) starts: the
-        #: run-in on a random road drives the steps before it
+        #: run-in on a random road drives the steps before it, under the loads of t = 0
         self.k_origin = int(k_origin)
         self.rng = rng
         self.load, self.load_channels = load, tuple(load_channels)
@@ -195,8 +195,10 @@ class RoadStream:
             R[:, :self.nw] = self._input.heights(x).T
             V[:] = self._input.velocities(x, self.speed).T
         if self.load_channels:
-            R[:, self.nw:] = (self.load.evaluate((np.arange(k0, k1) - self.k_origin) * self.dt,
-                                                 self.load_channels).T
+            # (during a run-in the loads hold their value at the episode's start, so
+            # the car arrives at t = 0 settled under them, as a start at rest would be)
+            t = np.maximum(np.arange(k0, k1) - self.k_origin, 0) * self.dt
+            R[:, self.nw:] = (self.load.evaluate(t, self.load_channels).T
                               if self.load is not None else 0.0)
         self._k_end = k1
 
