@@ -1,0 +1,87 @@
+"""The seed papers' controllers and the classical references as fixed policies.
+
+``baselines.make(name, env, **options)`` returns a policy with Stable-Baselines3's
+``predict(observation, state=None, episode_start=None, deterministic=True)`` and
+``reset()`` (``baselines.base.Policy``), designed on the env's nominal
+``linear_model()`` and reading only the env's observation, by name.
+``baselines.available(env_id)`` lists the names that apply to an env and
+``baselines.signals(name, env_id)`` the signals a baseline reads (pass them as the env's
+``observation=``; an empty list means it reads nothing).  Details: docs/baselines.md.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from suspension_env.envs import ENV_SPECS
+
+from .base import LinearPolicy, Policy
+from .lqr import LQG, LQR
+from .semi_active import ADD, SHADD, Groundhook, Hybrid, Passive, Skyhook
+
+#: name -> (policy class, which envs it applies to, the observation it is made with)
+_REGISTRY = {
+    "passive": (Passive, lambda spec: True, None),
+    "skyhook": (Skyhook, lambda spec: spec.pset.actuator.kind == "mr", None),
+    "groundhook": (Groundhook, lambda spec: spec.pset.actuator.kind == "mr", None),
+    "hybrid": (Hybrid, lambda spec: spec.pset.actuator.kind == "mr", None),
+    "add": (ADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
+    "sh_add": (SHADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
+    "lqr": (LQR, lambda spec: True, "full_state"),
+    "lqg": (LQG, lambda spec: True, None),
+}
+NAMES = tuple(_REGISTRY)
+
+
+def available(env_id: str) -> list[str]:
+    """The baselines that apply to ``env_id``."""
+    spec = _spec(env_id)
+    return [name for name, (_, applies, _) in _REGISTRY.items() if applies(spec)]
+
+
+def signals(name: str, env_id: str) -> list[str]:
+    """The signals baseline ``name`` reads on ``env_id`` (pass as ``observation=``)."""
+    return list(make(name, _env_for(name, env_id)).signals)
+
+
+def observation(name: str, env_id: str):
+    """The ``observation=`` to make ``env_id`` with for baseline ``name``."""
+    return _observation(name, env_id)
+
+
+def make(name: str, env, **options) -> Policy:
+    """Baseline ``name`` designed for ``env`` (a gymnasium env of this package, wrapped or
+    not); ``options`` are the baseline's documented keywords."""
+    if name not in _REGISTRY:
+        raise ValueError(f"unknown baseline {name!r}; available: {list(NAMES)}")
+    cls, applies, _ = _REGISTRY[name]
+    env_id = env.unwrapped.env_id
+    if not applies(_spec(env_id)):
+        raise ValueError(f"baseline {name!r} does not apply to {env_id} (available there: "
+                         f"{available(env_id)})")
+    return cls(env, **options)
+
+
+def _spec(env_id):
+    if env_id not in ENV_SPECS:
+        raise ValueError(f"unknown env id {env_id!r}; registered: {sorted(ENV_SPECS)}")
+    return ENV_SPECS[env_id]
+
+
+def _observation(name, env_id):
+    if name not in _REGISTRY:
+        raise ValueError(f"unknown baseline {name!r}; available: {list(NAMES)}")
+    obs = _REGISTRY[name][2]
+    if obs == "with_corner_acc":
+        env = gym.make(env_id)
+        n = env.unwrapped.n_actuators
+        return list(env.unwrapped.observation_names) + [f"zs{i + 1}_acc" for i in range(n)]
+    return "sensors" if obs is None else obs
+
+
+def _env_for(name, env_id):
+    return gym.make(env_id, observation=_observation(name, env_id))
+
+
+__all__ = ["NAMES", "LinearPolicy", "Policy", "available", "make", "observation",
+           "signals"]

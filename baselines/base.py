@@ -1,0 +1,130 @@
+"""One policy protocol for every baseline, and the runtime of linear controllers.
+
+Every baseline is a :class:`Policy`: Stable-Baselines3's ``predict(observation, state,
+episode_start, deterministic) -> (action, state)`` and ``reset()``, so that
+``stable_baselines3.common.evaluation.evaluate_policy`` scores baselines and agents
+alike.  A policy reads only its observation, by the env's ``observation_names``, and
+commands through the env's own mapping (``command_to_action``): a command beyond the
+actuator's limit becomes ``|a| > 1``, which the env clips and counts; through an MR
+damper the env enforces the semi-active constraint on the force the baseline asks for.
+
+Linear controllers are designed in continuous time on the nominal plant
+(``env.unwrapped.linear_model()``) and run discretised at the env's ``control_dt`` by
+the bilinear (Tustin) transform, the usual choice for a controller whose input is
+sampled (it maps the stable left half plane onto the unit disc and keeps the frequency
+response close below the Nyquist frequency); ``linear_controller()`` returns the
+continuous ``control.StateSpace`` with the env's signal names as inputs and ``u1..un``
+as outputs, so ``control.interconnect`` closes the loop by name.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+DISCRETISATION = "bilinear"  #: how linear controllers are discretised (``StateSpace.sample``)
+
+
+class Policy:
+    """A baseline controller on one env configuration.
+
+    ``signals``: the names (from the env's ``observation_names``) the policy reads; a
+    missing one raises ``ValueError`` naming it and the ``observation=`` to pass.
+    Subclasses implement :meth:`command` (physical signals -> physical commands, rows).
+    """
+
+    name = "policy"
+    description = ""
+    privileged = False  #: reads signals a production car does not measure
+
+    def __init__(self, env, signals):
+        uw = env.unwrapped
+        self.env_id = uw.env_id
+        self.n_actuators = uw.n_actuators
+        self.signals = tuple(signals)
+        names = list(uw.observation_names)
+        missing = [s for s in self.signals if s not in names]
+        if missing:
+            raise ValueError(f"baseline {self.name!r} reads {missing}, which the env's "
+                             f"observation lacks; make the env with observation="
+                             f"{list(self.signals)!r} (or a list containing them)")
+        self._idx = np.array([names.index(s) for s in self.signals], dtype=int)
+        self._scale = np.asarray(uw.observation_scale, dtype=float)[self._idx]
+        self._command_to_action = uw.command_to_action
+
+    # ---------------------------------------------------------------- SB3 protocol
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        """Action(s) for one observation ``(m,)`` or a batch ``(N, m)``; ``state`` and
+        ``episode_start`` as in Stable-Baselines3 (a static policy returns ``None``)."""
+        obs = np.asarray(observation, dtype=float)
+        single = obs.ndim == 1
+        rows = obs[None] if single else obs
+        sig = rows[:, self._idx] * self._scale  # physical units
+        state = self._start_rows(state, episode_start, rows.shape[0])
+        u, state = self.command(sig, state)
+        a = self._command_to_action(u).astype(np.float32)
+        return (a[0] if single else a), state
+
+    def reset(self):
+        """Forget any internal state (a new episode for every row)."""
+
+    def command(self, signals: np.ndarray, state):
+        """Physical commands ``(N, n)`` for physical signals ``(N, len(signals))``."""
+        raise NotImplementedError
+
+    def _start_rows(self, state, episode_start, n_rows):
+        return state
+
+    def __repr__(self):
+        return f"{type(self).__name__}({self.name!r} on {self.env_id})"
+
+
+class LinearPolicy(Policy):
+    """A continuous linear controller ``u = K(s) y`` run discretised at ``control_dt``
+    (:data:`DISCRETISATION`), one controller state per batch row.
+
+    ``controller``: ``control.StateSpace`` with inputs named like the signals read and
+    outputs ``u1..un`` in the units of ``linear_model()``'s inputs.  A state-less
+    controller (a gain) needs no discretisation.  ``state=None`` keeps the rows' states
+    inside the policy (``reset()`` zeroes them); pass ``state`` to manage them yourself.
+    """
+
+    def __init__(self, env, controller, dt: float | None = None):
+        super().__init__(env, controller.input_labels)
+        self._sys = controller
+        dt = env.unwrapped.control_dt if dt is None else dt
+        if controller.nstates:
+            d = controller.sample(dt, method=DISCRETISATION)
+            self._A, self._B, self._C, self._D = (np.asarray(m, dtype=float)
+                                                  for m in (d.A, d.B, d.C, d.D))
+        else:
+            self._A = np.zeros((0, 0))
+            self._B = np.zeros((0, len(self.signals)))
+            self._C = np.zeros((self.n_actuators, 0))
+            self._D = np.asarray(controller.D, dtype=float)
+        self._state = None
+
+    def linear_controller(self):
+        """The continuous ``control.StateSpace`` (inputs: signal names, outputs u1..un)."""
+        return self._sys
+
+    def reset(self):
+        self._state = None
+
+    def _start_rows(self, state, episode_start, n_rows):
+        nc = self._A.shape[0]
+        own = state is None
+        if own:
+            state = self._state
+        if state is None or np.shape(state) != (n_rows, nc):
+            state = np.zeros((n_rows, nc))
+        else:
+            state = np.array(state, dtype=float)
+        if episode_start is not None:
+            state[np.asarray(episode_start, dtype=bool).reshape(-1)] = 0.0
+        return state
+
+    def command(self, signals, state):
+        u = signals @ self._D.T + state @ self._C.T
+        new = state @ self._A.T + signals @ self._B.T
+        self._state = new
+        return u, (new if new.shape[1] else None)
