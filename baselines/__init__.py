@@ -27,7 +27,7 @@ _REGISTRY = {
     "hybrid": (Hybrid, lambda spec: spec.pset.actuator.kind == "mr", None),
     "add": (ADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
     "sh_add": (SHADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
-    "lqr": (LQR, lambda spec: True, "full_state"),
+    "lqr": (LQR, lambda spec: True, "full_state_and_tyres"),
     "lqg": (LQG, lambda spec: True, None),
 }
 NAMES = tuple(_REGISTRY)
@@ -72,10 +72,12 @@ def _observation(name, env_id):
     if name not in _REGISTRY:
         raise ValueError(f"unknown baseline {name!r}; available: {list(NAMES)}")
     obs = _REGISTRY[name][2]
-    if obs == "with_corner_acc":
-        env = gym.make(env_id)
-        n = env.unwrapped.n_actuators
-        return list(env.unwrapped.observation_names) + [f"zs{i + 1}_acc" for i in range(n)]
+    if obs in ("with_corner_acc", "full_state_and_tyres"):
+        uw = gym.make(env_id).unwrapped
+        n = uw.n_actuators
+        if obs == "with_corner_acc":
+            return list(uw.observation_names) + [f"zs{i + 1}_acc" for i in range(n)]
+        return list(uw.state_names) + [f"tire{i + 1}" for i in range(n)]
     return "sensors" if obs is None else obs
 
 

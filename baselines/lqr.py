@@ -13,9 +13,9 @@ on the nominal ``linear_model()``.  On the MR envs the LQR force is the desired 
 force and the env makes it semi-active (clipped optimal control).
 
 ``effort_scale`` defaults by actuator: 1e4 on the MR and motor cars (an aggressive gain
-is clipped or lags behind the actuator and does worse than passive there), 1 on the
-Sharp cars: the best of 1, 100 and 1e4 under the default reward in
-``benchmarks/reward_gap.py``.
+is clipped or lags behind the actuator and does worse than passive there), 100 on the
+Sharp cars (less saturates the extension most of the time): the best of 1, 100 and 1e4
+under the default reward in ``benchmarks/reward_gap.py``, for LQR and LQG alike.
 """
 
 from __future__ import annotations
@@ -30,15 +30,37 @@ from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
 
 from .base import LinearPolicy
 
-EFFORT_SCALE = {"mr": 1e4, "motor": 1e4, "sharp": 1.0}
+EFFORT_SCALE = {"mr": 1e4, "motor": 1e4, "sharp": 100.0}
+
+
+def road_model(env, road_class: str = "C"):
+    """``(a, q)``: the env's road under each wheel as the shaping filter
+    ``zr' = -a zr + w`` (``a = 2 pi n00 V``, white ``w`` of intensity ``q``, so that the
+    stationary variance is ``shaping_filter_variance`` of the class); the wheels taken as
+    independent (the designs do not know the wheelbase delay or the coherence)."""
+    a = 2 * np.pi * SHAPING_FILTER_N00 * max(env.unwrapped.speed, 1.0)
+    return a, 2 * a * shaping_filter_variance(iso8608_gd0(road_class), SHAPING_FILTER_N00)
+
+
+def augmented_plant(env):
+    """``linear_model()`` with the road heights as states: ``(A, Bu, C, Du, names)`` of
+    ``[x; zr]`` (``x' = A x + Bu u + Br zr``, ``zr' = -a zr``), outputs as the model's."""
+    uw = env.unwrapped
+    sys_ = uw.linear_model()
+    n, nx = uw.n_actuators, sys_.nstates
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys_.A, sys_.B, sys_.C, sys_.D))
+    a, _ = road_model(env)
+    Aa = np.block([[A, B[:, n:2 * n]], [np.zeros((n, nx)), -a * np.eye(n)]])
+    Ba = np.vstack([B[:, :n], np.zeros((n, n))])
+    Ca = np.hstack([C, D[:, n:2 * n]])
+    return Aa, Ba, Ca, D[:, :n], list(sys_.output_labels)
 
 
 def reward_cost(env, travel_weight: float = 1.0, effort_scale: float | None = None):
-    """``(Cy, Dy, W, R)``: cost outputs ``Cy x + Dy u`` (rows of ``linear_model()``'s
-    outputs, scaled), their weights ``W`` and the command weight ``R``."""
+    """``(Cy, Dy, W, R)``: cost outputs ``Cy [x; zr] + Dy u`` (rows of the outputs of
+    :func:`augmented_plant`, scaled), their weights ``W`` and the command weight ``R``."""
     uw = env.unwrapped
-    sys_ = uw.linear_model()
-    names = list(sys_.output_labels)
+    _, _, C, D, names = augmented_plant(env)
     n = uw.n_actuators
     w = uw.reward_weights
     plant = uw.parameter_set.plant  # the nominal plant the design uses
@@ -59,8 +81,8 @@ def reward_cost(env, travel_weight: float = 1.0, effort_scale: float | None = No
         weights.append(travel_weight)
         rows.append((names.index(f"Fa{i + 1}"), 1.0 / uw.force_scale))
         weights.append(effort)
-    Cy = np.array([sys_.C[j] * s for j, s in rows])
-    Dy = np.array([sys_.D[j, :n] * s for j, s in rows])
+    Cy = np.array([C[j] * s for j, s in rows])
+    Dy = np.array([D[j] * s for j, s in rows])
     # (the command itself costs too: for MR and motor actuators it reaches the force only
     # through the actuator's lag)
     R = effort * np.diag(1.0 / uw.command_limit**2)
@@ -68,29 +90,37 @@ def reward_cost(env, travel_weight: float = 1.0, effort_scale: float | None = No
 
 
 def lqr_gain(env, travel_weight: float = 1.0, effort_scale: float | None = None):
-    """State feedback ``u = -K x`` on ``linear_model()``'s states (:func:`reward_cost`)."""
-    uw = env.unwrapped
-    sys_ = uw.linear_model()
-    n = uw.n_actuators
+    """State feedback ``u = -K [x; zr]`` on the road-augmented model
+    (:func:`augmented_plant`, cost :func:`reward_cost`).  The road is a disturbance the
+    regulator cannot move: designed without it, the LQR drives the body and wheel
+    positions to zero against a road that is centimetres off zero and saturates its
+    actuator at every step; with it, the gain on ``zr`` lets the car ride the road."""
+    A, B, _, _, _ = augmented_plant(env)
     Cy, Dy, W, Rc = reward_cost(env, travel_weight, effort_scale)
     Q = Cy.T @ W @ Cy
     R = Dy.T @ W @ Dy + Rc
     N = Cy.T @ W @ Dy
-    K, _, _ = ct.lqr(sys_.A, sys_.B[:, :n], Q, R, N, method="scipy")
+    K, _, _ = ct.lqr(A, B, Q, R, N, method="scipy")
     return np.asarray(K)
 
 
 class LQR(LinearPolicy):
     name = "lqr"
     description = ("full-state LQR on the reward's terms (privileged: reads every state of "
-                   "the linear model, observation='full_state')")
+                   "the linear model and the tyre deflections, from which the road height "
+                   "under each wheel follows, zr_i = zu_i - tire_i)")
     privileged = True
 
     def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None):
         uw = env.unwrapped
         K = lqr_gain(env, travel_weight, effort_scale)
-        n = uw.n_actuators
-        gain = ct.ss([], [], [], -K, inputs=list(uw.state_names),
+        n, states = uw.n_actuators, list(uw.state_names)
+        nx = len(states)
+        # u = -Kx x - Kr zr with zr_i = zu_i - tire_i, on the signals [x, tire_1..n]
+        G = np.hstack([-K[:, :nx], K[:, nx:]])
+        for i in range(n):
+            G[:, states.index(f"zu{i + 1}")] -= K[:, nx + i]
+        gain = ct.ss([], [], [], G, inputs=states + [f"tire{i + 1}" for i in range(n)],
                      outputs=[f"u{i + 1}" for i in range(n)], name="lqr")
         super().__init__(env, gain)
         self.K = K
@@ -116,31 +146,22 @@ class LQG(LinearPolicy):
     def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None,
                  road_class: str = "C", noise_floor: float = 0.01):
         uw = env.unwrapped
-        sys_ = uw.linear_model()
         n = uw.n_actuators
         K = lqr_gain(env, travel_weight, effort_scale)
-        names = [s for s in uw.observation_names if s in sys_.output_labels]
-        iy = [list(sys_.output_labels).index(s) for s in names]
-        nx = sys_.nstates
-        A, B, C, D = (np.asarray(m, dtype=float) for m in (sys_.A, sys_.B, sys_.C, sys_.D))
-        Bu, Br = B[:, :n], B[:, n:2 * n]
-        # estimator state [x; zr]: x' = A x + Bu u + Br zr, zr' = -a zr + noise
-        a = 2 * np.pi * SHAPING_FILTER_N00 * max(uw.speed, 1.0)
-        Aa = np.block([[A, Br], [np.zeros((n, nx)), -a * np.eye(n)]])
-        Ba = np.vstack([Bu, np.zeros((n, n))])
-        Ca = np.hstack([C[iy], D[iy][:, n:2 * n]])
-        Da = D[iy][:, :n]
-        G = np.vstack([np.zeros((nx, n)), np.eye(n)])
-        q = 2 * a * shaping_filter_variance(iso8608_gd0(road_class), SHAPING_FILTER_N00)
+        Aa, Ba, C, D, outputs = augmented_plant(env)
+        names = [s for s in uw.observation_names if s in outputs]
+        iy = [outputs.index(s) for s in names]
+        Ca, Da = C[iy], D[iy]
+        G = np.vstack([np.zeros((Aa.shape[0] - n, n)), np.eye(n)])
+        _, q = road_model(env, road_class)
         scale = np.array([uw.observation_scale[list(uw.observation_names).index(s)]
                           for s in names])
         sigma = np.maximum(uw.sensor_noise, noise_floor) * scale
         L, _, _ = ct.lqe(Aa, G, Ca, q * np.eye(n), np.diag(sigma**2 * uw.control_dt))
         L = np.asarray(L)
-        Ka = np.hstack([K, np.zeros((n, n))])
-        # xhat' = Aa xhat + Ba u + L (y - Ca xhat - Da u), u = -Ka xhat
-        Ac = Aa - L @ Ca - (Ba - L @ Da) @ Ka
-        ctrl = ct.ss(Ac, L, -Ka, np.zeros((n, len(names))), inputs=names,
+        # xhat' = Aa xhat + Ba u + L (y - Ca xhat - Da u), u = -K xhat
+        Ac = Aa - L @ Ca - (Ba - L @ Da) @ K
+        ctrl = ct.ss(Ac, L, -K, np.zeros((n, len(names))), inputs=names,
                      outputs=[f"u{i + 1}" for i in range(n)], name="lqg")
         super().__init__(env, ctrl)
         self.K, self.L = K, L

@@ -1,0 +1,192 @@
+"""The baselines: one SB3-style interface, every baseline on every env it applies to,
+batch = row by row, the discretised controller against the continuous closed loop, and
+the reference controllers beating the passive car."""
+
+import control as ct
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import baselines
+import suspension_env  # noqa: F401  (registers the ids)
+from suspension_env.envs import ENV_SPECS
+from suspension_env.physics import simulate
+
+IDS = sorted(ENV_SPECS)
+
+
+def _env(name, env_id, **kw):
+    return gym.make(env_id, observation=baselines.observation(name, env_id), **kw)
+
+
+def test_registry_and_clear_errors():
+    assert baselines.available("HalfCarSharp-v0") == ["passive", "lqr", "lqg"]
+    assert set(baselines.available("HalfCarMR-v0")) >= {"skyhook", "groundhook", "hybrid",
+                                                         "add", "sh_add", "lqr", "lqg"}
+    assert baselines.signals("passive", "HalfCarMR-v0") == []
+    assert baselines.signals("skyhook", "QuarterCarMR-v0") == ["zs1_vel", "defl1_vel"]
+    assert baselines.signals("lqr", "QuarterCarSharp-v0") == list(
+        gym.make("QuarterCarSharp-v0").unwrapped.state_names) + ["tire1"]
+    with pytest.raises(ValueError, match="unknown baseline"):
+        baselines.make("fuzzy", gym.make("HalfCarMR-v0"))
+    with pytest.raises(ValueError, match="does not apply"):
+        baselines.make("skyhook", gym.make("HalfCarSharp-v0"))
+    with pytest.raises(ValueError, match=r"reads \['zs1_vel', 'zs1_acc'\].*observation="):
+        baselines.make("add", gym.make("QuarterCarMR-v0", observation=["defl1_vel"]))
+    with pytest.raises(ValueError, match="full_state|observation="):
+        baselines.make("lqr", gym.make("QuarterCarSharp-v0"))
+    with pytest.raises(ValueError, match="law"):
+        baselines.make("skyhook", gym.make("HalfCarMR-v0"), law="sometimes")
+    assert baselines.make("lqr", _env("lqr", "HalfCarMR-v0")).privileged
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_every_baseline_runs_on_corners_and_draws(env_id):
+    """Class C at 20 m/s, 2 s: the first and last corner plant and a random draw, no
+    termination, finite actions inside the action space's clipping range."""
+    env0 = gym.make(env_id)
+    corners = env0.unwrapped.corner_params()
+    for name in baselines.available(env_id):
+        env = _env(name, env_id, episode_seconds=2.0)
+        policy = baselines.make(name, env)
+        for k, pinned in enumerate([corners[0], corners[-1], None]):
+            opts = None if pinned is None else {"params": pinned}
+            obs, _ = env.reset(seed=k, options=opts)
+            policy.reset()
+            done = False
+            while not done:
+                action, _ = policy.predict(obs)
+                assert action.shape == env.action_space.shape and np.all(np.isfinite(action))
+                obs, _, term, trunc, info = env.step(action)
+                assert not term, (name, pinned, info.get("termination"))
+                done = trunc
+
+
+@pytest.mark.parametrize("name,env_id", [("skyhook", "HalfCarMR-v0"), ("sh_add", "FullCarMR-v0"),
+                                         ("lqr", "HalfCarSharp-v0"), ("lqg", "QuarterCarMotor-v0"),
+                                         ("lqg", "FullCarMR-v0")])
+def test_batch_predict_equals_row_by_row(name, env_id):
+    """The vector env's batch through one predict equals each row through its own policy
+    (a dynamic controller keeps one state per row; episode_start resets rows)."""
+    kw = {"observation": baselines.observation(name, env_id), "max_episode_steps": 30}
+    venv = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point", **kw)
+    batch = baselines.make(name, gym.make(env_id, **kw))
+    rows = [baselines.make(name, gym.make(env_id, **kw)) for _ in range(3)]
+    obs, _ = venv.reset(seed=4)
+    state, start = None, np.ones(3, dtype=bool)
+    for _ in range(45):  # past an episode end (autoreset rows)
+        act, state = batch.predict(obs, state=state, episode_start=start)
+        for i, p in enumerate(rows):
+            if start[i]:
+                p.reset()
+            a_i, _ = p.predict(obs[i])
+            assert np.allclose(act[i], a_i, rtol=1e-6, atol=1e-6)
+        obs, _, term, trunc, _ = venv.step(act)
+        start = term | trunc
+
+
+@pytest.mark.parametrize("env_id,name", [("QuarterCarMotor-v0", "lqg"),
+                                         ("QuarterCarMotor-v0", "lqr"),
+                                         ("HalfCarSharp-v0", "lqg")])
+def test_discretised_controller_reproduces_the_continuous_closed_loop(env_id, name):
+    """The env with the controller discretised (Tustin) at 10 ms, against the continuous
+    closed loop ``interconnect([linear_model(), linear_controller()])`` (closed by
+    name) simulated at the physics rate on the same road from the same state.  On class
+    A no command reaches the actuator's limit, so the loop is linear in both; they
+    differ only by sampling the measurements and holding the command (the motor's
+    current lag and the Sharp actuator put closed-loop poles at 30-80 Hz, near the
+    50 Hz Nyquist frequency): the r.m.s. body acceleration agrees within 8 % and the
+    trajectories correlate > 0.98 (measured: 1.03-1.07, 0.987-0.998)."""
+    from suspension_env.physics.model import LinearModel
+    kw = {"noise_floor": 0.3} if "Sharp" in env_id else {}  # (a slower filter, see docs)
+    env = gym.make(env_id, randomize=False, record_road=True, road="iso:A",
+                   episode_seconds=5.0, run_in_seconds=0,
+                   observation=baselines.observation(name, env_id))
+    uw = env.unwrapped
+    policy = baselines.make(name, env, **kw)
+    obs, _ = env.reset(seed=0)
+    x_start = uw.state
+    zacc, clipped = [], 0
+    for _ in range(500):
+        a, _ = policy.predict(obs)
+        obs, _, _, _, info = env.step(a)
+        zacc.append(info["z_acc"])
+        clipped += info["action_clipped"]
+    assert clipped == 0
+    plant, K = uw.linear_model(), policy.linear_controller()
+    n = uw.n_actuators
+    roads = [f"zr{i + 1}" for i in range(n)]
+    loop = ct.interconnect(
+        [plant, K], inputs=roads, outputs=["z_acc"], check_unused=False,
+        connections=[[f"{K.name}.{s}", f"{plant.name}.{s}"] for s in K.input_labels]
+        + [[f"{plant.name}.u{i + 1}", f"{K.name}.u{i + 1}"] for i in range(n)])
+    model = LinearModel(*(np.asarray(m) for m in (loop.A, loop.B, loop.C, loop.D)),
+                        tuple(f"x{i}" for i in range(loop.nstates)), tuple(roads),
+                        ("z_acc",))
+    x0 = np.zeros(loop.nstates)  # [plant, controller]: the car at rest, the filter at 0
+    x0[:plant.nstates] = x_start
+    _, y = simulate(model, uw.input_signal()[:n, :5001], uw.physics_dt, x0=x0)
+    want, got = y[0, uw.substeps::uw.substeps][:500], np.array(zacc)
+    assert np.sqrt(np.mean(got**2)) == pytest.approx(np.sqrt(np.mean(want**2)), rel=0.08)
+    assert np.corrcoef(got, want)[0, 1] > 0.98
+
+
+def test_skyhook_law_eq27_and_semi_active_forces():
+    env = gym.make("QuarterCarMR-v0")
+    sky = baselines.make("skyhook", env, c_sky=1000.0)
+    zs = np.array([[1.0], [1.0], [-1.0], [-1.0]])
+    v = np.array([[0.5], [-0.5], [0.5], [-0.5]])
+    # seed 000 Eq. (27): -c_sky zs' passed only while the strut extends (v > 0)
+    assert sky.force(zs, v, None)[:, 0].tolist() == [-1000.0, 0.0, 1000.0, 0.0]
+    karnopp = baselines.make("skyhook", env, c_sky=1000.0, law="karnopp")
+    assert karnopp.force(zs, v, None)[:, 0].tolist() == [-1000.0, 0.0, 0.0, 1000.0]
+    for name in ("groundhook", "hybrid", "add", "sh_add"):
+        p = baselines.make(name, gym.make("QuarterCarMR-v0",
+                                          observation=baselines.observation(name,
+                                                                            "QuarterCarMR-v0")))
+        rng = np.random.default_rng(0)
+        zs, v, acc = (rng.normal(size=(200, 1)) for _ in range(3))
+        f = p.force(zs, v, acc)
+        assert np.all(f * v <= 0.0)  # every law asks for a dissipative force
+
+
+def _metrics(name, env_id, seeds=3, **kw):
+    env = _env(name, env_id, randomize=False, **kw)
+    policy = baselines.make(name, env)
+    out = []
+    for s in range(seeds):
+        obs, _ = env.reset(seed=s)
+        policy.reset()
+        done = False
+        while not done:
+            a, _ = policy.predict(obs)
+            obs, _, term, trunc, info = env.step(a)
+            done = term or trunc
+        out.append(info["episode_metrics"])
+    return out
+
+
+def test_skyhook_beats_passive_on_the_half_car():
+    """HalfCarMR-v0, class C at 20 m/s, nominal plant, 3 seeds x 10 s: the Wk-weighted
+    r.m.s. body acceleration with skyhook is below passive's on every seed."""
+    sky = [m["a_w"] for m in _metrics("skyhook", "HalfCarMR-v0")]
+    passive = [m["a_w"] for m in _metrics("passive", "HalfCarMR-v0")]
+    assert all(s < 0.95 * p for s, p in zip(sky, passive))
+
+
+@pytest.mark.parametrize("env_id", ["QuarterCarSharp-v0", "HalfCarSharp-v0",
+                                    "QuarterCarMotor-v0"])
+def test_lqr_and_lqg_beat_passive_on_the_active_cars(env_id):
+    passive = np.mean([m["a_w"] for m in _metrics("passive", env_id, seeds=2)])
+    for name in ("lqr", "lqg"):
+        aw = np.mean([m["a_w"] for m in _metrics(name, env_id, seeds=2)])
+        assert aw < 0.9 * passive, (name, aw, passive)
+
+
+def test_evaluate_policy_scores_baselines_like_agents():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.evaluation import evaluate_policy
+    env = gym.make("QuarterCarMR-v0", episode_seconds=1.0)
+    for name in ("passive", "skyhook"):
+        mean, _ = evaluate_policy(baselines.make(name, env), env, n_eval_episodes=2)
+        assert np.isfinite(mean) and mean < 0
