@@ -37,11 +37,11 @@ from .base import Policy
 
 #: seed 000's skyhook gain (Section 5, below Eq. 27) [N s/m]
 C_SKY_SEED000 = 9000.0
-#: default skyhook gains per env id: the gain that minimises the Wk-weighted r.m.s.
-#: heave acceleration on ISO class C at 20 m/s, nominal plant, law "eq27"
-#: (``python -m baselines.semi_active``; the search and its result are in
-#: docs/baselines.md)
-C_SKY_DEFAULT = {"QuarterCarMR-v0": 2000.0, "HalfCarMR-v0": 2000.0, "FullCarMR-v0": 2000.0}
+#: default skyhook gains per env id [N s/m]: of the gains searched, the one with the
+#: lowest Wk-weighted r.m.s. heave acceleration on ISO class C at 20 m/s, nominal plant,
+#: law "eq27", 3 seeds (``python -m baselines.skyhook_search``; the table is in
+#: docs/baselines.md; a test re-checks that each beats its half and its double)
+C_SKY_DEFAULT = {"QuarterCarMR-v0": 1500.0, "HalfCarMR-v0": 3000.0, "FullCarMR-v0": 4000.0}
 C_GND_DEFAULT = 2000.0  #: groundhook gain [N s/m] (project choice)
 C_MAX_DEFAULT = 3000.0  #: ADD / SH-ADD high damping [N s/m] (project choice)
 ALPHA_SH_ADD = 2 * np.pi * 1.5  #: SH-ADD crossover [rad/s] (project choice, see docs)
@@ -178,3 +178,28 @@ def _gain(name, value, zero=False) -> float:
         raise ValueError(f"{name} must be finite and {'>= 0' if zero else '> 0'}, got "
                          f"{value!r}")
     return v
+
+
+def skyhook_gain_search(env_id: str, gains=(500.0, 1000.0, 1500.0, 2000.0, 2500.0, 3000.0,
+                                             4000.0, 6000.0, 9000.0),
+                        seeds: int = 3, law: str = "eq27") -> dict[float, float]:
+    """Wk-weighted r.m.s. heave acceleration ``a_w`` [m/s^2] of skyhook for each gain (and
+    0: passive) on ISO class C at 20 m/s, nominal plant, ``seeds`` 10 s episodes: the
+    search behind :data:`C_SKY_DEFAULT`."""
+    import gymnasium as gym
+
+    env = gym.make(env_id, road="iso:C", speed=20.0, randomize=False)
+    out = {}
+    for c in (0.0, *gains):
+        policy = Passive(env) if c == 0.0 else Skyhook(env, c_sky=c, law=law)
+        aw = []
+        for s in range(seeds):
+            obs, _ = env.reset(seed=s)
+            done = False
+            while not done:
+                action, _ = policy.predict(obs)
+                obs, _, term, trunc, info = env.step(action)
+                done = term or trunc
+            aw.append(info["episode_metrics"]["a_w"])
+        out[c] = float(np.mean(aw))
+    return out

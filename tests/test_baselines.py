@@ -190,3 +190,14 @@ def test_evaluate_policy_scores_baselines_like_agents():
     for name in ("passive", "skyhook"):
         mean, _ = evaluate_policy(baselines.make(name, env), env, n_eval_episodes=2)
         assert np.isfinite(mean) and mean < 0
+
+
+def test_default_skyhook_gain_beats_its_half_and_double():
+    """The stored default gain (the search of ``python -m baselines.skyhook_search``)
+    against half and twice itself, same episodes: it is the best of the three, and all
+    beat passive."""
+    from baselines.semi_active import C_SKY_DEFAULT, skyhook_gain_search
+    c = C_SKY_DEFAULT["HalfCarMR-v0"]
+    aw = skyhook_gain_search("HalfCarMR-v0", gains=(c / 2, c, 2 * c))
+    assert aw[c] <= min(aw[c / 2], aw[2 * c])
+    assert max(aw[g] for g in (c / 2, c, 2 * c)) < aw[0.0]
