@@ -58,7 +58,7 @@ def main(argv=None):
         if env.unwrapped.is_semi_active:
             rows.append(("skyhook", env,
                          baselines.make("skyhook", env, c_sky=2000.0, law="karnopp")))
-        full = gym.make(env_id, observation="full_state", **kw)
+        full = gym.make(env_id, observation=baselines.observation("lqr", env_id), **kw)
         best = None
         for scale in (1.0, 100.0, 1e4):
             runs = [rollout(full, baselines.make("lqr", full, effort_scale=scale), s)
