@@ -12,10 +12,9 @@ the env's ``force_scale`` and the command over its limit (both ``effort`` times
 on the nominal ``linear_model()``.  On the MR envs the LQR force is the desired damper
 force and the env makes it semi-active (clipped optimal control).
 
-``effort_scale`` defaults by actuator: 1e4 on the MR and motor cars (an aggressive gain
-is clipped or lags behind the actuator and does worse than passive there), 100 on the
-Sharp cars (less saturates the extension most of the time): the best of 1, 100 and 1e4
-under the default reward in ``benchmarks/reward_gap.py``, for LQR and LQG alike.
+``effort_scale`` defaults per env id (:data:`EFFORT_SCALE`): the best of 1, 100 and 1e4
+for the LQR under the default reward in ``benchmarks/reward_gap.py`` (1e4 on the MR and
+motor quarter cars, 100 on the others; 1 saturates the Sharp actuator most of the time).
 """
 
 from __future__ import annotations
@@ -30,7 +29,11 @@ from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
 
 from .base import LinearPolicy
 
-EFFORT_SCALE = {"mr": 1e4, "motor": 1e4, "sharp": 100.0}
+#: default effort scale per env id: the best of 1, 100 and 1e4 for the full-state LQR
+#: under the default reward (``python benchmarks/reward_gap.py --seeds 3``)
+EFFORT_SCALE = {"QuarterCarMR-v0": 1e4, "QuarterCarMotor-v0": 1e4, "QuarterCarSharp-v0": 100.0,
+                "HalfCarMR-v0": 100.0, "HalfCarSharp-v0": 100.0, "FullCarSharp-v0": 100.0,
+                "FullCarMR-v0": 100.0}
 
 
 def road_model(env, road_class: str = "C"):
@@ -67,7 +70,7 @@ def reward_cost(env, travel_weight: float = 1.0, effort_scale: float | None = No
     static = static_tire_loads(plant)
     kt = mechanics(plant).kt
     if effort_scale is None:
-        effort_scale = EFFORT_SCALE[uw.actuator.kind]
+        effort_scale = EFFORT_SCALE[uw.env_id]
     effort = w.effort * effort_scale
     rows, weights = [], []
     for name, wt in (("z_acc", w.comfort), ("pitch_acc", w.pitch), ("roll_acc", w.roll)):
