@@ -17,6 +17,7 @@ from suspension_env.envs import ENV_SPECS
 
 from .base import LinearPolicy, Policy
 from .lqr import LQG, LQR
+from .qft import QFT
 from .semi_active import ADD, SHADD, Groundhook, Hybrid, Passive, Skyhook
 
 #: name -> (policy class, which envs it applies to, the observation it is made with)
@@ -29,6 +30,7 @@ _REGISTRY = {
     "sh_add": (SHADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
     "lqr": (LQR, lambda spec: True, "full_state_and_tyres"),
     "lqg": (LQG, lambda spec: True, None),
+    "qft": (QFT, lambda spec: spec.env_id == "HalfCarMR-v0", "with_heave_pitch"),
 }
 NAMES = tuple(_REGISTRY)
 
@@ -72,11 +74,13 @@ def _observation(name, env_id):
     if name not in _REGISTRY:
         raise ValueError(f"unknown baseline {name!r}; available: {list(NAMES)}")
     obs = _REGISTRY[name][2]
-    if obs in ("with_corner_acc", "full_state_and_tyres"):
+    if obs in ("with_corner_acc", "full_state_and_tyres", "with_heave_pitch"):
         uw = gym.make(env_id).unwrapped
         n = uw.n_actuators
         if obs == "with_corner_acc":
             return list(uw.observation_names) + [f"zs{i + 1}_acc" for i in range(n)]
+        if obs == "with_heave_pitch":
+            return list(uw.observation_names) + ["z", "pitch"]
         return list(uw.state_names) + [f"tire{i + 1}" for i in range(n)]
     return "sensors" if obs is None else obs
 

@@ -201,3 +201,52 @@ def test_default_skyhook_gain_beats_its_half_and_double():
     aw = skyhook_gain_search("HalfCarMR-v0", gains=(c / 2, c, 2 * c))
     assert aw[c] <= min(aw[c / 2], aw[2 * c])
     assert max(aw[g] for g in (c / 2, c, 2 * c)) < aw[0.0]
+
+
+def _closed_loop_poles(plant, controller):
+    """Poles of the loop closed by name (controller inputs = plant outputs, plant
+    u1..un = controller outputs)."""
+    n = len(controller.output_labels)
+    loop = ct.interconnect(
+        [plant, controller], inputs=[f"zr{i + 1}" for i in range(n)], outputs=["z"],
+        check_unused=False,
+        connections=[[f"{controller.name}.{s}", f"{plant.name}.{s}"]
+                     for s in controller.input_labels]
+        + [[f"{plant.name}.u{i + 1}", f"{controller.name}.u{i + 1}"] for i in range(n)])
+    return np.linalg.eigvals(np.asarray(loop.A))
+
+
+def test_qft_loop_stable_at_every_corner():
+    """Seed 000's decoupler + g11, g22 on the linear half car: stable at the nominal
+    plant and at the 8 corners of the (M, I, tau) box (Section 4)."""
+    env = gym.make("HalfCarMR-v0", observation=baselines.observation("qft", "HalfCarMR-v0"))
+    K = baselines.make("qft", env).linear_controller()
+    uw = env.unwrapped
+    for params in [None, *uw.corner_params()]:
+        poles = _closed_loop_poles(uw.linear_model(params), K)
+        assert np.max(poles.real) < -0.1, params
+
+
+def test_qft_cuts_heave_and_pitch_on_seed000_bump_at_every_corner():
+    """Seed 000, Section 5.1: the bump at 0.833 m/s; through the MR dampers the QFT
+    controller lowers the r.m.s. heave and pitch against passive at each corner plant."""
+    env_id = "HalfCarMR-v0"
+    runs = {}
+    for name in ("passive", "qft"):
+        env = gym.make(env_id, observation=baselines.observation(name, env_id), road="bump",
+                       speed=0.833, episode_seconds=5.0)
+        policy = baselines.make(name, env)
+        for c, params in enumerate(env.unwrapped.corner_params()):
+            obs, _ = env.reset(seed=0, options={"params": params})
+            policy.reset()
+            z, pitch, done = [], [], False
+            while not done:
+                a, _ = policy.predict(obs)
+                obs, _, term, trunc, info = env.step(a)
+                z.append(info["z"])
+                pitch.append(info["pitch"])
+                done = term or trunc
+            runs[name, c] = (np.sqrt(np.mean(np.square(z))), np.sqrt(np.mean(np.square(pitch))))
+    for c in range(8):
+        assert runs["qft", c][0] < 0.8 * runs["passive", c][0]
+        assert runs["qft", c][1] < 0.8 * runs["passive", c][1]

@@ -1,0 +1,90 @@
+"""Seed 000's QFT controller for the MR half car: a dynamic decoupler at the plant input
+and two SISO QFT controllers on ``y = [z, pitch]``.
+
+Jeyasenthil, Yoon, Choi, Kim (IJRNC 2021), Sections 3-4: the plant ``P(s)`` maps the
+desired damper forces ``u = [u1, u2]`` (front, rear) to ``y = [z, pitch]`` (output
+matrix (A4): the body's heave and pitch); the decoupler ``De`` (Eq. 9, the polynomials
+of Eq. 19-20 for the nominal plant) sits at the plant input and the diagonal controller
+``G = diag(g11, g22)`` (Eq. 25-26, Table 2's ``(b, c)`` notation
+``s^2/c^2 + 2 b s/c + 1``) acts on the regulation error ``e = -y``::
+
+    u = De(s) G(s) (-y)
+
+Through the MR dampers the env makes ``u`` semi-active.  The paper's pitch and force
+signs agree with this project's (its (A1) pitch row has ``+b1/I F1``: a front force
+pitches the nose up, the project's convention).  The loop with the printed polynomials
+is stable at the nominal plant and at the 8 corners of seed 000's box (tested).
+
+Status (issue 8 goes on): the decoupler as printed; ``decoupler="recomputed"``, the
+active and sequential variants and the design report come next.  The printed
+polynomials do not follow from the model exactly: their DC gains are -0.709 and 1.221
+where the nominal plant gives ``-p12/p11 = -0.857`` and ``-p21/p22 = 0.833``, and the
+exact ratios are of order 8, not 6 (docs/baselines.md).
+"""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+
+from .base import LinearPolicy
+
+#: Eq. (19): -p120(s)/p110(s), numerator and denominator (highest power first)
+D12_PRINTED = ([-1.0, -79.8, -1.142e4, -4.025e5, -2.606e7, -9.265e7, -1.166e9],
+               [1.0, 74.74, 1.149e4, 3.982e5, 2.679e7, 1.049e8, 1.645e9])
+#: Eq. (20): -p210(s)/p220(s)
+D21_PRINTED = ([0.8667, 112.1, 1.282e4, 6.099e5, 2.68e7, 7.77e7, 1.218e9],
+               [1.0, 123.9, 1.48e4, 6.93e5, 3.112e7, 7.92e7, 9.975e8])
+#: Eq. (25)-(26) / Table 2 (proposed method): gain, (b, c) of the numerator and of the
+#: denominator quadratic, over an integrator
+G11_PRINTED = (19537.0, (0.85, 2.0), (0.85, 60.0))
+G22_PRINTED = (-16206.0, (0.5, 2.5), (0.95, 50.0))
+
+
+def quadratic(b: float, c: float) -> list[float]:
+    """Table 2's ``(b, c)``: ``s^2/c^2 + 2 b s/c + 1``."""
+    return [1.0 / c**2, 2.0 * b / c, 1.0]
+
+
+def qft_controller(gain_num_den):
+    """``k (b1, c1) / (s (b2, c2))`` as a ``control.TransferFunction``."""
+    k, num, den = gain_num_den
+    return ct.tf(k * np.array(quadratic(*num)), np.polymul(quadratic(*den), [1.0, 0.0]))
+
+
+def decoupled_controller(g11, g22, d12, d21, name="qft"):
+    """``u = De G (-y)`` as a ``control.StateSpace`` with inputs ``z``, ``pitch`` and
+    outputs ``u1``, ``u2`` (``De = [[1, d12], [d21, 1]]``, ``G = diag(g11, g22)``)."""
+    blocks = [
+        ct.ss(g11, inputs="e1", outputs="v1", name="g11"),
+        ct.ss(g22, inputs="e2", outputs="v2", name="g22"),
+        ct.ss(d12, inputs="v2", outputs="w12", name="d12"),
+        ct.ss(d21, inputs="v1", outputs="w21", name="d21"),
+        ct.summing_junction(inputs=["v1", "w12"], output="u1", name="sum1"),
+        ct.summing_junction(inputs=["w21", "v2"], output="u2", name="sum2"),
+        ct.summing_junction(inputs=["-z"], output="e1", name="err1"),
+        ct.summing_junction(inputs=["-pitch"], output="e2", name="err2"),
+    ]
+    sys_ = ct.interconnect(blocks, inputs=["z", "pitch"], outputs=["u1", "u2"],
+                           check_unused=False, name=name)
+    return ct.ss(sys_.A, sys_.B, sys_.C, sys_.D, inputs=["z", "pitch"],
+                 outputs=["u1", "u2"], name=name)
+
+
+class QFT(LinearPolicy):
+    name = "qft"
+    description = ("seed 000's QFT controller: dynamic decoupler (Eq. 19-20) and g11, g22 "
+                   "(Eq. 25-26) on the body's heave and pitch (reads z and pitch, which a "
+                   "production car estimates rather than measures), through the MR dampers")
+    DECOUPLERS = ("printed",)
+
+    def __init__(self, env, decoupler: str = "printed"):
+        uw = env.unwrapped
+        if uw.env_id != "HalfCarMR-v0":
+            raise ValueError(f"qft is seed 000's half-car design, not one for {uw.env_id}")
+        if decoupler not in self.DECOUPLERS:
+            raise ValueError(f"decoupler must be one of {self.DECOUPLERS}, got {decoupler!r}")
+        self.decoupler = decoupler
+        ctrl = decoupled_controller(qft_controller(G11_PRINTED), qft_controller(G22_PRINTED),
+                                    ct.tf(*D12_PRINTED), ct.tf(*D21_PRINTED))
+        super().__init__(env, ctrl)
