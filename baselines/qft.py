@@ -15,11 +15,15 @@ signs agree with this project's (its (A1) pitch row has ``+b1/I F1``: a front fo
 pitches the nose up, the project's convention).  The loop with the printed polynomials
 is stable at the nominal plant and at the 8 corners of seed 000's box (tested).
 
-Status (issue 8 goes on): the decoupler as printed; ``decoupler="recomputed"``, the
-active and sequential variants and the design report come next.  The printed
-polynomials do not follow from the model exactly: their DC gains are -0.709 and 1.221
-where the nominal plant gives ``-p12/p11 = -0.857`` and ``-p21/p22 = 0.833``, and the
-exact ratios are of order 8, not 6 (docs/baselines.md).
+``decoupler="printed"`` uses Eq. (19)-(20) as printed; ``"recomputed"`` the exact ratios
+``-p12/p11`` and ``-p21/p22`` of the nominal plant (:func:`recomputed_decoupler`).  Both
+are of order 6 (the transfer functions of one row share their poles, and one zero,
+``s = -1/tau``, the other damper's lag, cancels), with coefficients of the same size, but
+the printed ones do not follow from the model exactly: their DC gains are -0.709 and
+1.221 where the model gives -0.857 and 0.833, so that the RGA of ``P0 De`` at DC is
+``[[1.018, -0.018], ...]`` with the printed decoupler and exactly the identity of
+Eq. (21) with the recomputed one.  Status (issue 8 goes on): the active and sequential
+variants and the design report come next.
 """
 
 from __future__ import annotations
@@ -71,12 +75,37 @@ def decoupled_controller(g11, g22, d12, d21, name="qft"):
                  outputs=["u1", "u2"], name=name)
 
 
+def _ratio_of_zeros(num_sys, den_sys):
+    """``-num/den`` of two SISO paths of one plant row (same poles): the ratio of their
+    zero polynomials, common zeros cancelled, scaled to the exact DC gain."""
+    zn, zd = list(ct.zeros(num_sys)), list(ct.zeros(den_sys))
+    for z in list(zn):
+        j = int(np.argmin([abs(z - w) for w in zd])) if zd else -1
+        if j >= 0 and abs(zd[j] - z) < 1e-6 * max(1.0, abs(z)):
+            zn.remove(z)
+            zd.pop(j)
+    num, den = np.real(np.poly(zn)), np.real(np.poly(zd))
+    k = -ct.dcgain(num_sys) / ct.dcgain(den_sys) * den[-1] / num[-1]
+    return ct.tf(k * num, den)
+
+
+def recomputed_decoupler(model):
+    """``(d12, d21) = (-p12/p11, -p21/p22)`` of ``model`` (a ``control.StateSpace``
+    with outputs ``z``, ``pitch`` and inputs ``u1``, ``u2``): Eq. (9) from the model."""
+    o, i = list(model.output_labels), list(model.input_labels)
+
+    def p(out, inp):
+        return model[o.index(out), i.index(inp)]
+    return (_ratio_of_zeros(p("z", "u2"), p("z", "u1")),
+            _ratio_of_zeros(p("pitch", "u1"), p("pitch", "u2")))
+
+
 class QFT(LinearPolicy):
     name = "qft"
     description = ("seed 000's QFT controller: dynamic decoupler (Eq. 19-20) and g11, g22 "
                    "(Eq. 25-26) on the body's heave and pitch (reads z and pitch, which a "
                    "production car estimates rather than measures), through the MR dampers")
-    DECOUPLERS = ("printed",)
+    DECOUPLERS = ("printed", "recomputed")
 
     def __init__(self, env, decoupler: str = "printed"):
         uw = env.unwrapped
@@ -85,6 +114,9 @@ class QFT(LinearPolicy):
         if decoupler not in self.DECOUPLERS:
             raise ValueError(f"decoupler must be one of {self.DECOUPLERS}, got {decoupler!r}")
         self.decoupler = decoupler
+        d12, d21 = ((ct.tf(*D12_PRINTED), ct.tf(*D21_PRINTED)) if decoupler == "printed"
+                    else recomputed_decoupler(uw.linear_model()))
+        self.d12, self.d21 = d12, d21
         ctrl = decoupled_controller(qft_controller(G11_PRINTED), qft_controller(G22_PRINTED),
-                                    ct.tf(*D12_PRINTED), ct.tf(*D21_PRINTED))
+                                    d12, d21)
         super().__init__(env, ctrl)

@@ -216,15 +216,45 @@ def _closed_loop_poles(plant, controller):
     return np.linalg.eigvals(np.asarray(loop.A))
 
 
-def test_qft_loop_stable_at_every_corner():
+@pytest.mark.parametrize("decoupler", ["printed", "recomputed"])
+def test_qft_loop_stable_at_every_corner(decoupler):
     """Seed 000's decoupler + g11, g22 on the linear half car: stable at the nominal
     plant and at the 8 corners of the (M, I, tau) box (Section 4)."""
     env = gym.make("HalfCarMR-v0", observation=baselines.observation("qft", "HalfCarMR-v0"))
-    K = baselines.make("qft", env).linear_controller()
+    K = baselines.make("qft", env, decoupler=decoupler).linear_controller()
     uw = env.unwrapped
     for params in [None, *uw.corner_params()]:
         poles = _closed_loop_poles(uw.linear_model(params), K)
         assert np.max(poles.real) < -0.1, params
+
+
+def test_qft_decouplers_against_the_model():
+    """The recomputed decoupler makes the nominal plant diagonal (its RGA at DC is the
+    identity, Eq. 21, and P0 De has zero off-diagonal response at every frequency); the
+    printed polynomials (Eq. 19-20) are of the same order (6) but a little off: their
+    DC gains are -0.709 and 1.221 against the model's.  Closed form at DC: the body on
+    two effective springs ``k_e = k kt / (k + kt)`` is statically determinate, a force at
+    one corner deflects only that corner, so ``-p12/p11 = -lf kf_e / (lr kr_e)`` and
+    ``-p21/p22 = kr_e / kf_e`` (-6/7 and 5/6 for seed 000's car)."""
+    from baselines.qft import D12_PRINTED, D21_PRINTED, recomputed_decoupler
+    env = gym.make("HalfCarMR-v0")
+    P = env.unwrapped.linear_model()
+    h = env.unwrapped.parameter_set.plant
+    kf_e, kr_e = h.k_f * h.kt_f / (h.k_f + h.kt_f), h.k_r * h.kt_r / (h.k_r + h.kt_r)
+    d12, d21 = recomputed_decoupler(P)
+    assert len(d12.den[0][0]) - 1 == len(D12_PRINTED[1]) - 1 == 6
+    assert ct.dcgain(d12) == pytest.approx(-h.lf * kf_e / (h.lr * kr_e), rel=1e-6)
+    assert ct.dcgain(d21) == pytest.approx(kr_e / kf_e, rel=1e-6)
+    assert ct.dcgain(ct.tf(*D12_PRINTED)) == pytest.approx(-0.7088, rel=1e-3)
+    assert ct.dcgain(ct.tf(*D21_PRINTED)) == pytest.approx(1.2211, rel=1e-3)
+    o = list(P.output_labels)
+    for w in (0.0, 3.0, 30.0):
+        s = 1j * w
+        Pw = np.array([[ct.evalfr(P[o.index(y), i], s) for i in range(2)]
+                       for y in ("z", "pitch")])
+        De = np.array([[1.0, ct.evalfr(d12, s)], [ct.evalfr(d21, s), 1.0]])
+        Pe = Pw @ De
+        assert abs(Pe[0, 1]) < 1e-6 * abs(Pe[0, 0]) and abs(Pe[1, 0]) < 1e-6 * abs(Pe[1, 1])
 
 
 def test_qft_cuts_heave_and_pitch_on_seed000_bump_at_every_corner():
