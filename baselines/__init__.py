@@ -5,8 +5,10 @@
 ``reset()`` (``baselines.base.Policy``), designed on the env's nominal
 ``linear_model()`` and reading only the env's observation, by name.
 ``baselines.available(env_id)`` lists the names that apply to an env and
-``baselines.signals(name, env_id)`` the signals a baseline reads (pass them as the env's
-``observation=``; an empty list means it reads nothing).  Details: docs/baselines.md.
+``baselines.signals(name, env_id)`` the signals a baseline reads (an empty list means it
+reads nothing) and ``baselines.env_kwargs(name, env_id)`` the keywords to make the env
+with (its ``observation=``, and ``semi_active=False`` for ``qft_active``).  Details:
+docs/baselines.md.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from suspension_env.envs import ENV_SPECS
 
 from .base import LinearPolicy, Policy
 from .lqr import LQG, LQR
-from .qft import QFT
+from .qft import QFT, QFTActive, QFTSequential
 from .semi_active import ADD, SHADD, Groundhook, Hybrid, Passive, Skyhook
 
 #: name -> (policy class, which envs it applies to, the observation it is made with)
@@ -31,7 +33,12 @@ _REGISTRY = {
     "lqr": (LQR, lambda spec: True, "full_state_and_tyres"),
     "lqg": (LQG, lambda spec: True, None),
     "qft": (QFT, lambda spec: spec.env_id == "HalfCarMR-v0", "with_heave_pitch"),
+    "qft_active": (QFTActive, lambda spec: spec.env_id == "HalfCarMR-v0", "with_heave_pitch"),
+    "qft_sequential": (QFTSequential, lambda spec: spec.env_id == "HalfCarMR-v0",
+                       "with_heave_pitch"),
 }
+#: env keywords a baseline needs besides its observation
+_ENV_KWARGS = {"qft_active": {"semi_active": False}}
 NAMES = tuple(_REGISTRY)
 
 
@@ -85,9 +92,15 @@ def _observation(name, env_id):
     return "sensors" if obs is None else obs
 
 
+def env_kwargs(name: str, env_id: str) -> dict:
+    """The keywords to make ``env_id`` with for baseline ``name``: its ``observation``
+    and, for ``qft_active``, ``semi_active=False``."""
+    return {"observation": _observation(name, env_id), **_ENV_KWARGS.get(name, {})}
+
+
 def _env_for(name, env_id):
-    return gym.make(env_id, observation=_observation(name, env_id))
+    return gym.make(env_id, **env_kwargs(name, env_id))
 
 
-__all__ = ["NAMES", "LinearPolicy", "Policy", "available", "make", "observation",
-           "signals"]
+__all__ = ["NAMES", "LinearPolicy", "Policy", "available", "env_kwargs", "make",
+           "observation", "signals"]

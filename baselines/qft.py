@@ -43,6 +43,13 @@ D21_PRINTED = ([0.8667, 112.1, 1.282e4, 6.099e5, 2.68e7, 7.77e7, 1.218e9],
 #: denominator quadratic, over an integrator
 G11_PRINTED = (19537.0, (0.85, 2.0), (0.85, 60.0))
 G22_PRINTED = (-16206.0, (0.5, 2.5), (0.95, 50.0))
+#: Table 2, the sequential-QFT controllers ``Sg11``, ``Sg22`` (seed 000's reference 28),
+#: designed on the coupled plant without a decoupler.  Their gains are printed
+#: "130.081" and "-104.876.4", with the same thousands separator that prints Eq. (25)'s
+#: 19,537 as "19.537" in the same table: read as 130,081 and -104,876.4 (with these the
+#: loop is stable at all 8 corners; tested)
+SG11_PRINTED = (130081.0, (0.65, 3.84), (0.55, 90.0))
+SG22_PRINTED = (-104876.4, (0.95, 4.454), (0.47, 90.0))
 
 
 def quadratic(b: float, c: float) -> list[float]:
@@ -120,3 +127,31 @@ class QFT(LinearPolicy):
         ctrl = decoupled_controller(qft_controller(G11_PRINTED), qft_controller(G22_PRINTED),
                                     d12, d21)
         super().__init__(env, ctrl)
+
+
+class QFTActive(QFT):
+    name = "qft_active"
+    description = ("seed 000's QFT controller on an active force actuator: the MR env with "
+                   "semi_active=False (the damper's lag and force bound, no dissipativity "
+                   "constraint), for comparison with the semi-active qft")
+
+    def __init__(self, env, decoupler: str = "printed"):
+        if env.unwrapped.is_semi_active:
+            raise ValueError("qft_active runs on an active actuator: make the env with "
+                             "semi_active=False (baselines.env_kwargs('qft_active', ...))")
+        super().__init__(env, decoupler)
+
+
+class QFTSequential(LinearPolicy):
+    name = "qft_sequential"
+    description = ("the sequential-QFT controllers of seed 000's Table 2 (Sg11, Sg22) on "
+                   "[z, pitch], no decoupler, through the MR dampers")
+
+    def __init__(self, env):
+        if env.unwrapped.env_id != "HalfCarMR-v0":
+            raise ValueError(f"qft_sequential is seed 000's half-car design, not one for "
+                             f"{env.unwrapped.env_id}")
+        zero = ct.tf([0.0], [1.0])
+        super().__init__(env, decoupled_controller(qft_controller(SG11_PRINTED),
+                                                   qft_controller(SG22_PRINTED), zero, zero,
+                                                   name="qft_sequential"))

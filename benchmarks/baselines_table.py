@@ -27,7 +27,7 @@ MARK = "<!-- baselines_table -->"
 
 def evaluate(name: str, env_id: str, seeds: int) -> dict[str, float]:
     env = gym.make(env_id, road="iso:C", speed=20.0, randomize=False,
-                   observation=baselines.observation(name, env_id))
+                   **baselines.env_kwargs(name, env_id))
     policy = baselines.make(name, env)
     rows = []
     for s in range(seeds):

@@ -16,7 +16,7 @@ IDS = sorted(ENV_SPECS)
 
 
 def _env(name, env_id, **kw):
-    return gym.make(env_id, observation=baselines.observation(name, env_id), **kw)
+    return gym.make(env_id, **baselines.env_kwargs(name, env_id), **kw)
 
 
 def test_registry_and_clear_errors():
@@ -280,3 +280,26 @@ def test_qft_cuts_heave_and_pitch_on_seed000_bump_at_every_corner():
     for c in range(8):
         assert runs["qft", c][0] < 0.8 * runs["passive", c][0]
         assert runs["qft", c][1] < 0.8 * runs["passive", c][1]
+
+
+def test_qft_variants():
+    """qft_active needs the active (semi_active=False) MR env and there pushes as well as
+    pulls; qft_sequential (Table 2, no decoupler) closes a stable loop at every corner."""
+    env_id = "HalfCarMR-v0"
+    with pytest.raises(ValueError, match="semi_active=False"):
+        baselines.make("qft_active", gym.make(env_id,
+                                              observation=baselines.observation("qft", env_id)))
+    env = gym.make(env_id, **baselines.env_kwargs("qft_active", env_id), road="iso:C")
+    policy = baselines.make("qft_active", env)
+    obs, _ = env.reset(seed=0)
+    pushed = 0
+    for _ in range(200):
+        a, _ = policy.predict(obs)
+        obs, _, term, _, info = env.step(a)
+        pushed += sum(info["actuator_force"][i] * info[f"defl{i + 1}_vel"] > 0 for i in range(2))
+        assert not term
+    assert pushed > 0  # an active actuator: the force also injects power
+    seq = gym.make(env_id, **baselines.env_kwargs("qft_sequential", env_id))
+    K = baselines.make("qft_sequential", seq).linear_controller()
+    for params in [None, *seq.unwrapped.corner_params()]:
+        assert np.max(_closed_loop_poles(seq.unwrapped.linear_model(params), K).real) < -0.1

@@ -118,7 +118,7 @@ class CarSimulation:
                  randomize: bool = True, control_dt: float = 0.01, physics_dt: float = 0.001,
                  observation="sensors", sensor_noise: float = 0.0, preview: int = 0,
                  reward_weights=None, episode_seconds=None, max_episode_steps=None,
-                 run_in_seconds=None, record_road: bool = False):
+                 run_in_seconds=None, record_road: bool = False, semi_active: bool = True):
         if not isinstance(env_id, str) or env_id not in ENV_SPECS:
             raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
         self.env_id = env_id
@@ -153,7 +153,14 @@ class CarSimulation:
         self.working_space = pset.working_space or spec.working_space
         self.bump_stop = 1.5 * self.working_space  #: strut travel that ends an episode [m]
         self.nominal_params = pset.values()
-        self.is_semi_active = isinstance(self.actuator, MRDamper)
+        if not isinstance(semi_active, bool):
+            raise ValueError(f"semi_active must be True or False, got {semi_active!r}")
+        if not semi_active and not isinstance(self.actuator, MRDamper):
+            raise ValueError(f"semi_active=False applies to the MR envs, not {env_id}")
+        #: MR dampers held to the semi-active constraint; ``semi_active=False`` makes the
+        #: MR env's actuator an active force source with the damper's lag (the "ideal
+        #: actuator" comparison of seed 000's controllers), still bounded by ``f_max``
+        self.is_semi_active = isinstance(self.actuator, MRDamper) and semi_active
 
         model = pset.linear_model()
         self.n_actuators = n = sum(1 for s in model.inputs if s.startswith("zr"))

@@ -95,7 +95,9 @@ class SuspensionEnv(gym.Env):
     ``speed`` [m/s], ``load`` (a :class:`~suspension_env.physics.loads.LoadScenario`),
     ``randomize``, ``control_dt`` [s], ``physics_dt`` [s], ``observation``,
     ``sensor_noise``, ``preview``, ``reward_weights`` (dict or :class:`RewardWeights`),
-    ``episode_seconds``, ``max_episode_steps``, ``run_in_seconds``, ``record_road``
+    ``episode_seconds``, ``max_episode_steps``, ``run_in_seconds``, ``semi_active`` (MR
+    envs: ``False`` drops the semi-active constraint, an active lagged force source
+    bounded by ``f_max``, for comparisons), ``record_road``
     (keep the whole road for ``road_signal()`` / ``input_signal()``; by default the
     driven road is released, so memory stays bounded).  ``speed`` is 0 (standing
     still) or at least 0.1 m/s.  ``reset(options=...)`` takes ``"params"`` (pin
