@@ -42,14 +42,14 @@ def test_registry_and_clear_errors():
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_every_baseline_runs_on_corners_and_draws(env_id):
-    """Class C at 20 m/s, 2 s: the first and last corner plant and a random draw, no
-    termination, finite actions inside the action space's clipping range."""
+    """Class C at 20 m/s, 2 s: every corner plant of the env's uncertainty box and two
+    random draws, no termination, finite actions."""
     env0 = gym.make(env_id)
     corners = env0.unwrapped.corner_params()
     for name in baselines.available(env_id):
         env = _env(name, env_id, episode_seconds=2.0)
         policy = baselines.make(name, env)
-        for k, pinned in enumerate([corners[0], corners[-1], None]):
+        for k, pinned in enumerate([*corners, None, None]):
             opts = None if pinned is None else {"params": pinned}
             obs, _ = env.reset(seed=k, options=opts)
             policy.reset()
