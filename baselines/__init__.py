@@ -17,7 +17,7 @@ import gymnasium as gym
 
 from suspension_env.envs import ENV_SPECS
 
-from .base import LinearPolicy, Policy
+from .base import LinearPolicy, Policy, rollout
 from .lqr import LQG, LQR
 from .qft import QFT, QFTActive, QFTSequential
 from .semi_active import ADD, SHADD, Groundhook, Hybrid, Passive, Skyhook
@@ -103,4 +103,4 @@ def _env_for(name, env_id):
 
 
 __all__ = ["NAMES", "LinearPolicy", "Policy", "available", "env_kwargs", "make",
-           "observation", "signals"]
+           "observation", "rollout", "signals"]

@@ -128,3 +128,27 @@ class LinearPolicy(Policy):
         new = state @ self._A.T + signals @ self._B.T
         self._state = new
         return u, (new if new.shape[1] else None)
+
+
+def rollout(policy, env, seed=None, options=None, record=()) -> dict:
+    """One episode of ``policy`` on ``env`` (a single env): ``return``, ``steps``, the
+    summed reward ``terms``, the episode's ``metrics`` (``info["episode_metrics"]``),
+    the last ``info``, and for each name in ``record`` the array of that ``info`` signal
+    over the steps."""
+    obs, _ = env.reset(seed=seed, options=options)
+    policy.reset()
+    total, steps, terms, rec = 0.0, 0, {}, {k: [] for k in record}
+    done = False
+    while not done:
+        action, _ = policy.predict(obs)
+        obs, r, term, trunc, info = env.step(action)
+        total += r
+        steps += 1
+        for k, v in info["reward_terms"].items():
+            terms[k] = terms.get(k, 0.0) + v
+        for k in record:
+            rec[k].append(info[k])
+        done = term or trunc
+    return {"return": total, "steps": steps, "terms": terms,
+            "metrics": info["episode_metrics"], "info": info,
+            **{k: np.array(v) for k, v in rec.items()}}

@@ -178,15 +178,9 @@ def bump_responses(seconds: float = 6.0):
                        **baselines.env_kwargs(name, ENV_ID))
         policy = baselines.make(name, env, **opts)
         for c, params in enumerate(env.unwrapped.corner_params()):
-            obs, _ = env.reset(seed=0, options={"params": params})
-            policy.reset()
-            rows, done = [], False
-            while not done:
-                a, _ = policy.predict(obs)
-                obs, _, term, trunc, info = env.step(a)
-                rows.append([info[k] for k in BUMP_SIGNALS])
-                done = term or trunc
-            out[name, c] = np.sqrt(np.mean(np.square(rows), axis=0))
+            run = baselines.rollout(policy, env, seed=0, options={"params": params},
+                                    record=BUMP_SIGNALS)
+            out[name, c] = np.array([np.sqrt(np.mean(run[k] ** 2)) for k in BUMP_SIGNALS])
     return out
 
 

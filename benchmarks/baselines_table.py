@@ -31,18 +31,12 @@ def evaluate(name: str, env_id: str, seeds: int) -> dict[str, float]:
     policy = baselines.make(name, env)
     rows = []
     for s in range(seeds):
-        obs, _ = env.reset(seed=s)
-        policy.reset()
-        done = False
-        while not done:
-            action, _ = policy.predict(obs)
-            obs, _, term, trunc, info = env.step(action)
-            done = term or trunc
-        m = info["episode_metrics"]
+        run = baselines.rollout(policy, env, seed=s)
+        m = run["metrics"]
         rows.append({"a_w": m["a_w"], "pitch": m.get("pitch_acc_rms", np.nan),
                      "travel": float(np.max(m["travel_rms"])),
                      "dtl": float(np.max(m["dynamic_tire_load_ratio"])),
-                     "ended": "termination" in info})
+                     "ended": "termination" in run["info"]})
     return {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
 
 

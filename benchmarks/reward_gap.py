@@ -31,17 +31,8 @@ TERMS = ("comfort", "pitch", "roll", "travel", "tire", "effort")
 
 
 def rollout(env, policy, seed: int):
-    obs, _ = env.reset(seed=seed)
-    policy.reset()
-    total, terms, done = 0.0, {}, False
-    while not done:
-        action, _ = policy.predict(obs)
-        obs, r, term, trunc, info = env.step(action)
-        total += r
-        for k, v in info["reward_terms"].items():
-            terms[k] = terms.get(k, 0.0) + v
-        done = term or trunc
-    return total, terms
+    r = baselines.rollout(policy, env, seed)
+    return r["return"], r["terms"]
 
 
 def main(argv=None):

@@ -153,17 +153,7 @@ def test_skyhook_law_eq27_and_semi_active_forces():
 def _metrics(name, env_id, seeds=3, **kw):
     env = _env(name, env_id, randomize=False, **kw)
     policy = baselines.make(name, env)
-    out = []
-    for s in range(seeds):
-        obs, _ = env.reset(seed=s)
-        policy.reset()
-        done = False
-        while not done:
-            a, _ = policy.predict(obs)
-            obs, _, term, trunc, info = env.step(a)
-            done = term or trunc
-        out.append(info["episode_metrics"])
-    return out
+    return [baselines.rollout(policy, env, seed=s)["metrics"] for s in range(seeds)]
 
 
 def test_skyhook_beats_passive_on_the_half_car():
@@ -267,16 +257,10 @@ def test_qft_cuts_heave_and_pitch_on_seed000_bump_at_every_corner():
                        speed=0.833, episode_seconds=5.0)
         policy = baselines.make(name, env)
         for c, params in enumerate(env.unwrapped.corner_params()):
-            obs, _ = env.reset(seed=0, options={"params": params})
-            policy.reset()
-            z, pitch, done = [], [], False
-            while not done:
-                a, _ = policy.predict(obs)
-                obs, _, term, trunc, info = env.step(a)
-                z.append(info["z"])
-                pitch.append(info["pitch"])
-                done = term or trunc
-            runs[name, c] = (np.sqrt(np.mean(np.square(z))), np.sqrt(np.mean(np.square(pitch))))
+            run = baselines.rollout(policy, env, seed=0, options={"params": params},
+                                    record=("z", "pitch"))
+            runs[name, c] = (np.sqrt(np.mean(run["z"] ** 2)),
+                             np.sqrt(np.mean(run["pitch"] ** 2)))
     for c in range(8):
         assert runs["qft", c][0] < 0.8 * runs["passive", c][0]
         assert runs["qft", c][1] < 0.8 * runs["passive", c][1]
