@@ -112,13 +112,14 @@ class LinearPolicy(Policy):
 
     def _start_rows(self, state, episode_start, n_rows):
         nc = self._A.shape[0]
-        own = state is None
-        if own:
+        if state is not None and np.shape(state) != (n_rows, nc):
+            raise ValueError(f"state must have shape ({n_rows}, {nc}) (one controller state "
+                             f"per observation row), got {np.shape(state)}")
+        if state is None:  # the policy keeps the rows' states (a new batch size: fresh)
             state = self._state
-        if state is None or np.shape(state) != (n_rows, nc):
-            state = np.zeros((n_rows, nc))
-        else:
-            state = np.array(state, dtype=float)
+            if state is None or state.shape != (n_rows, nc):
+                state = np.zeros((n_rows, nc))
+        state = np.array(state, dtype=float)
         if episode_start is not None:
             state[np.asarray(episode_start, dtype=bool).reshape(-1)] = 0.0
         return state

@@ -83,6 +83,9 @@ def test_batch_predict_equals_row_by_row(name, env_id):
             assert np.allclose(act[i], a_i, rtol=1e-6, atol=1e-6)
         obs, _, term, trunc, _ = venv.step(act)
         start = term | trunc
+    if isinstance(batch, baselines.LinearPolicy) and batch.linear_controller().nstates:
+        with pytest.raises(ValueError, match="state must have shape"):
+            batch.predict(obs, state=np.zeros((2, 1)))
 
 
 @pytest.mark.parametrize("env_id,name", [("QuarterCarMotor-v0", "lqg"),
