@@ -47,6 +47,7 @@ class Policy:
             raise ValueError(f"baseline {self.name!r} reads {missing}, which the env's "
                              f"observation lacks; make the env with observation="
                              f"{list(self.signals)!r} (or a list containing them)")
+        self._n_obs = len(names)
         self._idx = np.array([names.index(s) for s in self.signals], dtype=int)
         self._scale = np.asarray(uw.observation_scale, dtype=float)[self._idx]
         self._command_to_action = uw.command_to_action
@@ -58,6 +59,9 @@ class Policy:
         obs = np.asarray(observation, dtype=float)
         single = obs.ndim == 1
         rows = obs[None] if single else obs
+        if rows.ndim != 2 or rows.shape[1] != self._n_obs:
+            raise ValueError(f"observation must have shape ({self._n_obs},) or (N, "
+                             f"{self._n_obs}) for {self.env_id}, got {obs.shape}")
         sig = rows[:, self._idx] * self._scale  # physical units
         state = self._start_rows(state, episode_start, rows.shape[0])
         u, state = self.command(sig, state)

@@ -38,6 +38,8 @@ def test_registry_and_clear_errors():
     with pytest.raises(ValueError, match="law"):
         baselines.make("skyhook", gym.make("HalfCarMR-v0"), law="sometimes")
     assert baselines.make("lqr", _env("lqr", "HalfCarMR-v0")).privileged
+    with pytest.raises(ValueError, match="observation must have shape"):
+        baselines.make("passive", gym.make("HalfCarMR-v0")).predict(np.zeros(3))
 
 
 @pytest.mark.parametrize("env_id", IDS)
