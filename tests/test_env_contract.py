@@ -115,6 +115,13 @@ def test_one_episode_clock():
                      episode_seconds=0.3, max_episode_steps=100)
 
 
+def test_registered_specs_serialise():
+    """String entry points: gymnasium can write the specs as JSON and make from them."""
+    spec = gym.spec("HalfCarMR-v0")
+    again = gym.envs.registration.EnvSpec.from_json(spec.to_json())
+    assert gym.make(again).unwrapped.env_id == "HalfCarMR-v0"
+
+
 def test_env_id_cannot_be_overridden():
     with pytest.raises(TypeError, match="env_id is fixed"):
         gym.make("HalfCarMR-v0", env_id="FullCarMR-v0")

@@ -42,9 +42,21 @@ class EnvMaker:
         return f"EnvMaker({self.env_id!r}: {kind})"
 
 
+def _maker_name(env_id: str, vector: bool = False) -> str:
+    return env_id.replace("-", "_") + ("_vector" if vector else "")
+
+
+# one module-level maker per id and kind, so that the registered entry points are strings
+# ("suspension_env.envs.registration:HalfCarMR_v0"): gymnasium can then serialise the
+# specs (EnvSpec.to_json), which it cannot do for a callable entry point
+for _env_id in ENV_SPECS:
+    for _vector in (False, True):
+        globals()[_maker_name(_env_id, _vector)] = EnvMaker(_env_id, vector=_vector)
+
+
 def register_envs() -> None:
     for env_id in ENV_SPECS:
         if env_id in gym.registry:
             continue
-        gym.register(id=env_id, entry_point=EnvMaker(env_id),
-                     vector_entry_point=EnvMaker(env_id, vector=True))
+        gym.register(id=env_id, entry_point=f"{__name__}:{_maker_name(env_id)}",
+                     vector_entry_point=f"{__name__}:{_maker_name(env_id, True)}")
