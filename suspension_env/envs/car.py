@@ -204,23 +204,17 @@ class CarSimulation:
         return int(self.clock[0])
 
     @property
-    def steps(self) -> int:
-        """Control steps done in this episode."""
-        return int(self.clock[1])
-
-    @property
     def t(self) -> float:
         """Episode time [s] (0 at the start of the episode, after the run-in)."""
         return float(self.clock[0] - self.clock[2]) * self.physics_dt
 
-    def run_in_steps(self, road_spec=None) -> int:
-        """Control steps of the run-in before an episode on ``road_spec`` (default the
-        current road): ``run_in_seconds`` if given, else on a random (ISO) road at speed
+    def run_in_steps(self) -> int:
+        """Control steps of the run-in before an episode on the current road:
+        ``run_in_seconds`` if given, else on a random (ISO) road at speed
         :data:`RUN_IN_TIME_CONSTANTS` time constants of the slowest mode, else 0."""
         if self._run_in_given is not None:
             return self._run_in_given
-        spec = self._road_spec if road_spec is None else road_spec
-        if spec.kind != "iso" or self.speed == 0:
+        if self._road_spec.kind != "iso" or self.speed == 0:
             return 0
         return math.ceil(RUN_IN_TIME_CONSTANTS * self._slowest_tau / self.control_dt - 1e-9)
 
@@ -369,11 +363,7 @@ class CarSimulation:
     # ------------------------------------------------------------------ step
     def step(self, action):
         """One control step: ``(observation, reward, terminated, truncated, info)``."""
-        if type(action) is not np.ndarray or action.dtype.kind != "f":
-            a = np.asarray(action)
-            if a.dtype.kind not in "biuf":  # complex, object (None), strings
-                raise ValueError(f"action must be real numbers, got {action!r}")
-        a = np.ascontiguousarray(action, dtype=float)
+        a = real_array(action, "action")
         n = self.n_actuators
         if a.shape != (n,):
             raise ValueError(f"action must have shape ({n},), got {a.shape}")
@@ -738,6 +728,17 @@ class _OneBlasThread:
             if k != 1:
                 c.set_num_threads(k)
         return False
+
+
+def real_array(values, what: str) -> np.ndarray:
+    """``values`` as a contiguous float array; complex numbers, ``None`` or strings are a
+    ``ValueError`` naming ``what`` (``np.asarray(..., float)`` would drop an imaginary
+    part with a warning or fail with numpy's message).  A float array takes the fast
+    path: this runs on every step."""
+    if type(values) is not np.ndarray or values.dtype.kind != "f":
+        if np.asarray(values).dtype.kind not in "biuf":
+            raise ValueError(f"{what} must be real numbers, got {values!r}")
+    return np.ascontiguousarray(values, dtype=float)
 
 
 def positive(name, value, allow_zero=False) -> float:

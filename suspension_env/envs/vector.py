@@ -35,7 +35,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ._kernels import OUT_TERMS, TERMINATIONS, cars_step, cars_step_serial, n_acc, n_out
-from .car import OBS_BOUND, CarSimulation
+from .car import OBS_BOUND, CarSimulation, real_array
 from .core import spaces_for
 
 #: from this many cars on, a step uses numba's thread pool.  Measured on 2 cores
@@ -146,10 +146,7 @@ class SuspensionVectorEnv(VectorEnv):
 
     # ---------------------------------------------------------------- step
     def step(self, actions):
-        a = np.asarray(actions)
-        if a.dtype.kind not in "biuf":
-            raise ValueError(f"actions must be real numbers, got dtype {a.dtype}")
-        a = np.ascontiguousarray(a, dtype=float)
+        a = real_array(actions, "actions")
         c0 = self.cars[0]
         if c0.road is None:
             raise ResetNeeded("step() needs a reset() first: the vector env has not been reset")
@@ -164,8 +161,10 @@ class SuspensionVectorEnv(VectorEnv):
         trunc = np.zeros(N, dtype=bool)
         infos: dict = {}
         pending = self._autoreset.copy()  # this step resets these cars instead
+        if pending.any():
+            plan = c0.check_reset_options(None)  # (an autoreset takes no options)
         for i in np.flatnonzero(pending):
-            o, info = self._start_car(i, None, c0.check_reset_options(None))
+            o, info = self._start_car(i, None, plan)
             obs[i] = o
             infos = self._add_info(infos, info, i)
         act = np.flatnonzero(~pending)
