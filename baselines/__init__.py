@@ -20,6 +20,7 @@ from suspension_env.envs import ENV_SPECS
 from .base import LinearPolicy, Policy, rollout
 from .lqr import LQG, LQR
 from .qft import QFT, QFTActive, QFTSequential
+from .robust import HInf, Mu
 from .semi_active import ADD, SHADD, Groundhook, Hybrid, Passive, Skyhook
 
 #: name -> (policy class, which envs it applies to, the observation it is made with)
@@ -36,6 +37,8 @@ _REGISTRY = {
     "qft_active": (QFTActive, lambda spec: spec.env_id == "HalfCarMR-v0", "with_heave_pitch"),
     "qft_sequential": (QFTSequential, lambda spec: spec.env_id == "HalfCarMR-v0",
                        "with_heave_pitch"),
+    "hinf": (HInf, lambda spec: spec.env_id == "QuarterCarMotor-v0", None),
+    "mu": (Mu, lambda spec: spec.env_id == "QuarterCarMotor-v0", None),
 }
 #: env keywords a baseline needs besides its observation
 _ENV_KWARGS = {"qft_active": {"semi_active": False}}

@@ -1,0 +1,259 @@
+"""Seed 001's robust designs, analysed: mu bounds (Fig. 15-16), closed-loop frequency
+responses (Fig. 12), r.m.s. on the paper's road (Fig. 14), corner stability.
+
+``python -m baselines.mu_report [--figure-dir docs] [--write docs/baselines.md]
+[--simulate SECONDS] [--synthesize]`` prints the tables (``--write`` replaces them
+between the ``<!-- mu_report -->`` markers), saves the figures ``seed001_mu.png`` and
+``seed001_response.png`` and, with ``--synthesize``, reruns the D-K iterations and
+rewrites the committed controllers (``baselines/data/seed001_mu.npz``) first.  The
+functions are the report's parts: :func:`mu_curves`, :func:`frequency_responses`,
+:func:`rms_table`, :func:`simulated_rms`, :func:`corner_stability`.
+
+The mu bounds are dkpy's upper bounds (``SsvLmiBisection``) with every block complex;
+dkpy computes no lower bound.  For the real parametric uncertainty the corner plants
+give the real picture: a controller unstable at a corner has real mu above 1 there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+
+import gymnasium as gym
+import numpy as np
+
+from .base import rollout
+from .robust import (
+    MU_OMEGA,
+    REFERENCE_OUTPUTS,
+    HInf,
+    Mu,
+    block_structure,
+    closed_loop,
+    design_mu,
+    paper_passive_model,
+    paper_passive_rms,
+    save_designs,
+    scale_uncertainty,
+    stationary_rms,
+    uncertainty_scales,
+)
+from .robust_plant import UNCERTAINTY_CHANNELS, MotorQuarterCar, generalized_plant
+
+MARK = "<!-- mu_report -->"
+ENV_ID = "QuarterCarMotor-v0"
+
+
+def mu_curves(policy, omega=MU_OMEGA) -> dict:
+    """Robust stability and robust performance mu upper bounds (complex blocks) and the
+    nominal performance ``sigma_max(M22)`` over ``omega`` for a seed-001 policy, on the
+    uncertain generalized plant of its own design (plant and weights)."""
+    import dkpy
+    d = policy.design
+    P = generalized_plant(policy.car, d.weights, d.plant, uncertain=True)
+    Ps = scale_uncertainty(P, uncertainty_scales(P, d.K, omega))
+    Nw = Ps.lft(d.K)(1j * np.asarray(omega))
+    n = len(UNCERTAINTY_CHANNELS)
+    blocks = block_structure()
+    ssv = dkpy.SsvLmiBisection()
+    rs, *_ = ssv.compute_ssv(Nw[:n, :n, :], blocks[:n])
+    rp, *_ = ssv.compute_ssv(Nw, blocks)
+    nominal = np.array([np.linalg.svd(Nw[n:, n:, k], compute_uv=False)[0]
+                        for k in range(Nw.shape[2])])
+    return {"omega": np.asarray(omega), "rs": np.asarray(rs), "rp": np.asarray(rp),
+            "np": nominal}
+
+
+def corner_stability(env, policy) -> dict:
+    """Closed-loop stability at the nominal plant and every corner of the env's
+    uncertainty box, from ``linear_controller()`` and ``linear_model(corner)``."""
+    K = policy.linear_controller()
+    uw = env.unwrapped
+    worst = [float(np.max(closed_loop(env, K, c).poles().real)) for c in uw.corner_params()]
+    return {"nominal": float(np.max(closed_loop(env, K).poles().real)),
+            "corners": len(worst), "unstable": int(np.sum(np.array(worst) >= 0)),
+            "worst_real_part": max(worst)}
+
+
+#: Fig. 12's frequency range [rad/s]
+RESPONSE_OMEGA = np.logspace(0, 2.5, 300)
+
+
+def frequency_responses(env, policies: dict, omega=RESPONSE_OMEGA) -> dict:
+    """``|BA/x_g|``, ``|SWS/x_g|``, ``|DTD/x_g|`` of the paper's passive car and of each
+    policy's nominal closed loop (Fig. 12)."""
+    car = MotorQuarterCar.from_env(env)
+    out = {"omega": omega}
+    passive = paper_passive_model(car).to_statespace()
+    systems = {"passive (C_p)": passive}
+    systems.update({name: closed_loop(env, p.linear_controller())
+                    for name, p in policies.items()})
+    for name, sys_ in systems.items():
+        sub = sys_[[list(sys_.output_labels).index(s) for s in REFERENCE_OUTPUTS],
+                   list(sys_.input_labels).index("zr1")]
+        out[name] = np.abs(sub(1j * omega)).reshape(len(REFERENCE_OUTPUTS), -1)
+    return out
+
+
+def rms_table(env, policies: dict) -> dict:
+    """Stationary r.m.s. of BA, SWS, DTD on the paper's road (class C, 20 m/s, ISO 8608
+    spectrum over its usual band) for the paper's passive car, the env's unpowered motor
+    (the ``passive`` baseline) and each policy's nominal closed loop (Fig. 14)."""
+    car = MotorQuarterCar.from_env(env)
+    rows = {"passive (C_p, the paper's)": paper_passive_rms(car),
+            "unpowered motor (env's passive)": stationary_rms(env.unwrapped.linear_model(),
+                                                              car)}
+    for name, p in policies.items():
+        rows[name] = stationary_rms(closed_loop(env, p.linear_controller()), car)
+    return rows
+
+
+def simulated_rms(policy_name: str, seconds: float = 60.0, episodes: int = 2,
+                  **options) -> dict:
+    """BA, SWS, DTD r.m.s. of ``policy_name`` simulated in ``QuarterCarMotor-v0`` at the
+    nominal plant on class C at 20 m/s (the env's shaping-filter road), ``episodes``
+    episodes of ``seconds`` each, and the share of steps with the voltage clipped."""
+    from . import env_kwargs, make
+    env = gym.make(ENV_ID, road="iso:C", speed=20.0, randomize=False,
+                   episode_seconds=seconds, **env_kwargs(policy_name, ENV_ID))
+    pol = make(policy_name, env, **options)
+    sums, clipped, steps = dict.fromkeys(REFERENCE_OUTPUTS, 0.0), 0, 0
+    for ep in range(episodes):
+        r = rollout(pol, env, seed=1000 + ep, record=REFERENCE_OUTPUTS + ("action_clipped",))
+        for k in REFERENCE_OUTPUTS:
+            sums[k] += float(np.sum(r[k] ** 2))
+        clipped += int(np.count_nonzero(r["action_clipped"]))
+        steps += r["steps"]
+    out = {k: float(np.sqrt(v / steps)) for k, v in sums.items()}
+    out["clipped"] = clipped / steps
+    return out
+
+
+def _policies(env, plant="paper"):
+    return {f"hinf ({plant})": HInf(env, plant=plant), f"mu ({plant})": Mu(env, plant=plant)}
+
+
+def synthesize_cache():
+    """Rerun the D-K iterations with the default settings and rewrite the cache."""
+    from .robust import DK_FIT_ORDER, DK_ITERATIONS, WEIGHTS, cache_key
+    env = gym.make(ENV_ID)
+    car = MotorQuarterCar.from_env(env)
+    designs = {}
+    for plant in ("paper", "voltage"):
+        d = design_mu(car, plant)
+        designs[cache_key(plant, DK_FIT_ORDER, DK_ITERATIONS, WEIGHTS)] = d
+        print(f"mu ({plant}): order {d.K.nstates}, history {d.history}")
+    save_designs(designs)
+
+
+def _pct(x, ref):
+    return f"{100 * (x / ref - 1):+.1f} %"
+
+
+def markdown(env, simulate_seconds: float = 0.0) -> tuple[str, dict]:
+    pols = {**_policies(env, "paper"), **_policies(env, "voltage")}
+    rms = rms_table(env, pols)
+    ref = rms["passive (C_p, the paper's)"]
+    lines = ["**R.m.s. on the paper's road** (class C, 20 m/s; ISO 8608 spectrum, "
+             "0.011-2.83 cycles/m), nominal plant, against the paper's passive car "
+             "(Fig. 14: BA -39.81 % with mu, -44.46 % with H-infinity; SWS up to +37.5 %, "
+             "within 17.7 mm)", "",
+             "| car | BA [m/s^2] | BA vs C_p | SWS [mm] | SWS vs C_p | DTD [mm] | DTD vs C_p |",
+             "|---|---|---|---|---|---|---|"]
+    for name, r in rms.items():
+        lines.append(f"| {name} | {r['z_acc']:.3f} | {_pct(r['z_acc'], ref['z_acc'])} | "
+                     f"{1e3 * r['defl1']:.2f} | {_pct(r['defl1'], ref['defl1'])} | "
+                     f"{1e3 * r['tire1']:.2f} | {_pct(r['tire1'], ref['tire1'])} |")
+    lines += ["", "**Robustness**: mu upper bounds (dkpy, all blocks complex) and the "
+              "corner plants (all 128 corners of the 7-parameter box, from "
+              "`linear_controller()` and `linear_model(corner)`); the paper: mu controller "
+              "RS 0.33, RP 0.97; H-infinity controller both above 1", "",
+              "| controller | order | gamma | RS mu peak | RP mu peak | NP peak | "
+              "unstable corners | D-K history (gamma, mu) |", "|---|---|---|---|---|---|---|---|"]
+    curves = {}
+    for name, p in pols.items():
+        c = mu_curves(p)
+        curves[name] = c
+        s = corner_stability(env, p)
+        hist = ", ".join(f"({g:.3f}, {m:.3f})" for g, m in p.design.history) or "-"
+        lines.append(f"| {name} | {p.design.K.nstates} | {p.design.gamma:.3f} | "
+                     f"{c['rs'].max():.3f} | {c['rp'].max():.3f} | {c['np'].max():.3f} | "
+                     f"{s['unstable']} / {s['corners']} | {hist} |")
+    if simulate_seconds > 0:
+        lines += ["", f"**Simulated in `{ENV_ID}`** (nominal plant, class C at 20 m/s, "
+                  f"2 x {simulate_seconds:g} s, shaping-filter road; the prediction beside "
+                  "it uses the same road spectrum)", "",
+                  "| controller | BA sim / predicted | SWS sim / predicted [mm] | "
+                  "DTD sim / predicted [mm] | voltage clipped |", "|---|---|---|---|---|"]
+        car = MotorQuarterCar.from_env(env)
+        for base in ("passive", "hinf", "mu"):
+            sim = simulated_rms(base, simulate_seconds)
+            K = (pols["hinf (paper)"] if base == "hinf" else pols["mu (paper)"]
+                 if base == "mu" else None)
+            model = (env.unwrapped.linear_model() if K is None
+                     else closed_loop(env, K.linear_controller()))
+            pred = stationary_rms(model, car, spectrum="shaping_filter", n00=0.011)
+            lines.append(f"| {base} | {sim['z_acc']:.3f} / {pred['z_acc']:.3f} | "
+                         f"{1e3 * sim['defl1']:.2f} / {1e3 * pred['defl1']:.2f} | "
+                         f"{1e3 * sim['tire1']:.2f} / {1e3 * pred['tire1']:.2f} | "
+                         f"{100 * sim['clipped']:.1f} % |")
+    return "\n".join(lines) + "\n", {"curves": curves, "policies": pols}
+
+
+def figures(env, curves, pols, directory: pathlib.Path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    for ax, key, title in zip(axes, ("rs", "rp"), ("robust stability", "robust performance")):
+        for name, c in curves.items():
+            ax.semilogx(c["omega"], c[key], label=name)
+        ax.axhline(1.0, color="k", lw=0.6)
+        ax.set(title=f"{title} (mu upper bound, complex blocks)", xlabel="omega [rad/s]")
+        ax.set_yscale("log")
+    axes[0].set_ylabel("mu")
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(directory / "seed001_mu.png", dpi=110)
+    fr = frequency_responses(env, {k: v for k, v in pols.items() if "paper" in k})
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    for i, (ax, label) in enumerate(zip(axes, ("BA / x_g [1/s^2]", "SWS / x_g", "DTD / x_g"))):
+        for name, mag in fr.items():
+            if name != "omega":
+                ax.loglog(fr["omega"], mag[i], label=name)
+        ax.set(xlabel="omega [rad/s]", ylabel=label)
+        ax.axvspan(25, 50, color="0.9")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(directory / "seed001_response.png", dpi=110)
+    plt.close("all")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--figure-dir", type=pathlib.Path, default=None)
+    ap.add_argument("--write", type=pathlib.Path, default=None)
+    ap.add_argument("--simulate", type=float, default=0.0, metavar="SECONDS")
+    ap.add_argument("--synthesize", action="store_true")
+    args = ap.parse_args(argv)
+    if args.synthesize:
+        synthesize_cache()
+    env = gym.make(ENV_ID)
+    text, parts = markdown(env, args.simulate)
+    print(text)
+    if args.figure_dir is not None:
+        figures(env, parts["curves"], parts["policies"], args.figure_dir)
+    if args.write is not None:
+        doc = args.write.read_text()
+        head, _, rest = doc.partition(MARK)
+        _, _, tail = rest.partition(MARK)
+        args.write.write_text(f"{head}{MARK}\n(generated by `python -m baselines.mu_report`)"
+                              f"\n\n{text}\n{MARK}{tail}")
+
+
+if __name__ == "__main__":
+    main()
+
+
+__all__ = ["corner_stability", "frequency_responses", "mu_curves", "rms_table",
+           "simulated_rms", "synthesize_cache"]

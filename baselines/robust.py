@@ -1,0 +1,390 @@
+"""Seed 001's H-infinity and mu-synthesis controllers for the DC-motor ball-screw quarter
+car (``QuarterCarMotor-v0``), the paper's passive reference car, and the closed-loop
+analysis the report and the tests use.
+
+Zhang, Zhang, Yu (WSEAS 2011?), "Modeling and mu synthesis control of vehicle active
+suspension with motor actuator", Sections 2-4.  The generalized plant (Fig. 10) is
+:func:`baselines.robust_plant.generalized_plant`; here:
+
+* :func:`hinf_synthesis`: H-infinity synthesis with slycot's ``sb10ad`` (the routine
+  behind python-control's ``hinfsyn``).  ``hinfsyn`` returns its own gamma estimate,
+  which on this plant disagrees with the norm its controller achieves (1.7 against 0.29
+  with the printed weights: the Riccati solutions near the optimum are ill-conditioned,
+  the control weight ``W_uc = 0.0012`` making ``D12`` nearly singular).  So the plant is
+  scaled (the control and the measurements to O(1), the states balanced), and gamma is
+  bisected with ``sb10ad``'s suboptimal mode (``job=4``): a gamma counts as reached only
+  when the closed loop is stable and its norm, computed independently
+  (``control.linfnorm``), is at most gamma.
+* :func:`mu_synthesis`: D-K iteration with ``dkpy`` (``DkIterFixedOrder``,
+  ``SsvLmiBisection``, ``DScaleFitSlicot``) using :func:`hinf_synthesis` for the K step.
+  dkpy's mu bound treats every block as **complex** (it has no real diagonal scalings),
+  so the paper's mixed mu (five real parameters, one complex motor block) is bounded
+  from above conservatively.
+* The runtime (``plant="paper"``): the paper's input is ``u = V_act``; the env's command
+  is the battery voltage, so the controller commands ``V_bat = u + K_emf SWS'`` with the
+  measured strut velocity ``defl1_vel`` (Eq. (30)-(31)), which makes the env's plant the
+  paper's exactly (``K_emf`` is not uncertain).  ``plant="voltage"`` designs on the
+  env's own voltage plant and needs no compensation.
+
+The controllers read ``z_acc`` and ``defl1`` scaled as the paper's sensors (``alpha1``,
+``alpha2``, Table 1) inside ``linear_controller()``, whose inputs are the env's signal
+names in physical units.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+import scipy.linalg as sl
+
+from suspension_env.physics.actuators import IdealForce
+from suspension_env.physics.metrics import road_response_rms
+from suspension_env.physics.model import LinearModel, build_linear_model
+
+from .base import LinearPolicy
+from .robust_plant import (
+    ALPHA1,
+    ALPHA2,
+    PLANTS,
+    UNCERTAINTY_CHANNELS,
+    WEIGHTS,
+    MotorQuarterCar,
+    Weights,
+    generalized_plant,
+)
+
+#: the measurements' scales in the synthesis (``y1 = alpha1 BA`` ~ 0.02 V for 1 m/s^2,
+#: ``y2 = alpha2 SWS`` ~ 0.1 V for 1 cm) and the control's (10 V)
+Y_SCALE = (0.02, 0.1)
+U_SCALE = 10.0
+#: the frequency grid of the D-K iteration's D-scales and of the mu analysis [rad/s]
+DK_OMEGA = np.logspace(-1, 3, 30)
+MU_OMEGA = np.logspace(-1, 3, 61)
+#: D-K defaults: D-scale fit order and iteration count (docs/baselines.md)
+DK_FIT_ORDER = 1
+DK_ITERATIONS = 4
+#: the committed mu controllers (regenerate: ``python -m baselines.mu_report --synthesize``)
+CACHE = os.path.join(os.path.dirname(__file__), "data", "seed001_mu.npz")
+#: the paper's passive reference outputs
+REFERENCE_OUTPUTS = ("z_acc", "defl1", "tire1")
+
+
+# ----------------------------------------------------------------------- synthesis
+def _scale_plant(P, n_y, n_u, u_scale, y_scale):
+    """``P`` with its control times ``u_scale``, its measurements over ``y_scale`` and
+    its states balanced (``scipy.linalg.matrix_balance``)."""
+    su = np.broadcast_to(np.asarray(u_scale, dtype=float), (n_u,))
+    sy = np.broadcast_to(np.asarray(y_scale, dtype=float), (n_y,))
+    tin = np.r_[np.ones(P.ninputs - n_u), su]
+    tout = np.r_[np.ones(P.noutputs - n_y), 1.0 / sy]
+    A = np.asarray(P.A, dtype=float)
+    B = np.asarray(P.B, dtype=float) * tin
+    C = tout[:, None] * np.asarray(P.C, dtype=float)
+    D = tout[:, None] * np.asarray(P.D, dtype=float) * tin
+    _, (s, _) = sl.matrix_balance(A, permute=False, separate=True)
+    return ct.ss(A * (1 / s)[:, None] * s, B / s[:, None], C * s, D), su, sy
+
+
+def _sb10ad(Ps, n_y, n_u, gamma):
+    from slycot import sb10ad
+    out = sb10ad(Ps.nstates, Ps.ninputs, Ps.noutputs, n_u, n_y, gamma, Ps.A, Ps.B, Ps.C,
+                 Ps.D, job=4)
+    return ct.ss(*out[1:5])
+
+
+def hinf_synthesis(P, n_y: int, n_u: int, u_scale=U_SCALE, y_scale=Y_SCALE,
+                   rtol: float = 0.01):
+    """``(K, gamma)``: an H-infinity controller for the generalized plant ``P`` (the last
+    ``n_y`` outputs measured, the last ``n_u`` inputs controlled) whose closed loop is
+    stable with ``||F_l(P, K)||_inf <= gamma``, gamma within ``rtol`` of the smallest
+    such on the bisection (see the module docstring)."""
+    Ps, su, sy = _scale_plant(P, n_y, n_u, u_scale, y_scale)
+
+    def attempt(gamma):
+        try:
+            K = _sb10ad(Ps, n_y, n_u, gamma)
+        except Exception:  # slycot raises when no admissible controller exists
+            return None
+        cl = Ps.lft(K)
+        if cl.nstates and np.max(cl.poles().real) >= 0:
+            return None
+        return K if ct.linfnorm(cl)[0] <= gamma * (1 + 1e-6) else None
+
+    hi = 1.0
+    while attempt(hi) is None:
+        hi *= 2.0
+        if hi > 1e8:
+            raise RuntimeError("H-infinity synthesis found no stabilising controller")
+    lo = 0.0 if hi == 1.0 else hi / 2
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if attempt(mid) is None:
+            lo = mid
+        else:
+            hi = mid
+    K = attempt(hi)
+    K = ct.ss(K.A, K.B / sy, su[:, None] * K.C, su[:, None] * K.D / sy)
+    return K, hi
+
+
+class _DkpyHinf:
+    """dkpy's ``ControllerSynthesis`` interface around :func:`hinf_synthesis`, keeping
+    each K step's gamma (the iteration history)."""
+
+    def __init__(self):
+        self.gammas = []
+
+    def synthesize(self, P, n_y, n_u):
+        K, gamma = hinf_synthesis(P, n_y, n_u)
+        self.gammas.append(gamma)
+        return K, P.lft(K), gamma, {}
+
+
+def uncertainty_scales(P, K, omega=DK_OMEGA):
+    """Per uncertainty channel, the peak gain from the exogenous inputs to ``q`` with the
+    controller ``K``: the ``p``/``q`` pairs are divided by it (``delta`` unchanged) so
+    the channels are O(1) for the mu bound's LMI solver."""
+    n = len(UNCERTAINTY_CHANNELS)
+    H = P.lft(K)(1j * np.asarray(omega))
+    return np.max(np.abs(H[:n, n:, :]), axis=(1, 2))
+
+
+def scale_uncertainty(P, scales):
+    n = len(scales)
+    tin = np.r_[scales, np.ones(P.ninputs - n)]
+    tout = np.r_[1.0 / np.asarray(scales), np.ones(P.noutputs - n)]
+    return ct.ss(P.A, np.asarray(P.B) * tin, tout[:, None] * np.asarray(P.C),
+                 tout[:, None] * np.asarray(P.D) * tin, inputs=P.input_labels,
+                 outputs=P.output_labels)
+
+
+def block_structure():
+    """The mu block structure: six scalar uncertainties (treated as complex by dkpy) and
+    the full performance block from the 4 weighted errors to the 3 exogenous inputs."""
+    import dkpy
+    return ([dkpy.ComplexFullBlock(1, 1) for _ in UNCERTAINTY_CHANNELS]
+            + [dkpy.ComplexFullBlock(3, 4)])
+
+
+@dataclass
+class Design:
+    """A synthesized controller on the paper's sensors: ``K`` maps ``y = [y1, y2]`` [V]
+    to ``u`` [V] (``V_act`` on the paper's plant, the battery voltage on the voltage
+    plant)."""
+
+    K: ct.StateSpace
+    plant: str
+    weights: Weights
+    method: str
+    gamma: float  #: H-infinity: the achieved norm; mu: the last K step's gamma
+    history: list = field(default_factory=list)  #: mu: [(gamma, mu peak)] per iteration
+    fit_order: int | None = None
+    n_iterations: int | None = None
+    reduced_from: int | None = None  #: the order before balanced truncation
+
+
+def design_hinf(car: MotorQuarterCar, plant: str = "paper", weights: Weights = WEIGHTS):
+    """The paper's H-infinity controller: designed on the nominal generalized plant
+    (Section 3, "concerning the nominal augmented system")."""
+    P = generalized_plant(car, weights, plant, uncertain=False)
+    K, gamma = hinf_synthesis(P, 2, 1)
+    return Design(K, plant, weights, "hinf", gamma)
+
+
+def design_mu(car: MotorQuarterCar, plant: str = "paper", weights: Weights = WEIGHTS,
+              fit_order: int = DK_FIT_ORDER, n_iterations: int = DK_ITERATIONS,
+              omega=DK_OMEGA):
+    """The paper's mu controller by D-K iteration (dkpy).  The uncertainty channels are
+    first scaled by :func:`uncertainty_scales` of the nominal H-infinity design."""
+    import dkpy
+    P = generalized_plant(car, weights, plant, uncertain=True)
+    scales = uncertainty_scales(P, design_hinf(car, plant, weights).K, omega)
+    Ps = scale_uncertainty(P, scales)
+    syn = _DkpyHinf()
+    dk = dkpy.DkIterFixedOrder(syn, dkpy.SsvLmiBisection(), dkpy.DScaleFitSlicot(),
+                               n_iterations=n_iterations, fit_order=fit_order)
+    K, _, mu, fits, _ = dk.synthesize(Ps, 2, 1, np.asarray(omega), block_structure())
+    if K is None:
+        raise RuntimeError("D-K iteration found no controller")
+    mus = [float(np.max(f.mu_omega)) for f in fits] + [float(mu)]
+    history = list(zip(syn.gammas, mus))
+    return Design(ct.ss(K.A, K.B, K.C, K.D), plant, weights, "mu", syn.gammas[-1], history,
+                  fit_order, n_iterations)
+
+
+def reduce(design: Design, order: int) -> Design:
+    """Balanced truncation of the controller to ``order`` states (``control.balred``,
+    slycot's ``ab09ad``; an unstable controller keeps its unstable part)."""
+    K = design.K
+    if order >= K.nstates:
+        return design
+    Kr = ct.balred(K, order, method="truncate")
+    return Design(Kr, design.plant, design.weights, design.method, design.gamma,
+                  design.history, design.fit_order, design.n_iterations, K.nstates)
+
+
+# ----------------------------------------------------------------------- the runtime
+def runtime_controller(design: Design, car: MotorQuarterCar, name: str = "") -> ct.StateSpace:
+    """The controller on the env's signals: inputs ``z_acc``, ``defl1`` (and
+    ``defl1_vel`` on the paper's plant) in physical units, output ``u1``, the battery
+    voltage [V]: ``V = K [alpha1 z_acc, alpha2 defl1] (+ K_emf defl1_vel)``."""
+    K = design.K
+    S = np.diag([ALPHA1, ALPHA2])
+    B, D = np.asarray(K.B) @ S, np.asarray(K.D) @ S
+    inputs = ["z_acc", "defl1"]
+    if design.plant == "paper":
+        B = np.hstack([B, np.zeros((K.nstates, 1))])
+        D = np.hstack([D, [[car.K_emf]]])
+        inputs.append("defl1_vel")
+    return ct.ss(K.A, B, K.C, D, inputs=inputs, outputs=["u1"], name=name or design.method)
+
+
+def closed_loop(env, controller: ct.StateSpace, params=None) -> ct.StateSpace:
+    """The env's ``linear_model(params)`` with ``controller`` (inputs: signal names,
+    output ``u1``) in the loop, closed by name: inputs ``zr1``, ``Fs``; outputs the
+    model's."""
+    G = env.unwrapped.linear_model(params)
+    ins, outs = ["zr1", "Fs"], list(G.output_labels)
+    cl = ct.interconnect([G, controller], inplist=ins, outlist=outs, inputs=ins,
+                         outputs=outs, check_unused=False)
+    return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
+
+
+def as_linear_model(sys_: ct.StateSpace) -> LinearModel:
+    return LinearModel(np.asarray(sys_.A, dtype=float), np.asarray(sys_.B, dtype=float),
+                       np.asarray(sys_.C, dtype=float), np.asarray(sys_.D, dtype=float),
+                       tuple(f"x{i}" for i in range(sys_.nstates)), tuple(sys_.input_labels),
+                       tuple(sys_.output_labels))
+
+
+def paper_road(car: MotorQuarterCar):
+    """Section 4.2's road: ``(class, speed)`` = ISO 8608 class C (``Gd(n0) = 256e-6
+    m^3``) at 20 m/s."""
+    return car.extras.get("road_class", "C"), float(car.extras.get("speed", 20.0))
+
+
+def stationary_rms(model, car: MotorQuarterCar, outputs=REFERENCE_OUTPUTS, **kwargs):
+    """Stationary r.m.s. of ``outputs`` of a linear model (a :class:`LinearModel` or a
+    ``StateSpace`` with input ``zr1``) on the paper's road, from the ISO 8608 spectrum
+    over its usual band (``physics.metrics.road_response_rms``)."""
+    if isinstance(model, ct.StateSpace):
+        model = as_linear_model(model)
+    road_class, speed = paper_road(car)
+    return road_response_rms(model, list(outputs), car.extras["passive_plant"], speed,
+                             road_class=road_class, **kwargs)
+
+
+def paper_passive_model(car: MotorQuarterCar) -> LinearModel:
+    """Section 4's passive reference: the quarter car with the damper ``C_p = 2083 N s/m``
+    in place of the motor (no inertance, no actuator), as a :class:`LinearModel` with the
+    env's signal names (its input ``u1`` is an ideal force, left at zero)."""
+    return build_linear_model(car.extras["passive_plant"], IdealForce(),
+                              name="seed001_passive_Cp")
+
+
+def paper_passive_rms(car: MotorQuarterCar, outputs=REFERENCE_OUTPUTS, **kwargs):
+    """The passive reference's stationary r.m.s. on the paper's road."""
+    return stationary_rms(paper_passive_model(car), car, outputs, **kwargs)
+
+
+# ----------------------------------------------------------------------- the cache
+def save_designs(designs: dict, path: str = CACHE) -> None:
+    """Write mu designs (``{key: Design}``) to the cache file."""
+    arrays = {}
+    for key, d in designs.items():
+        for m in ("A", "B", "C", "D"):
+            arrays[f"{key}.{m}"] = np.asarray(getattr(d.K, m), dtype=float)
+        arrays[f"{key}.history"] = np.asarray(d.history, dtype=float).reshape(-1, 2)
+        arrays[f"{key}.meta"] = np.array([d.gamma, d.fit_order, d.n_iterations,
+                                          d.reduced_from or 0], dtype=float)
+        arrays[f"{key}.weights"] = np.array(repr(d.weights))
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    np.savez(path, **arrays)
+
+
+def cache_key(plant: str, fit_order: int, n_iterations: int, weights: Weights) -> str:
+    tag = "printed" if weights == WEIGHTS else f"w{abs(hash(repr(weights))) % 10**8}"
+    return f"{plant}-o{fit_order}-i{n_iterations}-{tag}"
+
+
+def load_design(key: str, weights: Weights, path: str = CACHE) -> Design | None:
+    """A cached mu design, or ``None`` when the cache has no entry for ``key``."""
+    if not os.path.exists(path):
+        return None
+    with np.load(path) as f:
+        if f"{key}.A" not in f:
+            return None
+        if str(f[f"{key}.weights"]) != repr(weights):
+            return None
+        K = ct.ss(*(f[f"{key}.{m}"] for m in ("A", "B", "C", "D")))
+        gamma, order, iters, red = f[f"{key}.meta"]
+        history = [tuple(r) for r in f[f"{key}.history"]]
+    plant = key.split("-")[0]
+    return Design(K, plant, weights, "mu", float(gamma), history, int(order), int(iters),
+                  int(red) or None)
+
+
+# ----------------------------------------------------------------------- the policies
+class _Seed001Policy(LinearPolicy):
+    method = ""
+
+    def __init__(self, env, design: Design):
+        self.design = design
+        self.car = MotorQuarterCar.from_env(env)
+        super().__init__(env, runtime_controller(design, self.car, self.name))
+
+    @property
+    def gamma(self) -> float:
+        return self.design.gamma
+
+
+def _check_plant(plant):
+    if plant not in PLANTS:
+        raise ValueError(f"plant must be one of {PLANTS}, got {plant!r}")
+
+
+class HInf(_Seed001Policy):
+    name = "hinf"
+    description = ("seed 001's H-infinity controller (nominal design, Section 3) on the "
+                   "motor voltage, reading z_acc and defl1 (and defl1_vel for the back-EMF "
+                   "compensation of the paper's plant)")
+
+    def __init__(self, env, plant: str = "paper", weights: Weights = WEIGHTS,
+                 order: int | None = None):
+        _check_plant(plant)
+        car = MotorQuarterCar.from_env(env)
+        design = design_hinf(car, plant, weights)
+        if order is not None:
+            design = reduce(design, order)
+        super().__init__(env, design)
+
+
+class Mu(_Seed001Policy):
+    name = "mu"
+    description = ("seed 001's mu-synthesis controller (D-K iteration with dkpy, "
+                   "Section 3) on the motor voltage, reading z_acc, defl1 (and defl1_vel)")
+
+    def __init__(self, env, plant: str = "paper", weights: Weights = WEIGHTS,
+                 fit_order: int = DK_FIT_ORDER, n_iterations: int = DK_ITERATIONS,
+                 order: int | None = None, cached: bool = True):
+        _check_plant(plant)
+        for name, v in (("fit_order", fit_order), ("n_iterations", n_iterations)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+                raise ValueError(f"{name} must be a non-negative integer, got {v!r}")
+        car = MotorQuarterCar.from_env(env)
+        key = cache_key(plant, fit_order, n_iterations, weights)
+        design = load_design(key, weights) if cached else None
+        if design is None:
+            design = design_mu(car, plant, weights, fit_order, n_iterations)
+        if order is not None:
+            design = reduce(design, order)
+        super().__init__(env, design)
+
+    @property
+    def history(self) -> list[tuple[float, float]]:
+        """``[(gamma, mu peak)]`` per D-K iteration (the K step's H-infinity gamma on
+        the D-scaled plant, and the peak of the complex mu upper bound after it)."""
+        return list(self.design.history)

@@ -1,0 +1,256 @@
+"""Seed 001's robust baselines: the LFT against the env's model, the weights, the
+synthesis, the runtime, robustness at the corners and the r.m.s. on the paper's road."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+ct = pytest.importorskip("control")
+pytest.importorskip("slycot")
+pytest.importorskip("dkpy")
+gym = pytest.importorskip("gymnasium")
+
+import suspension_env  # noqa: E402,F401
+from baselines import available, make, robust, robust_plant, rollout  # noqa: E402  # noqa: E402
+from baselines.robust_plant import (  # noqa: E402
+    FIELD,
+    PARAMETRIC,
+    WEIGHTS,
+    MotorQuarterCar,
+    close_uncertainty,
+    generalized_plant,
+    uncertain_core,
+)
+
+ENV_ID = "QuarterCarMotor-v0"
+OUT = ["z_acc", "defl1", "tire1", "defl1_vel"]
+
+
+@pytest.fixture(scope="module")
+def env():
+    return gym.make(ENV_ID)
+
+
+@pytest.fixture(scope="module")
+def car(env):
+    return MotorQuarterCar.from_env(env)
+
+
+@pytest.fixture(scope="module")
+def hinf(env):
+    return make("hinf", env)
+
+
+@pytest.fixture(scope="module")
+def mu(env):
+    return make("mu", env)
+
+
+def _sub(sys_, outputs, inputs):
+    return sys_[[list(sys_.output_labels).index(o) for o in outputs],
+                [list(sys_.input_labels).index(i) for i in inputs]]
+
+
+W_GRID = np.logspace(-1, 3, 80)
+
+
+def _max_rel_diff(a, b, w=W_GRID):
+    Ha, Hb = a(1j * w), b(1j * w)
+    return np.max(np.abs(Ha - Hb)) / np.max(np.abs(Ha))
+
+
+# ----------------------------------------------------------------------- the model
+def test_lft_equals_the_env_model_at_random_parameters(env, car):
+    """F_u(core, diag(delta)) is linear_model(params(delta)) for the five real
+    uncertainties, on the voltage plant (the env's own input)."""
+    uw = env.unwrapped
+    core = uncertain_core(car, "voltage")
+    rng = np.random.default_rng(3)
+    for _ in range(6):
+        d = rng.uniform(-1, 1, 5)
+        params = {FIELD[c]: getattr(car, c) * (1 + PARAMETRIC[c] * x)
+                  for c, x in zip(PARAMETRIC, d)}
+        ref = _sub(uw.linear_model(params), OUT, ["zr1", "u1"])
+        assert _max_rel_diff(ref, close_uncertainty(core, d)) < 1e-9
+
+
+def test_paper_plant_is_the_env_plant_with_the_back_emf_cancelled(env, car):
+    """V_bat = u + K_emf SWS' on the env's voltage plant gives the paper's V_act plant."""
+    G = _sub(env.unwrapped.linear_model(), OUT, ["zr1", "u1"])
+    # V = u + K_emf SWS' closed around G by hand: A + B_u K_emf C_SWS'
+    A = np.asarray(G.A) + np.asarray(G.B)[:, [1]] * car.K_emf @ np.asarray(G.C)[[3]]
+    C = np.asarray(G.C) + np.asarray(G.D)[:, [1]] * car.K_emf @ np.asarray(G.C)[[3]]
+    paper = ct.ss(A, G.B, C, G.D)
+    mine = close_uncertainty(uncertain_core(car, "paper"), np.zeros(5))
+    assert _max_rel_diff(paper, mine) < 1e-9
+    # the back-EMF is a large electrical damper: 47.7 V s/m, ~1,900 N s/m at zero volts
+    assert car.K_emf == pytest.approx(2 * np.pi * 0.1518 / 0.02, rel=1e-9)
+    assert car.Phi * car.K_mc * car.K_emf == pytest.approx(1896, rel=1e-3)
+
+
+def test_motor_weight_covers_the_gain_and_lag_uncertainty(car):
+    """Eq. (34): |G_m/G_m0 - 1| < |W_m| for K_mc +-10 %, T_mc +-20 % (whole box)."""
+    w = np.logspace(-1, 5, 400)
+    Wm = np.abs(ct.tf(*robust_plant.W_M)(1j * w))
+    worst = np.zeros_like(w)
+    for k, t in itertools.product(np.linspace(0.9, 1.1, 9), np.linspace(0.8, 1.2, 9)):
+        rel = np.abs(k * (car.T_mc * 1j * w + 1) / (t * car.T_mc * 1j * w + 1) - 1)
+        worst = np.maximum(worst, rel)
+    assert np.all(worst < Wm)
+    assert np.max(worst / Wm) > 0.95  # and it is tight (the paper fitted it)
+
+
+def test_printed_ba_weight_is_not_a_4_to_8_hz_weight():
+    num, den = WEIGHTS.W_z1
+    assert sorted(np.abs(np.roots(den))) == pytest.approx([0.2143, 3364.6], rel=1e-3)
+    assert np.abs(np.roots(num)) == pytest.approx([120.13, 120.13], rel=1e-3)
+    w = np.logspace(-2, 4, 300)
+    mag = np.abs(ct.tf(*WEIGHTS.W_z1)(1j * w))
+    assert mag.max() < 1.1e-3
+    band = (w > 25) & (w < 50)
+    assert mag[band].max() < mag[w < 1].min()  # it falls through 4-8 Hz
+
+
+def test_generalized_plant_shapes_and_road_channel(car):
+    P = generalized_plant(car)
+    assert P.ninputs == 6 + 3 + 1 and P.noutputs == 6 + 4 + 2
+    P0 = generalized_plant(car, uncertain=False)
+    assert P0.ninputs == 4 and P0.noutputs == 6
+    # the nominal plant's road -> y2 is alpha2 * SWS/x_g * W_i
+    core = close_uncertainty(uncertain_core(car, "paper"), np.zeros(5))
+    ref = _sub(core, ["SWS"], ["xg"]) * (robust_plant.ALPHA2 * WEIGHTS.W_i)
+    assert _max_rel_diff(ref, _sub(P0, ["y2"], ["w"])) < 1e-9
+
+
+# ----------------------------------------------------------------------- synthesis
+def test_hinf_synthesis_achieves_its_gamma(car):
+    P = generalized_plant(car, uncertain=False)
+    K, gamma = robust.hinf_synthesis(P, 2, 1)
+    cl = P.lft(K)
+    assert np.max(cl.poles().real) < 0
+    achieved = ct.linfnorm(cl)[0]
+    assert achieved <= gamma * (1 + 1e-6)
+    assert achieved > 0.9 * gamma
+
+
+def test_controllers_read_the_paper_sensors_and_command_the_voltage(env, hinf, mu):
+    for pol in (hinf, mu):
+        K = pol.linear_controller()
+        assert list(K.input_labels) == ["z_acc", "defl1", "defl1_vel"]
+        assert list(K.output_labels) == ["u1"]
+        # the back-EMF compensation is a direct K_emf on the strut velocity
+        assert np.asarray(K.D)[0, 2] == pytest.approx(pol.car.K_emf)
+    assert set(available(ENV_ID)) >= {"hinf", "mu"}
+    assert "hinf" not in available("HalfCarMR-v0")
+
+
+def test_nominal_closed_loop_equals_the_design_loop(env, car, hinf):
+    """Closing linear_controller() on linear_model() by name gives the loop the design
+    saw (the paper's plant with its K on the scaled sensors)."""
+    cl = robust.closed_loop(env, hinf.linear_controller())
+    core = close_uncertainty(uncertain_core(car, "paper"), np.zeros(5))
+    K = hinf.design.K
+    sens = ct.ss([], [], [], np.diag([robust_plant.ALPHA1, robust_plant.ALPHA2]),
+                 inputs=["BA", "SWS"], outputs=["y1", "y2"])
+    Kn = ct.ss(K.A, K.B, K.C, K.D, inputs=["y1", "y2"], outputs=["u"])
+    ref = ct.interconnect([core, sens, Kn], inplist=["xg"], outlist=["BA", "SWS", "DTD"],
+                          check_unused=False)
+    assert _max_rel_diff(ref, _sub(cl, ["z_acc", "defl1", "tire1"], ["zr1"])) < 1e-7
+
+
+def test_mu_controller_is_stable_at_every_corner(env, mu):
+    from baselines.mu_report import corner_stability
+    s = corner_stability(env, mu)
+    assert s["corners"] == 128
+    assert s["nominal"] < 0 and s["unstable"] == 0
+
+
+def test_hinf_controller_is_not_robustly_stable(env, hinf):
+    """The nominal design loses stability at corners of the box (as the paper's mu
+    analysis says: its RS mu is above 1)."""
+    from baselines.mu_report import corner_stability
+    s = corner_stability(env, hinf)
+    assert s["nominal"] < 0 and s["unstable"] > 0
+
+
+def test_mu_robust_stability_bound_below_one(mu):
+    from baselines.mu_report import mu_curves
+    c = mu_curves(mu, omega=np.logspace(-1, 3, 13))
+    assert c["rs"].max() < 1.0
+    assert np.all(c["rp"] >= c["rs"] - 1e-6)  # RP includes RS
+    assert mu.history and len(mu.history) == mu.design.n_iterations + 1
+
+
+def test_passive_reference_rms_matches_a_lyapunov_solution(car):
+    """The C_p car's spectral r.m.s. on the shaping-filter road equals the stationary
+    covariance of the car + road filter (ct.lyap), an independent computation."""
+    from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
+    n00, V = 0.011, 20.0
+    rms = robust.paper_passive_rms(car, spectrum="shaping_filter", n00=n00)
+    m = _sub(robust.paper_passive_model(car).to_statespace(), ["z_acc", "defl1", "tire1"],
+             ["zr1"])
+    a = 2 * np.pi * n00 * V
+    q = 2 * a * shaping_filter_variance(iso8608_gd0("C"), n00)
+    A = np.block([[np.asarray(m.A), np.asarray(m.B)],
+                  [np.zeros((1, m.nstates)), -a * np.ones((1, 1))]])
+    C = np.hstack([np.asarray(m.C), np.asarray(m.D)])
+    G = np.r_[np.zeros(m.nstates), 1.0][:, None]
+    X = ct.lyap(A, q * G @ G.T)
+    expect = np.sqrt(np.diag(C @ X @ C.T))
+    got = [rms["z_acc"], rms["defl1"], rms["tire1"]]
+    assert got == pytest.approx(expect, rel=2e-3)
+    assert "i1" not in robust.paper_passive_model(car).states  # no motor
+
+
+def test_rms_on_the_paper_road(env, car, hinf, mu):
+    """BA cut against the paper's passive car and SWS within the 17.7 mm of Section 4.2,
+    from the closed loops' spectra (the numbers are in docs/baselines.md)."""
+    ref = robust.paper_passive_rms(car)
+    h = robust.stationary_rms(robust.closed_loop(env, hinf.linear_controller()), car)
+    assert 1 - h["z_acc"] / ref["z_acc"] > 0.25
+    assert h["defl1"] < car.extras["sws_rms_limit"]
+    m = robust.stationary_rms(robust.closed_loop(env, mu.linear_controller()), car)
+    assert m["defl1"] < 0.053  # within the working space's peak, if not its r.m.s. limit
+    assert np.isfinite(m["z_acc"])
+
+
+def test_policies_run_in_the_env(env, hinf):
+    e = gym.make(ENV_ID, episode_seconds=2.0, randomize=False)
+    r = rollout(make("hinf", e), e, seed=0, record=("z_acc",))
+    assert r["steps"] == 200 and np.all(np.isfinite(r["z_acc"]))
+
+
+def test_bad_options_are_errors(env):
+    with pytest.raises(ValueError, match="plant"):
+        make("hinf", env, plant="battery")
+    with pytest.raises(ValueError, match="fit_order"):
+        make("mu", env, fit_order=-1)
+    with pytest.raises(ValueError, match="does not apply"):
+        make("mu", gym.make("QuarterCarMR-v0"))
+    with pytest.raises(ValueError, match="motor quarter car"):
+        MotorQuarterCar.from_env(gym.make("QuarterCarMR-v0"))
+
+
+def test_reduced_controller_keeps_its_properties(env, car):
+    """Balanced truncation of the mu controller keeps corner stability and the r.m.s."""
+    from baselines.mu_report import corner_stability
+    full = make("mu", env)
+    red = make("mu", env, order=12)
+    assert red.design.K.nstates == 12 and red.design.reduced_from == full.design.K.nstates
+    assert corner_stability(env, red)["unstable"] == 0
+    a = robust.stationary_rms(robust.closed_loop(env, full.linear_controller()), car)
+    b = robust.stationary_rms(robust.closed_loop(env, red.linear_controller()), car)
+    for k in a:
+        assert b[k] == pytest.approx(a[k], rel=0.02)
+
+
+@pytest.mark.slow
+def test_dk_iteration_reproduces_the_committed_mu_controller(env, car, mu):
+    d = robust.design_mu(car)
+    assert max(m for _, m in d.history) > 0
+    assert d.history[-1][1] == pytest.approx(mu.history[-1][1], rel=0.03)
+    a = robust.stationary_rms(robust.closed_loop(env, mu.linear_controller()), car)
+    fresh = make("mu", env, cached=False)
+    b = robust.stationary_rms(robust.closed_loop(env, fresh.linear_controller()), car)
+    assert b["z_acc"] == pytest.approx(a["z_acc"], rel=0.03)
