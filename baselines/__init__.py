@@ -7,7 +7,8 @@
 ``baselines.available(env_id)`` lists the names that apply to an env and
 ``baselines.signals(name, env_id)`` the signals a baseline reads (an empty list means it
 reads nothing) and ``baselines.env_kwargs(name, env_id)`` the keywords to make the env
-with (its ``observation=``, and ``semi_active=False`` for ``qft_active``).  Details:
+with (its ``observation=``, ``semi_active=False`` for ``qft_active``, ``control_dt``
+for ``hinf`` and ``mu``).  Details:
 docs/baselines.md.
 """
 
@@ -20,6 +21,7 @@ from suspension_env.envs import ENV_SPECS
 from .base import LinearPolicy, Policy, rollout
 from .lqr import LQG, LQR
 from .qft import QFT, QFTActive, QFTSequential
+from .robust import CONTROL_DT as ROBUST_CONTROL_DT
 from .robust import HInf, Mu
 from .semi_active import ADD, SHADD, Groundhook, Hybrid, Passive, Skyhook
 
@@ -41,7 +43,8 @@ _REGISTRY = {
     "mu": (Mu, lambda spec: spec.env_id == "QuarterCarMotor-v0", None),
 }
 #: env keywords a baseline needs besides its observation
-_ENV_KWARGS = {"qft_active": {"semi_active": False}}
+_ENV_KWARGS = {"qft_active": {"semi_active": False},
+               "hinf": {"control_dt": ROBUST_CONTROL_DT}, "mu": {"control_dt": ROBUST_CONTROL_DT}}
 NAMES = tuple(_REGISTRY)
 
 
@@ -97,7 +100,8 @@ def _observation(name, env_id):
 
 def env_kwargs(name: str, env_id: str) -> dict:
     """The keywords to make ``env_id`` with for baseline ``name``: its ``observation``
-    and, for ``qft_active``, ``semi_active=False``."""
+    and, for ``qft_active``, ``semi_active=False``; for ``hinf`` and ``mu``
+    ``control_dt=0.001`` (:data:`baselines.robust.CONTROL_DT`)."""
     return {"observation": _observation(name, env_id), **_ENV_KWARGS.get(name, {})}
 
 

@@ -24,6 +24,7 @@ import numpy as np
 
 from .base import rollout
 from .robust import (
+    CONTROL_DT,
     MU_OMEGA,
     REFERENCE_OUTPUTS,
     HInf,
@@ -33,6 +34,7 @@ from .robust import (
     design_mu,
     paper_passive_model,
     paper_passive_rms,
+    sampled_loop_radius,
     save_designs,
     scale_uncertainty,
     stationary_rms,
@@ -129,6 +131,48 @@ def simulated_rms(policy_name: str, seconds: float = 60.0, episodes: int = 2,
     return out
 
 
+def corner_episodes(policy_name: str, seconds: float = 10.0, **options) -> dict:
+    """``policy_name`` simulated for ``seconds`` on class C at 20 m/s at every corner of
+    the uncertainty box: how many episodes the bump stop ended, and the largest share of
+    steps with the voltage clipped."""
+    from . import env_kwargs, make
+    env = gym.make(ENV_ID, road="iso:C", speed=20.0, episode_seconds=seconds,
+                   **env_kwargs(policy_name, ENV_ID))
+    pol = make(policy_name, env, **options)
+    ended, clip = 0, 0.0
+    for k, corner in enumerate(env.unwrapped.corner_params()):
+        r = rollout(pol, env, seed=2000 + k, options={"params": corner},
+                    record=("action_clipped",))
+        ended += int(r["info"].get("termination") is not None)
+        clip = max(clip, float(np.mean(r["action_clipped"] > 0)))
+    return {"corners": len(env.unwrapped.corner_params()), "ended": ended, "clipped": clip}
+
+
+def weight_scan(env, gains=(1.0, 10.0, 30.0, 100.0, 300.0, 1000.0)) -> list[dict]:
+    """The nominal H-infinity design with ``W_z1`` times each gain, for the printed
+    ``W_z1`` and the text's reading (:data:`~baselines.robust_plant.TEXT_READING`): BA,
+    SWS, DTD r.m.s. on the paper's road against the paper's passive car, gamma, and the
+    corners where the loop is unstable."""
+    from .robust import design_hinf, runtime_controller
+    from .robust_plant import TEXT_READING, WEIGHTS
+    car = MotorQuarterCar.from_env(env)
+    ref = paper_passive_rms(car)
+    rows = []
+    for reading, base in (("printed", WEIGHTS), ("text", TEXT_READING)):
+        for g in gains:
+            d = design_hinf(car, "paper", base.replace(ba_gain=g))
+            K = runtime_controller(d, car)
+            cl = closed_loop(env, K)
+            unstable = sum(float(np.max(closed_loop(env, K, c).poles().real)) >= 0
+                           for c in env.unwrapped.corner_params())
+            stable = float(np.max(cl.poles().real)) < 0
+            r = stationary_rms(cl, car) if stable else None
+            rows.append({"reading": reading, "gain": g, "gamma": d.gamma, "unstable": unstable,
+                         **({k: r[k] / ref[k] - 1 for k in REFERENCE_OUTPUTS} if r else {}),
+                         "sws": r["defl1"] if r else float("nan")})
+    return rows
+
+
 def _policies(env, plant="paper"):
     return {f"hinf ({plant})": HInf(env, plant=plant), f"mu ({plant})": Mu(env, plant=plant)}
 
@@ -136,8 +180,7 @@ def _policies(env, plant="paper"):
 def synthesize_cache():
     """Rerun the D-K iterations with the default settings and rewrite the cache."""
     from .robust import DK_FIT_ORDER, DK_ITERATIONS, WEIGHTS, cache_key
-    env = gym.make(ENV_ID)
-    car = MotorQuarterCar.from_env(env)
+    car = MotorQuarterCar.from_env(gym.make(ENV_ID))
     designs = {}
     for plant in ("paper", "voltage"):
         d = design_mu(car, plant)
@@ -151,6 +194,8 @@ def _pct(x, ref):
 
 
 def markdown(env, simulate_seconds: float = 0.0) -> tuple[str, dict]:
+    """The report's tables (``env``: ``QuarterCarMotor-v0`` at the baselines'
+    ``control_dt``); ``simulate_seconds > 0`` adds the simulations."""
     pols = {**_policies(env, "paper"), **_policies(env, "voltage")}
     rms = rms_table(env, pols)
     ref = rms["passive (C_p, the paper's)"]
@@ -169,16 +214,23 @@ def markdown(env, simulate_seconds: float = 0.0) -> tuple[str, dict]:
               "`linear_controller()` and `linear_model(corner)`); the paper: mu controller "
               "RS 0.33, RP 0.97; H-infinity controller both above 1", "",
               "| controller | order | gamma | RS mu peak | RP mu peak | NP peak | "
-              "unstable corners | D-K history (gamma, mu) |", "|---|---|---|---|---|---|---|---|"]
+              "unstable corners | sampled loop at 10 ms / 1 ms | D-K history (gamma, mu) |",
+              "|---|---|---|---|---|---|---|---|---|"]
     curves = {}
     for name, p in pols.items():
         c = mu_curves(p)
         curves[name] = c
         s = corner_stability(env, p)
         hist = ", ".join(f"({g:.3f}, {m:.3f})" for g, m in p.design.history) or "-"
+        K = p.linear_controller()
+        rad = [sampled_loop_radius(env, K, dt=dt) for dt in (0.01, CONTROL_DT)]
         lines.append(f"| {name} | {p.design.K.nstates} | {p.design.gamma:.3f} | "
                      f"{c['rs'].max():.3f} | {c['rp'].max():.3f} | {c['np'].max():.3f} | "
-                     f"{s['unstable']} / {s['corners']} | {hist} |")
+                     f"{s['unstable']} / {s['corners']} | {rad[0]:.4f} / {rad[1]:.5f} | "
+                     f"{hist} |")
+    lines += ["", "(sampled loop: the spectral radius of the loop the env runs, the model "
+              "held over each control period and the controller discretised by Tustin; "
+              "above 1 is unstable)"]
     if simulate_seconds > 0:
         lines += ["", f"**Simulated in `{ENV_ID}`** (nominal plant, class C at 20 m/s, "
                   f"2 x {simulate_seconds:g} s, shaping-filter road; the prediction beside "
@@ -186,17 +238,41 @@ def markdown(env, simulate_seconds: float = 0.0) -> tuple[str, dict]:
                   "| controller | BA sim / predicted | SWS sim / predicted [mm] | "
                   "DTD sim / predicted [mm] | voltage clipped |", "|---|---|---|---|---|"]
         car = MotorQuarterCar.from_env(env)
-        for base in ("passive", "hinf", "mu"):
-            sim = simulated_rms(base, simulate_seconds)
-            K = (pols["hinf (paper)"] if base == "hinf" else pols["mu (paper)"]
-                 if base == "mu" else None)
-            model = (env.unwrapped.linear_model() if K is None
-                     else closed_loop(env, K.linear_controller()))
+        cases = [("passive", "passive", {})] + [
+            (name, name.split()[0], {"plant": name.split("(")[1].rstrip(")")})
+            for name in pols]
+        for label, base, opts in cases:
+            sim = simulated_rms(base, simulate_seconds, **opts)
+            model = (env.unwrapped.linear_model() if base == "passive"
+                     else closed_loop(env, pols[label].linear_controller()))
             pred = stationary_rms(model, car, spectrum="shaping_filter", n00=0.011)
-            lines.append(f"| {base} | {sim['z_acc']:.3f} / {pred['z_acc']:.3f} | "
+            lines.append(f"| {label} | {sim['z_acc']:.3f} / {pred['z_acc']:.3f} | "
                          f"{1e3 * sim['defl1']:.2f} / {1e3 * pred['defl1']:.2f} | "
                          f"{1e3 * sim['tire1']:.2f} / {1e3 * pred['tire1']:.2f} | "
                          f"{100 * sim['clipped']:.1f} % |")
+        lines += ["", "**At the 128 corners in the env** (10 s each, class C at 20 m/s, "
+                  "the 48 V supply): episodes the bump stop ended, and the largest share "
+                  "of steps with the voltage clipped", "",
+                  "| controller | ended by the bump stop | voltage clipped (worst corner) |",
+                  "|---|---|---|"]
+        for label, base, opts in cases[1:]:
+            ce = corner_episodes(base, **opts)
+            lines.append(f"| {label} | {ce['ended']} / {ce['corners']} | "
+                         f"{100 * ce['clipped']:.1f} % |")
+    lines += ["", "**The BA weight**: the nominal H-infinity design (paper's plant) with "
+              "`W_z1` times a gain, as printed and in the text's reading (pole pair at "
+              "4.27 Hz); r.m.s. change against the paper's passive car, and the corners "
+              "(of 128) where the loop is unstable", "",
+              "| W_z1 | gain | gamma | BA | SWS | SWS [mm] | DTD | unstable corners |",
+              "|---|---|---|---|---|---|---|---|"]
+    for r in weight_scan(env):
+        if "z_acc" in r:
+            cells = (f"{100 * r['z_acc']:+.1f} % | {100 * r['defl1']:+.1f} % | "
+                     f"{1e3 * r['sws']:.1f} | {100 * r['tire1']:+.1f} %")
+        else:
+            cells = "unstable | - | - | -"
+        lines.append(f"| {r['reading']} | {r['gain']:g} | {r['gamma']:.3f} | {cells} | "
+                     f"{r['unstable']} |")
     return "\n".join(lines) + "\n", {"curves": curves, "policies": pols}
 
 
@@ -238,7 +314,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     if args.synthesize:
         synthesize_cache()
-    env = gym.make(ENV_ID)
+    env = gym.make(ENV_ID, control_dt=CONTROL_DT)
     text, parts = markdown(env, args.simulate)
     print(text)
     if args.figure_dir is not None:
@@ -255,5 +331,5 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["corner_stability", "frequency_responses", "mu_curves", "rms_table",
-           "simulated_rms", "synthesize_cache"]
+__all__ = ["corner_episodes", "corner_stability", "frequency_responses", "mu_curves",
+           "rms_table", "simulated_rms", "synthesize_cache", "weight_scan"]

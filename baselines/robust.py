@@ -44,7 +44,7 @@ from suspension_env.physics.actuators import IdealForce
 from suspension_env.physics.metrics import road_response_rms
 from suspension_env.physics.model import LinearModel, build_linear_model
 
-from .base import LinearPolicy
+from .base import DISCRETISATION, LinearPolicy
 from .robust_plant import (
     ALPHA1,
     ALPHA2,
@@ -70,6 +70,12 @@ DK_ITERATIONS = 4
 CACHE = os.path.join(os.path.dirname(__file__), "data", "seed001_mu.npz")
 #: the paper's passive reference outputs
 REFERENCE_OUTPUTS = ("z_acc", "defl1", "tire1")
+#: the control period these baselines run at [s] (``baselines.env_kwargs``): the
+#: physics rate.  The paper's controllers are continuous-time designs; sampled at the
+#: envs' default 10 ms the mu controller's loop is unstable and the H-infinity
+#: controller loses a third of its BA cut (docs/baselines.md), at 1 ms both run as
+#: designed.
+CONTROL_DT = 0.001
 
 
 # ----------------------------------------------------------------------- synthesis
@@ -253,6 +259,22 @@ def closed_loop(env, controller: ct.StateSpace, params=None) -> ct.StateSpace:
     return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
 
 
+def sampled_loop_radius(env, controller: ct.StateSpace, params=None,
+                        dt: float | None = None) -> float:
+    """Spectral radius of the loop the env runs: ``linear_model(params)`` held over each
+    control period ``dt`` (default the env's ``control_dt``; exact ZOH) with the
+    controller discretised as :class:`~baselines.base.LinearPolicy` does (Tustin),
+    closed by name.  Below 1: the sampled loop is stable."""
+    uw = env.unwrapped
+    dt = uw.control_dt if dt is None else dt
+    G = uw.linear_model(params).sample(dt, "zoh")
+    K = controller.sample(dt, method=DISCRETISATION)
+    ins, outs = ["zr1", "Fs"], list(G.output_labels)
+    cl = ct.interconnect([G, K], inplist=ins, outlist=outs, inputs=ins, outputs=outs,
+                         check_unused=False)
+    return float(np.max(np.abs(np.linalg.eigvals(np.asarray(cl.A)))))
+
+
 def as_linear_model(sys_: ct.StateSpace) -> LinearModel:
     return LinearModel(np.asarray(sys_.A, dtype=float), np.asarray(sys_.B, dtype=float),
                        np.asarray(sys_.C, dtype=float), np.asarray(sys_.D, dtype=float),
@@ -335,6 +357,14 @@ class _Seed001Policy(LinearPolicy):
         self.design = design
         self.car = MotorQuarterCar.from_env(env)
         super().__init__(env, runtime_controller(design, self.car, self.name))
+        uw = env.unwrapped
+        radius = sampled_loop_radius(env, self.linear_controller())
+        if radius >= 1.0:
+            raise ValueError(
+                f"baseline {self.name!r} ({design.plant} plant) is unstable sampled at "
+                f"control_dt={uw.control_dt} s (spectral radius {radius:.3f} of the "
+                f"sampled loop): make the env with control_dt={CONTROL_DT} "
+                f"(baselines.env_kwargs({self.name!r}, {uw.env_id!r}))")
 
     @property
     def gamma(self) -> float:

@@ -81,7 +81,7 @@ PLANTS = ("paper", "voltage")
 class Weights:
     """The design weights of Section 3 (transfer functions as ``(num, den)``)."""
 
-    W_i: float | tuple = 0.1  #: road disturbance weight [m] (or ``(num, den)``)
+    W_i: float = 0.1  #: road disturbance weight [m]
     W_n: float = 1e-3  #: noise weight on each sensor [V]
     W_uc: float = 0.0012  #: control effort weight [1/V]
     W_z1: tuple = ((5.3e-5, 5.3e-5 * 99.4, 5.3e-5 * 14431.9), (1.0, 3364.8, 720.9))
@@ -140,13 +140,6 @@ class MotorQuarterCar:
 
 def _tf(numden):
     return ct.tf(list(numden[0]), list(numden[1]))
-
-
-def _weight(w):
-    """A weight given as a constant or as ``(num, den)``, as a ``StateSpace``."""
-    if np.ndim(w) == 0:
-        return ct.ss([], [], [], [[float(w)]])
-    return ct.ss(_tf(w))
 
 
 def uncertain_core(car: MotorQuarterCar, plant: str = "paper") -> ct.StateSpace:
@@ -221,7 +214,7 @@ def close_uncertainty(core: ct.StateSpace, deltas) -> ct.StateSpace:
     return ct.ss(Ax, Bx, Cx, Dx, inputs=["xg", "u"], outputs=["BA", "SWS", "DTD", "SWS_vel"])
 
 
-def generalized_plant(car: MotorQuarterCar, weights: Weights = Weights(),
+def generalized_plant(car: MotorQuarterCar, weights: Weights = WEIGHTS,
                       plant: str = "paper", uncertain: bool = True) -> ct.StateSpace:
     """Fig. 10's generalized plant ``P``.
 
@@ -241,7 +234,7 @@ def generalized_plant(car: MotorQuarterCar, weights: Weights = Weights(),
         ct.ss(Wz2, inputs="SWS", outputs="e_SWS", name="Wz2"),
         ct.ss(Wz3, inputs="DTD", outputs="e_DTD", name="Wz3"),
         ct.ss([], [], [], [[weights.W_uc]], inputs="u", outputs="e_u", name="Wuc"),
-        ct.ss(_weight(weights.W_i), inputs="w", outputs="xg", name="Wi"),
+        ct.ss([], [], [], [[weights.W_i]], inputs="w", outputs="xg", name="Wi"),
         ct.ss([], [], [], [[ALPHA1, 0, weights.W_n, 0], [0, ALPHA2, 0, weights.W_n]],
               inputs=["BA", "SWS", "n1", "n2"], outputs=["y1", "y2"], name="sensors"),
     ]

@@ -42,6 +42,12 @@ def test_registry_and_clear_errors():
         baselines.make("passive", gym.make("HalfCarMR-v0")).predict(np.zeros(3))
 
 
+#: baselines that are not robustly stable over their env's uncertainty box, by their
+#: paper's own analysis: seed 001's nominal H-infinity design loses stability at 64 of
+#: the 128 corners (tests/test_robust.py); they run on the nominal plant here
+NOT_ROBUST = {"hinf"}
+
+
 @pytest.mark.parametrize("env_id", IDS)
 def test_every_baseline_runs_on_corners_and_draws(env_id):
     """Class C at 20 m/s, 2 s: every corner plant of the env's uncertainty box and two
@@ -51,7 +57,9 @@ def test_every_baseline_runs_on_corners_and_draws(env_id):
     for name in baselines.available(env_id):
         env = _env(name, env_id, episode_seconds=2.0)
         policy = baselines.make(name, env)
-        for k, pinned in enumerate([*corners, None, None]):
+        plants = ([env0.unwrapped.nominal_params] if name in NOT_ROBUST
+                  else [*corners, None, None])
+        for k, pinned in enumerate(plants):
             opts = None if pinned is None else {"params": pinned}
             obs, _ = env.reset(seed=k, options=opts)
             policy.reset()

@@ -12,7 +12,7 @@ pytest.importorskip("dkpy")
 gym = pytest.importorskip("gymnasium")
 
 import suspension_env  # noqa: E402,F401
-from baselines import available, make, robust, robust_plant, rollout  # noqa: E402  # noqa: E402
+from baselines import available, env_kwargs, make, robust, robust_plant, rollout  # noqa: E402
 from baselines.robust_plant import (  # noqa: E402
     FIELD,
     PARAMETRIC,
@@ -29,7 +29,7 @@ OUT = ["z_acc", "defl1", "tire1", "defl1_vel"]
 
 @pytest.fixture(scope="module")
 def env():
-    return gym.make(ENV_ID)
+    return gym.make(ENV_ID, **env_kwargs("mu", ENV_ID))
 
 
 @pytest.fixture(scope="module")
@@ -160,10 +160,27 @@ def test_nominal_closed_loop_equals_the_design_loop(env, car, hinf):
 
 
 def test_mu_controller_is_stable_at_every_corner(env, mu):
+    """Continuous loops from linear_controller() and linear_model(corner), and the
+    sampled loops the env runs at the baseline's control_dt (1 ms)."""
     from baselines.mu_report import corner_stability
     s = corner_stability(env, mu)
     assert s["corners"] == 128
     assert s["nominal"] < 0 and s["unstable"] == 0
+    K = mu.linear_controller()
+    assert env.unwrapped.control_dt == robust.CONTROL_DT
+    radii = [robust.sampled_loop_radius(env, K, c) for c in env.unwrapped.corner_params()]
+    assert max(radii) < 1.0
+
+
+def test_mu_on_the_default_control_rate_is_a_clear_error():
+    """Sampled at the envs' default 10 ms the paper-plant mu loop is unstable: making the
+    baseline there says so and names the control_dt to use."""
+    e = gym.make(ENV_ID)
+    assert robust.sampled_loop_radius(e, make("mu", gym.make(ENV_ID, control_dt=0.001))
+                                      .linear_controller()) > 1.0
+    with pytest.raises(ValueError, match="control_dt=0.001"):
+        make("mu", e)
+    make("hinf", e)  # stable there (if degraded): allowed
 
 
 def test_hinf_controller_is_not_robustly_stable(env, hinf):
@@ -216,9 +233,11 @@ def test_rms_on_the_paper_road(env, car, hinf, mu):
 
 
 def test_policies_run_in_the_env(env, hinf):
-    e = gym.make(ENV_ID, episode_seconds=2.0, randomize=False)
-    r = rollout(make("hinf", e), e, seed=0, record=("z_acc",))
-    assert r["steps"] == 200 and np.all(np.isfinite(r["z_acc"]))
+    e = gym.make(ENV_ID, episode_seconds=2.0, randomize=False, **env_kwargs("hinf", ENV_ID))
+    for name in ("hinf", "mu"):
+        r = rollout(make(name, e), e, seed=0, record=("z_acc", "action_clipped"))
+        assert r["steps"] == 2000 and np.all(np.isfinite(r["z_acc"]))
+        assert "termination" not in r["info"]
 
 
 def test_bad_options_are_errors(env):
