@@ -42,10 +42,14 @@ def test_registry_and_clear_errors():
         baselines.make("passive", gym.make("HalfCarMR-v0")).predict(np.zeros(3))
 
 
-#: baselines that are not robustly stable over their env's uncertainty box, by their
-#: paper's own analysis: seed 001's nominal H-infinity design loses stability at 64 of
-#: the 128 corners (tests/test_robust.py); they run on the nominal plant here
-NOT_ROBUST = {"hinf"}
+#: baselines that do not keep the car off the bump stop over their env's uncertainty
+#: box, and why; they run on the nominal plant here (docs/baselines.md, seed 001)
+NOT_ROBUST = {
+    "hinf": "seed 001's nominal design: unstable at 64 of the 128 corners "
+            "(tests/test_robust.py), as the paper's mu analysis says",
+    "mu": "stable at every corner, but at 14 of 128 the 48 V supply saturates and the "
+          "strut reaches the bump stop within 10 s (the mu_report's corner runs)",
+}
 
 
 @pytest.mark.parametrize("env_id", IDS)
