@@ -23,6 +23,7 @@ import gymnasium as gym
 import numpy as np
 
 from .base import rollout
+from .mixed_mu import mixed_mu_curve
 from .robust import (
     CONTROL_DT,
     MU_OMEGA,
@@ -46,10 +47,13 @@ MARK = "<!-- mu_report -->"
 ENV_ID = "QuarterCarMotor-v0"
 
 
-def mu_curves(policy, omega=MU_OMEGA) -> dict:
-    """Robust stability and robust performance mu upper bounds (complex blocks) and the
-    nominal performance ``sigma_max(M22)`` over ``omega`` for a seed-001 policy, on the
-    uncertain generalized plant of its own design (plant and weights)."""
+def mu_curves(policy, omega=MU_OMEGA, performance: bool = True, mixed: bool = False) -> dict:
+    """Robust stability (``rs``) and, with ``performance=True``, robust performance
+    (``rp``) mu upper bounds with every block complex (dkpy), and the nominal performance
+    ``sigma_max(M22)`` (``np``), over ``omega`` for a seed-001 policy, on the uncertain
+    generalized plant of its own design (plant and weights).  ``mixed=True`` adds the
+    mixed bounds ``rs_mixed``, ``rp_mixed`` with the five parameters real
+    (:mod:`baselines.mixed_mu`), the paper's structure."""
     import dkpy
     d = policy.design
     P = generalized_plant(policy.car, d.weights, d.plant, uncertain=True)
@@ -59,11 +63,52 @@ def mu_curves(policy, omega=MU_OMEGA) -> dict:
     blocks = block_structure()
     ssv = dkpy.SsvLmiBisection()
     rs, *_ = ssv.compute_ssv(Nw[:n, :n, :], blocks[:n])
-    rp, *_ = ssv.compute_ssv(Nw, blocks)
+    rp = ssv.compute_ssv(Nw, blocks)[0] if performance else np.full(len(omega), np.nan)
     nominal = np.array([np.linalg.svd(Nw[n:, n:, k], compute_uv=False)[0]
                         for k in range(Nw.shape[2])])
-    return {"omega": np.asarray(omega), "rs": np.asarray(rs), "rp": np.asarray(rp),
-            "np": nominal}
+    out = {"omega": np.asarray(omega), "rs": np.asarray(rs), "rp": np.asarray(rp),
+           "np": nominal}
+    if mixed:
+        n_real = n - 1  # the five parameters; the motor block stays complex
+        out["rs_mixed"] = mixed_mu_curve(Nw[:n, :n, :], n_real, 1)
+        if performance:
+            out["rp_mixed"] = mixed_mu_curve(Nw, n_real, 1, (Nw.shape[0] - n, Nw.shape[1] - n))
+    return out
+
+
+def real_vertex_margin(policy, k_max: float = 10.0, tol: float = 1e-3) -> float:
+    """The smallest ``k <= k_max`` (``inf`` if none) for which the design's loop is
+    unstable at a vertex of the real parameter box scaled by ``k`` (``m_b``, ``K_s``,
+    ``K_t``, ``C_f``, ``Phi`` at ``k`` times their ranges, the motor nominal).  A
+    destabilising real perturbation of size ``k`` exists there, so ``1/k`` is a lower
+    bound on the (mixed) robust-stability mu; dkpy gives no lower bound."""
+    from .robust_plant import ALPHA1, ALPHA2, close_uncertainty, uncertain_core
+    d = policy.design
+    core = uncertain_core(policy.car, d.plant)
+    K = d.K
+    Ak, Bk, Ck, Dk = (np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D))
+    S = np.diag([ALPHA1, ALPHA2])
+    signs = np.array(list(np.ndindex(*(2,) * 5))) * 2 - 1
+
+    def unstable(k):
+        for s in signs:
+            G = close_uncertainty(core, k * s)
+            A, B, C = (np.asarray(m, dtype=float) for m in (G.A, G.B, G.C))
+            Bu, Cy = B[:, [1]], S @ C[:2]
+            Acl = np.block([[A + Bu @ Dk @ Cy, Bu @ Ck], [Bk @ Cy, Ak]])
+            if np.max(np.linalg.eigvals(Acl).real) >= 0:
+                return True
+        return False
+
+    grid = np.geomspace(0.05, k_max, 40)
+    hit = next((i for i, k in enumerate(grid) if unstable(k)), None)
+    if hit is None:
+        return float("inf")
+    lo, hi = (grid[hit - 1] if hit else 0.0), grid[hit]
+    while hi - lo > tol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
+    return float(hi)
 
 
 def corner_stability(env, policy) -> dict:
@@ -131,6 +176,30 @@ def simulated_rms(policy_name: str, seconds: float = 60.0, episodes: int = 2,
     return out
 
 
+def switch_on_transient(policy_name: str, episodes: int = 8, seconds: float = 30.0,
+                        window: float = 10.0, **options) -> dict:
+    """The SWS r.m.s. over the first ``window`` seconds of an episode (the controller
+    switched on after the env's passive run-in, from a zero state) and over the rest,
+    means over ``episodes`` episodes of ``seconds`` (nominal plant, class C, 20 m/s)."""
+    from . import env_kwargs, make
+    env = gym.make(ENV_ID, road="iso:C", speed=20.0, randomize=False,
+                   episode_seconds=seconds, **env_kwargs(policy_name, ENV_ID))
+    pol = make(policy_name, env, **options)
+    n = int(round(window / env.unwrapped.control_dt))
+    first, rest, ended = [], [], 0
+    for ep in range(episodes):
+        r = rollout(pol, env, seed=3000 + ep, record=("defl1",))
+        if "termination" in r["info"]:  # the bump stop: left out of both means
+            ended += 1
+            continue
+        first.append(np.sqrt(np.mean(r["defl1"][:n] ** 2)))
+        rest.append(np.sqrt(np.mean(r["defl1"][n:] ** 2)))
+    nan = float("nan")
+    return {"first": float(np.mean(first)) if first else nan,
+            "rest": float(np.mean(rest)) if rest else nan,
+            "first_max": float(np.max(first)) if first else nan, "ended": ended}
+
+
 def corner_episodes(policy_name: str, seconds: float = 10.0, **options) -> dict:
     """``policy_name`` simulated for ``seconds`` on class C at 20 m/s at every corner of
     the uncertainty box: how many episodes the bump stop ended, and the largest share of
@@ -184,7 +253,7 @@ def synthesize_cache():
     designs = {}
     for plant in ("paper", "voltage"):
         d = design_mu(car, plant)
-        designs[cache_key(plant, DK_FIT_ORDER, DK_ITERATIONS, WEIGHTS)] = d
+        designs[cache_key(car, plant, DK_FIT_ORDER, DK_ITERATIONS, WEIGHTS)] = d
         print(f"mu ({plant}): order {d.K.nstates}, history {d.history}")
     save_designs(designs)
 
@@ -213,24 +282,35 @@ def markdown(env, simulate_seconds: float = 0.0) -> tuple[str, dict]:
               "corner plants (all 128 corners of the 7-parameter box, from "
               "`linear_controller()` and `linear_model(corner)`); the paper: mu controller "
               "RS 0.33, RP 0.97; H-infinity controller both above 1", "",
-              "| controller | order | gamma | RS mu peak | RP mu peak | NP peak | "
-              "unstable corners | sampled loop at 10 ms / 1 ms | D-K history (gamma, mu) |",
+              "| controller | order | gamma | RS: complex / mixed / lower bound | "
+              "RP: complex / mixed | NP peak | unstable corners | "
+              "sampled loop at 10 ms / 1 ms | D-K history (gamma, mu) |",
               "|---|---|---|---|---|---|---|---|---|"]
     curves = {}
     for name, p in pols.items():
-        c = mu_curves(p)
+        c = mu_curves(p, mixed=True)
         curves[name] = c
         s = corner_stability(env, p)
         hist = ", ".join(f"({g:.3f}, {m:.3f})" for g, m in p.design.history) or "-"
         K = p.linear_controller()
         rad = [sampled_loop_radius(env, K, dt=dt) for dt in (0.01, CONTROL_DT)]
+        k = real_vertex_margin(p)
+        lower = f"{1 / k:.3f}" if np.isfinite(k) else "< 0.1"
         lines.append(f"| {name} | {p.design.K.nstates} | {p.design.gamma:.3f} | "
-                     f"{c['rs'].max():.3f} | {c['rp'].max():.3f} | {c['np'].max():.3f} | "
+                     f"{c['rs'].max():.3f} / {c['rs_mixed'].max():.3f} / {lower} | "
+                     f"{c['rp'].max():.3f} / {c['rp_mixed'].max():.3f} | "
+                     f"{c['np'].max():.3f} | "
                      f"{s['unstable']} / {s['corners']} | {rad[0]:.4f} / {rad[1]:.5f} | "
                      f"{hist} |")
-    lines += ["", "(sampled loop: the spectral radius of the loop the env runs, the model "
-              "held over each control period and the controller discretised by Tustin; "
-              "above 1 is unstable)"]
+    lines += ["", "(complex: dkpy's bound, every block complex; mixed: the five parameters "
+              "real, `baselines.mixed_mu`; both are maxima over the 61-point frequency "
+              "grid, and real mu can peak sharply between grid points, so a grid maximum "
+              "may fall below the lower bound; lower bound: `1/k` for the smallest "
+              "scaling `k` "
+              "of the five real ranges at which a vertex loop is unstable, motor nominal; "
+              "sampled loop: the "
+              "spectral radius of the loop the env runs, the model held over each control "
+              "period and the controller discretised by Tustin; above 1 is unstable)"]
     if simulate_seconds > 0:
         lines += ["", f"**Simulated in `{ENV_ID}`** (nominal plant, class C at 20 m/s, "
                   f"2 x {simulate_seconds:g} s, shaping-filter road; the prediction beside "
@@ -250,6 +330,15 @@ def markdown(env, simulate_seconds: float = 0.0) -> tuple[str, dict]:
                          f"{1e3 * sim['defl1']:.2f} / {1e3 * pred['defl1']:.2f} | "
                          f"{1e3 * sim['tire1']:.2f} / {1e3 * pred['tire1']:.2f} | "
                          f"{100 * sim['clipped']:.1f} % |")
+        lines += ["", "**The switch-on transient**: SWS r.m.s. over the first 10 s of an "
+                  "episode (the controller switched on after the passive run-in) and over "
+                  "the next 20 s, means over 8 episodes (nominal plant, class C, 20 m/s)",
+                  "", "| controller | first 10 s [mm] (worst episode) | next 20 s [mm] | "
+                  "episodes the bump stop ended |", "|---|---|---|---|"]
+        for label, base, opts in cases:
+            tr = switch_on_transient(base, **opts)
+            lines.append(f"| {label} | {1e3 * tr['first']:.2f} ({1e3 * tr['first_max']:.1f}) "
+                         f"| {1e3 * tr['rest']:.2f} | {tr['ended']} / 8 |")
         lines += ["", "**At the 128 corners in the env** (10 s each, class C at 20 m/s, "
                   "the 48 V supply): episodes the bump stop ended, and the largest share "
                   "of steps with the voltage clipped", "",
@@ -283,9 +372,12 @@ def figures(env, curves, pols, directory: pathlib.Path):
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
     for ax, key, title in zip(axes, ("rs", "rp"), ("robust stability", "robust performance")):
         for name, c in curves.items():
-            ax.semilogx(c["omega"], c[key], label=name)
+            line, = ax.semilogx(c["omega"], c[key], label=f"{name}, complex")
+            if f"{key}_mixed" in c:
+                ax.semilogx(c["omega"], c[f"{key}_mixed"], "--", color=line.get_color(),
+                            label=f"{name}, mixed")
         ax.axhline(1.0, color="k", lw=0.6)
-        ax.set(title=f"{title} (mu upper bound, complex blocks)", xlabel="omega [rad/s]")
+        ax.set(title=f"{title}: mu upper bounds", xlabel="omega [rad/s]")
         ax.set_yscale("log")
     axes[0].set_ylabel("mu")
     axes[1].legend(fontsize=8)
@@ -332,4 +424,5 @@ if __name__ == "__main__":
 
 
 __all__ = ["corner_episodes", "corner_stability", "frequency_responses", "mu_curves",
-           "rms_table", "simulated_rms", "synthesize_cache", "weight_scan"]
+           "real_vertex_margin", "rms_table", "simulated_rms", "switch_on_transient",
+           "synthesize_cache", "weight_scan"]

@@ -2,8 +2,8 @@
 car (``QuarterCarMotor-v0``), the paper's passive reference car, and the closed-loop
 analysis the report and the tests use.
 
-Zhang, Zhang, Yu (WSEAS 2011?), "Modeling and mu synthesis control of vehicle active
-suspension with motor actuator", Sections 2-4.  The generalized plant (Fig. 10) is
+Zhang, Zhang, Yu, "Modeling and mu synthesis control of vehicle active suspension with
+motor actuator" (seed 001), Sections 2-4.  The generalized plant (Fig. 10) is
 :func:`baselines.robust_plant.generalized_plant`; here:
 
 * :func:`hinf_synthesis`: H-infinity synthesis with slycot's ``sb10ad`` (the routine
@@ -15,7 +15,7 @@ suspension with motor actuator", Sections 2-4.  The generalized plant (Fig. 10) 
   bisected with ``sb10ad``'s suboptimal mode (``job=4``): a gamma counts as reached only
   when the closed loop is stable and its norm, computed independently
   (``control.linfnorm``), is at most gamma.
-* :func:`mu_synthesis`: D-K iteration with ``dkpy`` (``DkIterFixedOrder``,
+* :func:`design_mu`: D-K iteration with ``dkpy`` (``DkIterFixedOrder``,
   ``SsvLmiBisection``, ``DScaleFitSlicot``) using :func:`hinf_synthesis` for the K step.
   dkpy's mu bound treats every block as **complex** (it has no real diagonal scalings),
   so the paper's mixed mu (five real parameters, one complex motor block) is bounded
@@ -79,6 +79,15 @@ CONTROL_DT = 0.001
 
 
 # ----------------------------------------------------------------------- synthesis
+def require_robust_extra() -> None:
+    """Raise ``ImportError`` naming the ``robust`` extra when slycot or dkpy is missing."""
+    import importlib.util
+    missing = [m for m in ("slycot", "dkpy") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise ImportError(f"seed 001's robust baselines need {missing}: install the robust "
+                          f"extra (pip install -e '.[robust]')")
+
+
 def _scale_plant(P, n_y, n_u, u_scale, y_scale):
     """``P`` with its control times ``u_scale``, its measurements over ``y_scale`` and
     its states balanced (``scipy.linalg.matrix_balance``)."""
@@ -107,6 +116,7 @@ def hinf_synthesis(P, n_y: int, n_u: int, u_scale=U_SCALE, y_scale=Y_SCALE,
     ``n_y`` outputs measured, the last ``n_u`` inputs controlled) whose closed loop is
     stable with ``||F_l(P, K)||_inf <= gamma``, gamma within ``rtol`` of the smallest
     such on the bisection (see the module docstring)."""
+    require_robust_extra()
     Ps, su, sy = _scale_plant(P, n_y, n_u, u_scale, y_scale)
 
     def attempt(gamma):
@@ -170,6 +180,7 @@ def scale_uncertainty(P, scales):
 def block_structure():
     """The mu block structure: six scalar uncertainties (treated as complex by dkpy) and
     the full performance block from the 4 weighted errors to the 3 exogenous inputs."""
+    require_robust_extra()
     import dkpy
     return ([dkpy.ComplexFullBlock(1, 1) for _ in UNCERTAINTY_CHANNELS]
             + [dkpy.ComplexFullBlock(3, 4)])
@@ -205,6 +216,7 @@ def design_mu(car: MotorQuarterCar, plant: str = "paper", weights: Weights = WEI
               omega=DK_OMEGA):
     """The paper's mu controller by D-K iteration (dkpy).  The uncertainty channels are
     first scaled by :func:`uncertainty_scales` of the nominal H-infinity design."""
+    require_robust_extra()
     import dkpy
     P = generalized_plant(car, weights, plant, uncertain=True)
     scales = uncertainty_scales(P, design_hinf(car, plant, weights).K, omega)
@@ -225,8 +237,11 @@ def reduce(design: Design, order: int) -> Design:
     """Balanced truncation of the controller to ``order`` states (``control.balred``,
     slycot's ``ab09ad``; an unstable controller keeps its unstable part)."""
     K = design.K
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
+        raise ValueError(f"order must be a positive integer, got {order!r}")
     if order >= K.nstates:
         return design
+    require_robust_extra()
     Kr = ct.balred(K, order, method="truncate")
     return Design(Kr, design.plant, design.weights, design.method, design.gamma,
                   design.history, design.fit_order, design.n_iterations, K.nstates)
@@ -327,9 +342,16 @@ def save_designs(designs: dict, path: str = CACHE) -> None:
     np.savez(path, **arrays)
 
 
-def cache_key(plant: str, fit_order: int, n_iterations: int, weights: Weights) -> str:
-    tag = "printed" if weights == WEIGHTS else f"w{abs(hash(repr(weights))) % 10**8}"
-    return f"{plant}-o{fit_order}-i{n_iterations}-{tag}"
+def cache_key(car: MotorQuarterCar, plant: str, fit_order: int, n_iterations: int,
+              weights: Weights) -> str:
+    """The cache entry of a mu design: its options and a digest of the car's nominal
+    parameters and the weights (a changed parameter set or weight misses the cache)."""
+    import dataclasses
+    import hashlib
+    numbers = {f.name: getattr(car, f.name) for f in dataclasses.fields(car)
+               if f.name != "extras"}
+    digest = hashlib.sha1(repr((sorted(numbers.items()), weights)).encode()).hexdigest()
+    return f"{plant}-o{fit_order}-i{n_iterations}-{digest[:12]}"
 
 
 def load_design(key: str, weights: Weights, path: str = CACHE) -> Design | None:
@@ -343,7 +365,7 @@ def load_design(key: str, weights: Weights, path: str = CACHE) -> Design | None:
             return None
         K = ct.ss(*(f[f"{key}.{m}"] for m in ("A", "B", "C", "D")))
         gamma, order, iters, red = f[f"{key}.meta"]
-        history = [tuple(r) for r in f[f"{key}.history"]]
+        history = [(float(g), float(m)) for g, m in f[f"{key}.history"]]
     plant = key.split("-")[0]
     return Design(K, plant, weights, "mu", float(gamma), history, int(order), int(iters),
                   int(red) or None)
@@ -405,7 +427,7 @@ class Mu(_Seed001Policy):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
                 raise ValueError(f"{name} must be a non-negative integer, got {v!r}")
         car = MotorQuarterCar.from_env(env)
-        key = cache_key(plant, fit_order, n_iterations, weights)
+        key = cache_key(car, plant, fit_order, n_iterations, weights)
         design = load_design(key, weights) if cached else None
         if design is None:
             design = design_mu(car, plant, weights, fit_order, n_iterations)

@@ -191,12 +191,20 @@ def test_hinf_controller_is_not_robustly_stable(env, hinf):
     assert s["nominal"] < 0 and s["unstable"] > 0
 
 
-def test_mu_robust_stability_bound_below_one(mu):
-    from baselines.mu_report import mu_curves
+def test_mu_robust_stability_bound_below_one(mu, hinf):
+    from baselines.mu_report import mu_curves, real_vertex_margin
     c = mu_curves(mu, omega=np.logspace(-1, 3, 13))
     assert c["rs"].max() < 1.0
     assert np.all(c["rp"] >= c["rs"] - 1e-6)  # RP includes RS
     assert mu.history and len(mu.history) == mu.design.n_iterations + 1
+    # the real-vertex lower bound lies below the upper bounds, and the nominal
+    # H-infinity design is destabilised by a real perturbation inside the box;
+    # and the mixed bound (the five parameters real) lies between the two
+    k = real_vertex_margin(mu)
+    fine = mu_curves(mu, omega=np.logspace(-1, 3, 25), performance=False, mixed=True)
+    assert 1.0 / k <= fine["rs_mixed"].max() + 1e-3
+    assert np.all(fine["rs_mixed"] <= fine["rs"] * (1 + 3e-3))
+    assert real_vertex_margin(hinf) < 1.0
 
 
 def test_passive_reference_rms_matches_a_lyapunov_solution(car):
@@ -249,6 +257,26 @@ def test_bad_options_are_errors(env):
         make("mu", gym.make("QuarterCarMR-v0"))
     with pytest.raises(ValueError, match="motor quarter car"):
         MotorQuarterCar.from_env(gym.make("QuarterCarMR-v0"))
+    with pytest.raises(ValueError, match="order"):
+        make("hinf", env, order=0)
+
+
+def test_the_cache_is_keyed_to_the_car_and_the_options(car):
+    key = robust.cache_key(car, "paper", 1, 4, WEIGHTS)
+    assert robust.load_design(key, WEIGHTS) is not None  # the committed controller
+    heavier = MotorQuarterCar(**{**car.__dict__, "mb": car.mb * 1.1})
+    assert robust.cache_key(heavier, "paper", 1, 4, WEIGHTS) != key
+    assert robust.cache_key(car, "paper", 2, 4, WEIGHTS) != key
+    assert robust.cache_key(car, "paper", 1, 4, WEIGHTS.replace(ba_gain=2.0)) != key
+
+
+def test_missing_robust_extra_is_named(monkeypatch, car):
+    import importlib.util
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "dkpy" else real(name, *a))
+    with pytest.raises(ImportError, match=r"robust.*\[robust\]"):
+        robust.design_mu(car)
 
 
 def test_reduced_controller_keeps_its_properties(env, car):
@@ -266,10 +294,12 @@ def test_reduced_controller_keeps_its_properties(env, car):
 
 @pytest.mark.slow
 def test_dk_iteration_reproduces_the_committed_mu_controller(env, car, mu):
+    """Rerunning the D-K iteration with the default settings gives the committed
+    controller (its history, and its closed loop's r.m.s. on the paper's road)."""
     d = robust.design_mu(car)
-    assert max(m for _, m in d.history) > 0
-    assert d.history[-1][1] == pytest.approx(mu.history[-1][1], rel=0.03)
+    assert np.array(d.history) == pytest.approx(np.array(mu.history), rel=1e-3)
+    fresh = robust.runtime_controller(d, car)
     a = robust.stationary_rms(robust.closed_loop(env, mu.linear_controller()), car)
-    fresh = make("mu", env, cached=False)
-    b = robust.stationary_rms(robust.closed_loop(env, fresh.linear_controller()), car)
-    assert b["z_acc"] == pytest.approx(a["z_acc"], rel=0.03)
+    b = robust.stationary_rms(robust.closed_loop(env, fresh), car)
+    for k in a:
+        assert b[k] == pytest.approx(a[k], rel=1e-3)
