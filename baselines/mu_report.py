@@ -2,7 +2,7 @@
 responses (Fig. 12), r.m.s. on the paper's road (Fig. 14), corner stability.
 
 ``python -m baselines.mu_report [--figure-dir docs] [--write docs/baselines.md]
-[--simulate SECONDS] [--synthesize]`` prints the tables (``--write`` replaces them
+[--simulate SECONDS] [--synthesize] [--dk-variants]`` prints the tables (``--write`` replaces them
 between the ``<!-- mu_report -->`` markers), saves the figures ``seed001_mu.png`` and
 ``seed001_response.png`` and, with ``--synthesize``, reruns the D-K iterations and
 rewrites the committed controllers (``baselines/data/seed001_mu.npz``) first.  The
@@ -242,6 +242,24 @@ def weight_scan(env, gains=(1.0, 10.0, 30.0, 100.0, 300.0, 1000.0)) -> list[dict
     return rows
 
 
+def dk_variants(env, settings=((1, 4), (2, 4), (1, 8))) -> list[dict]:
+    """The paper-plant mu design rerun with other D-scale fit orders and iteration counts
+    ``(fit_order, n_iterations)``: its order, the D-K history's last mu peak, and BA and
+    SWS on the paper's road."""
+    from .robust import design_mu, runtime_controller
+    car = MotorQuarterCar.from_env(env)
+    ref = paper_passive_rms(car)
+    rows = []
+    for fit_order, n_iterations in settings:
+        d = design_mu(car, "paper", fit_order=fit_order, n_iterations=n_iterations)
+        r = stationary_rms(closed_loop(env, runtime_controller(d, car)), car)
+        rows.append({"fit_order": fit_order, "n_iterations": n_iterations,
+                     "order": d.K.nstates, "mu": d.history[-1][1],
+                     "mu_min": min(m for _, m in d.history),
+                     "ba": r["z_acc"] / ref["z_acc"] - 1, "sws": r["defl1"]})
+    return rows
+
+
 def _policies(env, plant="paper"):
     return {f"hinf ({plant})": HInf(env, plant=plant), f"mu ({plant})": Mu(env, plant=plant)}
 
@@ -262,9 +280,10 @@ def _pct(x, ref):
     return f"{100 * (x / ref - 1):+.1f} %"
 
 
-def markdown(env, simulate_seconds: float = 0.0) -> tuple[str, dict]:
+def markdown(env, simulate_seconds: float = 0.0, variants: bool = False) -> tuple[str, dict]:
     """The report's tables (``env``: ``QuarterCarMotor-v0`` at the baselines'
-    ``control_dt``); ``simulate_seconds > 0`` adds the simulations."""
+    ``control_dt``); ``simulate_seconds > 0`` adds the simulations, ``variants`` the
+    D-K iteration with other settings (:func:`dk_variants`)."""
     pols = {**_policies(env, "paper"), **_policies(env, "voltage")}
     rms = rms_table(env, pols)
     ref = rms["passive (C_p, the paper's)"]
@@ -362,6 +381,16 @@ def markdown(env, simulate_seconds: float = 0.0) -> tuple[str, dict]:
             cells = "unstable | - | - | -"
         lines.append(f"| {r['reading']} | {r['gain']:g} | {r['gamma']:.3f} | {cells} | "
                      f"{r['unstable']} |")
+    if variants:
+        lines += ["", "**Other D-K settings** (paper's plant): the last iteration's mu peak "
+                  "(complex) and the lowest on the way, and the r.m.s. change against the "
+                  "paper's passive car", "",
+                  "| fit order | iterations | controller order | mu (last / lowest) | BA | "
+                  "SWS [mm] |", "|---|---|---|---|---|---|"]
+        for r in dk_variants(env):
+            lines.append(f"| {r['fit_order']} | {r['n_iterations']} | {r['order']} | "
+                         f"{r['mu']:.3f} / {r['mu_min']:.3f} | {100 * r['ba']:+.1f} % | "
+                         f"{1e3 * r['sws']:.2f} |")
     return "\n".join(lines) + "\n", {"curves": curves, "policies": pols}
 
 
@@ -403,11 +432,13 @@ def main(argv=None):
     ap.add_argument("--write", type=pathlib.Path, default=None)
     ap.add_argument("--simulate", type=float, default=0.0, metavar="SECONDS")
     ap.add_argument("--synthesize", action="store_true")
+    ap.add_argument("--dk-variants", action="store_true",
+                    help="also rerun the D-K iteration with other settings (3 minutes)")
     args = ap.parse_args(argv)
     if args.synthesize:
         synthesize_cache()
     env = gym.make(ENV_ID, control_dt=CONTROL_DT)
-    text, parts = markdown(env, args.simulate)
+    text, parts = markdown(env, args.simulate, args.dk_variants)
     print(text)
     if args.figure_dir is not None:
         figures(env, parts["curves"], parts["policies"], args.figure_dir)
@@ -423,6 +454,7 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["corner_episodes", "corner_stability", "frequency_responses", "mu_curves",
+__all__ = ["corner_episodes", "corner_stability", "dk_variants", "frequency_responses",
+           "mu_curves",
            "real_vertex_margin", "rms_table", "simulated_rms", "switch_on_transient",
            "synthesize_cache", "weight_scan"]

@@ -236,8 +236,14 @@ def test_rms_on_the_paper_road(env, car, hinf, mu):
     assert 1 - h["z_acc"] / ref["z_acc"] > 0.25
     assert h["defl1"] < car.extras["sws_rms_limit"]
     m = robust.stationary_rms(robust.closed_loop(env, mu.linear_controller()), car)
-    assert m["defl1"] < 0.053  # within the working space's peak, if not its r.m.s. limit
-    assert np.isfinite(m["z_acc"])
+    assert m["defl1"] < car.extras["sws_rms_limit"]
+    # the documented shortfall: the committed mu controller raises BA against the C_p
+    # car (the paper reports a 39.81 % cut; docs/baselines.md says why)
+    assert m["z_acc"] > ref["z_acc"]
+    # the env's passive car (the unpowered motor) is within 2 % of the C_p car
+    motor = robust.stationary_rms(env.unwrapped.linear_model(), car)
+    for k in ref:
+        assert motor[k] == pytest.approx(ref[k], rel=0.02)
 
 
 def test_policies_run_in_the_env(env, hinf):
