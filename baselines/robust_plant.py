@@ -98,7 +98,7 @@ class Weights:
 #: (damping 0.41), so between 0.2 and 120 rad/s it is an integrator, ``~2.3e-4 / w``
 #: (the body *velocity*, weighted 2.3e-4 s), and at most 1.06e-3: beside ``W_z2`` and
 #: ``W_z3`` (3.9 and 66 at DC, 1 and 1.8 at high frequency) it does not shape the design
-#: (the same controller results with it times 1 to 100, and without it).  We keep it as
+#: (the same controller results with it times 1 to 100: docs/baselines.md).  We keep it as
 #: printed (the designs are then the paper's SWS and DTD trade-off, and the BA cut
 #: follows from the damping that trade-off adds); :data:`TEXT_READING` is the reading
 #: closest to the text (one misplaced decimal point, ``s^2 + 33.648 s + 720.9``: a pole
