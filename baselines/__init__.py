@@ -24,6 +24,7 @@ from .qft import QFT, QFTActive, QFTSequential
 from .robust import CONTROL_DT as ROBUST_CONTROL_DT
 from .robust import HInf, Mu
 from .semi_active import ADD, SHADD, Groundhook, Hybrid, Passive, Skyhook
+from .smith_wang import SmithWang
 
 #: name -> (policy class, which envs it applies to, the observation it is made with)
 _REGISTRY = {
@@ -41,6 +42,7 @@ _REGISTRY = {
                        "with_heave_pitch"),
     "hinf": (HInf, lambda spec: spec.env_id == "QuarterCarMotor-v0", None),
     "mu": (Mu, lambda spec: spec.env_id == "QuarterCarMotor-v0", None),
+    "smith_wang": (SmithWang, lambda spec: spec.env_id == "QuarterCarSharp-v0", None),
 }
 #: env keywords a baseline needs besides its observation
 _ENV_KWARGS = {"qft_active": {"semi_active": False},

@@ -1,0 +1,135 @@
+"""Seed 002's disturbance-response-decoupling controllers (quarter car, Example 1)."""
+
+import numpy as np
+import pytest
+
+ct = pytest.importorskip("control")
+gym = pytest.importorskip("gymnasium")
+
+import suspension_env  # noqa: E402,F401
+from baselines import available, make, rollout  # noqa: E402
+from baselines import smith_wang as sw  # noqa: E402
+
+ENV_ID = "QuarterCarSharp-v0"
+W = np.logspace(-1, 3, 120)
+PASSIVE_EIGS = [-83.97, -3.95, -21.18 + 13.09j, -21.18 - 13.09j, -70.71 + 70.71j,
+                -70.71 - 70.71j]
+
+
+@pytest.fixture(scope="module")
+def env():
+    return gym.make(ENV_ID)
+
+
+def _closed(env, policy, params=None):
+    G = env.unwrapped.linear_model(params)
+    ins, outs = ["zr1", "Fs"], list(G.output_labels)
+    cl = ct.interconnect([G, policy.linear_controller()], inplist=ins, outlist=outs,
+                         inputs=ins, outputs=outs, check_unused=False)
+    return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
+
+
+def _resp(sys_, out, inp):
+    return sys_[list(sys_.output_labels).index(out), list(sys_.input_labels).index(inp)](1j * W)
+
+
+def _same_set(got, printed, tol):
+    """Every printed value is within tol of a computed one and vice versa."""
+    got, printed = np.asarray(got), np.asarray(printed)
+    return (all(np.min(np.abs(got - p)) < tol for p in printed)
+            and all(np.min(np.abs(printed - g)) < tol for g in got))
+
+
+def test_u2_from_the_model_is_eq19_and_u2p22_is_table1(env):
+    p = sw.quarter_car_strut(env)
+    plant = env.unwrapped.parameter_set.plant
+    assert (p["ms"], p["cs"], p["ks"]) == pytest.approx((plant.ms, plant.cs, plant.ks),
+                                                        rel=1e-12)
+    U2 = sw.quarter_car_u2(env)
+    s = 1j * W
+    assert U2(s)[0, 0] == pytest.approx(250.0 / (4000.0 * s + 12000.0), rel=1e-10)
+    assert U2(s)[0, 1] == pytest.approx(np.ones_like(s), rel=1e-12)
+    wn, d = 100.0, 0.7071
+    table1 = 12000.0 * wn**2 / ((4000.0 * s + 12000.0) * (s**2 + 2 * d * wn * s + wn**2))
+    assert np.squeeze(sw.u2_p22(env, U2)(s)) == pytest.approx(table1, rel=1e-9)
+    # and U2 annihilates the road: U2 P21 = 0 from zr1
+    G = env.unwrapped.linear_model()
+    road = ct.interconnect([G, U2], inplist=["zr1"], outlist=["v"], check_unused=False)
+    assert np.max(np.abs(road(s))) < 1e-9 * np.max(np.abs(_resp(G, "defl1", "zr1")))
+
+
+@pytest.mark.parametrize("options", [{"design": "q1"}, {"design": "hinf"},
+                                     {"design": "hinf", "recompute": True}])
+def test_road_responses_stay_passive(env, options):
+    pol = make("smith_wang", env, **options)
+    cl = _closed(env, pol)
+    G = env.unwrapped.linear_model()
+    for out in ("z", "zu1", "z_acc", "defl1", "tire1"):
+        a, b = _resp(cl, out, "zr1"), _resp(G, out, "zr1")
+        assert np.max(np.abs(a - b)) < 1e-9 * np.max(np.abs(b)), out
+    # while the load response changes
+    assert np.max(np.abs(_resp(cl, "z", "Fs") - _resp(G, "z", "Fs"))) > 0.1 * np.max(
+        np.abs(_resp(G, "z", "Fs")))
+
+
+def test_q1_eigenvalues_and_zero_static_load_response(env):
+    pol = make("smith_wang", env, design="q1")
+    assert pol.parameter == pytest.approx(1.08)
+    cl = _closed(env, pol)
+    assert _same_set(cl.poles(), PASSIVE_EIGS + [-3.00], 0.01)
+    dc = cl[list(cl.output_labels).index("z"), 1].dcgain()
+    passive = env.unwrapped.linear_model()
+    assert abs(dc) < 1e-9 * abs(passive[0, 2].dcgain())
+    # the passive static compliance is (ks + kt)/(ks kt)
+    assert passive[0, 2].dcgain() == pytest.approx((12000 + 150000) / (12000 * 150000))
+
+
+def test_printed_hinf_eigenvalues(env):
+    cl = _closed(env, make("smith_wang", env))
+    printed = [-3.95, -21.18 + 13.09j, -21.18 - 13.09j, -35.52 + 25.75j, -35.52 - 25.75j,
+               -83.97, -56.52 + 64.31j, -56.52 - 64.31j, -76.44 + 93.06j, -76.44 - 93.06j]
+    assert _same_set(cl.poles(), printed, 0.02)
+
+
+def test_recomputed_loop_shaping_margin(env):
+    """Example 1 reports a stability margin of 0.3864 for W1 = 10 (s + 80)/(s + 8)."""
+    pol = make("smith_wang", env, recompute=True)
+    assert pol.parameter == pytest.approx(0.3864, abs=1e-4)
+    assert pol.K1.nstates == 3
+    assert np.max(_closed(env, pol).poles().real) < 0
+
+
+def test_stable_at_the_corners_and_invariance_off_nominal(env):
+    """Stable at the corners of the (project's) +-20 % payload box; off the nominal mass
+    the road invariance holds only approximately (U2 is built for the nominal m_s)."""
+    G0 = env.unwrapped.linear_model()
+    for design in ("q1", "hinf"):
+        pol = make("smith_wang", env, design=design)
+        for corner in env.unwrapped.corner_params():
+            cl = _closed(env, pol, corner)
+            assert np.max(cl.poles().real) < 0
+            G = env.unwrapped.linear_model(corner)
+            a, b = _resp(cl, "z", "zr1"), _resp(G, "z", "zr1")
+            rel = np.max(np.abs(a - b)) / np.max(np.abs(b))
+            assert 1e-4 < rel < 0.5  # not exact any more, and bounded
+    assert G0.nstates == 6
+
+
+def test_runs_in_the_env_and_the_road_response_is_passive_in_time(env):
+    """Same seed, no load: the sampled controller (Tustin at 10 ms) leaves the body
+    motion within a few per cent of the passive car's."""
+    e = gym.make(ENV_ID, episode_seconds=20.0, randomize=False, road="iso:C")
+    runs = {name: rollout(make(name, e), e, seed=5, record=("z", "z_acc"))
+            for name in ("passive", "smith_wang")}
+    zp, za = runs["passive"]["z"], runs["smith_wang"]["z"]
+    assert np.sqrt(np.mean((za - zp) ** 2)) < 0.05 * np.sqrt(np.mean(zp**2))
+    assert "smith_wang" in available(ENV_ID)
+
+
+def test_bad_options(env):
+    with pytest.raises(ValueError, match="design"):
+        make("smith_wang", env, design="h2")
+    with pytest.raises(ValueError, match="recompute"):
+        make("smith_wang", env, design="q1", recompute=True)
+    with pytest.raises(ValueError, match="does not apply"):
+        make("smith_wang", gym.make("QuarterCarMR-v0"))
