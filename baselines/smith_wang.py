@@ -2,8 +2,9 @@
 2002): every controller ``K = K1 U2`` leaves the road responses of the passive car
 unchanged (Theorem 2), and ``K1`` shapes the responses to body loads.
 
-Status (issue 10 goes on): the quarter car of Section III-A, Example 1, on
-``QuarterCarSharp-v0``; the half and full cars come next.
+Status (issue 10 goes on): the quarter car of Section III-A, Example 1
+(``QuarterCarSharp-v0``) and the bounce/pitch half car of Section VI-A
+(``HalfCarSharp-v0``); the full car comes next.
 
 **U2 from the model.**  The body's equation of motion contains the strut deflections,
 their rates and the actuator extensions, but neither the road nor the wheel::
@@ -13,10 +14,13 @@ their rates and the actuator extensions, but neither the road nor the wheel::
 so with the measurements ``y = [z_s'', D]`` the combination
 ``U2 y = m_s z_s'' / (c_s s + k_s) + D = (F_s + k_s e) / (c_s s + k_s)`` does not see
 the road (Eq. (19), ``U2 = [m_s / (c_s s + k_s), 1]``), and ``U2 P22 = k_s gamma(s) /
-(c_s s + k_s)`` (Table I) does not depend on the masses.  :func:`quarter_car_u2` reads
-``m_s``, ``c_s``, ``k_s`` off ``linear_model()``'s body-acceleration row (it must be a
-combination of ``defl1``, ``defl1_vel``, the extension ``e1`` and the load ``Fs`` only;
-anything else is an error), so the filter follows the env's model.  A controller
+(c_s s + k_s)`` (Table I) does not depend on the masses.  :func:`strut_model` reads the
+body's mass matrix, the strut geometry and each strut's ``c`` and ``k`` off
+``linear_model()``'s body-acceleration rows (each must be a combination of the strut
+deflections, their rates, the extensions and the loads only; anything else is an
+error), and :func:`u2_filter` builds ``U2`` from them, for the half car too (Eq. (29):
+``v_i = D_i + (G^-T M_b q_b'')_i / (c_i s + k_i)``), so the filter follows the env's
+model.  A controller
 ``u = K1(s) U2 y`` then leaves the road-to-body and road-to-wheel responses exactly
 passive (tested over frequency to 1e-9 relative).
 
@@ -56,45 +60,86 @@ def _zpk(gain, zeros, poles):
     return ct.tf(np.real(num), np.real(den))
 
 
-def quarter_car_strut(env) -> dict:
-    """``m_s``, ``c_s``, ``k_s`` read off ``linear_model()``'s body-acceleration row:
-    ``z_acc = (Fs - c_s defl1_vel - k_s defl1 + k_s e1) / m_s``."""
+#: per env: the body-acceleration signals, the body coordinates and the body loads
+BODY = {"QuarterCarSharp-v0": (("z_acc",), ("z",), ("Fs",)),
+        "HalfCarSharp-v0": (("z_acc", "pitch_acc"), ("z", "pitch"), ("Fs", "T_pitch"))}
+
+
+def strut_model(env) -> dict:
+    """The body and strut parameters read off ``linear_model()``.
+
+    The body's equations of motion are ``M_b q_b'' = loads - G' (c D' + k (D - e))``
+    with ``D = G q_b - z_u`` the strut deflections (Eq. (12)-(14), (25)-(26)), so each
+    body acceleration is a combination of ``defl<i>``, ``defl<i>_vel``, the extensions
+    ``e<i>`` and the loads only.  Returns ``M_b``, ``G`` (strut i's deflection per body
+    coordinate, from the ``defl<i>`` output rows), ``c``, ``k`` (per strut) and the
+    signal names; a model that does not have this form is an error."""
     uw = env.unwrapped
-    G = uw.linear_model()
-    outs, ins = list(G.output_labels), list(G.input_labels)
-    C, D = np.asarray(G.C, dtype=float), np.asarray(G.D, dtype=float)
-    basis = np.vstack([C[outs.index(n)] for n in ("defl1", "defl1_vel", "e1")])
-    row = C[outs.index("z_acc")]
-    coef, *_ = np.linalg.lstsq(basis.T, row, rcond=None)
-    d_row = D[outs.index("z_acc")]
-    inv_ms = d_row[ins.index("Fs")]
-    others = np.delete(d_row, ins.index("Fs"))  # the road and the command: must be 0
-    residual = np.abs(basis.T @ coef - row).max() + np.abs(others).max()
-    if residual > 1e-9 * np.abs(row).max() or inv_ms <= 0:
-        raise ValueError("the body acceleration is not a combination of the strut "
-                         "deflection, its rate, the actuator extension and the load: "
-                         f"U2 does not apply to {uw.env_id}")
-    ms = 1.0 / inv_ms
-    ks, cs = -coef[0] * ms, -coef[1] * ms
-    if not np.isclose(coef[2] * ms, ks, rtol=1e-9):
-        raise ValueError(f"{uw.env_id}: the actuator does not act through the strut spring")
-    return {"ms": ms, "cs": cs, "ks": ks}
+    if uw.env_id not in BODY:
+        raise ValueError(f"U2 is built for {sorted(BODY)} so far, not {uw.env_id}")
+    acc, coords, loads = BODY[uw.env_id]
+    n = uw.n_actuators
+    G_ = uw.linear_model()
+    outs, ins, states = list(G_.output_labels), list(G_.input_labels), list(G_.state_labels)
+    C, D = np.asarray(G_.C, dtype=float), np.asarray(G_.D, dtype=float)
+    defl = [f"defl{i + 1}" for i in range(n)]
+    names = defl + [f"defl{i + 1}_vel" for i in range(n)] + [f"e{i + 1}" for i in range(n)]
+    basis = np.vstack([C[outs.index(m)] for m in names])
+    rows = np.vstack([C[outs.index(a)] for a in acc])
+    coef = np.linalg.lstsq(basis.T, rows.T, rcond=None)[0].T
+    d_rows = np.vstack([D[outs.index(a)] for a in acc])
+    il = [ins.index(f) for f in loads]
+    others = np.delete(d_rows, il, axis=1)  # the road and the commands: must be 0
+    residual = np.abs(coef @ basis - rows).max() + np.abs(others).max()
+    if residual > 1e-9 * np.abs(rows).max():
+        raise ValueError(f"{uw.env_id}: the body accelerations are not combinations of the "
+                         f"strut deflections, their rates, the extensions and the loads")
+    Mb = np.linalg.inv(d_rows[:, il])
+    G = np.vstack([[C[outs.index(d), states.index(q)] for q in coords] for d in defl])
+    GtK, GtC, GtKe = -Mb @ coef[:, :n], -Mb @ coef[:, n:2 * n], Mb @ coef[:, 2 * n:]
+    Kmat, Cmat = np.linalg.solve(G.T, GtK), np.linalg.solve(G.T, GtC)
+    k, c = np.diag(Kmat).copy(), np.diag(Cmat).copy()
+    scale = np.abs(Kmat).max()
+    if (np.abs(Kmat - np.diag(k)).max() > 1e-9 * scale
+            or np.abs(Cmat - np.diag(c)).max() > 1e-9 * np.abs(Cmat).max()
+            or np.abs(GtKe - GtK).max() > 1e-9 * scale):
+        raise ValueError(f"{uw.env_id}: the struts are not independent spring-damper-"
+                         f"actuator units")
+    return {"Mb": Mb, "G": G, "c": c, "k": k, "acc": acc, "defl": tuple(defl)}
 
 
-def quarter_car_u2(env) -> ct.StateSpace:
-    """``U2 = [m_s / (c_s s + k_s), 1]`` on ``[z_acc, defl1]`` (Eq. (19)), output ``v``."""
-    p = quarter_car_strut(env)
-    f = ct.ss(ct.tf([p["ms"]], [p["cs"], p["ks"]]))
-    return ct.ss(f.A, np.hstack([f.B, np.zeros((f.nstates, 1))]), f.C,
-                 np.hstack([f.D, [[1.0]]]), inputs=["z_acc", "defl1"], outputs=["v"],
-                 name="U2")
+def u2_filter(env) -> ct.StateSpace:
+    """``U2`` on ``[body accelerations, strut deflections]``, outputs ``v1..vn``:
+    ``v_i = D_i + (G^-T M_b q_b'')_i / (c_i s + k_i) = ((G^-T loads)_i + k_i e_i) /
+    (c_i s + k_i)``, which the road does not reach (Eq. (19) for the quarter car, Eq.
+    (29) for the half car, where ``G`` is square)."""
+    p = strut_model(env)
+    n = len(p["c"])
+    if p["G"].shape != (n, n):
+        raise ValueError("u2_filter needs as many struts as body coordinates")
+    T = np.linalg.solve(p["G"].T, p["Mb"])  # G^-T M_b: (n struts x body coordinates)
+    blocks = []
+    for i in range(n):
+        lag = ct.tf([1.0], [p["c"][i], p["k"][i]])
+        num = [[[T[i, j] * lag.num[0][0][0]] for j in range(n)] + [[1.0 if m == i else 0.0]
+                                                                   for m in range(n)]]
+        den = [[list(lag.den[0][0]) for _ in range(n)] + [[1.0] for _ in range(n)]]
+        blocks.append(ct.ss(ct.tf(num, den)))
+    A = sl.block_diag(*[b.A for b in blocks])
+    B = np.vstack([b.B for b in blocks])
+    C = sl.block_diag(*[b.C for b in blocks])
+    D = np.vstack([b.D for b in blocks])
+    return ct.ss(A, B, C, D, inputs=list(p["acc"]) + list(p["defl"]),
+                 outputs=[f"v{i + 1}" for i in range(n)], name="U2")
 
 
 def u2_p22(env, u2: ct.StateSpace) -> ct.StateSpace:
-    """``U2 P22``: from the command ``u1`` to ``v = U2 y`` on the nominal model."""
+    """``U2 P22``: from the commands ``u<i>`` to ``v = U2 y`` on the nominal model."""
     G = env.unwrapped.linear_model()
-    return ct.interconnect([G, u2], inplist=["u1"], outlist=["v"], inputs=["u1"],
-                           outputs=["v"], check_unused=False)
+    n = env.unwrapped.n_actuators
+    ins = [f"u{i + 1}" for i in range(n)]
+    return ct.interconnect([G, u2], inplist=ins, outlist=list(u2.output_labels),
+                           inputs=ins, outputs=list(u2.output_labels), check_unused=False)
 
 
 def loop_shaping(plant, weight, factor: float = LOOP_SHAPING_FACTOR):
@@ -118,24 +163,50 @@ def loop_shaping(plant, weight, factor: float = LOOP_SHAPING_FACTOR):
     return ct.series(Ks, ct.ss(weight)), 1.0 / gamma_min
 
 
-def k1_controller(env, design: str = "hinf", recompute: bool = False, order: int = 3):
-    """``K1`` of Example 1 (input ``v``, output ``u1``)."""
-    if design not in DESIGNS:
-        raise ValueError(f"design must be one of {DESIGNS}, got {design!r}")
+#: Section VI-A, Eq. (59): the bounce/pitch channel controller ``K_c`` (also the roll
+#: controller, Eq. (62)): ``-24.81 (s + 27.94)(s + 72.56 +- 73.47j) / ((s + 8.06)
+#: (s + 101.45 +- 114.65j))``
+KC_PRINTED = (-24.81, [-27.94, -72.56 + 73.47j, -72.56 - 73.47j],
+              [-8.06, -101.45 + 114.65j, -101.45 - 114.65j])
+#: the printed channel controller per env (Example 1's ``K1``; ``K_bp = diag(K_c, K_c)``)
+PRINTED = {"QuarterCarSharp-v0": K1_PRINTED, "HalfCarSharp-v0": KC_PRINTED}
+
+
+def _channel(env, i, design, recompute, order):
+    """The SISO controller of channel ``i`` (``v<i> -> u<i>``) and its parameter (Q1, or
+    the loop-shaping margin, or None)."""
+    G = u2_p22(env, u2_filter(env))
+    Gi = G[i, i]
     if design == "q1":
-        if recompute:
-            raise ValueError("recompute applies to design='hinf' only")
         pset = env.unwrapped.parameter_set
         q1 = (pset.plant.ks + pset.plant.kt) / pset.plant.kt  # Eq. (20)'s static choice
-        G = u2_p22(env, quarter_car_u2(env))
-        K1 = -q1 * ct.feedback(ct.ss([], [], [], [[1.0]]), q1 * G, sign=1)
-        return ct.ss(K1.A, K1.B, K1.C, K1.D, inputs=["v"], outputs=["u1"]), q1
+        return -q1 * ct.feedback(ct.ss([], [], [], [[1.0]]), q1 * Gi, sign=1), q1
     if recompute:
-        K, margin = loop_shaping(u2_p22(env, quarter_car_u2(env)), ct.tf(*W1_EXAMPLE1))
-        K = ct.balred(ct.minreal(K, verbose=False), order)
-        return ct.ss(K.A, K.B, K.C, K.D, inputs=["v"], outputs=["u1"]), margin
-    K = ct.ss(_zpk(*K1_PRINTED))
-    return ct.ss(K.A, K.B, K.C, K.D, inputs=["v"], outputs=["u1"]), None
+        K, margin = loop_shaping(Gi, ct.tf(*W1_EXAMPLE1))
+        return ct.balred(ct.minreal(K, verbose=False), order), margin
+    return ct.ss(_zpk(*PRINTED[env.unwrapped.env_id])), None
+
+
+def k1_controller(env, design: str = "hinf", recompute: bool = False, order: int = 3):
+    """``K1`` (inputs ``v<i>``, outputs ``u<i>``): diagonal, one SISO controller per
+    channel, as ``U2 P22`` is diagonal (Eq. (30), Table I).  Returns ``(K1,
+    parameters)`` with each channel's Q1 or loop-shaping margin."""
+    if design not in DESIGNS:
+        raise ValueError(f"design must be one of {DESIGNS}, got {design!r}")
+    if design == "q1" and recompute:
+        raise ValueError("recompute applies to design='hinf' only")
+    uw = env.unwrapped
+    if design == "q1" and uw.env_id != "QuarterCarSharp-v0":
+        raise ValueError("design='q1' is Example 1's quarter-car design")
+    n = uw.n_actuators
+    chans = [_channel(env, i, design, recompute, order) for i in range(n)]
+    A = sl.block_diag(*[np.asarray(ct.ss(k).A) for k, _ in chans])
+    B = sl.block_diag(*[np.asarray(ct.ss(k).B) for k, _ in chans])
+    C = sl.block_diag(*[np.asarray(ct.ss(k).C) for k, _ in chans])
+    D = sl.block_diag(*[np.asarray(ct.ss(k).D) for k, _ in chans])
+    K1 = ct.ss(A, B, C, D, inputs=[f"v{i + 1}" for i in range(n)],
+               outputs=[f"u{i + 1}" for i in range(n)])
+    return K1, [p for _, p in chans]
 
 
 class SmithWang(LinearPolicy):
@@ -144,18 +215,17 @@ class SmithWang(LinearPolicy):
                    "responses as the passive car's, K1 shaping the load responses")
 
     def __init__(self, env, design: str = "hinf", recompute: bool = False):
-        uw = env.unwrapped
-        if uw.env_id != "QuarterCarSharp-v0":
-            raise ValueError(f"smith_wang is built for QuarterCarSharp-v0 so far, not "
-                             f"{uw.env_id} (the half and full cars come next)")
         self.design = design
-        self.U2 = quarter_car_u2(env)
-        self.K1, self.parameter = k1_controller(env, design, recompute)
-        K = ct.interconnect([self.U2, self.K1], inplist=["z_acc", "defl1"], outlist=["u1"],
-                            inputs=["z_acc", "defl1"], outputs=["u1"])
-        super().__init__(env, ct.ss(K.A, K.B, K.C, K.D, inputs=["z_acc", "defl1"],
-                                    outputs=["u1"], name="smith_wang"))
+        self.U2 = u2_filter(env)
+        self.K1, self.parameters = k1_controller(env, design, recompute)
+        n = env.unwrapped.n_actuators
+        ins, outs = list(self.U2.input_labels), [f"u{i + 1}" for i in range(n)]
+        K = ct.interconnect([self.U2, self.K1], inplist=ins, outlist=outs, inputs=ins,
+                            outputs=outs)
+        super().__init__(env, ct.ss(K.A, K.B, K.C, K.D, inputs=ins, outputs=outs,
+                                    name="smith_wang"))
 
 
-__all__ = ["DESIGNS", "K1_PRINTED", "LOOP_SHAPING_FACTOR", "W1_EXAMPLE1", "SmithWang",
-           "k1_controller", "loop_shaping", "quarter_car_strut", "quarter_car_u2", "u2_p22"]
+__all__ = ["BODY", "DESIGNS", "K1_PRINTED", "KC_PRINTED", "LOOP_SHAPING_FACTOR", "PRINTED",
+           "W1_EXAMPLE1", "SmithWang", "k1_controller", "loop_shaping", "strut_model",
+           "u2_filter", "u2_p22"]

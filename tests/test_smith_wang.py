@@ -23,7 +23,8 @@ def env():
 
 def _closed(env, policy, params=None):
     G = env.unwrapped.linear_model(params)
-    ins, outs = ["zr1", "Fs"], list(G.output_labels)
+    ins = [i for i in G.input_labels if not i.startswith("u")]  # roads and loads
+    outs = list(G.output_labels)
     cl = ct.interconnect([G, policy.linear_controller()], inplist=ins, outlist=outs,
                          inputs=ins, outputs=outs, check_unused=False)
     return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
@@ -41,11 +42,11 @@ def _same_set(got, printed, tol):
 
 
 def test_u2_from_the_model_is_eq19_and_u2p22_is_table1(env):
-    p = sw.quarter_car_strut(env)
+    p = sw.strut_model(env)
     plant = env.unwrapped.parameter_set.plant
-    assert (p["ms"], p["cs"], p["ks"]) == pytest.approx((plant.ms, plant.cs, plant.ks),
-                                                        rel=1e-12)
-    U2 = sw.quarter_car_u2(env)
+    assert (p["Mb"][0, 0], p["c"][0], p["k"][0]) == pytest.approx(
+        (plant.ms, plant.cs, plant.ks), rel=1e-12)
+    U2 = sw.u2_filter(env)
     s = 1j * W
     assert U2(s)[0, 0] == pytest.approx(250.0 / (4000.0 * s + 12000.0), rel=1e-10)
     assert U2(s)[0, 1] == pytest.approx(np.ones_like(s), rel=1e-12)
@@ -54,7 +55,7 @@ def test_u2_from_the_model_is_eq19_and_u2p22_is_table1(env):
     assert np.squeeze(sw.u2_p22(env, U2)(s)) == pytest.approx(table1, rel=1e-9)
     # and U2 annihilates the road: U2 P21 = 0 from zr1
     G = env.unwrapped.linear_model()
-    road = ct.interconnect([G, U2], inplist=["zr1"], outlist=["v"], check_unused=False)
+    road = ct.interconnect([G, U2], inplist=["zr1"], outlist=["v1"], check_unused=False)
     assert np.max(np.abs(road(s))) < 1e-9 * np.max(np.abs(_resp(G, "defl1", "zr1")))
 
 
@@ -74,7 +75,7 @@ def test_road_responses_stay_passive(env, options):
 
 def test_q1_eigenvalues_and_zero_static_load_response(env):
     pol = make("smith_wang", env, design="q1")
-    assert pol.parameter == pytest.approx(1.08)
+    assert pol.parameters == pytest.approx([1.08])
     cl = _closed(env, pol)
     assert _same_set(cl.poles(), PASSIVE_EIGS + [-3.00], 0.01)
     dc = cl[list(cl.output_labels).index("z"), 1].dcgain()
@@ -94,7 +95,7 @@ def test_printed_hinf_eigenvalues(env):
 def test_recomputed_loop_shaping_margin(env):
     """Example 1 reports a stability margin of 0.3864 for W1 = 10 (s + 80)/(s + 8)."""
     pol = make("smith_wang", env, recompute=True)
-    assert pol.parameter == pytest.approx(0.3864, abs=1e-4)
+    assert pol.parameters == pytest.approx([0.3864], abs=1e-4)
     assert pol.K1.nstates == 3
     assert np.max(_closed(env, pol).poles().real) < 0
 
@@ -133,3 +134,61 @@ def test_bad_options(env):
         make("smith_wang", env, design="q1", recompute=True)
     with pytest.raises(ValueError, match="does not apply"):
         make("smith_wang", gym.make("QuarterCarMR-v0"))
+
+
+# ----------------------------------------------------------------------- half car
+HALF = "HalfCarSharp-v0"
+
+
+@pytest.fixture(scope="module")
+def half():
+    return gym.make(HALF)
+
+
+def test_half_car_u2_is_eq56_and_u2p22_is_eq30(half):
+    """Eq. (56), which is Eq. (29) with the half car's pitch z_psi (= the env's pitch,
+    nose up: docs/conventions.md); U2 P22 = gamma diag(k_i / (c_i s + k_i)) (Eq. (30))."""
+    U2 = sw.u2_filter(half)
+    assert list(U2.input_labels) == ["z_acc", "pitch_acc", "defl1", "defl2"]
+    s = 1j * W
+    ms, I, lf, lr, kf, cf = 1600.0, 1000.0, 1.15, 1.35, 20000.0, 5000.0
+    den = 2 * (cf * s + kf) * (lr + lf)
+    H = U2(s)
+    assert H[0, 0] == pytest.approx(ms * lr / den, rel=1e-9)
+    assert H[0, 1] == pytest.approx(I / den, rel=1e-9)
+    assert H[1, 0] == pytest.approx(ms * lf / den, rel=1e-9)
+    assert H[1, 1] == pytest.approx(-I / den, rel=1e-9)
+    assert H[0, 2] == pytest.approx(np.ones_like(s)) and np.all(H[0, 3] == 0)
+    act = half.unwrapped.parameter_set.actuator_params  # wn 100, delta 0.707 (Section VI)
+    wn, d = act.wn, act.delta
+    gamma = wn**2 / (s**2 + 2 * d * wn * s + wn**2)
+    P = sw.u2_p22(half, U2)(s)
+    assert P[0, 0] == pytest.approx(gamma * 40000 / (10000 * s + 40000), rel=1e-9)
+    assert np.max(np.abs(P[0, 1])) < 1e-12 and np.max(np.abs(P[1, 0])) < 1e-12
+
+
+@pytest.mark.parametrize("recompute", [False, True])
+def test_half_car_road_invariance(half, recompute):
+    cl = _closed(half, make("smith_wang", half, recompute=recompute))
+    G = half.unwrapped.linear_model()
+    for road in ("zr1", "zr2"):
+        for out in ("z", "pitch", "zu1", "zu2"):
+            a, b = _resp(cl, out, road), _resp(G, out, road)
+            assert np.max(np.abs(a - b)) < 1e-9 * np.max(np.abs(b)), (road, out)
+
+
+def test_half_car_static_compliances(half):
+    """Section VI-A: T_Fs->zs(0) = 1.32e-6 and T_Ttheta->ztheta(0) = 8.39e-7 with K_bp,
+    against 1.36e-5 and 8.64e-6 passive (T_theta -> z_theta = T_pitch -> pitch)."""
+    G = half.unwrapped.linear_model()
+    cl = _closed(half, make("smith_wang", half))
+
+    def dc(sys_, out, inp):
+        return sys_[list(sys_.output_labels).index(out),
+                    list(sys_.input_labels).index(inp)].dcgain()
+    assert dc(G, "z", "Fs") == pytest.approx(1.36e-5, rel=5e-3)
+    assert dc(G, "pitch", "T_pitch") == pytest.approx(8.64e-6, rel=5e-3)
+    assert dc(cl, "z", "Fs") == pytest.approx(1.32e-6, rel=5e-3)
+    assert dc(cl, "pitch", "T_pitch") == pytest.approx(8.39e-7, rel=5e-3)
+    for corner in half.unwrapped.corner_params():
+        assert np.max(_closed(half, make("smith_wang", half), corner).poles().real) < 0
