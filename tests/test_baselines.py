@@ -20,7 +20,7 @@ def _env(name, env_id, **kw):
 
 
 def test_registry_and_clear_errors():
-    assert baselines.available("HalfCarSharp-v0") == ["passive", "lqr", "lqg"]
+    assert baselines.available("HalfCarSharp-v0") == ["passive", "lqr", "lqg", "smith_wang"]
     assert set(baselines.available("HalfCarMR-v0")) >= {"skyhook", "groundhook", "hybrid",
                                                          "add", "sh_add", "lqr", "lqg"}
     assert baselines.signals("passive", "HalfCarMR-v0") == []
