@@ -42,8 +42,7 @@ _REGISTRY = {
                        "with_heave_pitch"),
     "hinf": (HInf, lambda spec: spec.env_id == "QuarterCarMotor-v0", None),
     "mu": (Mu, lambda spec: spec.env_id == "QuarterCarMotor-v0", None),
-    "smith_wang": (SmithWang, lambda spec: spec.env_id in ("QuarterCarSharp-v0",
-                                                           "HalfCarSharp-v0"), None),
+    "smith_wang": (SmithWang, lambda spec: spec.pset.actuator.kind == "sharp", None),
 }
 #: env keywords a baseline needs besides its observation
 _ENV_KWARGS = {"qft_active": {"semi_active": False},

@@ -3,8 +3,9 @@
 unchanged (Theorem 2), and ``K1`` shapes the responses to body loads.
 
 Status (issue 10 goes on): the quarter car of Section III-A, Example 1
-(``QuarterCarSharp-v0``) and the bounce/pitch half car of Section VI-A
-(``HalfCarSharp-v0``); the full car comes next.
+(``QuarterCarSharp-v0``), the bounce/pitch half car of Section VI-A
+(``HalfCarSharp-v0``) and the full car of Section VI (``FullCarSharp-v0``); the load
+step figures and the report come next.
 
 **U2 from the model.**  The body's equation of motion contains the strut deflections,
 their rates and the actuator extensions, but neither the road nor the wheel::
@@ -62,7 +63,12 @@ def _zpk(gain, zeros, poles):
 
 #: per env: the body-acceleration signals, the body coordinates and the body loads
 BODY = {"QuarterCarSharp-v0": (("z_acc",), ("z",), ("Fs",)),
-        "HalfCarSharp-v0": (("z_acc", "pitch_acc"), ("z", "pitch"), ("Fs", "T_pitch"))}
+        "HalfCarSharp-v0": (("z_acc", "pitch_acc"), ("z", "pitch"), ("Fs", "T_pitch")),
+        "FullCarSharp-v0": (("z_acc", "pitch_acc", "roll_acc"), ("z", "pitch", "roll"),
+                            ("Fs", "T_pitch", "T_roll"))}
+#: Eq. (67): the warp controller ``K_warp = (-0.1036 s + 1) / (s/300 + 1)`` on the warp
+#: strut deflection
+K_WARP = ([-0.1036, 1.0], [1.0 / 300.0, 1.0])
 
 
 def strut_model(env) -> dict:
@@ -97,11 +103,13 @@ def strut_model(env) -> dict:
     Mb = np.linalg.inv(d_rows[:, il])
     G = np.vstack([[C[outs.index(d), states.index(q)] for q in coords] for d in defl])
     GtK, GtC, GtKe = -Mb @ coef[:, :n], -Mb @ coef[:, n:2 * n], Mb @ coef[:, 2 * n:]
-    Kmat, Cmat = np.linalg.solve(G.T, GtK), np.linalg.solve(G.T, GtC)
-    k, c = np.diag(Kmat).copy(), np.diag(Cmat).copy()
-    scale = np.abs(Kmat).max()
-    if (np.abs(Kmat - np.diag(k)).max() > 1e-9 * scale
-            or np.abs(Cmat - np.diag(c)).max() > 1e-9 * np.abs(Cmat).max()
+    # column j of G' diag(k) is k_j times strut j's geometry row G[j]
+    norm = np.einsum("ij,ij->i", G, G)
+    k = np.einsum("ij,ji->i", G, GtK) / norm
+    c = np.einsum("ij,ji->i", G, GtC) / norm
+    scale = np.abs(GtK).max()
+    if (np.abs(GtK - G.T * k).max() > 1e-9 * scale
+            or np.abs(GtC - G.T * c).max() > 1e-9 * np.abs(GtC).max()
             or np.abs(GtKe - GtK).max() > 1e-9 * scale):
         raise ValueError(f"{uw.env_id}: the struts are not independent spring-damper-"
                          f"actuator units")
@@ -209,6 +217,81 @@ def k1_controller(env, design: str = "hinf", recompute: bool = False, order: int
     return K1, [p for _, p in chans]
 
 
+def full_car_transformations(p) -> tuple[np.ndarray, np.ndarray]:
+    """``L_f1`` (Eq. (48)) and ``L_f2`` (Eq. (52)) for the car of :func:`strut_model`,
+    after checking the left-right symmetry and the roll/warp simplicity (Eq. (51)) that
+    the decoupling needs (wheels 1..4 = FL, FR, RL, RR)."""
+    G, c, k = p["G"], p["c"], p["k"]
+    tf, tr = G[0, 2], G[2, 2]
+    sym = np.allclose(G[1], G[0] * [1, 1, -1]) and np.allclose(G[3], G[2] * [1, 1, -1])
+    simple = (np.isclose(c[0], c[1]) and np.isclose(c[2], c[3]) and np.isclose(k[0], k[1])
+              and np.isclose(k[2], k[3]) and np.isclose(k[0] / k[2], tr / tf)
+              and np.isclose(c[0] / c[2], tr / tf))
+    if not (sym and simple and tf > 0 and tr > 0):
+        raise ValueError("the full-car design needs a left-right symmetric car that is simple "
+                         "in roll/warp (seed 002, Eq. (51))")
+    L1 = 0.5 * np.array([[1, 1, 0, 0], [0, 0, 1, 1], [1, -1, 0, 0], [0, 0, 1, -1.0]])
+    L2 = np.array([[tr, -tf], [1.0, 1.0]]) / (tf + tr)
+    return L1, L2
+
+
+def full_car_controller(env, recompute: bool = False) -> tuple[ct.StateSpace, list]:
+    """Section VI-D's controller on ``[z_acc, pitch_acc, roll_acc, defl1..4]`` ->
+    ``u1..u4``: the deflections transformed by ``L_f1`` and ``L_f2`` into front/rear
+    bounce, warp and roll; the bounce/pitch half car's ``U2`` (Eq. (56)) and the roll
+    quarter car's (Eq. (60)), built from the model; ``K = diag(K_c, K_c, K_warp,
+    K_c)`` (Eq. (58), (62), (67)); and back by ``L_f2^-1``, ``L_f1^-1`` (the blocks
+    ``f1..f5``).  ``recompute=True`` replaces ``K_c`` by the loop-shaping design with
+    ``W = 10 (s + 80)/(s + 8)`` on each channel (Eq. (57), (61))."""
+    p = strut_model(env)
+    L1, L2 = full_car_transformations(p)
+    Mb, G, c, k = p["Mb"], p["G"], p["c"], p["k"]
+    tf, tr = G[0, 2], G[2, 2]
+    # bounce/pitch half car (axles: sums of the two struts, deflections their means)
+    Gbp = (L1 @ G)[:2, :2]
+    cax, kax = np.array([c[0] + c[1], c[2] + c[3]]), np.array([k[0] + k[1], k[2] + k[3]])
+    Tbp = np.linalg.solve(Gbp.T, Mb[:2, :2])
+    # roll quarter car, in roll-angle units: D_roll = (D_rho_f + D_rho_r)/(tf + tr)
+    c_roll = 2 * (c[0] * tf**2 + c[2] * tr**2)
+    k_roll = 2 * (k[0] * tf**2 + k[2] * tr**2)
+    s = ct.tf("s")
+    lag = [1 / (cax[0] * s + kax[0]), 1 / (cax[1] * s + kax[1]), 1 / (c_roll * s + k_roll)]
+    # v = F_acc(s) acc + F_defl defl, rows [v_bf, v_br, D_warp, v_roll]
+    Ld = np.vstack([L1[:2], L2 @ L1[2:]])  # deflections -> [D_bf, D_br, D_warp, D_roll]
+    rows = []
+    for i in range(4):
+        acc = [0 * s] * 3
+        if i < 2:
+            acc = [Tbp[i, 0] * lag[i], Tbp[i, 1] * lag[i], 0 * s]
+        elif i == 3:
+            acc = [0 * s, 0 * s, Mb[2, 2] * lag[2]]
+        rows.append(acc + [Ld[i, j] + 0 * s for j in range(4)])
+    num = [[list(np.atleast_1d(np.squeeze(e.num[0][0]))) for e in r] for r in rows]
+    den = [[list(np.atleast_1d(np.squeeze(e.den[0][0]))) for e in r] for r in rows]
+    F = ct.minreal(ct.ss(ct.tf(num, den)), verbose=False)
+    if recompute:
+        Gc = ct.tf([kax[0] / cax[0]], [1, kax[0] / cax[0]])  # U2 P22 without gamma
+        act = env.unwrapped.parameter_set.actuator_params
+        gam = ct.tf([act.wn**2], [1, 2 * act.delta * act.wn, act.wn**2])
+        Kc, margin = loop_shaping(ct.ss(Gc * gam), ct.tf(*W1_EXAMPLE1))
+        Kc = ct.balred(ct.minreal(Kc, verbose=False), 3)
+        params = [margin]
+    else:
+        Kc, params = ct.ss(_zpk(*KC_PRINTED)), [None]
+    Kw = ct.ss(ct.tf(*K_WARP))
+    Kd = [ct.ss(Kc), ct.ss(Kc), Kw, ct.ss(Kc)]
+    Kdiag = ct.ss(sl.block_diag(*[np.asarray(x.A) for x in Kd]),
+                  sl.block_diag(*[np.asarray(x.B) for x in Kd]),
+                  sl.block_diag(*[np.asarray(x.C) for x in Kd]),
+                  sl.block_diag(*[np.asarray(x.D) for x in Kd]))
+    # [u_bf, u_br, u_warp, u_roll] -> [u_bf, u_br, u_rho_f, u_rho_r] -> u1..u4
+    back = np.linalg.inv(L1) @ sl.block_diag(np.eye(2), np.linalg.inv(L2))
+    K = ct.series(F, Kdiag, ct.ss([], [], [], back))
+    ins = list(p["acc"]) + list(p["defl"])
+    return ct.ss(K.A, K.B, K.C, K.D, inputs=ins, outputs=[f"u{i + 1}" for i in range(4)],
+                 name="smith_wang"), params
+
+
 class SmithWang(LinearPolicy):
     name = "smith_wang"
     description = ("seed 002's disturbance-response-decoupling controller K = K1 U2: road "
@@ -216,6 +299,13 @@ class SmithWang(LinearPolicy):
 
     def __init__(self, env, design: str = "hinf", recompute: bool = False):
         self.design = design
+        if env.unwrapped.env_id == "FullCarSharp-v0":
+            if design != "hinf":
+                raise ValueError(f"the full car has Section VI's design only, not {design!r}")
+            K, self.parameters = full_car_controller(env, recompute)
+            self.U2 = self.K1 = None
+            super().__init__(env, K)
+            return
         self.U2 = u2_filter(env)
         self.K1, self.parameters = k1_controller(env, design, recompute)
         n = env.unwrapped.n_actuators
@@ -226,6 +316,7 @@ class SmithWang(LinearPolicy):
                                     name="smith_wang"))
 
 
-__all__ = ["BODY", "DESIGNS", "K1_PRINTED", "KC_PRINTED", "LOOP_SHAPING_FACTOR", "PRINTED",
-           "W1_EXAMPLE1", "SmithWang", "k1_controller", "loop_shaping", "strut_model",
+__all__ = ["BODY", "DESIGNS", "K1_PRINTED", "KC_PRINTED", "K_WARP", "LOOP_SHAPING_FACTOR",
+           "PRINTED", "W1_EXAMPLE1", "SmithWang", "full_car_controller",
+           "full_car_transformations", "k1_controller", "loop_shaping", "strut_model",
            "u2_filter", "u2_p22"]

@@ -192,3 +192,78 @@ def test_half_car_static_compliances(half):
     assert dc(cl, "pitch", "T_pitch") == pytest.approx(8.39e-7, rel=5e-3)
     for corner in half.unwrapped.corner_params():
         assert np.max(_closed(half, make("smith_wang", half), corner).poles().real) < 0
+
+
+# ----------------------------------------------------------------------- full car
+FULL = "FullCarSharp-v0"
+#: road inputs per mode (wheels FL, FR, RL, RR; tf = tr): front and rear bounce (the
+#: bounce/pitch half car), roll, and warp
+ROAD_MODES = {"front": [1, 1, 0, 0], "rear": [0, 0, 1, 1], "roll": [1, -1, 1, -1],
+              "warp": [1, -1, -1, 1]}
+
+
+@pytest.fixture(scope="module")
+def full():
+    return gym.make(FULL)
+
+
+def _road(sys_, vec, out):
+    idx = [list(sys_.input_labels).index(f"zr{i + 1}") for i in range(4)]
+    H = np.squeeze(sys_[list(sys_.output_labels).index(out), idx](1j * W))
+    return np.tensordot(np.asarray(vec, dtype=float), H, axes=(0, 0))
+
+
+@pytest.mark.parametrize("recompute", [False, True])
+def test_full_car_road_invariance_except_warp(full, recompute):
+    """Bounce, pitch and roll road inputs: every body and wheel response as passive (to
+    1e-9 of that output's largest response); the warp input is deliberately not
+    invariant (Section VI-C): the wheels follow it more softly."""
+    cl = _closed(full, make("smith_wang", full, recompute=recompute))
+    G = full.unwrapped.linear_model()
+    outs = ("z", "pitch", "roll", "zu1", "zu2", "zu3", "zu4")
+    scale = {o: max(np.max(np.abs(_road(G, v, o))) for v in ROAD_MODES.values()) for o in outs}
+    for mode in ("front", "rear", "roll"):
+        for o in outs:
+            diff = np.max(np.abs(_road(cl, ROAD_MODES[mode], o) - _road(G, ROAD_MODES[mode], o)))
+            assert diff < 1e-9 * scale[o], (mode, o)
+    warp = np.max(np.abs(_road(cl, ROAD_MODES["warp"], "zu1") - _road(G, ROAD_MODES["warp"],
+                                                                      "zu1")))
+    assert warp > 0.1 * scale["zu1"]
+
+
+def test_full_car_static_compliances_and_warp_steady_state(full):
+    """Section VI: heave 1.36e-5 -> 1.32e-6, pitch 8.64e-6 -> 8.39e-7, roll 2.4e-5 ->
+    2.33e-6; Proposition 1: K_warp(0) = 1 makes the wheels follow a static warp of the
+    road exactly, so no strut or tyre force is left at the steady state."""
+    G = full.unwrapped.linear_model()
+    cl = _closed(full, make("smith_wang", full))
+
+    def dc(sys_, out, inp):
+        return sys_[list(sys_.output_labels).index(out),
+                    list(sys_.input_labels).index(inp)].dcgain()
+    for out, inp, passive, active in (("z", "Fs", 1.36e-5, 1.32e-6),
+                                      ("pitch", "T_pitch", 8.64e-6, 8.39e-7),
+                                      ("roll", "T_roll", 2.4e-5, 2.33e-6)):
+        assert dc(G, out, inp) == pytest.approx(passive, rel=6e-3)
+        assert dc(cl, out, inp) == pytest.approx(active, rel=6e-3)
+    warp = np.array(ROAD_MODES["warp"], dtype=float)
+    zu = sum(w * np.array([dc(cl, f"zu{j + 1}", f"zr{i + 1}") for j in range(4)])
+             for i, w in enumerate(warp))
+    assert zu == pytest.approx(warp, abs=1e-9)  # (z_u)_warp = (z_r)_warp
+    tyre = [sum(w * dc(cl, f"tire_force{j + 1}", f"zr{i + 1}") for i, w in enumerate(warp))
+            for j in range(4)]
+    passive_tyre = [sum(w * dc(G, f"tire_force{j + 1}", f"zr{i + 1}")
+                        for i, w in enumerate(warp)) for j in range(4)]
+    assert np.max(np.abs(tyre)) < 1e-9 * np.max(np.abs(passive_tyre))
+    assert np.max(np.abs(passive_tyre)) > 1.0  # the passive car keeps a twist
+
+
+def test_full_car_corners_and_env_run(full):
+    pol = make("smith_wang", full)
+    for corner in full.unwrapped.corner_params():
+        assert np.max(_closed(full, pol, corner).poles().real) < 0
+    e = gym.make(FULL, episode_seconds=2.0, randomize=False)
+    r = rollout(make("smith_wang", e), e, seed=0, record=("z",))
+    assert r["steps"] == 200 and np.all(np.isfinite(r["z"]))
+    with pytest.raises(ValueError, match="full car"):
+        make("smith_wang", full, design="q1")
