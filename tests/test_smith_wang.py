@@ -267,3 +267,20 @@ def test_full_car_corners_and_env_run(full):
     assert r["steps"] == 200 and np.all(np.isfinite(r["z"]))
     with pytest.raises(ValueError, match="full car"):
         make("smith_wang", full, design="q1")
+
+
+def test_report_parts():
+    """The report's load steps (q1 holds the payload at zero, the others cut it ten-fold
+    on the half and full cars), the env invariance and the off-nominal deviation."""
+    from baselines import smith_wang_report as rep
+    rows = {r["controller"]: r for r in rep.load_step_table("QuarterCarSharp-v0")}
+    assert abs(rows["smith_wang q1"]["steady"]) < 1e-3 * abs(rows["passive"]["steady"])
+    assert abs(rows["smith_wang hinf"]["steady"]) < 0.2 * abs(rows["passive"]["steady"])
+    full = rep.load_step_table(FULL)
+    for load in {r["load"] for r in full}:
+        by = {r["controller"]: r for r in full if r["load"] == load}
+        assert abs(by["smith_wang"]["steady"]) < 0.15 * abs(by["passive"]["steady"]), load
+    d = rep.road_invariance_in_the_env(FULL)
+    assert set(d) == {"z", "pitch", "roll"} and max(d.values()) < 0.08
+    dev = rep.invariance_off_nominal("QuarterCarSharp-v0")
+    assert 0.01 < dev < 0.5
