@@ -2,10 +2,9 @@
 2002): every controller ``K = K1 U2`` leaves the road responses of the passive car
 unchanged (Theorem 2), and ``K1`` shapes the responses to body loads.
 
-Status (issue 10 goes on): the quarter car of Section III-A, Example 1
-(``QuarterCarSharp-v0``), the bounce/pitch half car of Section VI-A
-(``HalfCarSharp-v0``) and the full car of Section VI (``FullCarSharp-v0``); the load
-step figures and the report come next.
+The quarter car of Section III-A, Example 1 (``QuarterCarSharp-v0``), the bounce/pitch
+half car of Section VI-A (``HalfCarSharp-v0``) and the full car of Section VI
+(``FullCarSharp-v0``); their checks are in ``baselines.smith_wang_report``.
 
 **U2 from the model.**  The body's equation of motion contains the strut deflections,
 their rates and the actuator extensions, but neither the road nor the wheel::

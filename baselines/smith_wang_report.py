@@ -34,9 +34,16 @@ SCENARIOS = {
 }
 #: the controllers compared per env: (label, baseline options)
 CONTROLLERS = {"QuarterCarSharp-v0": [("smith_wang q1", {"design": "q1"}),
-                                      ("smith_wang hinf", {"design": "hinf"})],
-               "HalfCarSharp-v0": [("smith_wang", {})],
-               "FullCarSharp-v0": [("smith_wang", {})]}
+                                      ("smith_wang hinf", {"design": "hinf"}),
+                                      ("smith_wang hinf recomputed", {"recompute": True})],
+               "HalfCarSharp-v0": [("smith_wang", {}),
+                                   ("smith_wang recomputed", {"recompute": True})],
+               "FullCarSharp-v0": [("smith_wang", {}),
+                                   ("smith_wang recomputed", {"recompute": True})]}
+#: the static compliances per env: (output, load input) pairs
+COMPLIANCES = {"QuarterCarSharp-v0": [("z", "Fs")],
+               "HalfCarSharp-v0": [("z", "Fs"), ("pitch", "T_pitch")],
+               "FullCarSharp-v0": [("z", "Fs"), ("pitch", "T_pitch"), ("roll", "T_roll")]}
 SECONDS = 4.0
 
 
@@ -63,6 +70,48 @@ def load_step_table(env_id: str) -> list[dict]:
                          "peak": float(x[np.argmax(np.abs(x))]),
                          "steady": float(np.mean(x[-n:]))})
     return rows
+
+
+def _closed(env, K):
+    G = env.unwrapped.linear_model()
+    ins = [i for i in G.input_labels if not i.startswith("u")]
+    outs = list(G.output_labels)
+    cl = ct.interconnect([G, K], inplist=ins, outlist=outs, inputs=ins, outputs=outs,
+                         check_unused=False)
+    return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
+
+
+def _gain(sys_, out, inp):
+    return float(sys_[list(sys_.output_labels).index(out),
+                      list(sys_.input_labels).index(inp)].dcgain())
+
+
+def compliance_table(env_id: str) -> list[dict]:
+    """The static compliances (load to body motion at DC) of the passive car and of each
+    controller, from the linear closed loops."""
+    from . import make
+    env = gym.make(env_id)
+    systems = {"passive": env.unwrapped.linear_model()}
+    for label, opts in CONTROLLERS[env_id]:
+        systems[label] = _closed(env, make("smith_wang", env, **opts).linear_controller())
+    return [{"env": env_id, "response": f"{inp} -> {out}", "controller": label,
+             "gain": _gain(sys_, out, inp)}
+            for out, inp in COMPLIANCES[env_id] for label, sys_ in systems.items()]
+
+
+def warp_road_step(seconds: float = 1.0, height: float = 0.01) -> dict:
+    """Fig. 17: the front-left wheel's response to a ``height`` step of the road under
+    it (full car, linear closed loop): ``t``, passive and smith_wang ``zu1``."""
+    from . import make
+    env = gym.make("FullCarSharp-v0")
+    G = env.unwrapped.linear_model()
+    cl = _closed(env, make("smith_wang", env).linear_controller())
+    t = np.linspace(0.0, seconds, 1000)
+    out = {"t": t}
+    for label, sys_ in (("passive", G), ("smith_wang", cl)):
+        sub = sys_[list(sys_.output_labels).index("zu1"), list(sys_.input_labels).index("zr1")]
+        out[label] = height * np.squeeze(ct.step_response(sub, t).outputs)
+    return out
 
 
 def road_invariance_in_the_env(env_id: str, seconds: float = 20.0, seed: int = 5) -> dict:
@@ -124,7 +173,7 @@ def figure(path: pathlib.Path) -> None:
              ("FullCarSharp-v0", "Fs", "z", [("", {})]),
              ("FullCarSharp-v0", "T_pitch", "pitch", [("", {})]),
              ("FullCarSharp-v0", "T_roll", "roll", [("", {})])]
-    fig, axes = plt.subplots(2, 3, figsize=(12, 6.5))
+    fig, axes = plt.subplots(2, 4, figsize=(16, 6.5))
     t = np.linspace(0, 3, 1500)
     for ax, (env_id, inp, out, ctrls) in zip(axes.flat, cases):
         env = gym.make(env_id)
@@ -139,6 +188,15 @@ def figure(path: pathlib.Path) -> None:
                     label=f"smith_wang {label}".strip())
         ax.set(title=f"{env_id}: {inp} -> {out} (unit step)", xlabel="t [s]")
         ax.legend(fontsize=7)
+    ws = warp_road_step()
+    for ax in axes.flat[len(cases):]:
+        ax.plot(ws["t"], 1e3 * ws["passive"], "k-", label="passive")
+        ax.plot(ws["t"], 1e3 * ws["smith_wang"], "--", label="smith_wang")
+        ax.set(title="FullCarSharp-v0: zu1 [mm], 1 cm step at zr1 (Fig. 17)", xlabel="t [s]")
+        ax.legend(fontsize=7)
+        break
+    for ax in axes.flat[len(cases) + 1:]:
+        ax.axis("off")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
@@ -156,6 +214,23 @@ def markdown() -> str:
             unit = 1e3
             lines.append(f"| {r['env']} | {r['load']} | {r['coord']} | {r['controller']} | "
                          f"{unit * r['peak']:+.2f} | {unit * r['steady']:+.2f} |")
+    lines += ["", "**Static compliances** (load to body motion at DC, from the linear closed "
+              "loops; the paper: heave 1.36e-5 -> 1.32e-6, pitch 8.64e-6 -> 8.39e-7, roll "
+              "2.4e-5 -> 2.33e-6 with the printed controllers; quarter car (k_s + k_t)/"
+              "(k_s k_t) = 9e-5 passive, 0 with q1)", "",
+              "| env | response | controller | compliance |", "|---|---|---|---|"]
+    for env_id in COMPLIANCES:
+        for r in compliance_table(env_id):
+            lines.append(f"| {r['env']} | {r['response']} | {r['controller']} | "
+                         f"{r['gain']:.3g} |")
+    ws = warp_road_step()
+    lines += ["", "**A road step under one wheel** (Fig. 17: full car, 1 cm at the front "
+              "left): peak of the wheel's motion and its value after 1 s, mm (the warp "
+              "part is treated differently under control, the bounce, pitch and roll "
+              "parts are passive)", "", "| controller | peak | at 1 s |", "|---|---|---|"]
+    for label in ("passive", "smith_wang"):
+        x = ws[label]
+        lines.append(f"| {label} | {1e3 * x.max():.2f} | {1e3 * x[-1]:.2f} |")
     lines += ["", "**Road invariance in the env** (the same ISO class C road at 20 m/s for "
               "passive and smith_wang, 20 s, sampled controller at 10 ms): r.m.s. of the "
               "difference over the passive r.m.s.", "",
@@ -196,5 +271,5 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["figure", "invariance_off_nominal", "load_step_table", "markdown",
-           "road_invariance_in_the_env"]
+__all__ = ["compliance_table", "figure", "invariance_off_nominal", "load_step_table",
+           "markdown", "road_invariance_in_the_env", "warp_road_step"]

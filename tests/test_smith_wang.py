@@ -284,3 +284,9 @@ def test_report_parts():
     assert set(d) == {"z", "pitch", "roll"} and max(d.values()) < 0.08
     dev = rep.invariance_off_nominal("QuarterCarSharp-v0")
     assert 0.01 < dev < 0.5
+    comp = {(r["response"], r["controller"]): r["gain"] for r in rep.compliance_table(HALF)}
+    assert comp[("Fs -> z", "smith_wang recomputed")] == pytest.approx(
+        comp[("Fs -> z", "smith_wang")], rel=0.1)
+    ws = rep.warp_road_step()
+    assert ws["smith_wang"][-1] == pytest.approx(0.01, rel=1e-3)  # follows the step
+    assert ws["passive"][-1] < 0.0099  # the passive car keeps a static twist
