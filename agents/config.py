@@ -1,0 +1,72 @@
+"""Hyperparameters per algorithm and env id, from YAML files in rl-baselines3-zoo's format
+(``agents/hyperparams/<algo>.yml``), turned into Stable-Baselines3 keywords.
+
+The zoo's keys handled here: ``n_envs``, ``n_timesteps``, ``policy``, ``normalize``
+(``VecNormalize``: ``true``, or a dict of its keywords as a string), ``policy_kwargs`` (a
+string such as ``"dict(log_std_init=-1.5, net_arch=[64, 64])"``), ``noise_type`` /
+``noise_std`` (TD3's action noise); every other key goes to the algorithm as a keyword.
+The zoo evaluates ``policy_kwargs`` with ``eval``; we parse it as a literal ``dict(...)``
+call (no code runs), which is what the files here use.
+"""
+
+from __future__ import annotations
+
+import ast
+import os
+
+HYPERPARAMS = os.path.join(os.path.dirname(__file__), "hyperparams")
+ALGOS = ("ppo", "sac", "td3")
+#: the zoo keys that are not algorithm keywords
+ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "noise_type",
+            "noise_std")
+
+
+def _literal_call(text: str, key: str):
+    """``dict(a=1, b=[2, 3])`` (nested) as a Python dict, with literals only."""
+    def conv(node):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and \
+                node.func.id == "dict" and not node.args:
+            return {kw.arg: conv(kw.value) for kw in node.keywords}
+        return ast.literal_eval(node)
+    try:
+        return conv(ast.parse(text, mode="eval").body)
+    except (ValueError, SyntaxError) as err:
+        raise ValueError(f"{key}: {text!r} is not a literal dict(...) ({err})") from None
+
+
+def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict:
+    """The hyperparameters of ``algo`` for ``env_id`` (its block, else ``default``)."""
+    import yaml
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; available: {list(ALGOS)}")
+    path = path or os.path.join(HYPERPARAMS, f"{algo}.yml")
+    with open(path) as f:
+        table = yaml.safe_load(f)
+    if env_id not in table and "default" not in table:
+        raise ValueError(f"{path} has no block for {env_id} and no default block")
+    return dict(table.get(env_id, table.get("default")))
+
+
+def sb3_keywords(hp: dict) -> tuple[dict, dict]:
+    """``(algorithm keywords, run settings)`` from a hyperparameter block: the settings
+    are ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` (a dict of
+    ``VecNormalize`` keywords, or None)."""
+    hp = dict(hp)
+    settings = {"n_envs": int(hp.pop("n_envs", 1)),
+                "n_timesteps": int(float(hp.pop("n_timesteps", 1e5))),
+                "policy": hp.pop("policy", "MlpPolicy")}
+    norm = hp.pop("normalize", False)
+    if isinstance(norm, str):
+        norm = _literal_call(norm, "normalize")
+    settings["normalize"] = {} if norm is True else (dict(norm) if norm else None)
+    kw = {}
+    if "policy_kwargs" in hp:
+        pk = hp.pop("policy_kwargs")
+        kw["policy_kwargs"] = _literal_call(pk, "policy_kwargs") if isinstance(pk, str) else pk
+    noise_type, noise_std = hp.pop("noise_type", None), hp.pop("noise_std", None)
+    settings["action_noise"] = (noise_type, noise_std) if noise_type else None
+    kw.update(hp)
+    return kw, settings
+
+
+__all__ = ["ALGOS", "HYPERPARAMS", "ZOO_KEYS", "load_hyperparams", "sb3_keywords"]

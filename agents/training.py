@@ -1,0 +1,226 @@
+"""Train a Stable-Baselines3 agent on one of the envs: ``train(...)`` and the command line
+of ``train.py``.
+
+The agent collects on the batched vector env (``SB3VecEnv``, ``n_envs`` cars), wrapped
+in ``VecNormalize`` when the hyperparameters say ``normalize`` (its statistics are saved
+with the model), evaluated every ``eval_freq`` steps on held-out seeds
+(``EvalCallback``; the best model and its statistics go to ``best/``), checkpointed
+every ``checkpoint_freq`` steps (``--resume`` continues from the last checkpoint), with
+TensorBoard logs and a progress bar, on the CPU.
+
+Seeds: a run with ``--seed s`` seeds car ``i`` of its training env with
+``s * SEED_SPACING + i`` and its evaluation cars with ``EVAL_SEED_BASE + s *
+SEED_SPACING + i``, so runs with different seeds never share an env stream and
+evaluation never sees a training stream; the benchmark's test seeds lie above
+``TEST_SEED_BASE``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+import time
+
+from .config import ALGOS, load_hyperparams, sb3_keywords
+from .policy import MODEL_FILE, NORMALIZE_FILE, RUN_FILE
+
+SEED_SPACING = 100_000
+EVAL_SEED_BASE = 10**8
+TEST_SEED_BASE = 2 * 10**8
+
+
+def algo_class(algo: str):
+    import stable_baselines3 as sb3
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; available: {list(ALGOS)}")
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+
+
+def _timed_vec_env():
+    """A VecEnv wrapper that adds up the wall time spent stepping the env."""
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class Timed(VecEnvWrapper):
+        def __init__(self, venv):
+            super().__init__(venv)
+            self.env_seconds = 0.0
+
+        def reset(self):
+            return self.venv.reset()
+
+        def step_wait(self):
+            t = time.perf_counter()
+            out = self.venv.step_wait()
+            self.env_seconds += time.perf_counter() - t
+            return out
+    return Timed
+
+
+def _last_checkpoint(out):
+    ckpt = os.path.join(out, "checkpoints")
+    if not os.path.isdir(ckpt):
+        return None
+    zips = [f for f in os.listdir(ckpt) if f.endswith("_steps.zip")]
+    if not zips:
+        return None
+    steps = max(int(f.rsplit("_", 2)[-2]) for f in zips)
+    return steps, os.path.join(ckpt, f"rl_model_{steps}_steps.zip")
+
+
+def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None = None,
+          seed: int = 0, out: str = "runs/default", n_envs: int | None = None,
+          hyperparams: str | None = None, env_kwargs: dict | None = None,
+          eval_freq: int = 50_000, eval_episodes: int = 8, checkpoint_freq: int = 100_000,
+          resume: bool = False, progress_bar: bool = True, tensorboard: bool = True,
+          verbose: int = 0) -> dict:
+    """Train ``algo`` on ``env_id`` and write the run to ``out``; returns the run record
+    (also in ``out/run.json``)."""
+    from stable_baselines3.common.callbacks import (
+        BaseCallback,
+        CallbackList,
+        CheckpointCallback,
+        EvalCallback,
+    )
+    from stable_baselines3.common.noise import NormalActionNoise
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from suspension_env.envs.sb3 import SB3VecEnv
+
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    hp = load_hyperparams(algo, env_id, hyperparams)
+    kw, settings = sb3_keywords(hp)
+    n_envs = n_envs or settings["n_envs"]
+    timesteps = int(timesteps if timesteps is not None else settings["n_timesteps"])
+    if timesteps < 1:
+        raise ValueError(f"timesteps must be >= 1, got {timesteps!r}")
+    env_kwargs = dict(env_kwargs or {})
+    os.makedirs(out, exist_ok=True)
+    Timed = _timed_vec_env()
+    venv = Timed(SB3VecEnv(env_id, n_envs, **env_kwargs))
+    venv.seed(seed * SEED_SPACING)
+    # (wrapped like the training env: SB3 syncs VecNormalize along parallel wrapper chains)
+    eval_env = Timed(SB3VecEnv(env_id, min(eval_episodes, 8), **env_kwargs))
+    eval_env.seed(EVAL_SEED_BASE + seed * SEED_SPACING)
+    norm = settings["normalize"]
+    if norm is not None:
+        gamma = kw.get("gamma", 0.99)
+        venv = VecNormalize(venv, gamma=gamma, **norm)
+        eval_env = VecNormalize(eval_env, training=False, norm_reward=False, gamma=gamma,
+                                **{k: v for k, v in norm.items() if k != "norm_reward"})
+    cls = algo_class(algo)
+    if settings["action_noise"] is not None:
+        import numpy as np
+        kind, std = settings["action_noise"]
+        if kind != "normal":
+            raise ValueError(f"noise_type {kind!r} is not supported (only 'normal')")
+        n = venv.action_space.shape[0]
+        kw["action_noise"] = NormalActionNoise(np.zeros(n), float(std) * np.ones(n))
+    tb = os.path.join(out, "tb") if tensorboard else None
+    done_steps = 0
+    last = _last_checkpoint(out) if resume else None
+    if resume and last is None:
+        raise FileNotFoundError(f"--resume: no checkpoint under {out}/checkpoints")
+    if last is not None:
+        done_steps, path = last
+        stats = path.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl")
+        if norm is not None and os.path.exists(stats):
+            venv = VecNormalize.load(stats, venv.venv)
+        model = cls.load(path, env=venv, device="cpu", tensorboard_log=tb)
+    else:
+        model = cls(settings["policy"], venv, seed=seed, device="cpu", verbose=verbose,
+                    tensorboard_log=tb, **kw)
+
+    class SaveNormOnBest(BaseCallback):
+        def _on_step(self):
+            if isinstance(venv, VecNormalize):
+                venv.save(os.path.join(out, "best", NORMALIZE_FILE))
+            return True
+
+    callbacks = [EvalCallback(eval_env, n_eval_episodes=eval_episodes,
+                              eval_freq=max(eval_freq // n_envs, 1),
+                              best_model_save_path=os.path.join(out, "best"),
+                              log_path=os.path.join(out, "eval"), deterministic=True,
+                              callback_on_new_best=SaveNormOnBest(), verbose=0),
+                 CheckpointCallback(max(checkpoint_freq // n_envs, 1),
+                                    os.path.join(out, "checkpoints"),
+                                    save_vecnormalize=norm is not None)]
+    t0 = time.perf_counter()
+    remaining = max(timesteps - done_steps, 0)
+    model.learn(remaining, callback=CallbackList(callbacks), progress_bar=progress_bar,
+                reset_num_timesteps=last is None, tb_log_name=algo)
+    wall = time.perf_counter() - t0
+    model.save(os.path.join(out, MODEL_FILE))
+    if isinstance(venv, VecNormalize):
+        venv.save(os.path.join(out, NORMALIZE_FILE))
+    timed = venv.venv if isinstance(venv, VecNormalize) else venv
+    run = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": timesteps,
+           "n_envs": n_envs, "env_kwargs": env_kwargs, "hyperparams": hp,
+           "wall_seconds": round(wall, 2),
+           "env_share": round(timed.env_seconds / wall, 3) if wall > 0 else None,
+           "resumed_from": done_steps or None,
+           "command": " ".join(shlex.quote(a) for a in [os.path.basename(sys.argv[0])]
+                               + sys.argv[1:]),
+           "train_seeds": [seed * SEED_SPACING, seed * SEED_SPACING + n_envs - 1],
+           "eval_seed_base": EVAL_SEED_BASE + seed * SEED_SPACING}
+    with open(os.path.join(out, RUN_FILE), "w") as f:
+        json.dump(run, f, indent=2, default=str)
+    venv.close()
+    eval_env.close()
+    return run
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="train.py", description="Train a Stable-Baselines3 agent on a suspension env. "
+        "With no arguments: PPO on HalfCarMR-v0 for a few minutes, then a table against "
+        "passive and skyhook at the 8 corner plants (class C, 20 m/s).")
+    ap.add_argument("--env", default="HalfCarMR-v0", help="env id (default HalfCarMR-v0)")
+    ap.add_argument("--algo", default="ppo", choices=ALGOS)
+    ap.add_argument("--timesteps", type=int, default=None,
+                    help="training steps (default: the YAML's n_timesteps; the no-argument "
+                    "job uses QUICK_TIMESTEPS)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", default=None, help="run directory (default runs/<env>-<algo>-"
+                    "s<seed>)")
+    ap.add_argument("--n-envs", type=int, default=None, help="cars in the vector env")
+    ap.add_argument("--hyperparams", default=None, help="a YAML file in rl-zoo's format "
+                    "(default agents/hyperparams/<algo>.yml)")
+    ap.add_argument("--eval-freq", type=int, default=50_000)
+    ap.add_argument("--eval-episodes", type=int, default=8)
+    ap.add_argument("--checkpoint-freq", type=int, default=100_000)
+    ap.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument("--no-eval-table", action="store_true",
+                    help="skip the closing table against passive and skyhook")
+    return ap
+
+
+#: the no-argument job's training budget (PPO on HalfCarMR-v0, about 4 minutes on 2 cores)
+QUICK_TIMESTEPS = 600_000
+
+
+def main(argv=None) -> dict:
+    args = parser().parse_args(argv)
+    quick = (argv is None and len(sys.argv) == 1) or argv == []
+    timesteps = args.timesteps if args.timesteps is not None else (
+        QUICK_TIMESTEPS if quick else None)
+    out = args.out or os.path.join("runs", f"{args.env}-{args.algo}-s{args.seed}")
+    run = train(args.env, args.algo, timesteps, args.seed, out, args.n_envs,
+                args.hyperparams, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
+                checkpoint_freq=args.checkpoint_freq, resume=args.resume,
+                progress_bar=not args.no_progress)
+    print(f"trained {args.algo} on {args.env}: {run['timesteps']} steps in "
+          f"{run['wall_seconds']:.0f} s ({100 * (run['env_share'] or 0):.0f} % in the env); "
+          f"saved to {out}")
+    if not args.no_eval_table:
+        from .evaluation import corner_table
+        print(corner_table(out))
+    return run
+
+
+__all__ = ["EVAL_SEED_BASE", "QUICK_TIMESTEPS", "SEED_SPACING", "TEST_SEED_BASE",
+           "algo_class", "main", "parser", "train"]

@@ -1,0 +1,106 @@
+"""Training, saving, loading and the first evaluation of Stable-Baselines3 agents."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("yaml")
+gym = pytest.importorskip("gymnasium")
+
+import suspension_env  # noqa: E402,F401
+from agents import load_hyperparams, load_policy  # noqa: E402
+from agents.config import sb3_keywords  # noqa: E402
+from agents.training import SEED_SPACING, train  # noqa: E402
+
+#: tiny settings for smoke runs: updates start at once, small batches
+SMOKE = {"ppo": "n_envs: 2\n  n_steps: 64\n  batch_size: 64\n  n_epochs: 1\n",
+         "sac": "n_envs: 2\n  learning_starts: 50\n  batch_size: 32\n  buffer_size: 5000\n",
+         "td3": "n_envs: 2\n  learning_starts: 50\n  batch_size: 32\n  buffer_size: 5000\n"
+                "  noise_type: 'normal'\n  noise_std: 0.1\n"}
+
+
+def _yaml(tmp_path, algo):
+    p = tmp_path / f"{algo}.yml"
+    p.write_text(f"default:\n  normalize: true\n  policy: 'MlpPolicy'\n  {SMOKE[algo]}"
+                 f"  policy_kwargs: \"dict(net_arch=[16, 16])\"\n")
+    return str(p)
+
+
+def _train(tmp_path, algo, env_id, steps=300, **kw):
+    out = str(tmp_path / f"{algo}-{env_id}")
+    run = train(env_id, algo, steps, seed=1, out=out, hyperparams=_yaml(tmp_path, algo),
+                eval_freq=10**9, eval_episodes=2, checkpoint_freq=10**9, progress_bar=False,
+                tensorboard=False, **kw)
+    return out, run
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+@pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "FullCarSharp-v0"])
+def test_smoke_training_and_identical_reload(tmp_path, algo, env_id):
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.training import algo_class
+    from suspension_env.envs.sb3 import SB3VecEnv
+    out, run = _train(tmp_path, algo, env_id)
+    assert run["timesteps"] == 300 and os.path.exists(os.path.join(out, "model.zip"))
+    assert run["train_seeds"] == [SEED_SPACING, SEED_SPACING + 1]
+    pol = load_policy(out)
+    assert pol.env_id == env_id and pol.env_kwargs == {}
+    env = gym.make(env_id)
+    obs = np.stack([env.reset(seed=s)[0] for s in range(5)])
+    a1, _ = pol.predict(obs)
+    # the same through Stable-Baselines3's own loaders
+    vn = VecNormalize.load(os.path.join(out, "vecnormalize.pkl"), SB3VecEnv(env_id, 1))
+    model = algo_class(algo).load(os.path.join(out, "model.zip"), device="cpu")
+    a2, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
+    assert np.array_equal(a1, a2)
+    assert np.array_equal(load_policy(out).predict(obs)[0], a1)
+    assert a1.shape == (5,) + env.action_space.shape
+
+
+def test_resume_continues_from_the_last_checkpoint(tmp_path):
+    out = str(tmp_path / "run")
+    kw = dict(seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"), eval_freq=10**9,
+              eval_episodes=2, checkpoint_freq=128, progress_bar=False, tensorboard=False)
+    train("QuarterCarMR-v0", "ppo", 256, **kw)
+    run = train("QuarterCarMR-v0", "ppo", 512, resume=True, **kw)
+    assert run["resumed_from"] == 256
+    assert os.path.exists(os.path.join(out, "checkpoints", "rl_model_512_steps.zip"))
+    with open(os.path.join(out, "run.json")) as f:
+        assert json.load(f)["timesteps"] == 512
+    with pytest.raises(FileNotFoundError, match="no checkpoint"):
+        train("QuarterCarMR-v0", "ppo", 256, resume=True,
+              **{**kw, "out": str(tmp_path / "empty")})
+
+
+def test_hyperparameters():
+    hp = load_hyperparams("ppo", "HalfCarMR-v0")
+    kw, settings = sb3_keywords(hp)
+    assert settings["normalize"] == {} and settings["n_envs"] == 8
+    assert kw["policy_kwargs"]["log_std_init"] == -1.5
+    with pytest.raises(ValueError, match="unknown algorithm"):
+        load_hyperparams("a2c", "HalfCarMR-v0")
+    with pytest.raises(ValueError, match="literal"):
+        sb3_keywords({"policy_kwargs": "dict(activation_fn=__import__('os'))"})
+
+
+def test_train_py_help_and_bad_seed(tmp_path):
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    r = subprocess.run([sys.executable, os.path.join(root, "train.py"), "--help"],
+                       capture_output=True, text=True, check=True)
+    assert "--algo" in r.stdout and "--resume" in r.stdout
+    with pytest.raises(ValueError, match="seed"):
+        train("QuarterCarMR-v0", "ppo", 10, seed=-1, out=str(tmp_path / "x"))
+
+
+def test_corner_table_runs(tmp_path):
+    from agents.evaluation import corner_table
+    out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
+    text = corner_table(out, seeds=1)
+    assert "| corner | passive a_w | skyhook a_w | agent a_w |" in text
+    assert text.count("\n| ms=") == 4
