@@ -199,8 +199,8 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
-#: the no-argument job's training budget (PPO on HalfCarMR-v0, about 4 minutes on 2 cores)
-QUICK_TIMESTEPS = 600_000
+#: the no-argument job's training budget (PPO on HalfCarMR-v0: about 3 minutes on 2 cores)
+QUICK_TIMESTEPS = 1_000_000
 
 
 def main(argv=None) -> dict:
