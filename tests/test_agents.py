@@ -104,3 +104,53 @@ def test_corner_table_runs(tmp_path):
     text = corner_table(out, seeds=1)
     assert "| corner | passive a_w | skyhook a_w | agent a_w |" in text
     assert text.count("\n| ms=") == 4
+
+
+# ----------------------------------------------------------------------- the benchmark
+def test_benchmark_tiny_grid_writes_its_files(tmp_path):
+    from agents import benchmark as bm
+    out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
+    res = str(tmp_path / "results")
+    bm.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", out,
+             "--plants", "nominal", "corners", "--seeds", "1", "--seconds", "1",
+             "--out", res])
+    with open(os.path.join(res, "episodes.csv")) as f:
+        header = f.readline().strip().split(",")
+        lines = f.readlines()
+    assert header[:5] == ["policy", "plant", "seed", "road", "speed"]
+    assert set(bm.METRICS) <= set(header)
+    assert len(lines) == 3 * 5  # 3 policies x (nominal + 4 corners) x 1 seed
+    with open(os.path.join(res, "summary.json")) as f:
+        summary = json.load(f)
+    passive = [r for r in summary if r["policy"] == "passive"]
+    assert all(r["a_w_vs_passive_pct"] == 0.0 for r in passive)
+    assert os.path.exists(os.path.join(res, "summary.md"))
+
+
+def test_benchmark_episodes_equal_single_env_rollouts():
+    """The batched run gives each policy the same episode as a single env with the same
+    seed and plant (so every policy sees identical episodes)."""
+    import baselines
+    from agents import benchmark as bm
+    env_id = "QuarterCarMR-v0"
+    plants = bm.plant_set(env_id, ["corners"])[:2]
+    episodes = [(label, p, 7 + k) for k, (label, p) in enumerate(plants)]
+    for name in ("passive", "skyhook", "lqg"):
+        _, make, kw = bm.resolve_policy(name, env_id)
+        rows = bm.run_block(make, kw, env_id, "iso:C", 20.0, episodes, 2.0)
+        env = gym.make(env_id, road="iso:C", speed=20.0, episode_seconds=2.0,
+                       randomize=False, **kw)
+        pol = baselines.make(name, env)
+        for (label, p, seed), row in zip(episodes, rows):
+            ref = baselines.rollout(pol, env, seed=seed, options={"params": p})["metrics"]
+            assert row["a_w"] == pytest.approx(ref["a_w"], rel=1e-9), (name, label)
+
+
+def test_benchmark_bad_input():
+    from agents import benchmark as bm
+    with pytest.raises(ValueError, match="random:N"):
+        bm.plant_set("HalfCarMR-v0", ["random:x"])
+    with pytest.raises(ValueError, match="unknown plant set"):
+        bm.plant_set("HalfCarMR-v0", ["edges"])
+    with pytest.raises(ValueError, match="neither a run directory nor a baseline"):
+        bm.resolve_policy("qft", "QuarterCarMR-v0")
