@@ -154,3 +154,13 @@ def test_benchmark_bad_input():
         bm.plant_set("HalfCarMR-v0", ["edges"])
     with pytest.raises(ValueError, match="neither a run directory nor a baseline"):
         bm.resolve_policy("qft", "QuarterCarMR-v0")
+
+
+def test_figures_render_headless(tmp_path):
+    from agents.figures import render
+    out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
+    paths = render("QuarterCarMR-v0", ["passive", "skyhook", out], str(tmp_path / "fig"),
+                   seconds=10.0)
+    names = {os.path.basename(p) for p in paths}
+    assert {"psd.png", "transmissibility.png", "bump.png"} <= names
+    assert all(os.path.getsize(p) > 10_000 for p in paths)
