@@ -156,7 +156,7 @@ def gym_single(env_id, kw):
 
 
 def benchmark(env_id: str, policies, plants=("nominal",), roads=("iso:C",), speeds=(20.0,),
-              seeds: int = 3, seconds: float = 30.0, batch: int = 64) -> list[dict]:
+              seeds: int = 5, seconds: float = 60.0, batch: int = 64) -> list[dict]:
     """All episode rows: every policy on the same (road, speed, plant, seed) grid."""
     plist = plant_set(env_id, plants)
     episodes = [(label, params, TEST_SEED_BASE + k)
@@ -238,8 +238,10 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--plants", nargs="+", default=["nominal", "corners"])
     ap.add_argument("--roads", nargs="+", default=["iso:C"])
     ap.add_argument("--speeds", nargs="+", type=float, default=[20.0])
-    ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--seconds", type=float, default=30.0)
+    ap.add_argument("--seeds", type=int, default=5,
+                    help="road seeds per plant (default 5; docs/agents.md, episode length)")
+    ap.add_argument("--seconds", type=float, default=60.0,
+                    help="episode length after the run-in (default 60 s)")
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--out", default="results")
     return ap
