@@ -164,3 +164,28 @@ def test_figures_render_headless(tmp_path):
     names = {os.path.basename(p) for p in paths}
     assert {"psd.png", "transmissibility.png", "bump.png"} <= names
     assert all(os.path.getsize(p) > 10_000 for p in paths)
+
+
+def _pretrained_dirs():
+    root = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                        "agents", "pretrained")
+    if not os.path.isdir(root):
+        return []
+    return sorted(os.path.join(root, e, r) for e in os.listdir(root)
+                  if os.path.isdir(os.path.join(root, e))
+                  for r in os.listdir(os.path.join(root, e))
+                  if os.path.exists(os.path.join(root, e, r, "run.json")))
+
+
+@pytest.mark.parametrize("path", _pretrained_dirs(), ids=os.path.basename)
+def test_pretrained_agent_loads_and_runs(path):
+    """Every committed agent loads, matches its env and runs an episode (its score is
+    the benchmark's business, not a unit test's)."""
+    from baselines import rollout
+    agent = load_policy(path)
+    assert os.path.basename(os.path.dirname(path)) == agent.env_id
+    assert sum(os.path.getsize(os.path.join(dp, f)) for dp, _, fs in os.walk(path)
+               for f in fs) < 2 * 1024 * 1024
+    env = gym.make(agent.env_id, episode_seconds=2.0, **agent.env_kwargs)
+    r = rollout(agent, env, seed=0)
+    assert r["steps"] == int(round(2.0 / env.unwrapped.control_dt))
