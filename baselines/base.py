@@ -135,6 +135,25 @@ class LinearPolicy(Policy):
         return u, (new if new.shape[1] else None)
 
 
+def disturbance_inputs(model, n_actuators: int) -> list[str]:
+    """The inputs of a ``linear_model()`` that are not actuator commands ``u1..un``: the
+    roads and the body loads, which stay inputs when a controller closes the loop."""
+    commands = {f"u{i + 1}" for i in range(n_actuators)}
+    return [i for i in model.input_labels if i not in commands]
+
+
+def closed_loop(env, controller, params=None):
+    """The env's ``linear_model(params)`` with a ``linear_controller()`` (inputs: signal
+    names, outputs ``u1..un``) in the loop, closed by name: inputs the roads and loads
+    (:func:`disturbance_inputs`), outputs the model's."""
+    import control as ct
+    G = env.unwrapped.linear_model(params)
+    ins, outs = disturbance_inputs(G, env.unwrapped.n_actuators), list(G.output_labels)
+    cl = ct.interconnect([G, controller], inplist=ins, outlist=outs, inputs=ins,
+                         outputs=outs, check_unused=False)
+    return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
+
+
 def rollout(policy, env, seed=None, options=None, record=()) -> dict:
     """One episode of ``policy`` on ``env`` (a single env): ``return``, ``steps``, the
     summed reward ``terms``, the episode's ``metrics`` (``info["episode_metrics"]``),

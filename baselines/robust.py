@@ -44,7 +44,7 @@ from suspension_env.physics.actuators import IdealForce
 from suspension_env.physics.metrics import road_response_rms
 from suspension_env.physics.model import LinearModel, build_linear_model
 
-from .base import DISCRETISATION, LinearPolicy
+from .base import DISCRETISATION, LinearPolicy, disturbance_inputs
 from .robust_plant import (
     ALPHA1,
     ALPHA2,
@@ -263,17 +263,6 @@ def runtime_controller(design: Design, car: MotorQuarterCar, name: str = "") -> 
     return ct.ss(K.A, B, K.C, D, inputs=inputs, outputs=["u1"], name=name or design.method)
 
 
-def closed_loop(env, controller: ct.StateSpace, params=None) -> ct.StateSpace:
-    """The env's ``linear_model(params)`` with ``controller`` (inputs: signal names,
-    output ``u1``) in the loop, closed by name: inputs ``zr1``, ``Fs``; outputs the
-    model's."""
-    G = env.unwrapped.linear_model(params)
-    ins, outs = ["zr1", "Fs"], list(G.output_labels)
-    cl = ct.interconnect([G, controller], inplist=ins, outlist=outs, inputs=ins,
-                         outputs=outs, check_unused=False)
-    return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
-
-
 def sampled_loop_radius(env, controller: ct.StateSpace, params=None,
                         dt: float | None = None) -> float:
     """Spectral radius of the loop the env runs: ``linear_model(params)`` held over each
@@ -284,7 +273,7 @@ def sampled_loop_radius(env, controller: ct.StateSpace, params=None,
     dt = uw.control_dt if dt is None else dt
     G = uw.linear_model(params).sample(dt, "zoh")
     K = controller.sample(dt, method=DISCRETISATION)
-    ins, outs = ["zr1", "Fs"], list(G.output_labels)
+    ins, outs = disturbance_inputs(G, uw.n_actuators), list(G.output_labels)
     cl = ct.interconnect([G, K], inplist=ins, outlist=outs, inputs=ins, outputs=outs,
                          check_unused=False)
     return float(np.max(np.abs(np.linalg.eigvals(np.asarray(cl.A)))))

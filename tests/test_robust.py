@@ -13,6 +13,7 @@ gym = pytest.importorskip("gymnasium")
 
 import suspension_env  # noqa: E402,F401
 from baselines import available, env_kwargs, make, robust, robust_plant, rollout  # noqa: E402
+from baselines.base import closed_loop  # noqa: E402
 from baselines.robust_plant import (  # noqa: E402
     FIELD,
     PARAMETRIC,
@@ -148,7 +149,7 @@ def test_controllers_read_the_paper_sensors_and_command_the_voltage(env, hinf, m
 def test_nominal_closed_loop_equals_the_design_loop(env, car, hinf):
     """Closing linear_controller() on linear_model() by name gives the loop the design
     saw (the paper's plant with its K on the scaled sensors)."""
-    cl = robust.closed_loop(env, hinf.linear_controller())
+    cl = closed_loop(env, hinf.linear_controller())
     core = close_uncertainty(uncertain_core(car, "paper"), np.zeros(5))
     K = hinf.design.K
     sens = ct.ss([], [], [], np.diag([robust_plant.ALPHA1, robust_plant.ALPHA2]),
@@ -232,10 +233,10 @@ def test_rms_on_the_paper_road(env, car, hinf, mu):
     """BA cut against the paper's passive car and SWS within the 17.7 mm of Section 4.2,
     from the closed loops' spectra (the numbers are in docs/baselines.md)."""
     ref = robust.paper_passive_rms(car)
-    h = robust.stationary_rms(robust.closed_loop(env, hinf.linear_controller()), car)
+    h = robust.stationary_rms(closed_loop(env, hinf.linear_controller()), car)
     assert 1 - h["z_acc"] / ref["z_acc"] > 0.25
     assert h["defl1"] < car.extras["sws_rms_limit"]
-    m = robust.stationary_rms(robust.closed_loop(env, mu.linear_controller()), car)
+    m = robust.stationary_rms(closed_loop(env, mu.linear_controller()), car)
     assert m["defl1"] < car.extras["sws_rms_limit"]
     # the documented shortfall: the committed mu controller raises BA against the C_p
     # car (the paper reports a 39.81 % cut; docs/baselines.md says why)
@@ -292,8 +293,8 @@ def test_reduced_controller_keeps_its_properties(env, car):
     red = make("mu", env, order=12)
     assert red.design.K.nstates == 12 and red.design.reduced_from == full.design.K.nstates
     assert corner_stability(env, red)["unstable"] == 0
-    a = robust.stationary_rms(robust.closed_loop(env, full.linear_controller()), car)
-    b = robust.stationary_rms(robust.closed_loop(env, red.linear_controller()), car)
+    a = robust.stationary_rms(closed_loop(env, full.linear_controller()), car)
+    b = robust.stationary_rms(closed_loop(env, red.linear_controller()), car)
     for k in a:
         assert b[k] == pytest.approx(a[k], rel=0.02)
 
@@ -305,7 +306,7 @@ def test_dk_iteration_reproduces_the_committed_mu_controller(env, car, mu):
     d = robust.design_mu(car)
     assert np.array(d.history) == pytest.approx(np.array(mu.history), rel=1e-3)
     fresh = robust.runtime_controller(d, car)
-    a = robust.stationary_rms(robust.closed_loop(env, mu.linear_controller()), car)
-    b = robust.stationary_rms(robust.closed_loop(env, fresh), car)
+    a = robust.stationary_rms(closed_loop(env, mu.linear_controller()), car)
+    b = robust.stationary_rms(closed_loop(env, fresh), car)
     for k in a:
         assert b[k] == pytest.approx(a[k], rel=1e-3)
