@@ -1,6 +1,7 @@
 """A first evaluation: a trained agent against baselines at the corner plants of its env
 on held-out road seeds (the closing table of ``python train.py``).  The full protocol
-(roads, speeds, random plants, confidence intervals) is ``agents.benchmark`` (to come).
+(roads, speeds, random plants, confidence intervals) is ``agents.benchmark``, whose
+batched episodes these are.
 """
 
 from __future__ import annotations
@@ -8,33 +9,27 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
+from . import benchmark as bm
 from .training import TEST_SEED_BASE
 
 #: the closing table's episodes: class C at 20 m/s, 20 s after the run-in, 2 road seeds
 ROAD, SPEED, SECONDS, SEEDS = "iso:C", 20.0, 20.0, 2
 
 
-def _make_env(env_id, kwargs):
-    base = {"road": ROAD, "speed": SPEED, "episode_seconds": SECONDS, "randomize": False}
-    return gym.make(env_id, **{**base, **kwargs})
-
-
-def corner_scores(policy, env_id: str, env_kwargs: dict, seeds: int = SEEDS) -> list[dict]:
+def corner_scores(spec: str, env_id: str, seeds: int = SEEDS) -> list[dict]:
     """Mean ``a_w`` and r.m.s. pitch acceleration over ``seeds`` test seeds at each
-    corner plant (the same seeds and plants for every policy)."""
-    from baselines import rollout
-    env = _make_env(env_id, env_kwargs)
-    rows = []
-    for k, corner in enumerate(env.unwrapped.corner_params()):
-        aw, pitch = [], []
-        for s in range(seeds):
-            m = rollout(policy, env, seed=TEST_SEED_BASE + 1000 * k + s,
-                        options={"params": corner})["metrics"]
-            aw.append(m["a_w"])
-            pitch.append(m.get("pitch_acc_rms", np.nan))
-        rows.append({"corner": corner, "a_w": float(np.mean(aw)),
-                     "pitch": float(np.mean(pitch))})
-    return rows
+    corner plant for a baseline name or a run directory (the same seeds and plants for
+    every policy), run by the benchmark's batched episodes."""
+    _, make, kw = bm.resolve_policy(spec, env_id)
+    corners = gym.make(env_id).unwrapped.corner_params()
+    episodes = [(f"corner{k}", c, TEST_SEED_BASE + 1000 * k + s)
+                for k, c in enumerate(corners) for s in range(seeds)]
+    rows = bm.run_block(make, kw, env_id, ROAD, SPEED, episodes, SECONDS)
+    return [{"corner": c,
+             "a_w": float(np.mean([r["a_w"] for r in rows[k * seeds:(k + 1) * seeds]])),
+             "pitch": float(np.mean([r["pitch_acc_rms"]
+                                     for r in rows[k * seeds:(k + 1) * seeds]]))}
+            for k, c in enumerate(corners)]
 
 
 def corner_table(run_dir: str, baselines_: tuple = ("passive", "skyhook"),
@@ -43,15 +38,10 @@ def corner_table(run_dir: str, baselines_: tuple = ("passive", "skyhook"),
     import baselines
 
     from .policy import load_policy
-    agent = load_policy(run_dir)
-    env_id = agent.env_id
+    env_id = load_policy(run_dir).env_id
     names = [b for b in baselines_ if b in baselines.available(env_id)]
-    scores = {}
-    for name in names:
-        kw = baselines.env_kwargs(name, env_id)
-        scores[name] = corner_scores(baselines.make(name, _make_env(env_id, kw)), env_id,
-                                     kw, seeds)
-    scores["agent"] = corner_scores(agent, env_id, agent.env_kwargs, seeds)
+    scores = {name: corner_scores(name, env_id, seeds) for name in names}
+    scores["agent"] = corner_scores(run_dir, env_id, seeds)
     head = " | ".join(f"{n} a_w" for n in names)
     lines = [f"{env_id}, {ROAD} at {SPEED:g} m/s, {seeds} test seeds x {SECONDS:g} s per "
              f"corner (Wk-weighted r.m.s. body acceleration [m/s^2])", "",

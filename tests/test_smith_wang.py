@@ -9,6 +9,7 @@ gym = pytest.importorskip("gymnasium")
 import suspension_env  # noqa: E402,F401
 from baselines import available, make, rollout  # noqa: E402
 from baselines import smith_wang as sw  # noqa: E402
+from baselines.base import closed_loop  # noqa: E402
 
 ENV_ID = "QuarterCarSharp-v0"
 W = np.logspace(-1, 3, 120)
@@ -19,15 +20,6 @@ PASSIVE_EIGS = [-83.97, -3.95, -21.18 + 13.09j, -21.18 - 13.09j, -70.71 + 70.71j
 @pytest.fixture(scope="module")
 def env():
     return gym.make(ENV_ID)
-
-
-def _closed(env, policy, params=None):
-    G = env.unwrapped.linear_model(params)
-    ins = [i for i in G.input_labels if not i.startswith("u")]  # roads and loads
-    outs = list(G.output_labels)
-    cl = ct.interconnect([G, policy.linear_controller()], inplist=ins, outlist=outs,
-                         inputs=ins, outputs=outs, check_unused=False)
-    return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
 
 
 def _resp(sys_, out, inp):
@@ -63,7 +55,7 @@ def test_u2_from_the_model_is_eq19_and_u2p22_is_table1(env):
                                      {"design": "hinf", "recompute": True}])
 def test_road_responses_stay_passive(env, options):
     pol = make("smith_wang", env, **options)
-    cl = _closed(env, pol)
+    cl = closed_loop(env, pol.linear_controller())
     G = env.unwrapped.linear_model()
     for out in ("z", "zu1", "z_acc", "defl1", "tire1"):
         a, b = _resp(cl, out, "zr1"), _resp(G, out, "zr1")
@@ -76,7 +68,7 @@ def test_road_responses_stay_passive(env, options):
 def test_q1_eigenvalues_and_zero_static_load_response(env):
     pol = make("smith_wang", env, design="q1")
     assert pol.parameters == pytest.approx([1.08])
-    cl = _closed(env, pol)
+    cl = closed_loop(env, pol.linear_controller())
     assert _same_set(cl.poles(), PASSIVE_EIGS + [-3.00], 0.01)
     dc = cl[list(cl.output_labels).index("z"), 1].dcgain()
     passive = env.unwrapped.linear_model()
@@ -86,7 +78,7 @@ def test_q1_eigenvalues_and_zero_static_load_response(env):
 
 
 def test_printed_hinf_eigenvalues(env):
-    cl = _closed(env, make("smith_wang", env))
+    cl = closed_loop(env, make("smith_wang", env).linear_controller())
     printed = [-3.95, -21.18 + 13.09j, -21.18 - 13.09j, -35.52 + 25.75j, -35.52 - 25.75j,
                -83.97, -56.52 + 64.31j, -56.52 - 64.31j, -76.44 + 93.06j, -76.44 - 93.06j]
     assert _same_set(cl.poles(), printed, 0.02)
@@ -97,7 +89,7 @@ def test_recomputed_loop_shaping_margin(env):
     pol = make("smith_wang", env, recompute=True)
     assert pol.parameters == pytest.approx([0.3864], abs=1e-4)
     assert pol.K1.nstates == 3
-    assert np.max(_closed(env, pol).poles().real) < 0
+    assert np.max(closed_loop(env, pol.linear_controller()).poles().real) < 0
 
 
 def test_stable_at_the_corners_and_invariance_off_nominal(env):
@@ -107,7 +99,7 @@ def test_stable_at_the_corners_and_invariance_off_nominal(env):
     for design in ("q1", "hinf"):
         pol = make("smith_wang", env, design=design)
         for corner in env.unwrapped.corner_params():
-            cl = _closed(env, pol, corner)
+            cl = closed_loop(env, pol.linear_controller(), corner)
             assert np.max(cl.poles().real) < 0
             G = env.unwrapped.linear_model(corner)
             a, b = _resp(cl, "z", "zr1"), _resp(G, "z", "zr1")
@@ -169,7 +161,7 @@ def test_half_car_u2_is_eq56_and_u2p22_is_eq30(half):
 
 @pytest.mark.parametrize("recompute", [False, True])
 def test_half_car_road_invariance(half, recompute):
-    cl = _closed(half, make("smith_wang", half, recompute=recompute))
+    cl = closed_loop(half, make("smith_wang", half, recompute=recompute).linear_controller())
     G = half.unwrapped.linear_model()
     for road in ("zr1", "zr2"):
         for out in ("z", "pitch", "zu1", "zu2"):
@@ -181,7 +173,7 @@ def test_half_car_static_compliances(half):
     """Section VI-A: T_Fs->zs(0) = 1.32e-6 and T_Ttheta->ztheta(0) = 8.39e-7 with K_bp,
     against 1.36e-5 and 8.64e-6 passive (T_theta -> z_theta = T_pitch -> pitch)."""
     G = half.unwrapped.linear_model()
-    cl = _closed(half, make("smith_wang", half))
+    cl = closed_loop(half, make("smith_wang", half).linear_controller())
 
     def dc(sys_, out, inp):
         return sys_[list(sys_.output_labels).index(out),
@@ -190,8 +182,9 @@ def test_half_car_static_compliances(half):
     assert dc(G, "pitch", "T_pitch") == pytest.approx(8.64e-6, rel=5e-3)
     assert dc(cl, "z", "Fs") == pytest.approx(1.32e-6, rel=5e-3)
     assert dc(cl, "pitch", "T_pitch") == pytest.approx(8.39e-7, rel=5e-3)
+    K = make("smith_wang", half).linear_controller()
     for corner in half.unwrapped.corner_params():
-        assert np.max(_closed(half, make("smith_wang", half), corner).poles().real) < 0
+        assert np.max(closed_loop(half, K, corner).poles().real) < 0
 
 
 # ----------------------------------------------------------------------- full car
@@ -218,7 +211,7 @@ def test_full_car_road_invariance_except_warp(full, recompute):
     """Bounce, pitch and roll road inputs: every body and wheel response as passive (to
     1e-9 of that output's largest response); the warp input is deliberately not
     invariant (Section VI-C): the wheels follow it more softly."""
-    cl = _closed(full, make("smith_wang", full, recompute=recompute))
+    cl = closed_loop(full, make("smith_wang", full, recompute=recompute).linear_controller())
     G = full.unwrapped.linear_model()
     outs = ("z", "pitch", "roll", "zu1", "zu2", "zu3", "zu4")
     scale = {o: max(np.max(np.abs(_road(G, v, o))) for v in ROAD_MODES.values()) for o in outs}
@@ -236,7 +229,7 @@ def test_full_car_static_compliances_and_warp_steady_state(full):
     2.33e-6; Proposition 1: K_warp(0) = 1 makes the wheels follow a static warp of the
     road exactly, so no strut or tyre force is left at the steady state."""
     G = full.unwrapped.linear_model()
-    cl = _closed(full, make("smith_wang", full))
+    cl = closed_loop(full, make("smith_wang", full).linear_controller())
 
     def dc(sys_, out, inp):
         return sys_[list(sys_.output_labels).index(out),
@@ -261,7 +254,7 @@ def test_full_car_static_compliances_and_warp_steady_state(full):
 def test_full_car_corners_and_env_run(full):
     pol = make("smith_wang", full)
     for corner in full.unwrapped.corner_params():
-        assert np.max(_closed(full, pol, corner).poles().real) < 0
+        assert np.max(closed_loop(full, pol.linear_controller(), corner).poles().real) < 0
     e = gym.make(FULL, episode_seconds=2.0, randomize=False)
     r = rollout(make("smith_wang", e), e, seed=0, record=("z",))
     assert r["steps"] == 200 and np.all(np.isfinite(r["z"]))
