@@ -179,11 +179,10 @@ KC_PRINTED = (-24.81, [-27.94, -72.56 + 73.47j, -72.56 - 73.47j],
 PRINTED = {"QuarterCarSharp-v0": K1_PRINTED, "HalfCarSharp-v0": KC_PRINTED}
 
 
-def _channel(env, i, design, recompute, order):
-    """The SISO controller of channel ``i`` (``v<i> -> u<i>``) and its parameter (Q1, or
-    the loop-shaping margin, or None)."""
-    G = u2_p22(env, u2_filter(env))
-    Gi = G[i, i]
+def _channel(env, Gi, design, recompute, order):
+    """The SISO controller of one channel (``v<i> -> u<i>``, whose ``U2 P22`` is ``Gi``;
+    ``None`` for the printed design, which needs none) and its parameter (Q1, or the
+    loop-shaping margin, or None)."""
     if design == "q1":
         pset = env.unwrapped.parameter_set
         q1 = (pset.plant.ks + pset.plant.kt) / pset.plant.kt  # Eq. (20)'s static choice
@@ -206,7 +205,9 @@ def k1_controller(env, design: str = "hinf", recompute: bool = False, order: int
     if design == "q1" and uw.env_id != "QuarterCarSharp-v0":
         raise ValueError("design='q1' is Example 1's quarter-car design")
     n = uw.n_actuators
-    chans = [_channel(env, i, design, recompute, order) for i in range(n)]
+    G = u2_p22(env, u2_filter(env)) if design == "q1" or recompute else None
+    chans = [_channel(env, None if G is None else G[i, i], design, recompute, order)
+             for i in range(n)]
     A = sl.block_diag(*[np.asarray(ct.ss(k).A) for k, _ in chans])
     B = sl.block_diag(*[np.asarray(ct.ss(k).B) for k, _ in chans])
     C = sl.block_diag(*[np.asarray(ct.ss(k).C) for k, _ in chans])
