@@ -28,7 +28,12 @@ is dissipated), and ``ended`` (the bump stop or the observation bound ended it).
 Outputs in ``--out``: ``episodes.csv`` (one row per policy and episode), ``summary.csv``
 and ``summary.json`` (per policy, road, speed and plant group: mean, 95 % confidence
 half-width over the episodes (Student t), and the mean of the paired per-episode change
-against ``passive`` in percent) and ``summary.md`` (the a_w table).
+against ``passive`` in percent) and ``summary.md`` (the a_w table); with agents and
+baselines both run, ``bar.json`` (per agent and plant: does it beat every baseline,
+``bar_check``); with several training
+seeds of one configuration (labels ``<name>-s<seed>``), ``aggregate.json`` and
+``aggregate.md`` (rliable's interquartile mean over training seeds and plants, with
+stratified-bootstrap intervals, ``aggregate``).
 """
 
 from __future__ import annotations
@@ -52,11 +57,13 @@ METRICS = ("a_w", "vdv", "pitch_acc_rms", "roll_acc_rms", "travel_rms", "travel_
 
 
 def resolve_policy(spec: str, env_id: str):
-    """``(label, make(env), env_kwargs)`` for a baseline name or a run directory."""
+    """``(label, make(env), env_kwargs)`` for a baseline name, a run directory or a
+    loaded ``AgentPolicy``."""
     import baselines
-    if os.path.isdir(spec):
-        from .policy import load_policy
-        agent = load_policy(spec)
+
+    from .policy import AgentPolicy, load_policy
+    if isinstance(spec, AgentPolicy) or (isinstance(spec, str) and os.path.isdir(spec)):
+        agent = spec if isinstance(spec, AgentPolicy) else load_policy(spec)
         if agent.env_id != env_id:
             raise ValueError(f"{spec} was trained on {agent.env_id}, not {env_id}")
         return agent.name, (lambda env: agent), agent.env_kwargs
@@ -205,6 +212,129 @@ def summarize(rows: list[dict], reference: str = "passive") -> list[dict]:
     return out
 
 
+def seed_groups(policies) -> dict[str, list[str]]:
+    """Policy labels that differ only in a trailing ``-s<training seed>`` (the runs of one
+    configuration), as ``{configuration: [labels]}``; groups of two or more only."""
+    import re
+    groups = {}
+    for p in dict.fromkeys(policies):
+        m = re.fullmatch(r"(.+)-s\d+", p)
+        if m:
+            groups.setdefault(m.group(1), []).append(p)
+    return {k: v for k, v in groups.items() if len(v) > 1}
+
+
+def aggregate(rows: list[dict], reference: str = "passive", reps: int = 2000,
+              seed: int = 0) -> list[dict]:
+    """The field's summary of a learned configuration over its training seeds (rliable,
+    Agarwal et al. 2021): per configuration (``seed_groups``), road and speed, the
+    interquartile mean over (training seed x plant) of the ``a_w`` change against
+    ``reference`` in percent (each plant's change averaged over its road seeds) and its
+    95 % stratified-bootstrap interval (plants are the strata); the per-seed means
+    beside it."""
+    from rliable import library as rly
+    from rliable import metrics
+    groups = seed_groups([r["policy"] for r in rows])
+    ref = {(r["road"], r["speed"], r["plant"], r["seed"]): r["a_w"] for r in rows
+           if r["policy"] == reference}
+    out = []
+    for config, members in groups.items():
+        for road, speed in dict.fromkeys((r["road"], r["speed"]) for r in rows):
+            plants = list(dict.fromkeys(r["plant"] for r in rows if r["policy"] == members[0]
+                                        and r["road"] == road and r["speed"] == speed))
+            scores = np.full((len(members), len(plants)), np.nan)
+            for i, pol in enumerate(members):
+                for j, plant in enumerate(plants):
+                    ch = [100 * (r["a_w"] / ref[(road, speed, plant, r["seed"])] - 1)
+                          for r in rows if r["policy"] == pol and r["road"] == road
+                          and r["speed"] == speed and r["plant"] == plant
+                          and (road, speed, plant, r["seed"]) in ref]
+                    scores[i, j] = np.mean(ch) if ch else np.nan
+            if not np.isfinite(scores).all():
+                continue
+            point, interval = rly.get_interval_estimates(
+                {config: scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+                random_state=np.random.RandomState(seed))
+            out.append({"policy": config, "road": road, "speed": speed,
+                        "training_seeds": len(members), "plants": len(plants),
+                        "a_w_vs_passive_iqm_pct": float(point[config][0]),
+                        "ci95_low": float(interval[config][0, 0]),
+                        "ci95_high": float(interval[config][1, 0]),
+                        "per_seed_pct": [float(x) for x in scores.mean(axis=1)]})
+    return out
+
+
+def aggregate_markdown(agg: list[dict]) -> str:
+    lines = ["| configuration | road | speed [m/s] | training seeds x plants | a_w vs passive, "
+             "IQM | 95 % CI (stratified bootstrap) | per training seed |",
+             "|---|---|---|---|---|---|---|"]
+    for r in agg:
+        lines.append(f"| {r['policy']} | {r['road']} | {r['speed']:g} | "
+                     f"{r['training_seeds']} x {r['plants']} | "
+                     f"{r['a_w_vs_passive_iqm_pct']:+.1f} % | "
+                     f"{r['ci95_low']:+.1f} to {r['ci95_high']:+.1f} % | "
+                     + ", ".join(f"{x:+.1f}" for x in r["per_seed_pct"]) + " % |")
+    return "\n".join(lines) + "\n"
+
+
+#: the issue's bar: the side metrics of an agent may be at most this factor worse than
+#: those of the baseline with the lowest a_w at the same plant
+BAR_SIDE_FACTOR = 1.10
+BAR_SIDE_METRICS = ("pitch_acc_rms", "roll_acc_rms", "ws_violations", "tyre_load_ratio")
+
+
+def bar_check(rows: list[dict], agents, baselines_) -> list[dict]:
+    """Per agent, road, speed and plant: does it beat every baseline on mean ``a_w``
+    (over the road seeds), with each of ``BAR_SIDE_METRICS`` no more than
+    ``BAR_SIDE_FACTOR`` times the best (lowest-``a_w``) baseline's?"""
+    mean = {}
+    for r in rows:
+        mean.setdefault((r["policy"], r["road"], r["speed"], r["plant"]), []).append(r)
+    out = []
+    for agent in agents:
+        for (pol, road, speed, plant), rs in mean.items():
+            if pol != agent:
+                continue
+            m = {k: np.mean([float(r[k]) for r in rs]) for k in ("a_w",) + BAR_SIDE_METRICS}
+            base = {b: {k: np.mean([float(r[k]) for r in mean[(b, road, speed, plant)]])
+                        for k in ("a_w",) + BAR_SIDE_METRICS}
+                    for b in baselines_ if (b, road, speed, plant) in mean}
+            best = min(base, key=lambda b: base[b]["a_w"])
+            worse = [k for k in BAR_SIDE_METRICS if np.isfinite(m[k])
+                     and m[k] > BAR_SIDE_FACTOR * base[best][k] + (1e-9 if k ==
+                                                                  "ws_violations" else 0)]
+            out.append({"policy": agent, "road": road, "speed": speed, "plant": plant,
+                        "a_w": m["a_w"], "best_baseline": best,
+                        "best_baseline_a_w": base[best]["a_w"],
+                        "vs_best_pct": 100 * (m["a_w"] / base[best]["a_w"] - 1),
+                        "beats_all": bool(m["a_w"] < base[best]["a_w"]),
+                        "side_metrics_worse": worse})
+    return out
+
+
+def bar_markdown(checks: list[dict]) -> str:
+    """One line per agent, road and speed: at how many plants it meets the bar."""
+    lines = ["| agent | road | speed [m/s] | best baseline per plant | a_w vs best baseline, "
+             "per plant | beats every baseline | side metrics within 10 % | meets the bar |",
+             "|---|---|---|---|---|---|---|---|"]
+    keyed = {}
+    for c in checks:
+        keyed.setdefault((c["policy"], c["road"], c["speed"]), []).append(c)
+    for (pol, road, speed), cs in keyed.items():
+        n = len(cs)
+        beats = sum(c["beats_all"] for c in cs)
+        side = sum(not c["side_metrics_worse"] for c in cs)
+        both = sum(c["beats_all"] and not c["side_metrics_worse"] for c in cs)
+        worst = sorted({k for c in cs for k in c["side_metrics_worse"]})
+        lines.append(f"| {pol} | {road} | {speed:g} | "
+                     f"{', '.join(sorted({c['best_baseline'] for c in cs}))} | "
+                     f"{min(c['vs_best_pct'] for c in cs):+.1f} to "
+                     f"{max(c['vs_best_pct'] for c in cs):+.1f} % | {beats} of {n} | "
+                     f"{side} of {n}{' (' + ', '.join(worst) + ')' if worst else ''} | "
+                     f"{both} of {n} |")
+    return "\n".join(lines) + "\n"
+
+
 def markdown(summary: list[dict], reference: str = "passive") -> str:
     lines = ["| policy | road | speed [m/s] | plants | episodes | a_w [m/s^2] | vs passive | "
              "pitch acc [rad/s^2] | travel peak [mm] | ws violations | tyre load ratio | "
@@ -219,7 +349,7 @@ def markdown(summary: list[dict], reference: str = "passive") -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(rows, summary, out: str) -> None:
+def write(rows, summary, out: str, agg: list[dict] | None = None) -> None:
     os.makedirs(out, exist_ok=True)
     for name, table in (("episodes.csv", rows), ("summary.csv", summary)):
         with open(os.path.join(out, name), "w", newline="") as f:
@@ -230,6 +360,11 @@ def write(rows, summary, out: str) -> None:
         json.dump(summary, f, indent=1)
     with open(os.path.join(out, "summary.md"), "w") as f:
         f.write(markdown(summary))
+    if agg:
+        with open(os.path.join(out, "aggregate.json"), "w") as f:
+            json.dump(agg, f, indent=1)
+        with open(os.path.join(out, "aggregate.md"), "w") as f:
+            f.write(aggregate_markdown(agg))
 
 
 def parser() -> argparse.ArgumentParser:
@@ -255,11 +390,25 @@ def parser() -> argparse.ArgumentParser:
 def main(argv=None):
     args = parser().parse_args(argv)
     t0 = time.perf_counter()
+    agent_labels = {resolve_policy(p, args.env)[0] for p in args.policies if os.path.isdir(p)}
     rows = benchmark(args.env, args.policies, args.plants, args.roads, args.speeds,
                      args.seeds, args.seconds, args.batch)
     summary = summarize(rows)
-    write(rows, summary, args.out)
+    agg = aggregate(rows) if seed_groups([r["policy"] for r in rows]) else []
+    write(rows, summary, args.out, agg)
     text = markdown(summary)
+    agents = [p for p in dict.fromkeys(r["policy"] for r in rows) if p in agent_labels]
+    bases = [p for p in dict.fromkeys(r["policy"] for r in rows) if p not in agent_labels]
+    if agents and bases:
+        checks = bar_check(rows, agents, bases)
+        with open(os.path.join(args.out, "bar.json"), "w") as f:
+            json.dump(checks, f, indent=1, default=float)
+        text += ("\nThe bar (beat every baseline run here on mean a_w at each plant, "
+                 "pitch, roll, working-space violations and tyre load no more than 10 % "
+                 "worse than the best baseline's there):\n\n" + bar_markdown(checks))
+    if agg:
+        text += ("\nOver training seeds (rliable's interquartile mean and 95 % stratified "
+                 "bootstrap interval):\n\n" + aggregate_markdown(agg))
     print(text)
     print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s; written to {args.out}")
     if args.write:
@@ -273,5 +422,6 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["METRICS", "benchmark", "main", "markdown", "plant_set", "resolve_policy",
-           "run_block", "summarize", "write"]
+__all__ = ["METRICS", "aggregate", "aggregate_markdown", "bar_check", "bar_markdown",
+           "benchmark", "main", "markdown", "plant_set", "resolve_policy",
+           "run_block", "seed_groups", "summarize", "write"]

@@ -15,7 +15,8 @@ import ast
 import os
 
 HYPERPARAMS = os.path.join(os.path.dirname(__file__), "hyperparams")
-ALGOS = ("ppo", "sac", "td3")
+#: the algorithms, by rl-zoo's names (``ppo_lstm``: sb3-contrib's RecurrentPPO)
+ALGOS = ("ppo", "sac", "td3", "ppo_lstm")
 #: the zoo keys that are not algorithm keywords
 ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "noise_type",
             "noise_std")

@@ -10,25 +10,34 @@ import gymnasium as gym
 import numpy as np
 
 from . import benchmark as bm
-from .training import TEST_SEED_BASE
+from .training import EVAL_SEED_BASE, TEST_SEED_BASE
+
+#: road seeds of the hyperparameter search's validation episodes: above every training
+#: run's own evaluation seeds (``EVAL_SEED_BASE + s * SEED_SPACING + i`` for s < 500) and
+#: below the test seeds
+VALIDATION_SEED_BASE = EVAL_SEED_BASE + 5 * 10**7
 
 #: the closing table's episodes: class C at 20 m/s, 20 s after the run-in, 2 road seeds
 ROAD, SPEED, SECONDS, SEEDS = "iso:C", 20.0, 20.0, 2
 
 
-def corner_scores(spec: str, env_id: str, seeds: int = SEEDS) -> list[dict]:
-    """Mean ``a_w`` and r.m.s. pitch acceleration over ``seeds`` test seeds at each
-    corner plant for a baseline name or a run directory (the same seeds and plants for
-    every policy), run by the benchmark's batched episodes."""
+#: the per-corner means ``corner_scores`` reports (benchmark metric names)
+CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations")
+
+
+def corner_scores(spec, env_id: str, seeds: int = SEEDS, seed_base: int = TEST_SEED_BASE,
+                  seconds: float = SECONDS) -> list[dict]:
+    """The means of ``CORNER_METRICS`` over ``seeds`` road seeds at each corner plant for
+    a baseline name, a run directory or a loaded policy (the same seeds and plants for
+    every policy), run by the benchmark's batched episodes.  ``seed_base``: the test
+    seeds by default, ``VALIDATION_SEED_BASE`` for model selection."""
     _, make, kw = bm.resolve_policy(spec, env_id)
     corners = gym.make(env_id).unwrapped.corner_params()
-    episodes = [(f"corner{k}", c, TEST_SEED_BASE + 1000 * k + s)
+    episodes = [(f"corner{k}", c, seed_base + 1000 * k + s)
                 for k, c in enumerate(corners) for s in range(seeds)]
-    rows = bm.run_block(make, kw, env_id, ROAD, SPEED, episodes, SECONDS)
-    return [{"corner": c,
-             "a_w": float(np.mean([r["a_w"] for r in rows[k * seeds:(k + 1) * seeds]])),
-             "pitch": float(np.mean([r["pitch_acc_rms"]
-                                     for r in rows[k * seeds:(k + 1) * seeds]]))}
+    rows = bm.run_block(make, kw, env_id, ROAD, SPEED, episodes, seconds)
+    return [{"corner": c, **{m: float(np.mean([r[m] for r in rows[k * seeds:(k + 1) * seeds]]))
+                             for m in CORNER_METRICS}}
             for k, c in enumerate(corners)]
 
 
@@ -61,4 +70,4 @@ def corner_table(run_dir: str, baselines_: tuple = ("passive", "skyhook"),
     return "\n".join(lines)
 
 
-__all__ = ["corner_scores", "corner_table"]
+__all__ = ["CORNER_METRICS", "VALIDATION_SEED_BASE", "corner_scores", "corner_table"]

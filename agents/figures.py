@@ -10,6 +10,9 @@ runs/x --out figures/``.
   spectrum), so it applies to nonlinear policies and agents alike;
 * ``bump.png``: the bump of seed 000 (Fig. 7-8): heave and pitch acceleration and the
   first actuator's force over time;
+* ``load_steps.png`` (the envs with body loads, seed 002's Sharp cars): the body's
+  response to the load steps of ``baselines.smith_wang_report.SCENARIOS`` (payload,
+  braking, cornering) standing still on a flat road (seed 002 Fig. 5-6, 13, 16);
 * ``training.png``: the evaluation return over training steps of each run directory
   (``eval/evaluations.npz``).
 """
@@ -28,11 +31,11 @@ from .benchmark import resolve_policy
 from .training import TEST_SEED_BASE
 
 
-def _episode(spec, env_id, road, speed, seconds, record, record_road=False):
+def _episode(spec, env_id, road, speed, seconds, record, record_road=False, load=None):
     from baselines import rollout
     label, make, kw = resolve_policy(spec, env_id)
     env = gym.make(env_id, **{**kw, "road": road, "speed": speed, "episode_seconds": seconds,
-                              "randomize": False, "record_road": record_road})
+                              "randomize": False, "record_road": record_road, "load": load})
     pol = make(env)
     r = rollout(pol, env, seed=TEST_SEED_BASE, record=record)
     road_signal = env.unwrapped.road_signal()[1][0] if record_road else None
@@ -71,6 +74,22 @@ def bump_responses(env_id, policies, speed=10.0, seconds=3.0):
                                           or "Full" in env_id else ())
         label, r, *_ = _episode(spec, env_id, "bump", speed, seconds, record)
         out[label] = r
+    return out
+
+
+def load_steps(env_id, policies, seconds=4.0):
+    """``{scenario label: (body coordinate, {policy: (t, response)})}`` for the load
+    steps of seed 002 (``baselines.smith_wang_report.SCENARIOS``; empty for an env
+    without body loads), each policy standing still on a flat road."""
+    from baselines.smith_wang_report import SCENARIOS
+    out = {}
+    for label, scenario, coord in SCENARIOS.get(env_id, []):
+        runs = {}
+        for spec in policies:
+            name, r, *_ = _episode(spec, env_id, "flat", 0.0, seconds, ("t", coord),
+                                   load=scenario)
+            runs[name] = (r["t"], r[coord])
+        out[label] = (coord, runs)
     return out
 
 
@@ -126,6 +145,17 @@ def render(env_id, policies, out, seconds=120.0):
     fig.tight_layout()
     paths.append(os.path.join(out, "bump.png"))
     fig.savefig(paths[-1], dpi=100)
+    steps = load_steps(env_id, policies)
+    if steps:
+        fig, axes = plt.subplots(1, len(steps), figsize=(5 * len(steps), 3.8), squeeze=False)
+        for ax, (label, (coord, runs)) in zip(axes[0], steps.items()):
+            for name, (t, x) in runs.items():
+                ax.plot(t, x, label=name)
+            ax.set(xlabel="t [s]", ylabel=coord, title=f"{env_id}: {label}")
+        axes[0][0].legend(fontsize=8)
+        fig.tight_layout()
+        paths.append(os.path.join(out, "load_steps.png"))
+        fig.savefig(paths[-1], dpi=100)
     curves = training_curves([p for p in policies if os.path.isdir(p)])
     if curves:
         fig, ax = plt.subplots(figsize=(6, 4))
@@ -157,4 +187,4 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["bump_responses", "main", "render", "spectra", "training_curves"]
+__all__ = ["bump_responses", "load_steps", "main", "render", "spectra", "training_curves"]

@@ -52,15 +52,18 @@ class AgentPolicy:
         return f"AgentPolicy({self.name!r} on {self.env_id})"
 
 
-def load_policy(path: str, which: str = "final") -> AgentPolicy:
+def load_policy(path: str, which: str | None = None) -> AgentPolicy:
     """The agent of a run directory: ``which="final"`` (``model.zip``) or ``"best"``
-    (``best/best_model.zip``, chosen by the evaluation callback on held-out seeds)."""
+    (``best/best_model.zip``, chosen by the evaluation callback on held-out seeds); by
+    default the one ``run.json`` names as ``"selected"`` (``agents.search`` picks it on
+    validation seeds), else the final model."""
     from .training import algo_class
     run_path = os.path.join(path, RUN_FILE)
     if not os.path.exists(run_path):
         raise FileNotFoundError(f"{path} is not a training run (no {RUN_FILE})")
     with open(run_path) as f:
         run = json.load(f)
+    which = which or run.get("selected", "final")
     if which not in ("final", "best"):
         raise ValueError(f"which must be 'final' or 'best', got {which!r}")
     model_path = os.path.join(path, MODEL_FILE if which == "final"
@@ -74,7 +77,9 @@ def load_policy(path: str, which: str = "final") -> AgentPolicy:
             normalizer = pickle.load(f)  # VecNormalize's own format, its env detached
         normalizer.training = False
     name = run.get("name") or os.path.basename(os.path.normpath(path))
-    return AgentPolicy(model, normalizer, run["env_id"], run.get("env_kwargs", {}), name, run)
+    agent = AgentPolicy(model, normalizer, run["env_id"], run.get("env_kwargs", {}), name, run)
+    agent.which = which
+    return agent
 
 
 __all__ = ["MODEL_FILE", "NORMALIZE_FILE", "RUN_FILE", "AgentPolicy", "load_policy"]

@@ -36,6 +36,9 @@ def algo_class(algo: str):
     import stable_baselines3 as sb3
     if algo not in ALGOS:
         raise ValueError(f"unknown algorithm {algo!r}; available: {list(ALGOS)}")
+    if algo == "ppo_lstm":
+        from sb3_contrib import RecurrentPPO
+        return RecurrentPPO
     return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
 
 
@@ -73,11 +76,17 @@ def _last_checkpoint(out):
 def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None = None,
           seed: int = 0, out: str = "runs/default", n_envs: int | None = None,
           hyperparams: str | None = None, env_kwargs: dict | None = None,
+          overrides: dict | None = None,
           eval_freq: int = 50_000, eval_episodes: int = 8, checkpoint_freq: int = 100_000,
           resume: bool = False, progress_bar: bool = True, tensorboard: bool = True,
           verbose: int = 0) -> dict:
     """Train ``algo`` on ``env_id`` and write the run to ``out``; returns the run record
-    (also in ``out/run.json``)."""
+    (also in ``out/run.json``).
+
+    ``hyperparams`` is a YAML file in rl-zoo's format (default
+    ``agents/hyperparams/<algo>.yml``); ``overrides`` replaces keys of its block (the zoo's
+    ``--hyperparams key:value``); ``env_kwargs`` go to every car (training and evaluation).
+    """
     from stable_baselines3.common.callbacks import (
         BaseCallback,
         CallbackList,
@@ -92,6 +101,10 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     hp = load_hyperparams(algo, env_id, hyperparams)
+    if overrides:
+        if not isinstance(overrides, dict):
+            raise ValueError(f"overrides must be a dict of hyperparameters, got {overrides!r}")
+        hp.update(overrides)
     kw, settings = sb3_keywords(hp)
     n_envs = n_envs or settings["n_envs"]
     timesteps = int(timesteps if timesteps is not None else settings["n_timesteps"])
@@ -187,8 +200,14 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--out", default=None, help="run directory (default runs/<env>-<algo>-"
                     "s<seed>)")
     ap.add_argument("--n-envs", type=int, default=None, help="cars in the vector env")
-    ap.add_argument("--hyperparams", default=None, help="a YAML file in rl-zoo's format "
-                    "(default agents/hyperparams/<algo>.yml)")
+    ap.add_argument("-conf", "--conf-file", default=None, help="a hyperparameter YAML file in "
+                    "rl-zoo's format (default agents/hyperparams/<algo>.yml)")
+    ap.add_argument("-params", "--hyperparams", nargs="+", default=[], metavar="KEY:VALUE",
+                    help="override hyperparameters of the YAML block, as rl-zoo's "
+                    "(e.g. learning_rate:1e-4 n_envs:16 policy_kwargs:\"dict(log_std_init=-2)\")")
+    ap.add_argument("--env-kwargs", nargs="+", default=[], metavar="KEY:VALUE",
+                    help="env keywords for every car (e.g. preview:10 "
+                    "reward_weights:\"{'pitch': 1.0}\"), recorded with the agent")
     ap.add_argument("--eval-freq", type=int, default=50_000)
     ap.add_argument("--eval-episodes", type=int, default=8)
     ap.add_argument("--checkpoint-freq", type=int, default=100_000)
@@ -197,6 +216,23 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--no-eval-table", action="store_true",
                     help="skip the closing table against passive and skyhook")
     return ap
+
+
+def key_values(items, option: str) -> dict:
+    """``["a:1", "b:'x'", "c:dict(d=2)"]`` as ``{"a": 1, "b": "x", "c": "dict(d=2)"}``: the
+    values are Python literals; anything else (``dict(...)`` strings for ``policy_kwargs``,
+    bare words) stays a string, as rl-zoo's ``StoreDict`` would pass it on."""
+    import ast
+    out = {}
+    for item in items:
+        key, sep, value = item.partition(":")
+        if not sep or not key.isidentifier():
+            raise ValueError(f"{option}: {item!r} is not KEY:VALUE")
+        try:
+            out[key] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            out[key] = value
+    return out
 
 
 #: the no-argument job's training budget (PPO on HalfCarMR-v0: about 3 minutes on 2 cores)
@@ -210,7 +246,9 @@ def main(argv=None) -> dict:
         QUICK_TIMESTEPS if quick else None)
     out = args.out or os.path.join("runs", f"{args.env}-{args.algo}-s{args.seed}")
     run = train(args.env, args.algo, timesteps, args.seed, out, args.n_envs,
-                args.hyperparams, eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
+                args.conf_file, env_kwargs=key_values(args.env_kwargs, "--env-kwargs"),
+                overrides=key_values(args.hyperparams, "--hyperparams"),
+                eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
                 checkpoint_freq=args.checkpoint_freq, resume=args.resume,
                 progress_bar=not args.no_progress)
     print(f"trained {args.algo} on {args.env}: {run['timesteps']} steps in "
@@ -223,4 +261,4 @@ def main(argv=None) -> dict:
 
 
 __all__ = ["EVAL_SEED_BASE", "QUICK_TIMESTEPS", "SEED_SPACING", "TEST_SEED_BASE",
-           "algo_class", "main", "parser", "train"]
+           "algo_class", "key_values", "main", "parser", "train"]

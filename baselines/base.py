@@ -162,9 +162,10 @@ def rollout(policy, env, seed=None, options=None, record=()) -> dict:
     obs, _ = env.reset(seed=seed, options=options)
     policy.reset()
     total, steps, terms, rec = 0.0, 0, {}, {k: [] for k in record}
-    done = False
+    done, state = False, None
     while not done:
-        action, _ = policy.predict(obs)
+        # (the state and episode start serve recurrent agents; the baselines ignore them)
+        action, state = policy.predict(obs, state=state, episode_start=np.array([steps == 0]))
         obs, r, term, trunc, info = env.step(action)
         total += r
         steps += 1

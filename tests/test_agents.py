@@ -21,12 +21,15 @@ from agents.training import SEED_SPACING, train  # noqa: E402
 SMOKE = {"ppo": "n_envs: 2\n  n_steps: 64\n  batch_size: 64\n  n_epochs: 1\n",
          "sac": "n_envs: 2\n  learning_starts: 50\n  batch_size: 32\n  buffer_size: 5000\n",
          "td3": "n_envs: 2\n  learning_starts: 50\n  batch_size: 32\n  buffer_size: 5000\n"
-                "  noise_type: 'normal'\n  noise_std: 0.1\n"}
+                "  noise_type: 'normal'\n  noise_std: 0.1\n",
+         "ppo_lstm": "n_envs: 2\n  n_steps: 64\n  batch_size: 64\n  n_epochs: 1\n"}
+POLICY = {"ppo_lstm": "MlpLstmPolicy"}
 
 
 def _yaml(tmp_path, algo):
     p = tmp_path / f"{algo}.yml"
-    p.write_text(f"default:\n  normalize: true\n  policy: 'MlpPolicy'\n  {SMOKE[algo]}"
+    p.write_text(f"default:\n  normalize: true\n  policy: '{POLICY.get(algo, 'MlpPolicy')}'\n"
+                 f"  {SMOKE[algo]}"
                  f"  policy_kwargs: \"dict(net_arch=[16, 16])\"\n")
     return str(p)
 
@@ -39,7 +42,7 @@ def _train(tmp_path, algo, env_id, steps=300, **kw):
     return out, run
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_lstm"])
 @pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "FullCarSharp-v0"])
 def test_smoke_training_and_identical_reload(tmp_path, algo, env_id):
     from stable_baselines3.common.vec_env import VecNormalize
@@ -189,3 +192,153 @@ def test_pretrained_agent_loads_and_runs(path):
     env = gym.make(agent.env_id, episode_seconds=2.0, **agent.env_kwargs)
     r = rollout(agent, env, seed=0)
     assert r["steps"] == int(round(2.0 / env.unwrapped.control_dt))
+
+
+# ------------------------------------------------- command-line overrides and the search
+def test_key_values_parse_literals_and_refuse_bad_items():
+    from agents.training import key_values
+    kv = key_values(["n_envs:4", "learning_rate:1e-4", "reward_weights:{'pitch': 1.0}",
+                     "policy_kwargs:dict(log_std_init=-2)", "name:x"], "--hyperparams")
+    assert kv == {"n_envs": 4, "learning_rate": 1e-4, "reward_weights": {"pitch": 1.0},
+                  "policy_kwargs": "dict(log_std_init=-2)", "name": "x"}
+    with pytest.raises(ValueError, match="--env-kwargs: 'preview' is not KEY:VALUE"):
+        key_values(["preview"], "--env-kwargs")
+
+
+def test_train_cli_overrides_and_env_kwargs_reach_the_agent(tmp_path):
+    from agents.training import main
+    out = str(tmp_path / "run")
+    main(["--env", "QuarterCarMR-v0", "--timesteps", "128", "--out", out, "--conf-file",
+          _yaml(tmp_path, "ppo"), "--hyperparams", "n_steps:32", "batch_size:32",
+          "--env-kwargs", "preview:3", "--no-progress", "--no-eval-table",
+          "--eval-freq", "1000000", "--checkpoint-freq", "1000000"])
+    with open(os.path.join(out, "run.json")) as f:
+        run = json.load(f)
+    assert run["hyperparams"]["n_steps"] == 32 and run["env_kwargs"] == {"preview": 3}
+    agent = load_policy(out)
+    env = gym.make("QuarterCarMR-v0", **agent.env_kwargs)
+    assert agent.model.observation_space.shape == env.observation_space.shape
+    assert env.observation_space.shape[0] == gym.make("QuarterCarMR-v0").observation_space \
+        .shape[0] + 3
+
+
+def test_search_trains_validates_records_and_resumes(tmp_path):
+    from agents import search
+    space = tmp_path / "space.yml"
+    space.write_text("base: {}\nsmaller_lr:\n  hyperparams: {learning_rate: !!float 1e-5}\n"
+                     "  env_kwargs: {reward_weights: {tire: 0.5}}\n")
+    out = str(tmp_path / "search")
+    args = ["--env", "QuarterCarMR-v0", "--space", str(space), "--conf-file",
+            _yaml(tmp_path, "ppo"), "--timesteps", "128", "--seeds", "3", "--val-seeds", "1",
+            "--val-seconds", "1", "--out", out]
+    record = search.main(args)
+    assert [(r["candidate"], r["seed"]) for r in record["runs"]] == [("base", 3),
+                                                                     ("smaller_lr", 3)]
+    with open(os.path.join(out, "smaller_lr-s3", "run.json")) as f:
+        run = json.load(f)
+    assert run["hyperparams"]["learning_rate"] == 1e-5
+    assert run["env_kwargs"] == {"reward_weights": {"tire": 0.5}}
+    assert run["selected"] in ("final", "best")
+    assert load_policy(os.path.join(out, "smaller_lr-s3")).which == run["selected"]
+    assert set(record["references"]) == {"passive", "lqr", "lqg"}
+    table = search.markdown(record)
+    assert "| smaller_lr | learning_rate=1e-05, reward_weights={'tire': 0.5} |" in table
+    model = os.path.join(out, "base-s3", "model.zip")
+    mtime = os.path.getmtime(model)
+    search.main(args)  # a second call validates again but does not retrain
+    assert os.path.getmtime(model) == mtime
+    bad = tmp_path / "bad.yml"
+    bad.write_text("x: {hyperparam: {}}\n")
+    with pytest.raises(ValueError, match="candidate 'x' may only have"):
+        search.load_space(str(bad))
+
+
+# ------------------------------------------------------ aggregates and the bar, by hand
+def _rows(values, policy, plants="ABCD", seeds=(0, 1), **extra):
+    return [{"policy": policy, "road": "iso:C", "speed": 20.0, "plant": p, "seed": s,
+             "a_w": values[i], "pitch_acc_rms": extra.get("pitch", [1.0] * 4)[i],
+             "roll_acc_rms": float("nan"), "ws_violations": 0,
+             "tyre_load_ratio": 0.3} for i, p in enumerate(plants) for s in seeds]
+
+
+def test_aggregate_is_the_interquartile_mean_over_seeds_and_plants():
+    from scipy import stats
+
+    from agents import benchmark as bm
+    rows = _rows([1.0] * 4, "passive") + _rows([0.8, 0.9, 0.7, 1.1], "ppo-s0") + \
+        _rows([0.85, 0.75, 0.95, 0.6], "ppo-s1") + _rows([0.5] * 4, "skyhook")
+    assert bm.seed_groups([r["policy"] for r in rows]) == {"ppo": ["ppo-s0", "ppo-s1"]}
+    (agg,) = bm.aggregate(rows, reps=200)
+    changes = 100 * (np.array([0.8, 0.9, 0.7, 1.1, 0.85, 0.75, 0.95, 0.6]) - 1)
+    assert agg["a_w_vs_passive_iqm_pct"] == pytest.approx(stats.trim_mean(changes, 0.25))
+    assert agg["ci95_low"] <= agg["a_w_vs_passive_iqm_pct"] <= agg["ci95_high"]
+    assert agg["per_seed_pct"] == pytest.approx([-12.5, -21.25])
+    assert "| ppo | iso:C | 20 | 2 x 4 |" in bm.aggregate_markdown([agg])
+
+
+def test_bar_check_needs_a_win_at_every_plant_and_side_metrics_within_ten_percent():
+    from agents import benchmark as bm
+    rows = (_rows([1.0, 1.0, 1.0, 1.0], "passive") + _rows([0.8, 0.8, 0.8, 0.8], "lqr")
+            + _rows([0.7, 0.9, 0.7, 0.7], "agent", pitch=[1.0, 1.0, 1.2, 1.09]))
+    checks = {c["plant"]: c for c in bm.bar_check(rows, ["agent"], ["passive", "lqr"])}
+    assert checks["A"]["beats_all"] and not checks["A"]["side_metrics_worse"]
+    assert not checks["B"]["beats_all"] and checks["B"]["best_baseline"] == "lqr"
+    assert checks["C"]["side_metrics_worse"] == ["pitch_acc_rms"]
+    assert checks["D"]["beats_all"] and not checks["D"]["side_metrics_worse"]
+    assert "| agent | iso:C | 20 | lqr | -12.5 to +12.5 % | 3 of 4 | 3 of 4 (pitch_acc_rms) " \
+        "| 2 of 4 |" in bm.bar_markdown(list(checks.values()))
+
+
+def test_load_steps_settle_where_the_linear_model_says():
+    """Passive: the static deflection under the payload is the linear model's DC gain
+    times the load; seed 002's q1 controller takes it (nearly) to zero."""
+    from agents.figures import load_steps
+    from baselines.smith_wang_report import SCENARIOS
+    ((label, scenario, coord),) = SCENARIOS["QuarterCarSharp-v0"]
+    (ramp,) = scenario.components
+    assert ramp.channel == "Fs"
+    steps = load_steps("QuarterCarSharp-v0", ["passive", "smith_wang"], seconds=6.0)
+    assert list(steps) == [label] and steps[label][0] == coord
+    G = gym.make("QuarterCarSharp-v0").unwrapped.linear_model()
+    dc = G.dcgain()[list(G.output_labels).index(coord), list(G.input_labels).index("Fs")]
+    _, z = steps[label][1]["passive"]
+    load = ramp.magnitude  # [N], on the body
+    assert z[-1] == pytest.approx(dc * load, rel=0.03)
+    assert abs(steps[label][1]["smith_wang"][1][-1]) < 0.2 * abs(dc * load)
+
+
+def test_rl_zoo3_trains_with_our_yaml(tmp_path):
+    """``python -m rl_zoo3.train --gym-packages suspension_env -conf agents/hyperparams/
+    ppo.yml`` works: the YAML is in the zoo's format and the ids register on import."""
+    pytest.importorskip("rl_zoo3")
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env",
+                    "QuarterCarMR-v0", "--gym-packages", "suspension_env", "-conf",
+                    os.path.join(root, "agents", "hyperparams", "ppo.yml"), "-n", "256",
+                    "--eval-freq", "-1", "--log-folder", str(tmp_path), "-params",
+                    "n_envs:2", "n_steps:128", "batch_size:128", "n_epochs:1"],
+                   check=True, capture_output=True, text=True, cwd=tmp_path,
+                   env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert os.path.exists(tmp_path / "ppo" / "QuarterCarMR-v0_1" / "QuarterCarMR-v0.zip")
+
+
+def test_recurrent_agent_keeps_its_state_in_batched_and_single_episodes(tmp_path):
+    """A RecurrentPPO agent's LSTM state is carried step to step by the benchmark's
+    batched episodes and by ``baselines.rollout`` alike (equal results), and it matters
+    (an agent whose state is reset every step acts differently)."""
+    import baselines
+    from agents import benchmark as bm
+    env_id = "QuarterCarMR-v0"
+    out, _ = _train(tmp_path, "ppo_lstm", env_id, steps=128)
+    agent = load_policy(out)
+    plants = bm.plant_set(env_id, ["corners"])[:2]
+    episodes = [(label, p, 11 + k) for k, (label, p) in enumerate(plants)]
+    rows = bm.run_block(lambda env: agent, {}, env_id, "iso:C", 20.0, episodes, 1.0)
+    env = gym.make(env_id, road="iso:C", speed=20.0, episode_seconds=1.0, randomize=False)
+    for (label, p, seed), row in zip(episodes, rows):
+        ref = baselines.rollout(agent, env, seed=seed, options={"params": p})
+        assert row["a_w"] == pytest.approx(ref["metrics"]["a_w"], rel=1e-6), label
+    obs, _ = env.reset(seed=3)
+    a1, state = agent.predict(obs, episode_start=np.array([True]))
+    a2, _ = agent.predict(obs, state=state, episode_start=np.array([False]))
+    assert not np.array_equal(a1, a2)
