@@ -16,10 +16,11 @@ agents/hyperparams/search/HalfCarMR-v0-ppo.yml --timesteps 1000000 --seeds 0 1
   are scored; the one with the lower mean ``a_w`` is the run's ``selected`` model
   (recorded in its ``run.json``, and what ``load_policy`` loads).
 * ``--jobs``: runs side by side (processes; each trains with one torch thread).
-* The record: ``<out>/search.json`` and a Markdown table (``--write`` puts it between
-  the ``<!-- search:<env>-<algo> -->`` markers of a file).  The score is the mean ``a_w``
-  over the corners and seeds; pitch, tyre load and working-space violations are listed
-  so that a candidate that buys comfort with them shows it.
+* The record: ``<out>/<stem>.json`` (``stem``: the candidates file's name without
+  ``.yml``) and a Markdown table (``--write`` puts it between the ``<!-- search:<stem>
+  -->`` markers of a file).  The score
+  is the mean ``a_w`` over the corners and seeds; pitch, tyre load and working-space
+  violations are listed so that a candidate that buys comfort with them shows it.
 """
 
 from __future__ import annotations
@@ -114,8 +115,9 @@ def baseline_scores(env_id: str, names, seeds: int = VAL_SEEDS,
 
 def search(env_id: str, algo: str, space: dict, timesteps: int, seeds, out: str,
            jobs: int = 1, conf: str | None = None, val_seeds: int = VAL_SEEDS,
-           val_seconds: float = VAL_SECONDS, references=("passive", "lqr", "lqg")) -> dict:
-    """Run the search; returns (and writes to ``<out>/search.json``) its record."""
+           val_seconds: float = VAL_SECONDS, references=("passive", "lqr", "lqg"),
+           name: str = "search") -> dict:
+    """Run the search; returns (and writes to ``<out>/<name>.json``) its record."""
     os.makedirs(out, exist_ok=True)
     todo = [{"name": name, "seed": int(s), "env_id": env_id, "algo": algo,
              "timesteps": int(timesteps), "conf": conf, "out": os.path.join(out, f"{name}-s{s}"),
@@ -133,7 +135,7 @@ def search(env_id: str, algo: str, space: dict, timesteps: int, seeds, out: str,
               "validation": {"seeds_per_corner": val_seeds, "seconds": val_seconds},
               "wall_seconds": round(time.perf_counter() - t0, 1),
               "command": " ".join([os.path.basename(sys.argv[0])] + sys.argv[1:])}
-    with open(os.path.join(out, "search.json"), "w") as f:
+    with open(os.path.join(out, f"{name}.json"), "w") as f:
         json.dump(record, f, indent=2, default=str)
     return record
 
@@ -187,7 +189,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--val-seconds", type=float, default=VAL_SECONDS)
     ap.add_argument("--out", default="runs/search")
     ap.add_argument("--write", default=None, help="put the table between the "
-                    "<!-- search:<env>-<algo> --> markers of this file")
+                    "<!-- search:<stem of --space> --> markers of this file")
     return ap
 
 
@@ -195,13 +197,15 @@ def main(argv=None) -> dict:
     args = parser().parse_args(argv)
     if args.jobs < 1:
         raise SystemExit(f"--jobs must be >= 1, got {args.jobs}")
+    stem = os.path.splitext(os.path.basename(args.space))[0]
     record = search(args.env, args.algo, load_space(args.space), args.timesteps, args.seeds,
-                    args.out, args.jobs, args.conf_file, args.val_seeds, args.val_seconds)
+                    args.out, args.jobs, args.conf_file, args.val_seeds, args.val_seconds,
+                    name=stem)
     table = markdown(record)
     print(table)
     if args.write:
         from baselines.markdown import write_between_markers
-        write_between_markers(args.write, f"<!-- search:{args.env}-{args.algo} -->", table,
+        write_between_markers(args.write, f"<!-- search:{stem} -->", table,
                               "python -m agents.search " + " ".join(
                                   a for a in (argv if argv is not None else sys.argv[1:])))
     return record

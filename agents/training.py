@@ -94,7 +94,7 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
         EvalCallback,
     )
     from stable_baselines3.common.noise import NormalActionNoise
-    from stable_baselines3.common.vec_env import VecNormalize
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from suspension_env.envs.sb3 import SB3VecEnv
 
@@ -113,10 +113,12 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
     env_kwargs = dict(env_kwargs or {})
     os.makedirs(out, exist_ok=True)
     Timed = _timed_vec_env()
-    venv = Timed(SB3VecEnv(env_id, n_envs, **env_kwargs))
+    # VecMonitor: episode returns and lengths for the logs and the evaluation callback
+    timed = Timed(SB3VecEnv(env_id, n_envs, **env_kwargs))
+    venv = VecMonitor(timed)
     venv.seed(seed * SEED_SPACING)
     # (wrapped like the training env: SB3 syncs VecNormalize along parallel wrapper chains)
-    eval_env = Timed(SB3VecEnv(env_id, min(eval_episodes, 8), **env_kwargs))
+    eval_env = VecMonitor(Timed(SB3VecEnv(env_id, min(eval_episodes, 8), **env_kwargs)))
     eval_env.seed(EVAL_SEED_BASE + seed * SEED_SPACING)
     norm = settings["normalize"]
     if norm is not None:
@@ -169,7 +171,6 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
     model.save(os.path.join(out, MODEL_FILE))
     if isinstance(venv, VecNormalize):
         venv.save(os.path.join(out, NORMALIZE_FILE))
-    timed = venv.venv if isinstance(venv, VecNormalize) else venv
     run = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": timesteps,
            "n_envs": n_envs, "env_kwargs": env_kwargs, "hyperparams": hp,
            "wall_seconds": round(wall, 2),
@@ -213,6 +214,10 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--checkpoint-freq", type=int, default=100_000)
     ap.add_argument("--resume", action="store_true", help="continue from the last checkpoint")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument("--select", action="store_true",
+                    help="score the final and the best model on the validation episodes "
+                    "(agents.search.validate) and record the better one as the run's "
+                    "selected model, which load_policy loads")
     ap.add_argument("--no-eval-table", action="store_true",
                     help="skip the closing table against passive and skyhook")
     return ap
@@ -254,6 +259,11 @@ def main(argv=None) -> dict:
     print(f"trained {args.algo} on {args.env}: {run['timesteps']} steps in "
           f"{run['wall_seconds']:.0f} s ({100 * (run['env_share'] or 0):.0f} % in the env); "
           f"saved to {out}")
+    if args.select:
+        from .search import validate
+        chosen = validate(out)
+        print(f"selected the {chosen['selected']} model on validation seeds "
+              f"(a_w {chosen['a_w']:.3f} m/s^2 over the corners)")
     if not args.no_eval_table:
         from .evaluation import corner_table
         print(corner_table(out))

@@ -84,7 +84,9 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
 def test_hyperparameters():
     hp = load_hyperparams("ppo", "HalfCarMR-v0")
     kw, settings = sb3_keywords(hp)
-    assert settings["normalize"] == {} and settings["n_envs"] == 8
+    assert settings["normalize"] == {} and settings["n_envs"] == 16 and kw["gamma"] == 0.995
+    assert settings["n_timesteps"] == 3_000_000  # the HalfCarMR-v0 block overrides the budget
+    assert sb3_keywords(load_hyperparams("ppo", "QuarterCarMR-v0"))[1]["n_timesteps"] == 1e6
     assert kw["policy_kwargs"]["log_std_init"] == -1.5
     with pytest.raises(ValueError, match="unknown algorithm"):
         load_hyperparams("a2c", "HalfCarMR-v0")
@@ -211,10 +213,13 @@ def test_train_cli_overrides_and_env_kwargs_reach_the_agent(tmp_path):
     main(["--env", "QuarterCarMR-v0", "--timesteps", "128", "--out", out, "--conf-file",
           _yaml(tmp_path, "ppo"), "--hyperparams", "n_steps:32", "batch_size:32",
           "--env-kwargs", "preview:3", "--no-progress", "--no-eval-table",
-          "--eval-freq", "1000000", "--checkpoint-freq", "1000000"])
+          "--eval-freq", "64", "--eval-episodes", "2", "--checkpoint-freq", "1000000",
+          "--select"])
     with open(os.path.join(out, "run.json")) as f:
         run = json.load(f)
     assert run["hyperparams"]["n_steps"] == 32 and run["env_kwargs"] == {"preview": 3}
+    assert run["selected"] in ("final", "best")  # --select scored both on validation seeds
+    assert set(run["validation"]["scores"]) == {"final", "best"}
     agent = load_policy(out)
     env = gym.make("QuarterCarMR-v0", **agent.env_kwargs)
     assert agent.model.observation_space.shape == env.observation_space.shape
@@ -232,6 +237,7 @@ def test_search_trains_validates_records_and_resumes(tmp_path):
             _yaml(tmp_path, "ppo"), "--timesteps", "128", "--seeds", "3", "--val-seeds", "1",
             "--val-seconds", "1", "--out", out]
     record = search.main(args)
+    assert os.path.exists(os.path.join(out, "space.json"))
     assert [(r["candidate"], r["seed"]) for r in record["runs"]] == [("base", 3),
                                                                      ("smaller_lr", 3)]
     with open(os.path.join(out, "smaller_lr-s3", "run.json")) as f:

@@ -1,15 +1,17 @@
 # PPO hyperparameters per env id, in rl-baselines3-zoo's format (rl_zoo3.train --algo ppo
 # --env <id> --gym-packages suspension_env -conf agents/hyperparams/ppo.yml).  The
-# `default` block is this project's; each env id inherits it (YAML merge key) and
-# overrides what differs.  How these were found: docs/agents.md.
+# `default` block is the winner of the search on HalfCarMR-v0 (python -m agents.search,
+# agents/hyperparams/search/, docs/agents.md); the other ids inherit it (YAML merge
+# key) without a search of their own, overriding only the budget.  Reward weights are
+# env keywords, not hyperparameters: the pretrained agents' run.json files record them.
 default: &default
-  n_envs: 8
-  n_timesteps: !!float 3e5
+  n_envs: 16
+  n_timesteps: !!float 1e6
   policy: 'MlpPolicy'
   normalize: true
   n_steps: 256
-  batch_size: 256
-  gamma: 0.99
+  batch_size: 1024
+  gamma: 0.995
   gae_lambda: 0.95
   n_epochs: 10
   learning_rate: !!float 3e-4
@@ -20,7 +22,13 @@ default: &default
 QuarterCarMR-v0: *default
 QuarterCarMotor-v0: *default
 QuarterCarSharp-v0: *default
-HalfCarMR-v0: *default
+HalfCarMR-v0:
+  <<: *default
+  n_timesteps: !!float 3e6
 HalfCarSharp-v0: *default
-FullCarMR-v0: *default
-FullCarSharp-v0: *default
+FullCarMR-v0:
+  <<: *default
+  n_timesteps: !!float 3e6
+FullCarSharp-v0:
+  <<: *default
+  n_timesteps: !!float 2e6

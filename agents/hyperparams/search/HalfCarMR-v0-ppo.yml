@@ -1,5 +1,6 @@
-# Candidates of the PPO search on HalfCarMR-v0 (python -m agents.search --space <this>):
-# each changes the `default` block of agents/hyperparams/ppo.yml (hyperparams) or the env
+# Candidates of the PPO search on HalfCarMR-v0 (python -m agents.search --space <this>
+# --conf-file agents/hyperparams/search/ppo-start.yml):
+# each changes the block of ppo-start.yml (hyperparams) or the env
 # keywords the agent trains with (env_kwargs; the reward weights are those of
 # suspension_env.envs.rewards.RewardWeights).  Stage 1: one seed, 1 M steps each.
 default: {}

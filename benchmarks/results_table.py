@@ -1,0 +1,129 @@
+"""The README's results table: every pretrained agent against every baseline that applies
+to its env, on the benchmark's identical episodes (issue 11).
+
+For each env id with agents under ``agents/pretrained/<env id>/``, runs
+``agents.benchmark`` at the corner plants (class C, 20 m/s, ``--seeds`` test seeds of
+``--seconds`` per corner) with the baselines of ``baselines.available`` (less
+``EXCLUDED``) and the agents, writes the benchmark's files to ``--out/<env id>/``, and
+builds one table: per policy the mean ``a_w`` change against passive (agents of one
+configuration: rliable's IQM over training seeds and corners with its 95 % interval),
+pitch, tyre load and working-space violations, and whether the agent meets the bar
+(``agents.benchmark.bar_check``) at every corner.
+
+Run: ``python benchmarks/results_table.py [--envs HalfCarMR-v0 ...] [--seeds 5]
+[--seconds 60] [--out results/table] [--write README.md]`` (``--write`` replaces the
+text between the ``<!-- results -->`` markers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+from agents import benchmark as bm
+from baselines.markdown import write_between_markers
+
+MARK = "<!-- results -->"
+ROOT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "agents",
+                    "pretrained")
+#: baselines left out of the bar, with the reason
+EXCLUDED = {"qft_active": "runs the MR car as an active actuator (semi_active=False)"}
+
+
+def agent_dirs(env_id: str) -> list[str]:
+    d = os.path.join(ROOT, env_id)
+    if not os.path.isdir(d):
+        return []
+    return sorted(os.path.join(d, r) for r in os.listdir(d)
+                  if os.path.exists(os.path.join(d, r, "run.json")))
+
+
+def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, float]:
+    import baselines
+    bases = [b for b in baselines.available(env_id) if b not in EXCLUDED]
+    agents = agent_dirs(env_id)
+    t0 = time.perf_counter()
+    rows = bm.benchmark(env_id, bases + agents, plants=["corners"], roads=["iso:C"],
+                        speeds=[20.0], seeds=seeds, seconds=seconds)
+    wall = time.perf_counter() - t0
+    summary = bm.summarize(rows)
+    labels = [bm.resolve_policy(a, env_id)[0] for a in agents]
+    agg = {a["policy"]: a for a in bm.aggregate(rows)}
+    checks = bm.bar_check(rows, labels, bases)
+    bm.write(rows, summary, os.path.join(out, env_id), list(agg.values()))
+    by = {r["policy"]: r for r in summary}
+    lines = [f"**{env_id}** ({len(rows) // (len(bases) + len(agents))} episodes per policy, "
+             f"{wall:.0f} s)", "",
+             "| policy | a_w vs passive | pitch acc [rad/s^2] | roll acc [rad/s^2] | "
+             "tyre load ratio | ws violations | meets the bar at |",
+             "|---|---|---|---|---|---|---|"]
+
+    def cells(r):
+        roll = f"{r['roll_acc_rms']:.3f}" if np.isfinite(r["roll_acc_rms"]) else "-"
+        return (f"{r['pitch_acc_rms']:.3f} | {roll} | {r['tyre_load_ratio']:.3f} | "
+                f"{r['ws_violations']:.2f}")
+    for b in bases:
+        r = by[b]
+        lines.append(f"| {b} | {r['a_w_vs_passive_pct']:+.1f} % | {cells(r)} | |")
+    groups = bm.seed_groups(labels)
+    shown = set()
+    for label in labels:
+        config = next((g for g, members in groups.items() if label in members), None)
+        if config in shown:
+            continue
+        members = groups[config] if config else [label]
+        shown.add(config)
+        mine = [c for c in checks if c["policy"] in members]
+        met = sum(c["beats_all"] and not c["side_metrics_worse"] for c in mine)
+        worse = sorted({k for c in mine for k in c["side_metrics_worse"]})
+        lost = sum(not c["beats_all"] for c in mine)
+        note = f"{met} of {len(mine)} (seed, corner)" + (
+            f"; loses on a_w at {lost}" if lost else "") + (
+            f"; {', '.join(worse)} > +10 %" if worse else "")
+        rs = [by[m] for m in members]
+        mean = {k: float(np.mean([r[k] for r in rs])) for k in
+                ("pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations")}
+        if config:
+            a = agg[config]
+            aw = (f"{a['a_w_vs_passive_iqm_pct']:+.1f} % (IQM of {len(members)} seeds, "
+                  f"{a['ci95_low']:+.1f} to {a['ci95_high']:+.1f})")
+            name = f"{config}-s*"
+        else:
+            aw, name = f"{by[label]['a_w_vs_passive_pct']:+.1f} %", label
+        lines.append(f"| **{name}** | {aw} | {cells(mean)} | {note} |")
+    return "\n".join(lines) + "\n", wall
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", nargs="+", default=None,
+                    help="default: every env id with pretrained agents")
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--out", default="results/table")
+    ap.add_argument("--write", default=None, metavar="FILE")
+    args = ap.parse_args(argv)
+    envs = args.envs or sorted(e for e in os.listdir(ROOT) if agent_dirs(e))
+    parts, total = [], 0.0
+    for env_id in envs:
+        text, wall = env_table(env_id, args.seeds, args.seconds, args.out)
+        parts.append(text)
+        total += wall
+        print(text, flush=True)
+    text = ("Corner plants, ISO class C at 20 m/s, test seeds; the bar: beat every baseline "
+            "on a_w at each corner, pitch, roll, tyre load and violations within 10 % of "
+            "the best baseline's there.  Left out: " + "; ".join(
+                f"`{k}` ({v})" for k, v in EXCLUDED.items()) + ".\n\n" + "\n".join(parts))
+    print(f"{total:.0f} s of benchmark episodes in all")
+    if args.write:
+        cmd = "python benchmarks/results_table.py " + " ".join(
+            argv if argv is not None else sys.argv[1:])
+        write_between_markers(args.write, MARK, text, cmd)
+
+
+if __name__ == "__main__":
+    main()

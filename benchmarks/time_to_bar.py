@@ -1,0 +1,110 @@
+"""How long does training take on this machine to reach an agent that beats the best
+baseline? (issue 11)
+
+Scores every checkpoint of a training run (``<run>/checkpoints/rl_model_<steps>_steps``
+with its normalisation statistics) at the 8 corner plants of its env, class C at 20 m/s,
+on test seeds, against the baselines (the same episodes for all), and reports the first
+checkpoint that beats every baseline on mean ``a_w`` at every corner, with the training
+wall time it took (``run.json``'s wall time, prorated by steps: the run's throughput).
+
+Run: ``python benchmarks/time_to_bar.py RUN_DIR [--baselines passive skyhook lqr lqg qft]
+[--seeds 2] [--seconds 30] [--write docs/agents.md]`` (``--write`` replaces the table
+between the ``<!-- time_to_bar -->`` markers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pickle
+import re
+import sys
+
+import numpy as np
+
+from agents.evaluation import corner_scores
+from agents.policy import AgentPolicy
+from agents.training import algo_class
+from baselines.markdown import write_between_markers
+
+MARK = "<!-- time_to_bar -->"
+
+
+def checkpoints(run_dir: str) -> list[tuple[int, str, str | None]]:
+    """``[(steps, model path, statistics path or None)]`` in order of steps."""
+    d = os.path.join(run_dir, "checkpoints")
+    out = []
+    for f in os.listdir(d):
+        m = re.fullmatch(r"rl_model_(\d+)_steps\.zip", f)
+        if m:
+            stats = os.path.join(d, f"rl_model_vecnormalize_{m.group(1)}_steps.pkl")
+            out.append((int(m.group(1)), os.path.join(d, f),
+                        stats if os.path.exists(stats) else None))
+    return sorted(out)
+
+
+def checkpoint_policy(run: dict, model_path: str, stats_path: str | None) -> AgentPolicy:
+    model = algo_class(run["algo"]).load(model_path, device="cpu")
+    normalizer = None
+    if stats_path:
+        with open(stats_path, "rb") as f:
+            normalizer = pickle.load(f)
+        normalizer.training = False
+    return AgentPolicy(model, normalizer, run["env_id"], run.get("env_kwargs", {}),
+                       os.path.basename(model_path), run)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run_dir")
+    ap.add_argument("--baselines", nargs="+",
+                    default=["passive", "skyhook", "hybrid", "add", "sh_add", "lqr", "lqg",
+                             "qft"])
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--seconds", type=float, default=30.0)
+    ap.add_argument("--every", type=int, default=1, help="score every n-th checkpoint")
+    ap.add_argument("--write", default=None, metavar="FILE")
+    args = ap.parse_args(argv)
+    with open(os.path.join(args.run_dir, "run.json")) as f:
+        run = json.load(f)
+    env_id = run["env_id"]
+    rate = run["wall_seconds"] / max(run["timesteps"] - (run.get("resumed_from") or 0), 1)
+    base = {b: [r["a_w"] for r in corner_scores(b, env_id, args.seeds, seconds=args.seconds)]
+            for b in args.baselines}
+    best = np.min(np.array(list(base.values())), axis=0)  # per corner
+    best_name = [min(base, key=lambda b: base[b][k]) for k in range(len(best))]
+    lines = ["| steps | training wall time [s] | a_w vs best baseline, per corner | "
+             "corners won |", "|---|---|---|---|"]
+    first = None
+    for i, (steps, model, stats) in enumerate(checkpoints(args.run_dir)):
+        if i % args.every:
+            continue
+        agent = checkpoint_policy(run, model, stats)
+        aw = np.array([r["a_w"] for r in corner_scores(agent, env_id, args.seeds,
+                                                       seconds=args.seconds)])
+        ratio = 100 * (aw / best - 1)
+        won = int(np.sum(aw < best))
+        lines.append(f"| {steps} | {rate * steps:.0f} | {ratio.min():+.1f} to "
+                     f"{ratio.max():+.1f} % | {won} of {len(best)} |")
+        print(lines[-1], flush=True)
+        if won == len(best) and first is None:
+            first = (steps, rate * steps)
+    summary = (f"{env_id}, run `{os.path.basename(os.path.normpath(args.run_dir))}` "
+               f"({run['algo'].upper()}, seed {run['seed']}; {run['wall_seconds']:.0f} s for "
+               f"{run['timesteps']} steps as trained), {args.seeds} test seeds x "
+               f"{args.seconds:g} s per corner; best baseline per corner: "
+               f"{', '.join(sorted(set(best_name)))}.  ")
+    summary += (f"First checkpoint that beats every baseline at every corner: {first[0]} "
+                f"steps, {first[1] / 60:.1f} min of training." if first else
+                "No checkpoint beats every baseline at every corner.")
+    text = summary + "\n\n" + "\n".join(lines) + "\n"
+    print(text)
+    if args.write:
+        cmd = "python benchmarks/time_to_bar.py " + " ".join(argv if argv is not None
+                                                              else sys.argv[1:])
+        write_between_markers(args.write, MARK, text, cmd)
+
+
+if __name__ == "__main__":
+    main()
