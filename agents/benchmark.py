@@ -51,7 +51,6 @@ import suspension_env  # noqa: F401  (registers the env ids)
 
 from .training import TEST_SEED_BASE
 
-MARK = "<!-- benchmark -->"  #: the markers of ``--write``
 METRICS = ("a_w", "vdv", "pitch_acc_rms", "roll_acc_rms", "travel_rms", "travel_peak",
            "ws_violations", "tyre_load_ratio", "force_rms", "force_peak", "power", "ended")
 
@@ -384,6 +383,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--write", default=None, metavar="FILE",
                     help="also replace the table between the <!-- benchmark --> markers "
                     "of FILE (a Markdown document) with summary.md")
+    ap.add_argument("--mark", default="benchmark", help="the markers' name for --write "
+                    "(<!-- NAME -->; default benchmark)")
     return ap
 
 
@@ -415,7 +416,7 @@ def main(argv=None):
         from baselines.markdown import write_between_markers
         cmd = "python -m agents.benchmark " + " ".join(argv if argv is not None
                                                        else sys.argv[1:])
-        write_between_markers(args.write, MARK, text, cmd)
+        write_between_markers(args.write, f"<!-- {args.mark} -->", text, cmd)
 
 
 if __name__ == "__main__":

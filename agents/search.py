@@ -16,9 +16,9 @@ agents/hyperparams/search/HalfCarMR-v0-ppo.yml --timesteps 1000000 --seeds 0 1
   are scored; the one with the lower mean ``a_w`` is the run's ``selected`` model
   (recorded in its ``run.json``, and what ``load_policy`` loads).
 * ``--jobs``: runs side by side (processes; each trains with one torch thread).
-* The record: ``<out>/<stem>.json`` (``stem``: the candidates file's name without
-  ``.yml``) and a Markdown table (``--write`` puts it between the ``<!-- search:<stem>
-  -->`` markers of a file).  The score
+* The record: ``<out>/<name>.json`` (``--name``, by default the candidates file's name
+  without ``.yml``) and a Markdown table (``--write`` puts it between the ``<!--
+  search:<name> -->`` markers of a file).  The score
   is the mean ``a_w`` over the corners and seeds; pitch, tyre load and working-space
   violations are listed so that a candidate that buys comfort with them shows it.
 """
@@ -188,8 +188,10 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--val-seeds", type=int, default=VAL_SEEDS)
     ap.add_argument("--val-seconds", type=float, default=VAL_SECONDS)
     ap.add_argument("--out", default="runs/search")
+    ap.add_argument("--name", default=None, help="the record's name (default: the stem of "
+                    "--space): <out>/<name>.json and the <!-- search:<name> --> markers")
     ap.add_argument("--write", default=None, help="put the table between the "
-                    "<!-- search:<stem of --space> --> markers of this file")
+                    "<!-- search:<name> --> markers of this file")
     return ap
 
 
@@ -197,7 +199,7 @@ def main(argv=None) -> dict:
     args = parser().parse_args(argv)
     if args.jobs < 1:
         raise SystemExit(f"--jobs must be >= 1, got {args.jobs}")
-    stem = os.path.splitext(os.path.basename(args.space))[0]
+    stem = args.name or os.path.splitext(os.path.basename(args.space))[0]
     record = search(args.env, args.algo, load_space(args.space), args.timesteps, args.seeds,
                     args.out, args.jobs, args.conf_file, args.val_seeds, args.val_seconds,
                     name=stem)

@@ -191,7 +191,8 @@ def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="train.py", description="Train a Stable-Baselines3 agent on a suspension env. "
         "With no arguments: PPO on HalfCarMR-v0 for a few minutes, then a table against "
-        "passive and skyhook at the 8 corner plants (class C, 20 m/s).")
+        "passive, skyhook, the clipped LQR and the LQG at the 8 corner plants (class C, "
+        "20 m/s).")
     ap.add_argument("--env", default="HalfCarMR-v0", help="env id (default HalfCarMR-v0)")
     ap.add_argument("--algo", default="ppo", choices=ALGOS)
     ap.add_argument("--timesteps", type=int, default=None,
@@ -219,7 +220,7 @@ def parser() -> argparse.ArgumentParser:
                     "(agents.search.validate) and record the better one as the run's "
                     "selected model, which load_policy loads")
     ap.add_argument("--no-eval-table", action="store_true",
-                    help="skip the closing table against passive and skyhook")
+                    help="skip the closing table against the baselines")
     return ap
 
 
@@ -240,8 +241,15 @@ def key_values(items, option: str) -> dict:
     return out
 
 
-#: the no-argument job's training budget (PPO on HalfCarMR-v0: about 3 minutes on 2 cores)
-QUICK_TIMESTEPS = 1_000_000
+#: the no-argument job: PPO on HalfCarMR-v0 for this many steps (about 3 minutes on 2
+#: cores), with the pretrained HalfCarMR-v0 agents' reward weights (docs/agents.md)
+QUICK_TIMESTEPS = 2_000_000
+QUICK_ENV_KWARGS = {"reward_weights": {"pitch": 0.25}}
+
+
+#: the closing table's baselines: the issue's passive and skyhook, and the clipped LQR and
+#: the LQG, the strongest (those that do not apply to an env are left out)
+TABLE_BASELINES = ("passive", "skyhook", "lqr", "lqg")
 
 
 def main(argv=None) -> dict:
@@ -250,8 +258,12 @@ def main(argv=None) -> dict:
     timesteps = args.timesteps if args.timesteps is not None else (
         QUICK_TIMESTEPS if quick else None)
     out = args.out or os.path.join("runs", f"{args.env}-{args.algo}-s{args.seed}")
+    env_kwargs = QUICK_ENV_KWARGS if quick else key_values(args.env_kwargs, "--env-kwargs")
+    if quick:
+        print(f"the main job: {args.algo} on {args.env} for {timesteps} steps with env "
+              f"keywords {env_kwargs}, then a table at the corner plants")
     run = train(args.env, args.algo, timesteps, args.seed, out, args.n_envs,
-                args.conf_file, env_kwargs=key_values(args.env_kwargs, "--env-kwargs"),
+                args.conf_file, env_kwargs=env_kwargs,
                 overrides=key_values(args.hyperparams, "--hyperparams"),
                 eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
                 checkpoint_freq=args.checkpoint_freq, resume=args.resume,
@@ -266,9 +278,10 @@ def main(argv=None) -> dict:
               f"(a_w {chosen['a_w']:.3f} m/s^2 over the corners)")
     if not args.no_eval_table:
         from .evaluation import corner_table
-        print(corner_table(out))
+        print(corner_table(out, TABLE_BASELINES))
     return run
 
 
-__all__ = ["EVAL_SEED_BASE", "QUICK_TIMESTEPS", "SEED_SPACING", "TEST_SEED_BASE",
-           "algo_class", "key_values", "main", "parser", "train"]
+__all__ = ["EVAL_SEED_BASE", "QUICK_ENV_KWARGS", "QUICK_TIMESTEPS", "SEED_SPACING",
+           "TABLE_BASELINES", "TEST_SEED_BASE", "algo_class", "key_values", "main", "parser",
+           "train"]

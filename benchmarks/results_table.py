@@ -11,13 +11,15 @@ pitch, tyre load and working-space violations, and whether the agent meets the b
 (``agents.benchmark.bar_check``) at every corner.
 
 Run: ``python benchmarks/results_table.py [--envs HalfCarMR-v0 ...] [--seeds 5]
-[--seconds 60] [--out results/table] [--write README.md]`` (``--write`` replaces the
-text between the ``<!-- results -->`` markers).
+[--seconds 60] [--out results/table] [--write README.md] [--runs docs/agents.md]``
+(``--write`` replaces the text between the ``<!-- results -->`` markers, ``--runs`` the
+pretrained agents' records between the ``<!-- pretrained -->`` markers).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -42,10 +44,41 @@ def agent_dirs(env_id: str) -> list[str]:
                   if os.path.exists(os.path.join(d, r, "run.json")))
 
 
+#: episodes per policy the table aims at (corners x seeds); an env with many corners
+#: (QuarterCarMotor-v0: 128) gets fewer seeds per corner, at least one
+EPISODES = 40
+#: the issue's bar on the active cars: beat lqg, come within this of full-state lqr
+ACTIVE_LQR_MARGIN = 0.05
+
+
+def seeds_for(env_id: str, seeds: int) -> int:
+    import gymnasium as gym
+    corners = len(gym.make(env_id).unwrapped.corner_params())
+    return max(1, min(seeds, round(EPISODES / corners)))
+
+
+def active_bar(rows, members) -> str:
+    """On an active car: at how many (seed, corner) the agent beats lqg on mean a_w and
+    comes within ``ACTIVE_LQR_MARGIN`` of lqr."""
+    def mean(pol, plant):
+        return np.mean([r["a_w"] for r in rows if r["policy"] == pol and r["plant"] == plant])
+    plants = list(dict.fromkeys(r["plant"] for r in rows))
+    cells = [(mean(m, p), mean("lqg", p), mean("lqr", p)) for m in members for p in plants]
+    lqg = sum(a < g for a, g, _ in cells)
+    lqr = sum(a <= (1 + ACTIVE_LQR_MARGIN) * q for a, _, q in cells)
+    both = sum(a < g and a <= (1 + ACTIVE_LQR_MARGIN) * q for a, g, q in cells)
+    return (f"beats lqg at {lqg}, within 5 % of lqr at {lqr}, both at {both} of "
+            f"{len(cells)} (seed, corner)")
+
+
 def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, float]:
+    import gymnasium as gym
+
     import baselines
     bases = [b for b in baselines.available(env_id) if b not in EXCLUDED]
     agents = agent_dirs(env_id)
+    semi_active = gym.make(env_id).unwrapped.is_semi_active
+    seeds = seeds_for(env_id, seeds)
     t0 = time.perf_counter()
     rows = bm.benchmark(env_id, bases + agents, plants=["corners"], roads=["iso:C"],
                         speeds=[20.0], seeds=seeds, seconds=seconds)
@@ -56,8 +89,10 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, f
     checks = bm.bar_check(rows, labels, bases)
     bm.write(rows, summary, os.path.join(out, env_id), list(agg.values()))
     by = {r["policy"]: r for r in summary}
-    lines = [f"**{env_id}** ({len(rows) // (len(bases) + len(agents))} episodes per policy, "
-             f"{wall:.0f} s)", "",
+    n_plants = len({r["plant"] for r in rows})
+    lines = [f"**{env_id}** ({n_plants} corners x {seeds} seeds = "
+             f"{len(rows) // (len(bases) + len(agents))} episodes per policy, {wall:.0f} s)",
+             "",
              "| policy | a_w vs passive | pitch acc [rad/s^2] | roll acc [rad/s^2] | "
              "tyre load ratio | ws violations | meets the bar at |",
              "|---|---|---|---|---|---|---|"]
@@ -84,6 +119,8 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, f
         note = f"{met} of {len(mine)} (seed, corner)" + (
             f"; loses on a_w at {lost}" if lost else "") + (
             f"; {', '.join(worse)} > +10 %" if worse else "")
+        if not semi_active:
+            note += "; the active-car bar: " + active_bar(rows, members)
         rs = [by[m] for m in members]
         mean = {k: float(np.mean([r[k] for r in rs])) for k in
                 ("pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations")}
@@ -98,6 +135,27 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, f
     return "\n".join(lines) + "\n", wall
 
 
+def runs_table() -> str:
+    """The pretrained agents' records (``run.json``): steps, wall time, the env's share of
+    it, the env keywords, the selected model and its validation a_w, the size."""
+    lines = ["| agent | algorithm | steps | wall [s] | in the env | env keywords | selected "
+             "(validation a_w) | size [kB] |", "|---|---|---|---|---|---|---|---|"]
+    for env_id in sorted(e for e in os.listdir(ROOT) if agent_dirs(e)):
+        for d in agent_dirs(env_id):
+            with open(os.path.join(d, "run.json")) as f:
+                run = json.load(f)
+            size = sum(os.path.getsize(os.path.join(r, f)) for r, _, fs in os.walk(d)
+                       for f in fs) / 1024
+            sel = run.get("selected", "final")
+            val = run.get("validation", {}).get("scores", {}).get(sel, {}).get("a_w")
+            lines.append(f"| {env_id}/{os.path.basename(d)} | {run['algo']} | "
+                         f"{run['timesteps']} | {run['wall_seconds']:.0f} | "
+                         f"{100 * (run.get('env_share') or 0):.0f} % | "
+                         f"{run.get('env_kwargs') or '-'} | {sel}"
+                         + (f" ({val:.3f})" if val is not None else "") + f" | {size:.0f} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", nargs="+", default=None,
@@ -106,7 +164,13 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--out", default="results/table")
     ap.add_argument("--write", default=None, metavar="FILE")
+    ap.add_argument("--runs", default=None, metavar="FILE", help="also write the pretrained "
+                    "agents' records between the <!-- pretrained --> markers of FILE")
     args = ap.parse_args(argv)
+    cmd = "python benchmarks/results_table.py " + " ".join(
+        argv if argv is not None else sys.argv[1:])
+    if args.runs:
+        write_between_markers(args.runs, "<!-- pretrained -->", runs_table(), cmd)
     envs = args.envs or sorted(e for e in os.listdir(ROOT) if agent_dirs(e))
     parts, total = [], 0.0
     for env_id in envs:
@@ -114,14 +178,15 @@ def main(argv=None):
         parts.append(text)
         total += wall
         print(text, flush=True)
-    text = ("Corner plants, ISO class C at 20 m/s, test seeds; the bar: beat every baseline "
-            "on a_w at each corner, pitch, roll, tyre load and violations within 10 % of "
-            "the best baseline's there.  Left out: " + "; ".join(
+    text = ("Corner plants, ISO class C at 20 m/s, test seeds, "
+            f"{args.seconds:g}-s episodes; a_w: Wk-weighted r.m.s. body acceleration.  The "
+            "bar: beat every baseline on a_w at each corner, with pitch, roll, tyre load and "
+            "violations within 10 % of the best baseline's there; on the active cars "
+            "(motor, Sharp) the issue asks for less: beat lqg, come within 5 % of the "
+            "full-state lqr.  Left out: " + "; ".join(
                 f"`{k}` ({v})" for k, v in EXCLUDED.items()) + ".\n\n" + "\n".join(parts))
     print(f"{total:.0f} s of benchmark episodes in all")
     if args.write:
-        cmd = "python benchmarks/results_table.py " + " ".join(
-            argv if argv is not None else sys.argv[1:])
         write_between_markers(args.write, MARK, text, cmd)
 
 
