@@ -348,3 +348,38 @@ def test_recurrent_agent_keeps_its_state_in_batched_and_single_episodes(tmp_path
     a1, state = agent.predict(obs, episode_start=np.array([True]))
     a2, _ = agent.predict(obs, state=state, episode_start=np.array([False]))
     assert not np.array_equal(a1, a2)
+
+
+def _script(name):
+    import importlib.util
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    spec = importlib.util.spec_from_file_location(name, os.path.join(root, "benchmarks",
+                                                                     f"{name}.py"))
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_time_to_bar_scores_every_checkpoint(tmp_path, capsys):
+    out = str(tmp_path / "run")
+    train("QuarterCarMR-v0", "ppo", 256, seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"),
+          eval_freq=10**9, eval_episodes=2, checkpoint_freq=128, progress_bar=False,
+          tensorboard=False)
+    doc = tmp_path / "doc.md"
+    doc.write_text("a\n<!-- time_to_bar -->\n<!-- time_to_bar -->\nb\n")
+    _script("time_to_bar").main([out, "--baselines", "passive", "skyhook", "--seeds", "1",
+                                 "--seconds", "1", "--write", str(doc)])
+    text = doc.read_text()
+    assert "| 128 |" in text and "| 256 |" in text and text.endswith("b\n")
+
+
+def test_results_table_active_bar_counts_by_hand():
+    mod = _script("results_table")
+    rows = [{"policy": p, "plant": c, "a_w": a} for p, c, a in (
+        ("lqr", "A", 1.0), ("lqg", "A", 1.1), ("x-s0", "A", 1.04),  # both
+        ("lqr", "B", 1.0), ("lqg", "B", 1.02), ("x-s0", "B", 1.03),  # within 5 % only
+        ("lqr", "C", 1.0), ("lqg", "C", 1.2), ("x-s0", "C", 1.1))]  # beats lqg only
+    assert mod.active_bar(rows, ["x-s0"]) == ("beats lqg at 2, within 5 % of lqr at 2, "
+                                               "both at 1 of 3 (seed, corner)")
+    assert mod.seeds_for("QuarterCarMotor-v0", 5) == 1  # 128 corners
+    assert mod.seeds_for("HalfCarMR-v0", 5) == 5
