@@ -189,6 +189,10 @@ def test_pretrained_agent_loads_and_runs(path):
     from baselines import rollout
     agent = load_policy(path)
     assert os.path.basename(os.path.dirname(path)) == agent.env_id
+    # the record the issue asks for: the exact command, seed, steps and wall time
+    assert agent.run["command"].startswith("train.py ") and agent.run["wall_seconds"] > 0
+    assert f"--seed {agent.run['seed']}" in agent.run["command"]
+    assert agent.run["timesteps"] > 0 and agent.which == agent.run.get("selected", "final")
     assert sum(os.path.getsize(os.path.join(dp, f)) for dp, _, fs in os.walk(path)
                for f in fs) < 2 * 1024 * 1024
     env = gym.make(agent.env_id, episode_seconds=2.0, **agent.env_kwargs)
