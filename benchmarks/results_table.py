@@ -132,7 +132,32 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, f
         else:
             aw, name = f"{by[label]['a_w_vs_passive_pct']:+.1f} %", label
         lines.append(f"| **{name}** | {aw} | {cells(mean)} | {note} |")
-    return "\n".join(lines) + "\n", wall
+    return "\n".join(lines) + "\n" + "\n" + corner_table(env_id, checks, groups, labels), wall
+
+
+def corner_table(env_id, checks, groups, labels) -> str:
+    """Per corner plant: its parameters, the best baseline there and its a_w, and each
+    agent configuration's a_w (mean over its training seeds) against it."""
+    import gymnasium as gym
+    corners = gym.make(env_id).unwrapped.corner_params()
+    configs = dict(groups)
+    configs.update({lab: [lab] for lab in labels if not any(lab in m for m in groups.values())})
+    head = " | ".join(f"{c} a_w (vs best)" for c in configs)
+    lines = [f"<details><summary>{env_id} per corner</summary>", "",
+             f"| corner | best baseline | its a_w | {head} |",
+             "|---|---|---|" + "---|" * len(configs)]
+    for k, corner in enumerate(corners):
+        mine = [c for c in checks if c["plant"] == f"corner{k}"]
+        if not mine:
+            continue
+        cells = []
+        for members in configs.values():
+            a = np.mean([c["a_w"] for c in mine if c["policy"] in members])
+            cells.append(f"{a:.3f} ({100 * (a / mine[0]['best_baseline_a_w'] - 1):+.1f} %)")
+        params = ", ".join(f"{n}={v:g}" for n, v in corner.items())
+        lines.append(f"| {params} | {mine[0]['best_baseline']} | "
+                     f"{mine[0]['best_baseline_a_w']:.3f} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n\n</details>\n"
 
 
 def runs_table() -> str:
