@@ -390,7 +390,7 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv=None):
     args = parser().parse_args(argv)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     agent_labels = {resolve_policy(p, args.env)[0] for p in args.policies if os.path.isdir(p)}
     rows = benchmark(args.env, args.policies, args.plants, args.roads, args.speeds,
                      args.seeds, args.seconds, args.batch)
@@ -411,7 +411,10 @@ def main(argv=None):
         text += ("\nOver training seeds (rliable's interquartile mean and 95 % stratified "
                  "bootstrap interval):\n\n" + aggregate_markdown(agg))
     print(text)
-    print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s; written to {args.out}")
+    # (CPU seconds beside the wall time: the run is single-threaded, so they are what it
+    # takes on a free core even when other jobs share the machine)
+    print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s wall, "
+          f"{time.process_time() - cpu0:.0f} s CPU; written to {args.out}")
     if args.write:
         from baselines.markdown import write_between_markers
         cmd = "python -m agents.benchmark " + " ".join(argv if argv is not None
