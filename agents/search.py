@@ -15,6 +15,8 @@ agents/hyperparams/search/HalfCarMR-v0-ppo.yml --timesteps 1000000 --seeds 0 1
   evaluation and test seeds).  Both the final model and the evaluation callback's best
   are scored; the one with the lower mean ``a_w`` is the run's ``selected`` model
   (recorded in its ``run.json``, and what ``load_policy`` loads).
+* ``--report``: train and validate nothing, rebuild the record and the table from the
+  runs' ``run.json`` files (their validation scores).
 * ``--jobs``: runs side by side (processes; each trains with one torch thread).
 * The record: ``<out>/<name>.json`` (``--name``, by default the candidates file's name
   without ``.yml``) and a Markdown table (``--write`` puts it between the ``<!--
@@ -29,7 +31,6 @@ import argparse
 import json
 import os
 import sys
-import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
@@ -94,7 +95,15 @@ def _one(job: dict) -> dict:
               env_kwargs=job["env_kwargs"], progress_bar=False, tensorboard=False)
     with open(os.path.join(out, "run.json")) as f:
         run = json.load(f)
-    score = validate(out, job["val_seeds"], job["val_seconds"])
+    if job.get("report_only"):  # the recorded validation, if it used the same episodes
+        val = run.get("validation", {})
+        if (val.get("seeds_per_corner"), val.get("seconds")) != (job["val_seeds"],
+                                                               job["val_seconds"]):
+            raise ValueError(f"{out}: no validation record for {job['val_seeds']} seeds x "
+                             f"{job['val_seconds']} s; run without --report")
+        score = {"selected": run["selected"], **val["scores"][run["selected"]]}
+    else:
+        score = validate(out, job["val_seeds"], job["val_seconds"])
     return {"candidate": job["name"], "seed": job["seed"], "timesteps": run["timesteps"],
             "wall_seconds": run["wall_seconds"], **score}
 
@@ -116,14 +125,21 @@ def baseline_scores(env_id: str, names, seeds: int = VAL_SEEDS,
 def search(env_id: str, algo: str, space: dict, timesteps: int, seeds, out: str,
            jobs: int = 1, conf: str | None = None, val_seeds: int = VAL_SEEDS,
            val_seconds: float = VAL_SECONDS, references=("passive", "lqr", "lqg"),
-           name: str = "search") -> dict:
-    """Run the search; returns (and writes to ``<out>/<name>.json``) its record."""
+           name: str = "search", report_only: bool = False) -> dict:
+    """Run the search; returns (and writes to ``<out>/<name>.json``) its record.
+    ``report_only``: train nothing and validate nothing, rebuild the record from the
+    runs' ``run.json`` files (an error where one is missing)."""
     os.makedirs(out, exist_ok=True)
-    todo = [{"name": name, "seed": int(s), "env_id": env_id, "algo": algo,
-             "timesteps": int(timesteps), "conf": conf, "out": os.path.join(out, f"{name}-s{s}"),
-             "val_seeds": val_seeds, "val_seconds": val_seconds, **cand}
-            for name, cand in space.items() for s in seeds]
-    t0 = time.perf_counter()
+    todo = [{"name": cand_name, "seed": int(s), "env_id": env_id, "algo": algo,
+             "timesteps": int(timesteps), "conf": conf,
+             "out": os.path.join(out, f"{cand_name}-s{s}"), "val_seeds": val_seeds,
+             "val_seconds": val_seconds, "report_only": report_only, **cand}
+            for cand_name, cand in space.items() for s in seeds]
+    if report_only:
+        missing = [j["out"] for j in todo if not os.path.exists(os.path.join(j["out"],
+                                                                             "run.json"))]
+        if missing:
+            raise FileNotFoundError(f"--report: no finished run in {missing}")
     if jobs > 1:
         with ProcessPoolExecutor(jobs) as pool:
             results = list(pool.map(_one, todo))
@@ -133,7 +149,7 @@ def search(env_id: str, algo: str, space: dict, timesteps: int, seeds, out: str,
               "seeds": [int(s) for s in seeds], "space": space, "runs": results,
               "references": baseline_scores(env_id, references, val_seeds, val_seconds),
               "validation": {"seeds_per_corner": val_seeds, "seconds": val_seconds},
-              "wall_seconds": round(time.perf_counter() - t0, 1),
+              "wall_seconds": round(sum(r["wall_seconds"] for r in results), 1),
               "command": " ".join([os.path.basename(sys.argv[0])] + sys.argv[1:])}
     with open(os.path.join(out, f"{name}.json"), "w") as f:
         json.dump(record, f, indent=2, default=str)
@@ -152,7 +168,7 @@ def markdown(record: dict) -> str:
              f"per run, training seeds {record['seeds']}, validation: 8 corners x "
              f"{record['validation']['seeds_per_corner']} road seeds x "
              f"{record['validation']['seconds']:g} s, class C at 20 m/s; "
-             f"{record['wall_seconds'] / 60:.0f} min in all.", "",
+             f"{record['wall_seconds'] / 60:.0f} min of training in all.", "",
              "| candidate | changes | a_w [m/s^2] | vs passive | spread over seeds | "
              "pitch acc [rad/s^2] | tyre load ratio | ws violations | wall per run [s] |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -190,6 +206,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--out", default="runs/search")
     ap.add_argument("--name", default=None, help="the record's name (default: the stem of "
                     "--space): <out>/<name>.json and the <!-- search:<name> --> markers")
+    ap.add_argument("--report", action="store_true", help="train and validate nothing: "
+                    "rebuild the record and the table from the runs' run.json files")
     ap.add_argument("--write", default=None, help="put the table between the "
                     "<!-- search:<name> --> markers of this file")
     return ap
@@ -202,7 +220,7 @@ def main(argv=None) -> dict:
     stem = args.name or os.path.splitext(os.path.basename(args.space))[0]
     record = search(args.env, args.algo, load_space(args.space), args.timesteps, args.seeds,
                     args.out, args.jobs, args.conf_file, args.val_seeds, args.val_seconds,
-                    name=stem)
+                    name=stem, report_only=args.report)
     table = markdown(record)
     print(table)
     if args.write:

@@ -255,8 +255,13 @@ def test_search_trains_validates_records_and_resumes(tmp_path):
     assert "| smaller_lr | learning_rate=1e-05, reward_weights={'tire': 0.5} |" in table
     model = os.path.join(out, "base-s3", "model.zip")
     mtime = os.path.getmtime(model)
-    search.main(args)  # a second call validates again but does not retrain
+    again = search.main(args)  # a second call validates again but does not retrain
     assert os.path.getmtime(model) == mtime
+    assert [r["a_w"] for r in again["runs"]] == [r["a_w"] for r in record["runs"]]
+    report = search.main(args + ["--report"])  # from the run.json files alone
+    assert [r["a_w"] for r in report["runs"]] == [r["a_w"] for r in record["runs"]]
+    with pytest.raises(FileNotFoundError, match="--report: no finished run"):
+        search.main([*args[:-1], str(tmp_path / "elsewhere"), "--report"])
     bad = tmp_path / "bad.yml"
     bad.write_text("x: {hyperparam: {}}\n")
     with pytest.raises(ValueError, match="candidate 'x' may only have"):
