@@ -46,7 +46,7 @@ def agent_dirs(env_id: str) -> list[str]:
 
 #: episodes per policy the table aims at (corners x seeds); an env with many corners
 #: (QuarterCarMotor-v0: 128) gets fewer seeds per corner, at least one
-EPISODES = 40
+EPISODES = 64
 #: the issue's bar on the active cars: beat lqg, come within this of full-state lqr
 ACTIVE_LQR_MARGIN = 0.05
 

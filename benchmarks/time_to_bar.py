@@ -74,9 +74,10 @@ def main(argv=None):
             for b in args.baselines}
     best = np.min(np.array(list(base.values())), axis=0)  # per corner
     best_name = [min(base, key=lambda b: base[b][k]) for k in range(len(best))]
+    overall = min(base, key=lambda b: np.mean(base[b]))  # the best on the corners' mean
     lines = ["| steps | training wall time [s] | a_w vs best baseline, per corner | "
-             "corners won |", "|---|---|---|---|"]
-    first = None
+             f"corners won | mean a_w vs {overall} |", "|---|---|---|---|---|"]
+    first = first_mean = None
     for i, (steps, model, stats) in enumerate(checkpoints(args.run_dir)):
         if i % args.every:
             continue
@@ -85,19 +86,26 @@ def main(argv=None):
                                                        seconds=args.seconds)])
         ratio = 100 * (aw / best - 1)
         won = int(np.sum(aw < best))
+        mean_ratio = 100 * (np.mean(aw) / np.mean(base[overall]) - 1)
         lines.append(f"| {steps} | {rate * steps:.0f} | {ratio.min():+.1f} to "
-                     f"{ratio.max():+.1f} % | {won} of {len(best)} |")
+                     f"{ratio.max():+.1f} % | {won} of {len(best)} | {mean_ratio:+.1f} % |")
         print(lines[-1], flush=True)
         if won == len(best) and first is None:
             first = (steps, rate * steps)
+        if mean_ratio < 0 and first_mean is None:
+            first_mean = (steps, rate * steps)
     summary = (f"{env_id}, run `{os.path.basename(os.path.normpath(args.run_dir))}` "
                f"({run['algo'].upper()}, seed {run['seed']}; {run['wall_seconds']:.0f} s for "
                f"{run['timesteps']} steps as trained), {args.seeds} test seeds x "
                f"{args.seconds:g} s per corner; best baseline per corner: "
                f"{', '.join(sorted(set(best_name)))}.  ")
     summary += (f"First checkpoint that beats every baseline at every corner: {first[0]} "
-                f"steps, {first[1] / 60:.1f} min of training." if first else
-                "No checkpoint beats every baseline at every corner.")
+                f"steps, {first[1] / 60:.1f} min of training.  " if first else
+                "No checkpoint beats every baseline at every corner.  ")
+    summary += (f"First checkpoint whose mean a_w over the corners beats the best baseline "
+                f"on that mean ({overall}): {first_mean[0]} steps, {first_mean[1] / 60:.1f} "
+                "min of training." if first_mean else
+                f"No checkpoint beats {overall} on the corners' mean a_w.")
     text = summary + "\n\n" + "\n".join(lines) + "\n"
     print(text)
     if args.write:

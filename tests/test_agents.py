@@ -391,4 +391,4 @@ def test_results_table_active_bar_counts_by_hand():
     assert mod.active_bar(rows, ["x-s0"]) == ("beats lqg at 2, within 5 % of lqr at 2, "
                                                "both at 1 of 3 (seed, corner)")
     assert mod.seeds_for("QuarterCarMotor-v0", 5) == 1  # 128 corners
-    assert mod.seeds_for("HalfCarMR-v0", 5) == 5
+    assert mod.seeds_for("HalfCarMR-v0", 8) == 8 and mod.seeds_for("FullCarMR-v0", 8) == 4
