@@ -9,7 +9,7 @@ wall time it took (``run.json``'s wall time, prorated by steps: the run's throug
 
 Run: ``python benchmarks/time_to_bar.py RUN_DIR [--baselines passive skyhook lqr lqg qft]
 [--seeds 2] [--seconds 30] [--write docs/agents.md]`` (``--write`` replaces the table
-between the ``<!-- time_to_bar -->`` markers).
+between the ``<!-- time_to_bar -->`` markers, or those named by ``--mark``).
 """
 
 from __future__ import annotations
@@ -27,8 +27,6 @@ from agents.evaluation import corner_scores
 from agents.policy import AgentPolicy
 from agents.training import algo_class
 from baselines.markdown import write_between_markers
-
-MARK = "<!-- time_to_bar -->"
 
 
 def checkpoints(run_dir: str) -> list[tuple[int, str, str | None]]:
@@ -65,6 +63,7 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--every", type=int, default=1, help="score every n-th checkpoint")
     ap.add_argument("--write", default=None, metavar="FILE")
+    ap.add_argument("--mark", default="time_to_bar", help="the markers' name for --write")
     args = ap.parse_args(argv)
     with open(os.path.join(args.run_dir, "run.json")) as f:
         run = json.load(f)
@@ -111,7 +110,7 @@ def main(argv=None):
     if args.write:
         cmd = "python benchmarks/time_to_bar.py " + " ".join(argv if argv is not None
                                                               else sys.argv[1:])
-        write_between_markers(args.write, MARK, text, cmd)
+        write_between_markers(args.write, f"<!-- {args.mark} -->", text, cmd)
 
 
 if __name__ == "__main__":
