@@ -98,9 +98,9 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, f
              "|---|---|---|---|---|---|---|"]
 
     def cells(r):
-        roll = f"{r['roll_acc_rms']:.3f}" if np.isfinite(r["roll_acc_rms"]) else "-"
-        return (f"{r['pitch_acc_rms']:.3f} | {roll} | {r['tyre_load_ratio']:.3f} | "
-                f"{r['ws_violations']:.2f}")
+        pitch, roll = (f"{r[k]:.3f}" if np.isfinite(r[k]) else "-"
+                       for k in ("pitch_acc_rms", "roll_acc_rms"))
+        return f"{pitch} | {roll} | {r['tyre_load_ratio']:.3f} | {r['ws_violations']:.2f}"
     for b in bases:
         r = by[b]
         lines.append(f"| {b} | {r['a_w_vs_passive_pct']:+.1f} % | {cells(r)} | |")
