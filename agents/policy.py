@@ -27,13 +27,14 @@ class AgentPolicy:
     privileged = False
 
     def __init__(self, model, normalizer, env_id: str, env_kwargs: dict, name: str,
-                 run: dict | None = None):
+                 run: dict | None = None, which: str = "final"):
         self.model = model
         self.normalizer = normalizer  #: a VecNormalize without its env (or None)
         self.env_id = env_id
         self.env_kwargs = dict(env_kwargs)
         self.name = name
         self.run = dict(run or {})
+        self.which = which  #: the run's model it holds: "final" or "best"
         self.description = (f"{self.run.get('algo', 'agent').upper()} trained on {env_id} "
                             f"({self.run.get('timesteps', '?')} steps, seed "
                             f"{self.run.get('seed', '?')})")
@@ -77,9 +78,8 @@ def load_policy(path: str, which: str | None = None) -> AgentPolicy:
             normalizer = pickle.load(f)  # VecNormalize's own format, its env detached
         normalizer.training = False
     name = run.get("name") or os.path.basename(os.path.normpath(path))
-    agent = AgentPolicy(model, normalizer, run["env_id"], run.get("env_kwargs", {}), name, run)
-    agent.which = which
-    return agent
+    return AgentPolicy(model, normalizer, run["env_id"], run.get("env_kwargs", {}), name, run,
+                       which)
 
 
 __all__ = ["MODEL_FILE", "NORMALIZE_FILE", "RUN_FILE", "AgentPolicy", "load_policy"]

@@ -164,7 +164,8 @@ def rollout(policy, env, seed=None, options=None, record=()) -> dict:
     total, steps, terms, rec = 0.0, 0, {}, {k: [] for k in record}
     done, state = False, None
     while not done:
-        # (the state and episode start serve recurrent agents; the baselines ignore them)
+        # (the state is carried for recurrent agents; a dynamic baseline gets back the
+        # controller state it returned, the one it would otherwise keep itself)
         action, state = policy.predict(obs, state=state, episode_start=np.array([steps == 0]))
         obs, r, term, trunc, info = env.step(action)
         total += r
