@@ -4,7 +4,8 @@
 The zoo's keys handled here: ``n_envs``, ``n_timesteps``, ``policy``, ``normalize``
 (``VecNormalize``: ``true``, or a dict of its keywords as a string), ``policy_kwargs`` (a
 string such as ``"dict(log_std_init=-1.5, net_arch=[64, 64])"``), ``noise_type`` /
-``noise_std`` (TD3's action noise); every other key goes to the algorithm as a keyword.
+``noise_std`` (TD3's action noise), ``lin_<value>`` schedules for ``learning_rate``
+and ``clip_range``; every other key goes to the algorithm as a keyword.
 The zoo evaluates ``policy_kwargs`` with ``eval``; we parse it as a literal ``dict(...)``
 call (no code runs), which is what the files here use.
 """
@@ -48,6 +49,33 @@ def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict:
     return dict(table.get(env_id, table.get("default")))
 
 
+class LinearSchedule:
+    """rl-zoo's ``lin_<value>``: ``value`` at the start, falling linearly to 0 at the end
+    (Stable-Baselines3 calls it with the remaining progress, 1 -> 0)."""
+
+    def __init__(self, initial: float):
+        self.initial = float(initial)
+
+    def __call__(self, progress_remaining: float) -> float:
+        return progress_remaining * self.initial
+
+    def __repr__(self):
+        return f"lin_{self.initial:g}"
+
+
+#: the keywords that may be given as a ``lin_<value>`` schedule, as in rl-zoo
+SCHEDULED = ("learning_rate", "clip_range")
+
+
+def _schedule(key: str, value):
+    if isinstance(value, str) and value.startswith("lin_"):
+        try:
+            return LinearSchedule(float(value[4:]))
+        except ValueError:
+            raise ValueError(f"{key}: {value!r} is not lin_<number>") from None
+    return value
+
+
 def sb3_keywords(hp: dict) -> tuple[dict, dict]:
     """``(algorithm keywords, run settings)`` from a hyperparameter block: the settings
     are ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` (a dict of
@@ -66,8 +94,9 @@ def sb3_keywords(hp: dict) -> tuple[dict, dict]:
         kw["policy_kwargs"] = _literal_call(pk, "policy_kwargs") if isinstance(pk, str) else pk
     noise_type, noise_std = hp.pop("noise_type", None), hp.pop("noise_std", None)
     settings["action_noise"] = (noise_type, noise_std) if noise_type else None
-    kw.update(hp)
+    kw.update({k: _schedule(k, v) if k in SCHEDULED else v for k, v in hp.items()})
     return kw, settings
 
 
-__all__ = ["ALGOS", "HYPERPARAMS", "ZOO_KEYS", "load_hyperparams", "sb3_keywords"]
+__all__ = ["ALGOS", "HYPERPARAMS", "SCHEDULED", "ZOO_KEYS", "LinearSchedule",
+           "load_hyperparams", "sb3_keywords"]

@@ -392,3 +392,19 @@ def test_results_table_active_bar_counts_by_hand():
                                                "both at 1 of 3 (seed, corner)")
     assert mod.seeds_for("QuarterCarMotor-v0", 5) == 1  # 128 corners
     assert mod.seeds_for("HalfCarMR-v0", 8) == 8 and mod.seeds_for("FullCarMR-v0", 8) == 4
+
+
+def test_linear_schedules_as_rl_zoo_writes_them(tmp_path):
+    """``learning_rate: lin_1e-3`` (rl-zoo's notation) is a schedule from 1e-3 at the
+    start to 0 at the end, and a model trained with it saves and loads."""
+    kw, _ = sb3_keywords({"learning_rate": "lin_1e-3", "clip_range": "lin_0.2",
+                          "gamma": 0.99})
+    assert kw["learning_rate"](1.0) == pytest.approx(1e-3)
+    assert kw["learning_rate"](0.25) == pytest.approx(2.5e-4)
+    assert kw["clip_range"](0.5) == pytest.approx(0.1) and kw["gamma"] == 0.99
+    with pytest.raises(ValueError, match="learning_rate: 'lin_x' is not lin_<number>"):
+        sb3_keywords({"learning_rate": "lin_x"})
+    out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128,
+                    overrides={"learning_rate": "lin_1e-3"})
+    agent = load_policy(out)
+    assert agent.model.lr_schedule(0.5) == pytest.approx(5e-4)
