@@ -10,7 +10,7 @@ agents/hyperparams/search/HalfCarMR-v0-ppo.yml --timesteps 1000000 --seeds 0 1
   {...}}`` (either part may be missing; ``{}`` is the YAML block itself).
 * Each (candidate, seed) trains into ``<out>/<name>-s<seed>``; a run whose ``run.json``
   exists is not trained again, so a stopped search continues where it stopped.
-* Validation: the 8 corner plants, class C at 20 m/s, ``--val-seeds`` road seeds of
+* Validation: the corner plants, class C at 20 m/s, ``--val-seeds`` road seeds of
   ``--val-seconds`` per corner from ``VALIDATION_SEED_BASE`` (disjoint from the training,
   evaluation and test seeds).  Both the final model and the evaluation callback's best
   are scored; the one with the lower mean ``a_w`` is the run's ``selected`` model
@@ -33,7 +33,10 @@ import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
+import gymnasium as gym
 import numpy as np
+
+import suspension_env  # noqa: F401  (registers the env ids)
 
 #: the validation episodes: road seeds per corner and their length [s]
 VAL_SEEDS, VAL_SECONDS = 3, 30.0
@@ -148,7 +151,8 @@ def search(env_id: str, algo: str, space: dict, timesteps: int, seeds, out: str,
     record = {"env_id": env_id, "algo": algo, "timesteps": int(timesteps),
               "seeds": [int(s) for s in seeds], "space": space, "runs": results,
               "references": baseline_scores(env_id, references, val_seeds, val_seconds),
-              "validation": {"seeds_per_corner": val_seeds, "seconds": val_seconds},
+              "validation": {"corners": len(gym.make(env_id).unwrapped.corner_params()),
+                             "seeds_per_corner": val_seeds, "seconds": val_seconds},
               "wall_seconds": round(sum(r["wall_seconds"] for r in results), 1),
               "command": " ".join([os.path.basename(sys.argv[0])] + sys.argv[1:])}
     with open(os.path.join(out, f"{name}.json"), "w") as f:
@@ -165,7 +169,8 @@ def markdown(record: dict) -> str:
     def vs(a_w):
         return f"{100 * (a_w / passive - 1):+.1f} %" if passive else ""
     lines = [f"{record['algo'].upper()} on {record['env_id']}, {record['timesteps']} steps "
-             f"per run, training seeds {record['seeds']}, validation: 8 corners x "
+             f"per run, training seeds {record['seeds']}, validation: "
+             f"{record['validation']['corners']} corners x "
              f"{record['validation']['seeds_per_corner']} road seeds x "
              f"{record['validation']['seconds']:g} s, class C at 20 m/s; "
              f"{record['wall_seconds'] / 60:.0f} min of training in all.", "",
