@@ -42,7 +42,6 @@ import argparse
 import csv
 import json
 import os
-import sys
 import time
 
 import numpy as np
@@ -391,7 +390,8 @@ def parser() -> argparse.ArgumentParser:
 def main(argv=None):
     args = parser().parse_args(argv)
     t0, cpu0 = time.perf_counter(), time.process_time()
-    agent_labels = {resolve_policy(p, args.env)[0] for p in args.policies if os.path.isdir(p)}
+    from .policy import run_name
+    agent_labels = {run_name(p) for p in args.policies if os.path.isdir(p)}
     rows = benchmark(args.env, args.policies, args.plants, args.roads, args.speeds,
                      args.seeds, args.seconds, args.batch)
     summary = summarize(rows)
@@ -416,10 +416,9 @@ def main(argv=None):
     print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s wall, "
           f"{time.process_time() - cpu0:.0f} s CPU; written to {args.out}")
     if args.write:
-        from baselines.markdown import write_between_markers
-        cmd = "python -m agents.benchmark " + " ".join(argv if argv is not None
-                                                       else sys.argv[1:])
-        write_between_markers(args.write, f"<!-- {args.mark} -->", text, cmd)
+        from baselines.markdown import invocation, write_between_markers
+        write_between_markers(args.write, f"<!-- {args.mark} -->", text,
+                              invocation("python -m agents.benchmark", argv))
 
 
 if __name__ == "__main__":

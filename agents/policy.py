@@ -58,28 +58,50 @@ def load_policy(path: str, which: str | None = None) -> AgentPolicy:
     (``best/best_model.zip``, chosen by the evaluation callback on held-out seeds); by
     default the one ``run.json`` names as ``"selected"`` (``agents.search`` picks it on
     validation seeds), else the final model."""
-    from .training import algo_class
-    run_path = os.path.join(path, RUN_FILE)
-    if not os.path.exists(run_path):
-        raise FileNotFoundError(f"{path} is not a training run (no {RUN_FILE})")
-    with open(run_path) as f:
-        run = json.load(f)
+    run = read_run(path)
     which = which or run.get("selected", "final")
     if which not in ("final", "best"):
         raise ValueError(f"which must be 'final' or 'best', got {which!r}")
     model_path = os.path.join(path, MODEL_FILE if which == "final"
                               else os.path.join("best", "best_model.zip"))
-    model = algo_class(run["algo"]).load(model_path, device="cpu")
-    normalizer = None
     norm_path = os.path.join(path, NORMALIZE_FILE if which == "final"
                              else os.path.join("best", NORMALIZE_FILE))
-    if os.path.exists(norm_path):
+    return policy_from_files(run, model_path,
+                             norm_path if os.path.exists(norm_path) else None,
+                             run_name(path, run), which)
+
+
+def read_run(path: str) -> dict:
+    """A run directory's record (``run.json``); a clear error for any other directory."""
+    run_path = os.path.join(path, RUN_FILE)
+    if not os.path.exists(run_path):
+        raise FileNotFoundError(f"{path} is not a training run (no {RUN_FILE})")
+    with open(run_path) as f:
+        return json.load(f)
+
+
+def run_name(path: str, run: dict | None = None) -> str:
+    """The label of a run directory's agent (``run.json``'s ``name``, else the
+    directory's name), without loading its model."""
+    run = read_run(path) if run is None else run
+    return run.get("name") or os.path.basename(os.path.normpath(path))
+
+
+def policy_from_files(run: dict, model_path: str, norm_path: str | None, name: str,
+                      which: str = "final") -> AgentPolicy:
+    """An agent from a saved model and (optionally) its ``VecNormalize`` statistics, with
+    the run record ``run`` (``run.json``'s content) that says its algorithm and env; for
+    a run's final or best model use :func:`load_policy`, for a checkpoint this."""
+    from .training import algo_class
+    model = algo_class(run["algo"]).load(model_path, device="cpu")
+    normalizer = None
+    if norm_path is not None:
         with open(norm_path, "rb") as f:
             normalizer = pickle.load(f)  # VecNormalize's own format, its env detached
         normalizer.training = False
-    name = run.get("name") or os.path.basename(os.path.normpath(path))
     return AgentPolicy(model, normalizer, run["env_id"], run.get("env_kwargs", {}), name, run,
                        which)
 
 
-__all__ = ["MODEL_FILE", "NORMALIZE_FILE", "RUN_FILE", "AgentPolicy", "load_policy"]
+__all__ = ["MODEL_FILE", "NORMALIZE_FILE", "RUN_FILE", "AgentPolicy", "load_policy",
+           "policy_from_files", "read_run", "run_name"]

@@ -61,11 +61,21 @@ def load_space(path: str) -> dict[str, dict]:
     return out
 
 
+def validation_means(spec, env_id: str, seeds: int = VAL_SEEDS,
+                     seconds: float = VAL_SECONDS) -> dict[str, float]:
+    """A policy's (baseline name, run directory or loaded agent) means of
+    ``CORNER_METRICS`` over the validation episodes: every corner, ``seeds`` road seeds
+    each from ``VALIDATION_SEED_BASE``."""
+    from .evaluation import CORNER_METRICS, VALIDATION_SEED_BASE, corner_scores
+    rows = corner_scores(spec, env_id, seeds, VALIDATION_SEED_BASE, seconds)
+    return {m: float(np.mean([r[m] for r in rows])) for m in CORNER_METRICS}
+
+
 def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS) -> dict:
     """Score the final and the best model of a run on the validation episodes, record the
     better one (lower mean ``a_w``) as ``selected`` in its ``run.json``; returns the
     selected model's means over corners and seeds."""
-    from .evaluation import CORNER_METRICS, VALIDATION_SEED_BASE, corner_scores
+    from .evaluation import VALIDATION_SEED_BASE
     from .policy import RUN_FILE, load_policy
     scores = {}
     for which in ("final", "best"):
@@ -73,8 +83,7 @@ def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS)
                                                                "best_model.zip")):
             continue
         agent = load_policy(run_dir, which=which)
-        rows = corner_scores(agent, agent.env_id, seeds, VALIDATION_SEED_BASE, seconds)
-        scores[which] = {m: float(np.mean([r[m] for r in rows])) for m in CORNER_METRICS}
+        scores[which] = validation_means(agent, agent.env_id, seeds, seconds)
     selected = min(scores, key=lambda w: scores[w]["a_w"])
     path = os.path.join(run_dir, RUN_FILE)
     with open(path) as f:
@@ -90,14 +99,14 @@ def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS)
 def _one(job: dict) -> dict:
     """Train (unless done) and validate one (candidate, seed)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from .policy import read_run
     from .training import train
     out = job["out"]
     if not os.path.exists(os.path.join(out, "run.json")):
         train(job["env_id"], job["algo"], job["timesteps"], job["seed"], out,
               hyperparams=job["conf"], overrides=job["hyperparams"],
               env_kwargs=job["env_kwargs"], progress_bar=False, tensorboard=False)
-    with open(os.path.join(out, "run.json")) as f:
-        run = json.load(f)
+    run = read_run(out)
     if job.get("report_only"):  # the recorded validation, if it used the same episodes
         val = run.get("validation", {})
         if (val.get("seeds_per_corner"), val.get("seconds")) != (job["val_seeds"],
@@ -115,14 +124,8 @@ def baseline_scores(env_id: str, names, seeds: int = VAL_SEEDS,
                     seconds: float = VAL_SECONDS) -> dict[str, dict]:
     """The baselines' means on the same validation episodes (the reference lines)."""
     import baselines
-
-    from .evaluation import CORNER_METRICS, VALIDATION_SEED_BASE, corner_scores
-    out = {}
-    for name in names:
-        if name in baselines.available(env_id):
-            rows = corner_scores(name, env_id, seeds, VALIDATION_SEED_BASE, seconds)
-            out[name] = {m: float(np.mean([r[m] for r in rows])) for m in CORNER_METRICS}
-    return out
+    return {name: validation_means(name, env_id, seeds, seconds) for name in names
+            if name in baselines.available(env_id)}
 
 
 def search(env_id: str, algo: str, space: dict, timesteps: int, seeds, out: str,
@@ -229,10 +232,9 @@ def main(argv=None) -> dict:
     table = markdown(record)
     print(table)
     if args.write:
-        from baselines.markdown import write_between_markers
+        from baselines.markdown import invocation, write_between_markers
         write_between_markers(args.write, f"<!-- search:{stem} -->", table,
-                              "python -m agents.search " + " ".join(
-                                  a for a in (argv if argv is not None else sys.argv[1:])))
+                              invocation("python -m agents.search", argv))
     return record
 
 
@@ -241,4 +243,4 @@ if __name__ == "__main__":
 
 
 __all__ = ["VAL_SECONDS", "VAL_SEEDS", "load_space", "main", "markdown", "search",
-           "validate"]
+           "validate", "validation_means"]

@@ -19,15 +19,14 @@ pretrained agents' records between the ``<!-- pretrained -->`` markers).
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import sys
 import time
 
 import numpy as np
 
 from agents import benchmark as bm
-from baselines.markdown import write_between_markers
+from agents.policy import read_run, run_name
+from baselines.markdown import invocation, write_between_markers
 
 MARK = "<!-- results -->"
 ROOT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "agents",
@@ -84,7 +83,7 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, f
                         speeds=[20.0], seeds=seeds, seconds=seconds)
     wall = time.perf_counter() - t0
     summary = bm.summarize(rows)
-    labels = [bm.resolve_policy(a, env_id)[0] for a in agents]
+    labels = [run_name(a) for a in agents]
     agg = {a["policy"]: a for a in bm.aggregate(rows)}
     checks = bm.bar_check(rows, labels, bases)
     bm.write(rows, summary, os.path.join(out, env_id), list(agg.values()))
@@ -167,8 +166,7 @@ def runs_table() -> str:
              "(validation a_w) | size [kB] |", "|---|---|---|---|---|---|---|---|"]
     for env_id in sorted(e for e in os.listdir(ROOT) if agent_dirs(e)):
         for d in agent_dirs(env_id):
-            with open(os.path.join(d, "run.json")) as f:
-                run = json.load(f)
+            run = read_run(d)
             size = sum(os.path.getsize(os.path.join(r, f)) for r, _, fs in os.walk(d)
                        for f in fs) / 1024
             sel = run.get("selected", "final")
@@ -192,8 +190,7 @@ def main(argv=None):
     ap.add_argument("--runs", default=None, metavar="FILE", help="also write the pretrained "
                     "agents' records between the <!-- pretrained --> markers of FILE")
     args = ap.parse_args(argv)
-    cmd = "python benchmarks/results_table.py " + " ".join(
-        argv if argv is not None else sys.argv[1:])
+    cmd = invocation("python benchmarks/results_table.py", argv)
     if args.runs:
         write_between_markers(args.runs, "<!-- pretrained -->", runs_table(), cmd)
     envs = args.envs or sorted(e for e in os.listdir(ROOT) if agent_dirs(e))

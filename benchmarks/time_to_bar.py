@@ -15,18 +15,14 @@ between the ``<!-- time_to_bar -->`` markers, or those named by ``--mark``).
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import pickle
 import re
-import sys
 
 import numpy as np
 
 from agents.evaluation import corner_scores
-from agents.policy import AgentPolicy
-from agents.training import algo_class
-from baselines.markdown import write_between_markers
+from agents.policy import policy_from_files, read_run
+from baselines.markdown import invocation, write_between_markers
 
 
 def checkpoints(run_dir: str) -> list[tuple[int, str, str | None]]:
@@ -42,17 +38,6 @@ def checkpoints(run_dir: str) -> list[tuple[int, str, str | None]]:
     return sorted(out)
 
 
-def checkpoint_policy(run: dict, model_path: str, stats_path: str | None) -> AgentPolicy:
-    model = algo_class(run["algo"]).load(model_path, device="cpu")
-    normalizer = None
-    if stats_path:
-        with open(stats_path, "rb") as f:
-            normalizer = pickle.load(f)
-        normalizer.training = False
-    return AgentPolicy(model, normalizer, run["env_id"], run.get("env_kwargs", {}),
-                       os.path.basename(model_path), run)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run_dir")
@@ -65,8 +50,7 @@ def main(argv=None):
     ap.add_argument("--write", default=None, metavar="FILE")
     ap.add_argument("--mark", default="time_to_bar", help="the markers' name for --write")
     args = ap.parse_args(argv)
-    with open(os.path.join(args.run_dir, "run.json")) as f:
-        run = json.load(f)
+    run = read_run(args.run_dir)
     env_id = run["env_id"]
     rate = run["wall_seconds"] / max(run["timesteps"] - (run.get("resumed_from") or 0), 1)
     base = {b: [r["a_w"] for r in corner_scores(b, env_id, args.seeds, seconds=args.seconds)]
@@ -80,7 +64,7 @@ def main(argv=None):
     for i, (steps, model, stats) in enumerate(checkpoints(args.run_dir)):
         if i % args.every:
             continue
-        agent = checkpoint_policy(run, model, stats)
+        agent = policy_from_files(run, model, stats, os.path.basename(model))
         aw = np.array([r["a_w"] for r in corner_scores(agent, env_id, args.seeds,
                                                        seconds=args.seconds)])
         ratio = 100 * (aw / best - 1)
@@ -108,9 +92,8 @@ def main(argv=None):
     text = summary + "\n\n" + "\n".join(lines) + "\n"
     print(text)
     if args.write:
-        cmd = "python benchmarks/time_to_bar.py " + " ".join(argv if argv is not None
-                                                              else sys.argv[1:])
-        write_between_markers(args.write, f"<!-- {args.mark} -->", text, cmd)
+        write_between_markers(args.write, f"<!-- {args.mark} -->", text,
+                              invocation("python benchmarks/time_to_bar.py", argv))
 
 
 if __name__ == "__main__":
