@@ -22,7 +22,8 @@ ROAD, SPEED, SECONDS, SEEDS = "iso:C", 20.0, 20.0, 2
 
 
 #: the per-corner means ``corner_scores`` reports (benchmark metric names)
-CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations")
+CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations",
+                  "travel_rms")
 
 
 def corner_scores(spec, env_id: str, seeds: int = SEEDS, seed_base: int = TEST_SEED_BASE,

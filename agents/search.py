@@ -171,6 +171,10 @@ def markdown(record: dict) -> str:
 
     def vs(a_w):
         return f"{100 * (a_w / passive - 1):+.1f} %" if passive else ""
+
+    def travel(scores):  # [mm]; runs validated before travel_rms was recorded have none
+        values = [s["travel_rms"] for s in scores if "travel_rms" in s]
+        return f"{1e3 * np.mean(values):.1f}" if len(values) == len(scores) else "-"
     lines = [f"{record['algo'].upper()} on {record['env_id']}, {record['timesteps']} steps "
              f"per run, training seeds {record['seeds']}, validation: "
              f"{record['validation']['corners']} corners x "
@@ -178,12 +182,13 @@ def markdown(record: dict) -> str:
              f"{record['validation']['seconds']:g} s, class C at 20 m/s; "
              f"{record['wall_seconds'] / 60:.0f} min of training in all.", "",
              "| candidate | changes | a_w [m/s^2] | vs passive | spread over seeds | "
-             "pitch acc [rad/s^2] | tyre load ratio | ws violations | wall per run [s] |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "pitch acc [rad/s^2] | tyre load ratio | ws violations | travel r.m.s. [mm] | "
+             "wall per run [s] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name, s in refs.items():
         lines.append(f"| *{name}* | baseline | {s['a_w']:.3f} | {vs(s['a_w'])} | | "
                      f"{s['pitch_acc_rms']:.3f} | {s['tyre_load_ratio']:.3f} | "
-                     f"{s['ws_violations']:.2f} | |")
+                     f"{s['ws_violations']:.2f} | {travel([s])} | |")
     for name, cand in record["space"].items():
         runs = [r for r in record["runs"] if r["candidate"] == name]
         a_w = [r["a_w"] for r in runs]
@@ -193,7 +198,7 @@ def markdown(record: dict) -> str:
         lines.append(f"| {name} | {changes} | {np.mean(a_w):.3f} | {vs(np.mean(a_w))} | "
                      f"{spread} | {np.mean([r['pitch_acc_rms'] for r in runs]):.3f} | "
                      f"{np.mean([r['tyre_load_ratio'] for r in runs]):.3f} | "
-                     f"{np.mean([r['ws_violations'] for r in runs]):.2f} | "
+                     f"{np.mean([r['ws_violations'] for r in runs]):.2f} | {travel(runs)} | "
                      f"{np.mean([r['wall_seconds'] for r in runs]):.0f} |")
     return "\n".join(lines) + "\n"
 

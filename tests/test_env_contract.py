@@ -225,7 +225,7 @@ def test_public_interface_before_reset(env_id):
     assert np.array_equal(u, np.clip(a, -1, 1) * uw.command_limit)
     assert np.allclose(uw.command_to_action(u), np.clip(a, -1, 1))
     assert len(uw.observation_scale) == len(uw.observation_names)
-    assert uw.reward_term_names[:4] == ("comfort", "travel", "tire", "effort")
+    assert uw.reward_term_names[:5] == ("comfort", "travel", "tire", "effort", "deflection")
     assert uw.nominal_params == get_parameter_set(ENV_SPECS[env_id].parameter_set).values()
     assert uw.is_semi_active == ("MR" in env_id) and uw.working_space > 0
     assert uw.params is None

@@ -67,10 +67,14 @@ from ._jit import njit_cached
 # L = [nx, n, nr, ny (padded), mr, n_rot, n_obs, i_wk, nm (padded), iF(n), iv(n),
 #      i_defl(n), i_tire(n), i_zu_vel(n), i_fa(n), i_rot(n_rot), i_obs(n_obs)]
 _HEAD = 9
-# K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, bump stop, obs bound,
-#      w_rot(n_rot), scale(n_obs)]
-_KHEAD = 8
-K_BUMP_STOP, K_OBS_BOUND = 6, 7  #: where ``K`` holds the termination thresholds
+#: the reward terms every car has, in ``out`` order (then pitch / roll where the body has
+#: them): the fields of :class:`~suspension_env.envs.rewards.RewardWeights`
+BASE_TERMS = ("comfort", "travel", "tire", "effort", "deflection")
+N_BASE_TERMS = len(BASE_TERMS)  #: (a plain int: the kernel reads it as a constant)
+# K = [ws, fa_scale, w_comfort, w_travel, w_tire, w_effort, w_deflection, bump stop,
+#      obs bound, w_rot(n_rot), scale(n_obs)]
+_KHEAD = 9
+K_BUMP_STOP, K_OBS_BOUND = 7, 8  #: where ``K`` holds the termination thresholds
 #: the ways an episode ends early, by the code the kernel writes to ``out[2]`` (0: none)
 TERMINATIONS = ("numerical_blowup", "bump_stop", "observation_out_of_range")
 PAD = 8  #: row lengths of MT, CT, DT are padded (zeros) to a multiple of this
@@ -96,15 +100,15 @@ def layout(nx, n, nr, ny, mr, i_wk, iF, iv, i_defl, i_tire, i_zu_vel, i_fa, i_ro
 def constants(ws, fa_scale, weights: dict, bump_stop, obs_bound, rot_names,
               scales) -> np.ndarray:
     """The shared float constants ``K``."""
-    w = [weights[k] for k in ("comfort", "travel", "tire", "effort")]
+    w = [weights[k] for k in BASE_TERMS]
     return np.array([ws, fa_scale, *w, bump_stop, obs_bound,
                      *[weights[r] for r in rot_names], *scales], float)
 
 
 def n_out(L) -> int:
-    """Length of ``out``: reward, max deflection, termination code, the 4 + n_rot terms,
-    the observation."""
-    return OUT_TERMS + 4 + int(L[5]) + int(L[6])
+    """Length of ``out``: reward, max deflection, termination code, the
+    ``len(BASE_TERMS) + n_rot`` terms, the observation."""
+    return OUT_TERMS + len(BASE_TERMS) + int(L[5]) + int(L[6])
 
 
 OUT_TERMS = 3  #: index of the first reward term in ``out``
@@ -247,11 +251,12 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
         rj = W[k0 + S, j]
         for i in range(ny):
             y[i] += DT[n + j, i] * rj
-    # reward terms (RewardWeights): comfort, travel, tire, effort, then pitch / roll;
-    # and the episode sums (module docstring)
+    # reward terms (RewardWeights): BASE_TERMS, then pitch / roll; and the episode sums
+    # (module docstring)
     ws, fa_scale = K[0], K[1]
     h = N_ACC_HEAD
     travel = 0.0
+    deflection = 0.0
     tire = 0.0
     effort = 0.0
     max_defl = 0.0
@@ -260,6 +265,7 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
         d = abs(y[L[o_defl + i]])
         if d > max_defl:
             max_defl = d
+        deflection += (d / ws) ** 2
         if d > ws:
             travel += ((d - ws) / ws) ** 2
             acc[h + 2 * n + i] += 1.0
@@ -275,20 +281,23 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
     comfort = y[i_wk] ** 2
     acc[1] += comfort
     acc[2] += comfort * comfort
-    reward = -(K[2] * comfort + K[3] * travel + K[4] * tire + K[5] * effort)
+    reward = -(K[2] * comfort + K[3] * travel + K[4] * tire + K[5] * effort
+               + K[6] * deflection)
     o = OUT_TERMS
     out[o] = comfort
     out[o + 1] = travel
     out[o + 2] = tire
     out[o + 3] = effort
+    out[o + 4] = deflection
+    nb = N_BASE_TERMS
     for r in range(n_rot):
         t = y[L[o_rot + r]] ** 2
-        out[o + 4 + r] = t
+        out[o + nb + r] = t
         acc[3 + r] += t  # (rotations are pitch, then roll: present in that order)
         reward -= K[_KHEAD + r] * t
     out[0] = reward
     out[1] = max_defl
-    o += 4 + n_rot
+    o += nb + n_rot
     max_obs = 0.0
     for i in range(n_obs):
         src = L[o_obs + i]

@@ -34,6 +34,7 @@ from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ._kernels import (
+    BASE_TERMS,
     OUT_TERMS,
     TERMINATIONS,
     car_run_in,
@@ -643,7 +644,7 @@ class CarSimulation:
                                    self.reward_weights.as_dict(), self.bump_stop, OBS_BOUND,
                                    rot, self.observation_scale[:n_sig])
         #: names of the reward terms, in ``info["reward_terms"]`` order
-        self.reward_term_names = ("comfort", "travel", "tire", "effort", *rot)
+        self.reward_term_names = (*BASE_TERMS, *rot)
         self._n_terms = len(self.reward_term_names)
         self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)

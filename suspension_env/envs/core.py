@@ -62,7 +62,8 @@ class SuspensionEnv(gym.Env):
 
     ``-sum_k w_k term_k`` with the terms of :class:`RewardWeights` (comfort: Wk-weighted
     heave acceleration; pitch; roll; travel beyond the working space; dynamic tyre load;
-    actuator effort), evaluated at the end of each control step and reported in
+    actuator effort; travel inside the working space, weight 0 by default), evaluated at
+    the end of each control step and reported in
     ``info["reward_terms"]``.
 
     ## Starting State

@@ -20,7 +20,14 @@ class RewardWeights:
     travel     ``sum_i (max(0, |defl_i| - ws) / ws)^2``: travel beyond the working space
     tire       ``sum_i (F_dyn,i / F_static,i)^2``: dynamic tyre load ratio squared
     effort     ``sum_i (Fa_i / Fa_max)^2``: actuator force relative to its bound
+    deflection ``sum_i (defl_i / ws)^2``: suspension travel inside the working space
     ========== ==============================================================
+
+    ``deflection`` is 0 by default: on the passive and MR cars the strut's static length
+    is fixed and the travel is a response to the road, charged where it matters by
+    ``travel``.  An active actuator in series with the spring (the Sharp struts) can hold
+    a static offset of the body for free under the other terms, and a policy drifts to
+    one; a small ``deflection`` weight charges that offset (docs/agents.md).
     """
 
     comfort: float = 1.0
@@ -29,6 +36,7 @@ class RewardWeights:
     travel: float = 100.0
     tire: float = 1.0
     effort: float = 0.01
+    deflection: float = 0.0
 
     def __post_init__(self):
         validate_fields(self, nonnegative=[f.name for f in fields(self)])
