@@ -92,6 +92,10 @@ def reward_cost(env, travel_weight: float = 1.0, effort_scale: float | None = No
     return Cy, Dy, np.diag(weights), R
 
 
+def _symmetric(M):
+    return 0.5 * (M + M.T)
+
+
 def lqr_gain(env, travel_weight: float = 1.0, effort_scale: float | None = None):
     """State feedback ``u = -K [x; zr]`` on the road-augmented model
     (:func:`augmented_plant`, cost :func:`reward_cost`).  The road is a disturbance the
@@ -100,8 +104,10 @@ def lqr_gain(env, travel_weight: float = 1.0, effort_scale: float | None = None)
     actuator at every step; with it, the gain on ``zr`` lets the car ride the road."""
     A, B, _, _, _ = augmented_plant(env)
     Cy, Dy, W, Rc = reward_cost(env, travel_weight, effort_scale)
-    Q = Cy.T @ W @ Cy
-    R = Dy.T @ W @ Dy + Rc
+    # (symmetric in exact arithmetic; rounded, Cy' W Cy can miss python-control's symmetry
+    # check, as it did for pitch and roll weights 0.1 on FullCarSharp-v0)
+    Q = _symmetric(Cy.T @ W @ Cy)
+    R = _symmetric(Dy.T @ W @ Dy + Rc)
     N = Cy.T @ W @ Dy
     K, _, _ = ct.lqr(A, B, Q, R, N, method="scipy")
     return np.asarray(K)

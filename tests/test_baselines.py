@@ -190,6 +190,20 @@ def test_lqr_and_lqg_beat_passive_on_the_active_cars(env_id):
         assert aw < 0.9 * passive, (name, aw, passive)
 
 
+def test_lqr_follows_the_reward_weights():
+    """The LQR's cost is the env's reward weights: on FullCarSharp-v0 with the pitch and
+    roll weights at 0.1 instead of 0.5 the design still builds (its Q, rounded, once
+    failed python-control's symmetry check there) and trades pitch and roll for heave,
+    on the same episodes."""
+    low = {"pitch": 0.1, "roll": 0.1}
+    default = _metrics("lqr", "FullCarSharp-v0", seeds=2)
+    light = _metrics("lqr", "FullCarSharp-v0", seeds=2, reward_weights=low)
+    for m0, m1 in zip(default, light):
+        assert m1["pitch_acc_rms"] > 1.1 * m0["pitch_acc_rms"]
+        assert m1["roll_acc_rms"] > 1.1 * m0["roll_acc_rms"]
+        assert m1["a_w"] < m0["a_w"]
+
+
 def test_evaluate_policy_scores_baselines_like_agents():
     pytest.importorskip("stable_baselines3")
     from stable_baselines3.common.evaluation import evaluate_policy
