@@ -79,13 +79,14 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
           overrides: dict | None = None,
           eval_freq: int = 50_000, eval_episodes: int = 8, checkpoint_freq: int = 100_000,
           resume: bool = False, progress_bar: bool = True, tensorboard: bool = True,
-          verbose: int = 0) -> dict:
+          verbose: int = 0, command: str | None = None) -> dict:
     """Train ``algo`` on ``env_id`` and write the run to ``out``; returns the run record
     (also in ``out/run.json``).
 
     ``hyperparams`` is a YAML file in rl-zoo's format (default
     ``agents/hyperparams/<algo>.yml``); ``overrides`` replaces keys of its block (the zoo's
     ``--hyperparams key:value``); ``env_kwargs`` go to every car (training and evaluation).
+    ``command``: the command line recorded in ``run.json`` (default: this process's).
     """
     from stable_baselines3.common.callbacks import (
         BaseCallback,
@@ -176,8 +177,8 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
            "wall_seconds": round(wall, 2),
            "env_share": round(timed.env_seconds / wall, 3) if wall > 0 else None,
            "resumed_from": done_steps or None,
-           "command": " ".join(shlex.quote(a) for a in [os.path.basename(sys.argv[0])]
-                               + sys.argv[1:]),
+           "command": command or " ".join(shlex.quote(a) for a in
+                                          [os.path.basename(sys.argv[0])] + sys.argv[1:]),
            "train_seeds": [seed * SEED_SPACING, seed * SEED_SPACING + n_envs - 1],
            "eval_seed_base": EVAL_SEED_BASE + seed * SEED_SPACING}
     with open(os.path.join(out, RUN_FILE), "w") as f:
@@ -193,8 +194,10 @@ def parser() -> argparse.ArgumentParser:
         "With no arguments: PPO on HalfCarMR-v0 for a few minutes, then a table against "
         "passive, skyhook, the clipped LQR and the LQG at the 8 corner plants (class C, "
         "20 m/s).")
-    ap.add_argument("--env", default="HalfCarMR-v0", help="env id (default HalfCarMR-v0)")
-    ap.add_argument("--algo", default="ppo", choices=ALGOS)
+    ap.add_argument("--env", nargs="+", default=["HalfCarMR-v0"],
+                    help="env id (default HalfCarMR-v0); several with --ray")
+    ap.add_argument("--algo", nargs="+", default=["ppo"], choices=ALGOS,
+                    help="algorithm (default ppo); several with --ray")
     ap.add_argument("--timesteps", type=int, default=None,
                     help="training steps (default: the YAML's n_timesteps; the no-argument "
                     "job uses QUICK_TIMESTEPS)")
@@ -221,6 +224,20 @@ def parser() -> argparse.ArgumentParser:
                     "selected model, which load_policy loads")
     ap.add_argument("--no-eval-table", action="store_true",
                     help="skip the closing table against the baselines")
+    ray = ap.add_argument_group("Ray (the 'cluster' extra; docs/cluster.md)")
+    ray.add_argument("--ray", action="store_true",
+                     help="run every (env, algo, seed) of --env, --algo and --seeds as a Ray "
+                     "task, each into <out>/<env>-<algo>-s<seed>, on a local Ray (127.0.0.1 "
+                     "only) unless --address or RAY_ADDRESS names a cluster; then a table "
+                     "of the final evaluations over seeds")
+    ray.add_argument("--seeds", nargs="+", type=int, default=None,
+                     help="with --ray: the seeds (default: --seed)")
+    ray.add_argument("--address", default=None, help="with --ray: the cluster's address "
+                     "(default $RAY_ADDRESS, else a local Ray)")
+    ray.add_argument("--cpus-per-trial", type=int, default=1)
+    ray.add_argument("--max-retries", type=int, default=3,
+                     help="with --ray: retries of a trial whose worker dies or which "
+                     "raises; a retry resumes from the trial's last checkpoint")
     return ap
 
 
@@ -252,8 +269,34 @@ QUICK_ENV_KWARGS = {"reward_weights": {"pitch": 0.25}}
 TABLE_BASELINES = ("passive", "skyhook", "lqr", "lqg")
 
 
+def ray_main(args) -> list[dict]:
+    """``train.py --ray``: the sweep (``agents.cluster.sweep``) and its summary."""
+    from .cluster import summary, summary_markdown, sweep
+    out = args.out or "runs"
+    seeds = args.seeds if args.seeds is not None else [args.seed]
+    train_kwargs = {"eval_freq": args.eval_freq, "eval_episodes": args.eval_episodes,
+                    "checkpoint_freq": args.checkpoint_freq}
+    if args.n_envs is not None:
+        train_kwargs["n_envs"] = args.n_envs
+    runs = sweep(args.env, args.algo, seeds, out, args.timesteps, args.conf_file,
+                 key_values(args.hyperparams, "--hyperparams"),
+                 key_values(args.env_kwargs, "--env-kwargs"),
+                 cpus_per_trial=args.cpus_per_trial, max_retries=args.max_retries,
+                 address=args.address, train_kwargs=train_kwargs)
+    print(summary_markdown(summary(runs, out)))
+    return runs
+
+
 def main(argv=None) -> dict:
     args = parser().parse_args(argv)
+    if args.ray:
+        return ray_main(args)
+    ray_only = [f"--{k.replace('_', '-')}" for k in ("seeds", "address")
+                if getattr(args, k) is not None]
+    if len(args.env) > 1 or len(args.algo) > 1 or ray_only:
+        raise SystemExit("train.py: several --env or --algo values, --seeds and --address "
+                         "need --ray")
+    args.env, args.algo = args.env[0], args.algo[0]
     quick = (argv is None and len(sys.argv) == 1) or argv == []
     timesteps = args.timesteps if args.timesteps is not None else (
         QUICK_TIMESTEPS if quick else None)
@@ -284,4 +327,4 @@ def main(argv=None) -> dict:
 
 __all__ = ["EVAL_SEED_BASE", "QUICK_ENV_KWARGS", "QUICK_TIMESTEPS", "SEED_SPACING",
            "TABLE_BASELINES", "TEST_SEED_BASE", "algo_class", "key_values", "main", "parser",
-           "train"]
+           "ray_main", "train"]

@@ -211,6 +211,14 @@ def test_key_values_parse_literals_and_refuse_bad_items():
         key_values(["preview"], "--env-kwargs")
 
 
+def test_train_cli_refuses_sweep_options_without_ray():
+    from agents.training import main
+    for argv in (["--env", "QuarterCarMR-v0", "FullCarMR-v0"], ["--algo", "ppo", "sac"],
+                 ["--seeds", "0", "1"], ["--address", "10.0.0.1:6379"]):
+        with pytest.raises(SystemExit, match="need --ray"):
+            main(argv)
+
+
 def test_train_cli_overrides_and_env_kwargs_reach_the_agent(tmp_path):
     from agents.training import main
     out = str(tmp_path / "run")

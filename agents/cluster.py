@@ -1,0 +1,202 @@
+"""Scale-out on Ray: the same training runs as ``train.py``, scheduled as Ray tasks on a
+local Ray or on a cluster (issue 12).
+
+The project's own code stays single-process: a trial is ``agents.training.train`` in a
+Ray worker, writing the same run directory as a local run; Ray only schedules, retries
+and collects.
+
+* :func:`start` connects to the cluster named by ``address`` or ``RAY_ADDRESS``, or
+  starts a local Ray bound to 127.0.0.1 with the dashboard off (Ray has no
+  authentication of its own: docs/cluster.md).
+* :func:`sweep` runs the cross product of env ids, algorithms and seeds, one task per
+  run with ``cpus_per_trial`` CPUs.  A run whose ``run.json`` exists is not run again
+  (a stopped sweep continues where it stopped).  A task whose worker dies, or which
+  raises, is retried up to ``max_retries`` times, and resumes from its last checkpoint.
+* :func:`summary` / :func:`summary_markdown`: the final evaluation return of each run
+  (the last ``EvalCallback`` evaluation), mean and 95 % t-interval over seeds.
+
+Needs the ``cluster`` extra (``pip install -e '.[cluster]'``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import time
+
+import numpy as np
+
+#: what a user without Ray is told
+INSTALL_HINT = "the Ray options need the 'cluster' extra: pip install -e '.[cluster]'"
+#: Ray's switch for single-machine mode (loopback node address; see :func:`start`)
+LOCAL_ONLY_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+#: where a trial records where and when each attempt ran (host, pid, start time)
+TRIAL_FILE = "trial.json"
+
+
+def require_ray():
+    """The ``ray`` module, or an ImportError that says which extra to install."""
+    try:
+        import ray
+    except ImportError as e:
+        raise ImportError(INSTALL_HINT) from e
+    return ray
+
+
+def start(address: str | None = None, num_cpus: int | None = None,
+          dashboard: bool = False):
+    """Connect to Ray: the cluster at ``address`` (or ``$RAY_ADDRESS``), else a new local
+    Ray on 127.0.0.1 with ``num_cpus`` CPUs and no dashboard unless ``dashboard``.
+    Returns the ``ray`` module; a Ray already started in this process is reused."""
+    address = address or os.environ.get("RAY_ADDRESS") or None
+    if not address:
+        # Ray takes the machine's network address as the node's and binds its servers
+        # (GCS, raylet, workers) to every interface; `_node_ip_address="127.0.0.1"` is
+        # overridden (ray-project/ray#26293).  With its "no cluster" mode, the one it
+        # uses on macOS and Windows, the node is the loopback address and every server
+        # binds to 127.0.0.1 (ray-project/ray#19918).  The variable is read when ray is
+        # imported, and inherited by the processes the local Ray starts.
+        os.environ[LOCAL_ONLY_ENV] = "0"
+    ray = require_ray()
+    if ray.is_initialized():
+        return ray
+    if address:
+        ray.init(address=address, log_to_driver=False)
+    else:
+        from ray._private import ray_constants  # (when ray was imported before this call)
+        ray_constants.ENABLE_RAY_CLUSTER = False
+        # the dashboard (an unauthenticated job-submission API) only when asked for,
+        # and then on 127.0.0.1
+        ray.init(num_cpus=num_cpus, include_dashboard=dashboard,
+                 dashboard_host="127.0.0.1", log_to_driver=False)
+    return ray
+
+
+def run_dir(out: str, env_id: str, algo: str, seed: int) -> str:
+    """A sweep's run directory: ``<out>/<env id>-<algo>-s<seed>``, as ``train.py``'s
+    default ``runs/<env id>-<algo>-s<seed>``."""
+    return os.path.join(out, f"{env_id}-{algo}-s{seed}")
+
+
+def finished(path: str) -> bool:
+    """Whether the run in ``path`` completed (it writes ``run.json`` last)."""
+    from .policy import RUN_FILE
+    return os.path.exists(os.path.join(path, RUN_FILE))
+
+
+def _record_attempt(path: str) -> None:
+    os.makedirs(path, exist_ok=True)
+    file = os.path.join(path, TRIAL_FILE)
+    attempts = []
+    if os.path.exists(file):
+        with open(file) as f:
+            attempts = json.load(f)["attempts"]
+    attempts.append({"host": socket.gethostname(), "pid": os.getpid(), "started": time.time()})
+    with open(file, "w") as f:
+        json.dump({"attempts": attempts}, f, indent=1)
+
+
+def trial(job: dict) -> dict:
+    """One run of a sweep, in a Ray worker (or in this process): train unless finished,
+    resuming from the last checkpoint when an earlier attempt left one."""
+    from .policy import read_run
+    from .training import _last_checkpoint, train
+    path = job["out"]
+    if finished(path):
+        return read_run(path)
+    cpus = str(job.get("cpus", 1))
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ[var] = cpus
+    import torch
+    torch.set_num_threads(int(cpus))
+    _record_attempt(path)
+    return train(job["env_id"], job["algo"], job.get("timesteps"), job["seed"], path,
+                 hyperparams=job.get("conf"), overrides=job.get("hyperparams"),
+                 env_kwargs=job.get("env_kwargs"), resume=_last_checkpoint(path) is not None,
+                 progress_bar=False, tensorboard=job.get("tensorboard", True),
+                 command=local_command(job), **job.get("train_kwargs", {}))
+
+
+def local_command(job: dict) -> str:
+    """The ``train.py`` command that makes the same run locally (the run record's
+    ``command``; a Ray worker's own command line says nothing)."""
+    import shlex
+    args = ["train.py", "--env", job["env_id"], "--algo", job["algo"], "--seed",
+            str(job["seed"]), "--out", job["out"]]
+    if job.get("timesteps") is not None:
+        args += ["--timesteps", str(job["timesteps"])]
+    if job.get("conf"):
+        args += ["--conf-file", job["conf"]]
+    if job.get("hyperparams"):
+        args += ["--hyperparams", *[f"{k}:{v!r}" for k, v in job["hyperparams"].items()]]
+    if job.get("env_kwargs"):
+        args += ["--env-kwargs", *[f"{k}:{v!r}" for k, v in job["env_kwargs"].items()]]
+    for key, value in job.get("train_kwargs", {}).items():
+        args += [f"--{key.replace('_', '-')}", str(value)]
+    return " ".join(shlex.quote(a) for a in args)
+
+
+def sweep(envs, algos, seeds, out: str, timesteps: int | None = None,
+          conf: str | None = None, hyperparams: dict | None = None,
+          env_kwargs: dict | None = None, cpus_per_trial: int = 1, max_retries: int = 3,
+          address: str | None = None, num_cpus: int | None = None,
+          train_kwargs: dict | None = None, tensorboard: bool = True) -> list[dict]:
+    """Train every (env id, algorithm, seed) as a Ray task; returns their run records in
+    that order.  Runs already finished under ``out`` are read, not trained."""
+    if cpus_per_trial < 1:
+        raise ValueError(f"cpus_per_trial must be >= 1, got {cpus_per_trial!r}")
+    if max_retries < 0:
+        raise ValueError(f"max_retries must be >= 0, got {max_retries!r}")
+    jobs = [{"env_id": e, "algo": a, "seed": int(s), "out": run_dir(out, e, a, int(s)),
+             "timesteps": timesteps, "conf": conf, "hyperparams": dict(hyperparams or {}),
+             "env_kwargs": dict(env_kwargs or {}), "cpus": cpus_per_trial,
+             "train_kwargs": dict(train_kwargs or {}), "tensorboard": tensorboard}
+            for e in envs for a in algos for s in seeds]
+    from .policy import read_run
+    todo = [j for j in jobs if not finished(j["out"])]
+    if todo:
+        ray = start(address, num_cpus)
+        task = ray.remote(trial).options(num_cpus=cpus_per_trial, max_retries=max_retries,
+                                         retry_exceptions=True)
+        ray.get([task.remote(j) for j in todo])
+    return [read_run(j["out"]) for j in jobs]
+
+
+def final_evaluation(path: str) -> float:
+    """The mean return of the run's last evaluation (``eval/evaluations.npz``)."""
+    data = np.load(os.path.join(path, "eval", "evaluations.npz"))
+    return float(np.mean(data["results"][-1]))
+
+
+def summary(runs: list[dict], out: str) -> list[dict]:
+    """Per (env id, algorithm): the final evaluation return over seeds, its mean and the
+    95 % t-interval half-width (0 for a single seed)."""
+    from scipy import stats
+    groups: dict[tuple, list[float]] = {}
+    for r in runs:
+        path = run_dir(out, r["env_id"], r["algo"], r["seed"])
+        groups.setdefault((r["env_id"], r["algo"]), []).append(final_evaluation(path))
+    rows = []
+    for (env_id, algo), values in groups.items():
+        v = np.asarray(values)
+        half = (float(stats.t.ppf(0.975, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v)))
+                if len(v) > 1 else 0.0)
+        rows.append({"env_id": env_id, "algo": algo, "seeds": len(v),
+                     "final_eval_mean": float(v.mean()), "ci95_half_width": half,
+                     "per_seed": [float(x) for x in v]})
+    return rows
+
+
+def summary_markdown(rows: list[dict]) -> str:
+    lines = ["| env | algorithm | seeds | final evaluation return | 95 % CI | per seed |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['env_id']} | {r['algo']} | {r['seeds']} | "
+                     f"{r['final_eval_mean']:.1f} | +- {r['ci95_half_width']:.1f} | "
+                     + ", ".join(f"{x:.1f}" for x in r["per_seed"]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "finished", "require_ray",
+           "run_dir", "start", "summary", "summary_markdown", "sweep", "trial"]

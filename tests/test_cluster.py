@@ -1,0 +1,163 @@
+"""agents.cluster on a local Ray (2 CPUs, started and stopped here): the sweep writes
+every run's files, skips finished runs, retries a killed trial from its checkpoint, and
+the local Ray listens on the loopback interface only (issue 12)."""
+
+import glob
+import json
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+ray = pytest.importorskip("ray")
+pytest.importorskip("stable_baselines3")
+
+from agents import cluster  # noqa: E402
+
+TINY = {"n_envs": 2, "eval_freq": 256, "eval_episodes": 2, "checkpoint_freq": 256}
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    cluster.start(num_cpus=2)
+    yield
+    ray.shutdown()
+
+
+def _ray_pids() -> set[int]:
+    """The processes of the local Ray: its servers and workers."""
+    names = ("gcs_server", "raylet", "default_worker", "ray::", "dashboard", "agent.py",
+             "log_monitor", "monitor.py", "runtime_env")
+    pids = set()
+    for d in glob.glob("/proc/[0-9]*"):
+        try:
+            with open(f"{d}/cmdline", "rb") as f:
+                cmd = f.read().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if "ray" in cmd and any(n in cmd for n in names):
+            pids.add(int(os.path.basename(d)))
+    return pids
+
+
+def _listening(pids) -> list[tuple[int, str]]:
+    """``(pid, local address)`` of the listening TCP sockets of ``pids`` (from /proc)."""
+    inodes = {}
+    for pid in pids:
+        for fd in glob.glob(f"/proc/{pid}/fd/*"):
+            try:
+                link = os.readlink(fd)
+            except OSError:
+                continue
+            if link.startswith("socket:["):
+                inodes[link[8:-1]] = pid
+    out = []
+    for table, width in (("/proc/net/tcp", 8), ("/proc/net/tcp6", 32)):
+        with open(table) as f:
+            for line in f.readlines()[1:]:
+                cols = line.split()
+                if cols[3] != "0A" or cols[9] not in inodes:  # 0A: LISTEN
+                    continue
+                hexip = cols[1].split(":")[0]
+                assert len(hexip) == width
+                out.append((inodes[cols[9]], hexip))
+    return out
+
+
+def _is_loopback(hexip: str) -> bool:
+    if len(hexip) == 8:  # little-endian IPv4: 127.x.x.x ends in 7F
+        return hexip.endswith("7F")
+    # IPv6 ::1, or the v4-mapped 127.x (::ffff:127.x.x.x)
+    return hexip == "0" * 24 + "01000000" or (hexip[:24] == "0" * 16 + "FFFF0000"
+                                              and hexip.endswith("7F"))
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/net/tcp"), reason="reads Linux's /proc")
+def test_local_ray_listens_on_loopback_only(local_ray):
+    assert {n["NodeManagerAddress"] for n in ray.nodes()} == {"127.0.0.1"}
+    sockets = _listening(_ray_pids())
+    assert sockets, "found no listening socket of the local Ray"
+    assert [s for s in sockets if not _is_loopback(s[1])] == []
+
+
+def test_sweep_writes_every_run_and_skips_finished_runs(local_ray, tmp_path):
+    out = str(tmp_path)
+    envs, algos = ["QuarterCarMR-v0", "FullCarMR-v0"], ["ppo", "sac"]
+    runs = cluster.sweep(envs, algos, [0], out, timesteps=256, train_kwargs=TINY,
+                         tensorboard=False)
+    assert [(r["env_id"], r["algo"]) for r in runs] == [(e, a) for e in envs for a in algos]
+    for r in runs:
+        path = cluster.run_dir(out, r["env_id"], r["algo"], 0)
+        for name in ("model.zip", "run.json", "eval/evaluations.npz", cluster.TRIAL_FILE):
+            assert os.path.exists(os.path.join(path, name)), (path, name)
+        # the record names the local command that makes the same run
+        assert r["command"].startswith(f"train.py --env {r['env_id']} --algo {r['algo']} ")
+        assert f"--out {path}" in r["command"]
+    rows = cluster.summary(runs, out)
+    assert len(rows) == 4 and all(r["seeds"] == 1 for r in rows)
+    assert "| QuarterCarMR-v0 | sac | 1 |" in cluster.summary_markdown(rows)
+    # started again: nothing is trained (no new attempt), the same records come back
+    again = cluster.sweep(envs, algos, [0], out, timesteps=256, train_kwargs=TINY,
+                          tensorboard=False)
+    assert again == runs
+    for r in runs:
+        with open(os.path.join(cluster.run_dir(out, r["env_id"], r["algo"], 0),
+                               cluster.TRIAL_FILE)) as f:
+            assert len(json.load(f)["attempts"]) == 1
+
+
+def test_a_killed_trial_is_retried_and_resumes_from_its_checkpoint(local_ray, tmp_path):
+    out = str(tmp_path)
+    path = cluster.run_dir(out, "QuarterCarMR-v0", "ppo", 3)
+    result = {}
+
+    def go():
+        result["runs"] = cluster.sweep(["QuarterCarMR-v0"], ["ppo"], [3], out,
+                                       timesteps=12_000, train_kwargs=TINY,
+                                       tensorboard=False, max_retries=2)
+    thread = threading.Thread(target=go)
+    thread.start()
+    deadline = time.time() + 120
+    trial_file = os.path.join(path, cluster.TRIAL_FILE)
+    while time.time() < deadline and not (
+            os.path.exists(trial_file) and glob.glob(os.path.join(path, "checkpoints",
+                                                                  "*_steps.zip"))):
+        time.sleep(0.2)
+    time.sleep(0.5)  # (let the first checkpoint's files be written whole)
+    with open(trial_file) as f:
+        pid = json.load(f)["attempts"][0]["pid"]
+    assert not os.path.exists(os.path.join(path, "run.json"))
+    os.kill(pid, signal.SIGKILL)
+    thread.join(timeout=300)
+    assert not thread.is_alive()
+    run = result["runs"][0]
+    with open(trial_file) as f:
+        attempts = json.load(f)["attempts"]
+    assert len(attempts) == 2 and attempts[1]["pid"] != pid
+    assert run["resumed_from"] and run["resumed_from"] > 0
+    assert run["timesteps"] == 12_000
+
+
+def test_without_ray_the_hint_names_the_extra(monkeypatch):
+    import builtins
+    real = builtins.__import__
+
+    def no_ray(name, *args, **kwargs):
+        if name == "ray":
+            raise ImportError("No module named 'ray'")
+        return real(name, *args, **kwargs)
+    monkeypatch.setattr(builtins, "__import__", no_ray)
+    with pytest.raises(ImportError, match=r"cluster' extra"):
+        cluster.require_ray()
+
+
+def test_train_cli_ray_sweep_prints_the_summary_over_seeds(local_ray, tmp_path, capsys):
+    from agents.training import main
+    runs = main(["--ray", "--env", "QuarterCarMR-v0", "--algo", "ppo", "--seeds", "0", "1",
+                 "--timesteps", "256", "--n-envs", "2", "--eval-freq", "256",
+                 "--eval-episodes", "2", "--checkpoint-freq", "256", "--out", str(tmp_path)])
+    assert [r["seed"] for r in runs] == [0, 1]
+    assert runs[0]["train_seeds"] != runs[1]["train_seeds"]  # never a shared env stream
+    assert "| QuarterCarMR-v0 | ppo | 2 |" in capsys.readouterr().out
