@@ -162,21 +162,33 @@ def gym_single(env_id, kw):
     return gym.make(env_id, **kw)
 
 
+def policy_block(spec, env_id: str, road, speed: float, episodes, seconds: float,
+                 batch: int = 64) -> list[dict]:
+    """The rows of one policy on one road and speed: the unit of work the benchmark
+    splits into (a Ray task each with ``--ray``)."""
+    label, make_policy, kw = resolve_policy(spec, env_id)
+    return [{"policy": label, **r}
+            for r in run_block(make_policy, kw, env_id, road, float(speed), episodes,
+                               seconds, batch)]
+
+
 def benchmark(env_id: str, policies, plants=("nominal",), roads=("iso:C",), speeds=(20.0,),
-              seeds: int = 5, seconds: float = 60.0, batch: int = 64) -> list[dict]:
-    """All episode rows: every policy on the same (road, speed, plant, seed) grid."""
+              seeds: int = 5, seconds: float = 60.0, batch: int = 64, ray: bool = False,
+              address: str | None = None) -> list[dict]:
+    """All episode rows: every policy on the same (road, speed, plant, seed) grid.  With
+    ``ray``, each (policy, road, speed) block is a Ray task (``agents.cluster``), on the
+    cluster at ``address`` or a local Ray; the rows are the same, in the same order."""
     plist = plant_set(env_id, plants)
     episodes = [(label, params, TEST_SEED_BASE + k)
                 for label, params in plist for k in range(seeds)]
-    rows = []
-    for spec in policies:
-        label, make_policy, kw = resolve_policy(spec, env_id)
-        for road in roads:
-            for speed in speeds:
-                for r in run_block(make_policy, kw, env_id, road, float(speed), episodes,
-                                   seconds, batch):
-                    rows.append({"policy": label, **r})
-    return rows
+    jobs = [(spec, env_id, road, float(speed), episodes, seconds, batch)
+            for spec in policies for road in roads for speed in speeds]
+    if ray:
+        from .cluster import map_tasks
+        blocks = map_tasks(policy_block, jobs, address=address)
+    else:
+        blocks = [policy_block(*job) for job in jobs]
+    return [r for rows in blocks for r in rows]
 
 
 def summarize(rows: list[dict], reference: str = "passive") -> list[dict]:
@@ -384,6 +396,11 @@ def parser() -> argparse.ArgumentParser:
                     "of FILE (a Markdown document) with summary.md")
     ap.add_argument("--mark", default="benchmark", help="the markers' name for --write "
                     "(<!-- NAME -->; default benchmark)")
+    ap.add_argument("--ray", action="store_true", help="run each (policy, road, speed) "
+                    "block as a Ray task (the 'cluster' extra; docs/cluster.md): the same "
+                    "files as without it")
+    ap.add_argument("--address", default=None, help="with --ray: the cluster's address "
+                    "(default $RAY_ADDRESS, else a local Ray on 127.0.0.1)")
     return ap
 
 
@@ -392,8 +409,11 @@ def main(argv=None):
     t0, cpu0 = time.perf_counter(), time.process_time()
     from .policy import run_name
     agent_labels = {run_name(p) for p in args.policies if os.path.isdir(p)}
+    if args.address and not args.ray:
+        raise SystemExit("--address needs --ray")
     rows = benchmark(args.env, args.policies, args.plants, args.roads, args.speeds,
-                     args.seeds, args.seconds, args.batch)
+                     args.seeds, args.seconds, args.batch, ray=args.ray,
+                     address=args.address)
     summary = summarize(rows)
     agg = aggregate(rows) if seed_groups([r["policy"] for r in rows]) else []
     write(rows, summary, args.out, agg)
@@ -426,5 +446,5 @@ if __name__ == "__main__":
 
 
 __all__ = ["METRICS", "aggregate", "aggregate_markdown", "bar_check", "bar_markdown",
-           "benchmark", "main", "markdown", "plant_set", "resolve_policy",
+           "benchmark", "main", "markdown", "plant_set", "policy_block", "resolve_policy",
            "run_block", "seed_groups", "summarize", "write"]

@@ -105,11 +105,6 @@ def trial(job: dict) -> dict:
     path = job["out"]
     if finished(path):
         return read_run(path)
-    cpus = str(job.get("cpus", 1))
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-        os.environ[var] = cpus
-    import torch
-    torch.set_num_threads(int(cpus))
     _record_attempt(path)
     return train(job["env_id"], job["algo"], job.get("timesteps"), job["seed"], path,
                  hyperparams=job.get("conf"), overrides=job.get("hyperparams"),
@@ -150,17 +145,37 @@ def sweep(envs, algos, seeds, out: str, timesteps: int | None = None,
         raise ValueError(f"max_retries must be >= 0, got {max_retries!r}")
     jobs = [{"env_id": e, "algo": a, "seed": int(s), "out": run_dir(out, e, a, int(s)),
              "timesteps": timesteps, "conf": conf, "hyperparams": dict(hyperparams or {}),
-             "env_kwargs": dict(env_kwargs or {}), "cpus": cpus_per_trial,
+             "env_kwargs": dict(env_kwargs or {}),
              "train_kwargs": dict(train_kwargs or {}), "tensorboard": tensorboard}
             for e in envs for a in algos for s in seeds]
     from .policy import read_run
     todo = [j for j in jobs if not finished(j["out"])]
     if todo:
-        ray = start(address, num_cpus)
-        task = ray.remote(trial).options(num_cpus=cpus_per_trial, max_retries=max_retries,
-                                         retry_exceptions=True)
-        ray.get([task.remote(j) for j in todo])
+        map_tasks(trial, [(j,) for j in todo], address, num_cpus, cpus_per_trial, max_retries)
     return [read_run(j["out"]) for j in jobs]
+
+
+def _in_worker(fn, cpus: int, args):
+    """``fn(*args)`` with the worker's thread pools (torch, OpenMP, BLAS) held to ``cpus``:
+    a task takes the CPUs Ray gave it, not the machine's."""
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ[var] = str(cpus)
+    try:
+        import torch
+        torch.set_num_threads(cpus)
+    except ImportError:
+        pass
+    return fn(*args)
+
+
+def map_tasks(fn, jobs, address: str | None = None, num_cpus: int | None = None,
+              cpus_per_task: int = 1, max_retries: int = 3) -> list:
+    """``[fn(*job) for job in jobs]``, each call a Ray task with ``cpus_per_task`` CPUs
+    (retried up to ``max_retries`` times), in the order of ``jobs``."""
+    ray = start(address, num_cpus)
+    task = ray.remote(_in_worker).options(num_cpus=cpus_per_task, max_retries=max_retries,
+                                          retry_exceptions=True)
+    return ray.get([task.remote(fn, cpus_per_task, job) for job in jobs])
 
 
 def final_evaluation(path: str) -> float:
@@ -198,5 +213,6 @@ def summary_markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "finished", "require_ray",
+__all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "finished", "map_tasks",
+           "require_ray",
            "run_dir", "start", "summary", "summary_markdown", "sweep", "trial"]

@@ -161,3 +161,30 @@ def test_train_cli_ray_sweep_prints_the_summary_over_seeds(local_ray, tmp_path, 
     assert [r["seed"] for r in runs] == [0, 1]
     assert runs[0]["train_seeds"] != runs[1]["train_seeds"]  # never a shared env stream
     assert "| QuarterCarMR-v0 | ppo | 2 |" in capsys.readouterr().out
+
+
+def test_benchmark_on_ray_equals_the_local_benchmark(local_ray, tmp_path):
+    """Same rows, same order, same numbers: baselines and a pretrained agent, two roads
+    and two speeds, so that the work splits into 12 (policy, road, speed) tasks."""
+    from agents import benchmark as bm
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    agent = os.path.join(root, "agents", "pretrained", "QuarterCarMR-v0", "ppo-s0")
+    if not os.path.isdir(agent):
+        agent = sorted(glob.glob(os.path.join(root, "agents", "pretrained",
+                                              "QuarterCarMR-v0", "*")))[0]
+    grid = dict(env_id="QuarterCarMR-v0", policies=["passive", "skyhook", agent],
+                plants=["nominal", "random:2"], roads=["iso:C", "bump"], speeds=[10, 20],
+                seeds=2, seconds=3.0)
+    local = bm.benchmark(**grid)
+    on_ray = bm.benchmark(**grid, ray=True)
+    assert len(local) == 3 * 2 * 2 * 3 * 2
+    # (as JSON, where NaN, the quarter car's pitch, equals itself)
+    assert json.dumps(on_ray) == json.dumps(local)
+    # and the CLI writes the same files
+    bm.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
+             "nominal", "--seeds", "2", "--seconds", "3", "--out", str(tmp_path / "a")])
+    bm.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
+             "nominal", "--seeds", "2", "--seconds", "3", "--out", str(tmp_path / "b"),
+             "--ray"])
+    for name in ("episodes.csv", "summary.csv", "summary.json", "summary.md"):
+        assert (tmp_path / "a" / name).read_text() == (tmp_path / "b" / name).read_text()
