@@ -155,9 +155,9 @@ def sweep(envs, algos, seeds, out: str, timesteps: int | None = None,
     return [read_run(j["out"]) for j in jobs]
 
 
-def _in_worker(fn, cpus: int, args):
-    """``fn(*args)`` with the worker's thread pools (torch, OpenMP, BLAS) held to ``cpus``:
-    a task takes the CPUs Ray gave it, not the machine's."""
+def hold_threads(cpus: int) -> None:
+    """Hold this worker's thread pools (torch, OpenMP, BLAS) to ``cpus``: a task takes
+    the CPUs Ray gave it, not the machine's."""
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
         os.environ[var] = str(cpus)
     try:
@@ -165,6 +165,10 @@ def _in_worker(fn, cpus: int, args):
         torch.set_num_threads(cpus)
     except ImportError:
         pass
+
+
+def _in_worker(fn, cpus: int, args):
+    hold_threads(cpus)
     return fn(*args)
 
 
@@ -213,6 +217,7 @@ def summary_markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "finished", "map_tasks",
+__all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "finished", "hold_threads",
+           "map_tasks",
            "require_ray",
            "run_dir", "start", "summary", "summary_markdown", "sweep", "trial"]

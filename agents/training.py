@@ -79,7 +79,7 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
           overrides: dict | None = None,
           eval_freq: int = 50_000, eval_episodes: int = 8, checkpoint_freq: int = 100_000,
           resume: bool = False, progress_bar: bool = True, tensorboard: bool = True,
-          verbose: int = 0, command: str | None = None) -> dict:
+          verbose: int = 0, command: str | None = None, after_eval=None) -> dict:
     """Train ``algo`` on ``env_id`` and write the run to ``out``; returns the run record
     (also in ``out/run.json``).
 
@@ -87,6 +87,8 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
     ``agents/hyperparams/<algo>.yml``); ``overrides`` replaces keys of its block (the zoo's
     ``--hyperparams key:value``); ``env_kwargs`` go to every car (training and evaluation).
     ``command``: the command line recorded in ``run.json`` (default: this process's).
+    ``after_eval(steps, mean_return)`` is called after each evaluation (Ray Tune reports
+    through it, ``agents.tuning``).
     """
     from stable_baselines3.common.callbacks import (
         BaseCallback,
@@ -156,11 +158,18 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
                 venv.save(os.path.join(out, "best", NORMALIZE_FILE))
             return True
 
+    class AfterEval(BaseCallback):
+        def _on_step(self):
+            after_eval(self.num_timesteps, float(self.parent.last_mean_reward))
+            return True
+
     callbacks = [EvalCallback(eval_env, n_eval_episodes=eval_episodes,
                               eval_freq=max(eval_freq // n_envs, 1),
                               best_model_save_path=os.path.join(out, "best"),
                               log_path=os.path.join(out, "eval"), deterministic=True,
-                              callback_on_new_best=SaveNormOnBest(), verbose=0),
+                              callback_on_new_best=SaveNormOnBest(),
+                              callback_after_eval=AfterEval() if after_eval else None,
+                              verbose=0),
                  CheckpointCallback(max(checkpoint_freq // n_envs, 1),
                                     os.path.join(out, "checkpoints"),
                                     save_vecnormalize=norm is not None)]

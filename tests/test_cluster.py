@@ -188,3 +188,50 @@ def test_benchmark_on_ray_equals_the_local_benchmark(local_ray, tmp_path):
              "--ray"])
     for name in ("episodes.csv", "summary.csv", "summary.json", "summary.md"):
         assert (tmp_path / "a" / name).read_text() == (tmp_path / "b" / name).read_text()
+
+
+def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
+    """A tiny Ray Tune search (4 trials, ASHA) over a space file: every trial reports its
+    evaluation returns, the best trial's values go back into the YAML block, and
+    train.py trains from the written file."""
+    from agents import tuning
+    from agents.config import load_hyperparams
+    from agents.training import train
+    space = tmp_path / "space.yml"
+    space.write_text("learning_rate: {loguniform: [1.0e-4, 1.0e-3]}\n"
+                     "n_epochs: {choice: [1, 2]}\n")
+    results = tuning.search("QuarterCarMR-v0", "ppo", str(space), samples=4,
+                            timesteps=1024, out=str(tmp_path / "tune"), grace=256,
+                            train_kwargs={"n_envs": 2, "eval_freq": 256,
+                                          "eval_episodes": 2})
+    assert len(results) == 4 and not results.errors
+    for r in results:
+        assert tuning.METRIC in r.metrics and r.metrics[tuning.TIME_ATTR] >= 256
+        assert 1e-4 <= r.config["learning_rate"] <= 1e-3 and r.config["n_epochs"] in (1, 2)
+    block = tuning.best_block(results, "QuarterCarMR-v0", "ppo")
+    best = results.get_best_result(metric=tuning.METRIC, mode="max", scope="last")
+    path = tmp_path / "best.yml"
+    tuning.write_best(str(path), block, "test")
+    hp = load_hyperparams("ppo", "QuarterCarMR-v0", str(path))
+    assert hp["learning_rate"] == best.config["learning_rate"]
+    assert hp["n_epochs"] == best.config["n_epochs"]
+    assert hp["gamma"] == load_hyperparams("ppo", "QuarterCarMR-v0")["gamma"]  # kept
+    run = train("QuarterCarMR-v0", "ppo", 256, 0, str(tmp_path / "run"), n_envs=2,
+                hyperparams=str(path), progress_bar=False, tensorboard=False)
+    assert run["hyperparams"]["n_epochs"] == best.config["n_epochs"]
+    # run again: Tune restores the finished search, nothing is trained again
+    again = tuning.search("QuarterCarMR-v0", "ppo", str(space), samples=4,
+                          timesteps=1024, out=str(tmp_path / "tune"), grace=256,
+                          train_kwargs={"n_envs": 2, "eval_freq": 256, "eval_episodes": 2})
+    assert sorted(r.path for r in again) == sorted(r.path for r in results)
+
+
+def test_space_file_errors_name_the_key(tmp_path):
+    from agents import tuning
+    bad = tmp_path / "bad.yml"
+    bad.write_text("learning_rate: {normal: [0, 1]}\n")
+    with pytest.raises(ValueError, match="'learning_rate' must be one of"):
+        tuning.load_space(str(bad))
+    bad.write_text("gamma: {uniform: [0.9]}\n")
+    with pytest.raises(ValueError, match=r"'gamma': uniform needs \[low, high\]"):
+        tuning.load_space(str(bad))
