@@ -11,7 +11,8 @@ pitch, tyre load and working-space violations, and whether the agent meets the b
 (``agents.benchmark.bar_check``) at every corner.
 
 Run: ``python benchmarks/results_table.py [--envs HalfCarMR-v0 ...] [--seeds 5]
-[--seconds 60] [--out results/table] [--write README.md] [--runs docs/agents.md]``
+[--seconds 60] [--out results/table] [--write README.md] [--runs docs/agents.md]
+[--ray [--address HOST:PORT]]``
 (``--write`` replaces the text between the ``<!-- results -->`` markers, ``--runs`` the
 pretrained agents' records between the ``<!-- pretrained -->`` markers).
 """
@@ -70,7 +71,8 @@ def active_bar(rows, members) -> str:
             f"{len(cells)} (seed, corner)")
 
 
-def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, float]:
+def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = False,
+              address: str | None = None) -> tuple[str, float]:
     import gymnasium as gym
 
     import baselines
@@ -80,7 +82,8 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str) -> tuple[str, f
     seeds = seeds_for(env_id, seeds)
     t0 = time.perf_counter()
     rows = bm.benchmark(env_id, bases + agents, plants=["corners"], roads=["iso:C"],
-                        speeds=[20.0], seeds=seeds, seconds=seconds)
+                        speeds=[20.0], seeds=seeds, seconds=seconds, ray=ray,
+                        address=address)
     wall = time.perf_counter() - t0
     summary = bm.summarize(rows)
     labels = [run_name(a) for a in agents]
@@ -187,6 +190,9 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--out", default="results/table")
     ap.add_argument("--write", default=None, metavar="FILE")
+    ap.add_argument("--ray", action="store_true", help="each policy's episodes a Ray task "
+                    "(agents.benchmark --ray; the same table)")
+    ap.add_argument("--address", default=None, help="with --ray: the cluster's address")
     ap.add_argument("--runs", default=None, metavar="FILE", help="also write the pretrained "
                     "agents' records between the <!-- pretrained --> markers of FILE")
     args = ap.parse_args(argv)
@@ -196,7 +202,8 @@ def main(argv=None):
     envs = args.envs or sorted(e for e in os.listdir(ROOT) if agent_dirs(e))
     parts, total = [], 0.0
     for env_id in envs:
-        text, wall = env_table(env_id, args.seeds, args.seconds, args.out)
+        text, wall = env_table(env_id, args.seeds, args.seconds, args.out, args.ray,
+                               args.address)
         parts.append(text)
         total += wall
         print(text, flush=True)

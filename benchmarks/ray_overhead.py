@@ -1,0 +1,85 @@
+"""The Ray path against the local path for the same small sweep (issue 12).
+
+The sweep: ``--envs`` x ``--algos`` x ``--seeds``, ``--timesteps`` steps per run, trained
+three ways into fresh directories:
+
+* ``local``: one process, the runs one after another (``agents.cluster.trial`` called
+  directly, which is ``agents.training.train``), torch held to one thread;
+* ``ray x1``: ``agents.cluster.sweep`` on a local Ray with 1 CPU, so the runs are also
+  serial, and the difference is Ray's overhead (start-up, a worker per task, imports);
+* ``ray xN``: the same on ``--cpus`` CPUs (the machine's by default), trials side by side.
+
+Prints a Markdown table of the wall seconds and their ratio to ``local``, and the
+per-trial cost, for the estimates in docs/cluster.md.
+
+Run: ``python benchmarks/ray_overhead.py [--envs QuarterCarMR-v0 HalfCarMR-v0]
+[--algos ppo] [--seeds 0 1] [--timesteps 50000] [--cpus 2]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def _sweep_in_fresh_process(args, out: str, cpus: int) -> float:
+    """Wall seconds of the sweep on a new local Ray with ``cpus`` CPUs (its own process,
+    so each Ray starts from nothing, as a user's command does)."""
+    code = ("import time, sys; t = time.perf_counter(); from agents import cluster; "
+            f"cluster.sweep({args.envs!r}, {args.algos!r}, {args.seeds!r}, {out!r}, "
+            f"timesteps={args.timesteps}, num_cpus={cpus}, tensorboard=False); "
+            "print(time.perf_counter() - t)")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    return float(res.stdout.strip().splitlines()[-1])
+
+
+def _local(args, out: str) -> float:
+    code = ("import time; t = time.perf_counter(); from agents import cluster; "
+            "cluster.hold_threads(1); "
+            f"[cluster.trial(dict(env_id=e, algo=a, seed=s, out=cluster.run_dir({out!r}, e, a, "
+            f"s), timesteps={args.timesteps}, tensorboard=False)) for e in {args.envs!r} "
+            f"for a in {args.algos!r} for s in {args.seeds!r}]; "
+            "print(time.perf_counter() - t)")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    return float(res.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", nargs="+", default=["QuarterCarMR-v0", "HalfCarMR-v0"])
+    ap.add_argument("--algos", nargs="+", default=["ppo"])
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
+    ap.add_argument("--timesteps", type=int, default=50_000)
+    ap.add_argument("--cpus", type=int, default=os.cpu_count())
+    args = ap.parse_args(argv)
+    n = len(args.envs) * len(args.algos) * len(args.seeds)
+    root = tempfile.mkdtemp(prefix="ray_overhead_")
+    try:
+        times = {"local (serial, one process)": _local(args, os.path.join(root, "local")),
+                 "ray, 1 CPU (serial)": _sweep_in_fresh_process(
+                     args, os.path.join(root, "ray1"), 1),
+                 f"ray, {args.cpus} CPUs": _sweep_in_fresh_process(
+                     args, os.path.join(root, f"ray{args.cpus}"), args.cpus)}
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    base = times["local (serial, one process)"]
+    print(f"{n} runs ({' '.join(args.envs)} x {' '.join(args.algos)} x seeds "
+          f"{' '.join(map(str, args.seeds))}), {args.timesteps} steps each\n")
+    print("| path | wall [s] | vs local | per run [s] |\n|---|---|---|---|")
+    for name, t in times.items():
+        print(f"| {name} | {t:.1f} | {t / base:.2f} | {t / n:.1f} |")
+    print(f"\nRay's overhead, serial: {times['ray, 1 CPU (serial)'] - base:+.1f} s for {n} "
+          f"runs ({(times['ray, 1 CPU (serial)'] - base) / n:+.1f} s per run)")
+
+
+if __name__ == "__main__":
+    t0 = time.perf_counter()
+    main()
+    print(f"(measured in {time.perf_counter() - t0:.0f} s)")
