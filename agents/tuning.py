@@ -3,11 +3,13 @@ scheduler (ASHA) on the evaluation return, writing the best configuration back i
 rl-baselines3-zoo's YAML format (issue 12).
 
 ``python -m agents.tuning --env HalfCarMR-v0 --algo ppo --space
-agents/hyperparams/tune/HalfCarMR-v0-ppo.yml --samples 16 --timesteps 1000000 --out
-runs/tune --write-best runs/tune/HalfCarMR-v0-ppo.yml``
+agents/hyperparams/tune/ppo.yml --samples 16 --timesteps 1000000 --out runs/tune
+--write-best runs/tune/HalfCarMR-v0-ppo.yml``
 
-* ``--space``: a YAML file, one entry per hyperparameter of the block
-  (``agents/hyperparams/<algo>.yml``) to search, each a distribution:
+* ``--space``: a YAML file with a block per env id, as the hyperparameter files (a
+  ``default`` block inherited by a YAML merge key; the env's block is used, else
+  ``default``).  A block has one entry per hyperparameter of the env's block in
+  ``agents/hyperparams/<algo>.yml`` to search, each a distribution:
   ``{choice: [...]}``, ``{uniform: [low, high]}``, ``{loguniform: [low, high]}``,
   ``{randint: [low, high]}`` (``high`` excluded), or ``{grid: [...]}`` (every value,
   ``--samples`` times).  The other keys of the block stay as they are.
@@ -37,13 +39,17 @@ DISTRIBUTIONS = ("choice", "uniform", "loguniform", "randint", "grid")
 METRIC, TIME_ATTR = "eval_return", "timesteps"
 
 
-def load_space(path: str) -> dict:
-    """The space file as ``{key: (distribution, values)}``, checked."""
+def load_space(path: str, env_id: str) -> dict:
+    """The env's block of the space file as ``{key: (distribution, values)}``, checked."""
     import yaml
     with open(path) as f:
-        raw = yaml.safe_load(f)
+        blocks = yaml.safe_load(f)
+    if not isinstance(blocks, dict) or not (env_id in blocks or "default" in blocks):
+        raise ValueError(f"{path}: no block for {env_id} and no default block")
+    raw = blocks.get(env_id, blocks.get("default"))
     if not isinstance(raw, dict) or not raw:
-        raise ValueError(f"{path}: expected a mapping of hyperparameter names")
+        raise ValueError(f"{path}: the block for {env_id} must map hyperparameter names "
+                         "to distributions")
     space = {}
     for key, spec in raw.items():
         if not (isinstance(spec, dict) and len(spec) == 1 and next(iter(spec)) in
@@ -116,9 +122,10 @@ def search(env_id: str, algo: str, space_file: str, samples: int, timesteps: int
                               grace_period=int(grace or max(timesteps // 8, 1)),
                               reduction_factor=3)
     tuner = tune.Tuner(
-        trainable, param_space=param_space(load_space(space_file)),
+        trainable, param_space=param_space(load_space(space_file, env_id)),
         tune_config=tune.TuneConfig(metric=METRIC, mode="max", scheduler=scheduler,
                                     num_samples=samples),
+        # (param_space: the env's block of the space file)
         run_config=tune.RunConfig(name=name, storage_path=out, verbose=0,
                                   failure_config=tune.FailureConfig(max_failures=max_failures)))
     return tuner.fit()

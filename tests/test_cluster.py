@@ -198,8 +198,10 @@ def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
     from agents.config import load_hyperparams
     from agents.training import train
     space = tmp_path / "space.yml"
-    space.write_text("learning_rate: {loguniform: [1.0e-4, 1.0e-3]}\n"
-                     "n_epochs: {choice: [1, 2]}\n")
+    space.write_text("default: {gamma: {choice: [0.9]}}\n"
+                     "QuarterCarMR-v0:\n"
+                     "  learning_rate: {loguniform: [1.0e-4, 1.0e-3]}\n"
+                     "  n_epochs: {choice: [1, 2]}\n")
     results = tuning.search("QuarterCarMR-v0", "ppo", str(space), samples=4,
                             timesteps=1024, out=str(tmp_path / "tune"), grace=256,
                             train_kwargs={"n_envs": 2, "eval_freq": 256,
@@ -229,9 +231,17 @@ def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
 def test_space_file_errors_name_the_key(tmp_path):
     from agents import tuning
     bad = tmp_path / "bad.yml"
-    bad.write_text("learning_rate: {normal: [0, 1]}\n")
+    bad.write_text("default:\n  learning_rate: {normal: [0, 1]}\n")
     with pytest.raises(ValueError, match="'learning_rate' must be one of"):
-        tuning.load_space(str(bad))
-    bad.write_text("gamma: {uniform: [0.9]}\n")
+        tuning.load_space(str(bad), "HalfCarMR-v0")
+    bad.write_text("HalfCarMR-v0:\n  gamma: {uniform: [0.9]}\n")
     with pytest.raises(ValueError, match=r"'gamma': uniform needs \[low, high\]"):
-        tuning.load_space(str(bad))
+        tuning.load_space(str(bad), "HalfCarMR-v0")
+    with pytest.raises(ValueError, match="no block for FullCarMR-v0 and no default"):
+        tuning.load_space(str(bad), "FullCarMR-v0")
+    # the committed file has a block for every env id, each a valid space
+    from suspension_env.envs import ENV_SPECS
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    committed = os.path.join(root, "agents", "hyperparams", "tune", "ppo.yml")
+    for env_id in ENV_SPECS:
+        assert "learning_rate" in tuning.load_space(committed, env_id)
