@@ -85,7 +85,8 @@ def finished(path: str) -> bool:
     return os.path.exists(os.path.join(path, RUN_FILE))
 
 
-def _record_attempt(path: str) -> None:
+def record_attempt(path: str) -> None:
+    """Append this attempt (host, pid, start time) to the run's ``trial.json``."""
     os.makedirs(path, exist_ok=True)
     file = os.path.join(path, TRIAL_FILE)
     attempts = []
@@ -105,7 +106,7 @@ def trial(job: dict) -> dict:
     path = job["out"]
     if finished(path):
         return read_run(path)
-    _record_attempt(path)
+    record_attempt(path)
     return train(job["env_id"], job["algo"], job.get("timesteps"), job["seed"], path,
                  hyperparams=job.get("conf"), overrides=job.get("hyperparams"),
                  env_kwargs=job.get("env_kwargs"), resume=_last_checkpoint(path) is not None,
@@ -218,6 +219,6 @@ def summary_markdown(rows: list[dict]) -> str:
 
 
 __all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "finished", "hold_threads",
-           "map_tasks",
+           "map_tasks", "record_attempt",
            "require_ray",
            "run_dir", "start", "summary", "summary_markdown", "sweep", "trial"]

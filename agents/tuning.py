@@ -21,9 +21,9 @@ agents/hyperparams/tune/ppo.yml --samples 16 --timesteps 1000000 --out runs/tune
 * A trial that dies is retried (``--max-failures``) and resumes from its own
   checkpoint. A search that is stopped and run again with the same ``--out`` and
   ``--name`` continues (``Tuner.restore``): finished trials are not run again.
-* ``--write-best FILE``: the block with the best trial's values (highest last
-  ``eval_return``), as ``{env id: {...}}``, which ``train.py -conf FILE`` and
-  ``rl_zoo3.train -conf FILE`` read.
+* ``--write-best FILE``: the block with the best trial's values (the highest last
+  ``eval_return`` of the trials that ran the whole budget), as ``{env id: {...}}``,
+  which ``train.py -conf FILE`` and ``rl_zoo3.train -conf FILE`` read.
 
 Needs the ``cluster`` extra.  Tune runs on the Ray of ``agents.cluster.start`` (local on
 127.0.0.1 by default, or ``--address``).
@@ -80,7 +80,7 @@ def _trial(config: dict, job: dict):
     evaluation; resumes from the trial's checkpoint when an attempt died."""
     from ray import tune
 
-    from .cluster import hold_threads
+    from .cluster import hold_threads, record_attempt
     from .training import _last_checkpoint, train
     out = os.path.join(job["out"], tune.get_context().get_trial_id())
     last = _last_checkpoint(out)
@@ -90,6 +90,7 @@ def _trial(config: dict, job: dict):
         if steps > done:  # (a resumed attempt does not report its checkpoint's steps again)
             tune.report({METRIC: mean_return, TIME_ATTR: steps})
     hold_threads(job["cpus"])
+    record_attempt(out)
     train(job["env_id"], job["algo"], job["timesteps"], job["seed"], out,
           hyperparams=job["conf"], overrides=dict(config), env_kwargs=job["env_kwargs"],
           resume=done > 0, progress_bar=False, tensorboard=False, after_eval=report,
@@ -118,7 +119,10 @@ def search(env_id: str, algo: str, space_file: str, samples: int, timesteps: int
     path = os.path.join(out, name)
     if tune.Tuner.can_restore(path):
         return tune.Tuner.restore(path, trainable, resume_errored=True).fit()
-    scheduler = ASHAScheduler(time_attr=TIME_ATTR, max_t=int(timesteps),
+    # (max_t past the budget: at max_t ASHA stops a trial at once, which would kill one
+    # whose last evaluation lands on the budget before it saves its model and run.json;
+    # the trials end themselves at `timesteps`)
+    scheduler = ASHAScheduler(time_attr=TIME_ATTR, max_t=2 * int(timesteps),
                               grace_period=int(grace or max(timesteps // 8, 1)),
                               reduction_factor=3)
     tuner = tune.Tuner(
@@ -131,10 +135,22 @@ def search(env_id: str, algo: str, space_file: str, samples: int, timesteps: int
     return tuner.fit()
 
 
+def best_result(results):
+    """The best trial: the highest last ``eval_return`` among the trials that ran the
+    longest (ASHA's survivors; a trial stopped early is scored on fewer steps, so its
+    return is not comparable)."""
+    done = [r for r in results if r.metrics and METRIC in r.metrics]
+    if not done:
+        raise RuntimeError("no trial reported an evaluation")
+    longest = max(r.metrics[TIME_ATTR] for r in done)
+    return max((r for r in done if r.metrics[TIME_ATTR] == longest),
+               key=lambda r: r.metrics[METRIC])
+
+
 def best_block(results, env_id: str, algo: str, conf: str | None = None) -> dict:
     """The YAML block with the best trial's values (``{env id: {...}}``)."""
     from .config import load_hyperparams
-    best = results.get_best_result(metric=METRIC, mode="max", scope="last")
+    best = best_result(results)
     block = dict(load_hyperparams(algo, env_id, conf))
     block.update(best.config)
     return {env_id: block}
@@ -155,8 +171,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--algo", default="ppo")
     ap.add_argument("--space", required=True, help="the search space file (YAML)")
     ap.add_argument("--samples", type=int, default=8)
-    ap.add_argument("--timesteps", type=int, required=True, help="steps per trial (ASHA's "
-                    "max_t)")
+    ap.add_argument("--timesteps", type=int, required=True, help="steps per trial")
     ap.add_argument("--grace", type=int, default=None, help="ASHA's grace period in steps "
                     "(default timesteps / 8)")
     ap.add_argument("--seed", type=int, default=0)
@@ -179,9 +194,9 @@ def main(argv=None):
                      max_failures=args.max_failures, address=args.address,
                      train_kwargs={"eval_freq": args.eval_freq})
     block = best_block(results, args.env, args.algo, args.conf_file)
-    best = results.get_best_result(metric=METRIC, mode="max", scope="last")
-    print(f"best of {len(results)} trials: {METRIC} {best.metrics[METRIC]:.1f} with "
-          f"{best.config}")
+    best = best_result(results)
+    print(f"best of {len(results)} trials ({METRIC} at {best.metrics[TIME_ATTR]} steps): "
+          f"{best.metrics[METRIC]:.1f} with {best.config}")
     if args.write_best:
         from baselines.markdown import invocation
         write_best(args.write_best, block, "written by `" + invocation(
@@ -194,5 +209,5 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["DISTRIBUTIONS", "best_block", "load_space", "main", "param_space", "search",
-           "write_best"]
+__all__ = ["DISTRIBUTIONS", "best_block", "best_result", "load_space", "main", "param_space",
+           "search", "write_best"]

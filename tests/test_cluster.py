@@ -207,11 +207,21 @@ def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
                             train_kwargs={"n_envs": 2, "eval_freq": 256,
                                           "eval_episodes": 2})
     assert len(results) == 4 and not results.errors
+    # the trials ASHA let run to the budget saved their runs whole
+    for r in results:
+        if r.metrics[tuning.TIME_ATTR] >= 1024:
+            trial_dir = tmp_path / "tune" / "QuarterCarMR-v0-ppo" / r.metrics["trial_id"]
+            assert (trial_dir / "run.json").exists() and (trial_dir / "model.zip").exists()
     for r in results:
         assert tuning.METRIC in r.metrics and r.metrics[tuning.TIME_ATTR] >= 256
         assert 1e-4 <= r.config["learning_rate"] <= 1e-3 and r.config["n_epochs"] in (1, 2)
     block = tuning.best_block(results, "QuarterCarMR-v0", "ppo")
-    best = results.get_best_result(metric=tuning.METRIC, mode="max", scope="last")
+    best = tuning.best_result(results)
+    # the best of those that ran the whole budget (ASHA may stop the others early)
+    assert best.metrics[tuning.TIME_ATTR] == max(r.metrics[tuning.TIME_ATTR] for r in results)
+    assert best.metrics[tuning.METRIC] == max(
+        r.metrics[tuning.METRIC] for r in results
+        if r.metrics[tuning.TIME_ATTR] == best.metrics[tuning.TIME_ATTR])
     path = tmp_path / "best.yml"
     tuning.write_best(str(path), block, "test")
     hp = load_hyperparams("ppo", "QuarterCarMR-v0", str(path))
@@ -245,3 +255,39 @@ def test_space_file_errors_name_the_key(tmp_path):
     committed = os.path.join(root, "agents", "hyperparams", "tune", "ppo.yml")
     for env_id in ENV_SPECS:
         assert "learning_rate" in tuning.load_space(committed, env_id)
+
+
+def test_a_killed_tune_trial_is_restarted_and_resumes(local_ray, tmp_path):
+    from agents import tuning
+    space = tmp_path / "space.yml"
+    space.write_text("default:\n  n_epochs: {choice: [1]}\n")
+    out = tmp_path / "tune"
+    result = {}
+
+    def go():
+        result["grid"] = tuning.search("QuarterCarMR-v0", "ppo", str(space), samples=1,
+                                       timesteps=12_000, out=str(out), max_failures=2,
+                                       train_kwargs={**TINY, "eval_freq": 1024})
+    thread = threading.Thread(target=go)
+    thread.start()
+    deadline = time.time() + 120
+    while time.time() < deadline and not (glob.glob(str(out / "*" / "*" / cluster.TRIAL_FILE))
+                                          and glob.glob(str(out / "*" / "*" / "checkpoints"
+                                                            / "*_steps.zip"))):
+        time.sleep(0.2)
+    time.sleep(0.5)
+    trial_file = glob.glob(str(out / "*" / "*" / cluster.TRIAL_FILE))[0]
+    with open(trial_file) as f:
+        pid = json.load(f)["attempts"][0]["pid"]
+    os.kill(pid, signal.SIGKILL)
+    thread.join(timeout=300)
+    assert not thread.is_alive()
+    grid = result["grid"]
+    assert len(grid) == 1 and not grid.errors
+    with open(trial_file) as f:
+        assert len(json.load(f)["attempts"]) == 2
+    with open(os.path.join(os.path.dirname(trial_file), "run.json")) as f:
+        run = json.load(f)
+    assert run["resumed_from"] > 0 and run["timesteps"] == 12_000
+    # the restarted trial went on reporting, past the checkpoint it resumed from
+    assert grid[0].metrics[tuning.TIME_ATTR] > run["resumed_from"]
