@@ -291,3 +291,32 @@ def test_a_killed_tune_trial_is_restarted_and_resumes(local_ray, tmp_path):
     assert run["resumed_from"] > 0 and run["timesteps"] == 12_000
     # the restarted trial went on reporting, past the checkpoint it resumed from
     assert grid[0].metrics[tuning.TIME_ATTR] > run["resumed_from"]
+
+
+def test_sweep_on_a_running_cluster_named_by_ray_address(tmp_path):
+    """The path to a cluster: a Ray started by another process (its head, on the
+    loopback, 1 CPU), and a sweep in a third process that reaches it through
+    RAY_ADDRESS alone."""
+    import subprocess
+    import sys
+    env = {**os.environ, cluster.LOCAL_ONLY_ENV: "0"}
+    head = subprocess.Popen(
+        [sys.executable, "-c", "import sys, ray; ray.init(num_cpus=1, include_dashboard="
+         "False); print(ray.get_runtime_context().gcs_address, flush=True); "
+         "sys.stdin.read()"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+        env=env)
+    try:
+        address = head.stdout.readline().strip()
+        assert address.startswith("127.0.0.1:")
+        code = ("from agents import cluster; import ray; "
+                "runs = cluster.sweep(['QuarterCarMR-v0'], ['ppo'], [0], "
+                f"{str(tmp_path / 'out')!r}, timesteps=256, train_kwargs={TINY!r}, "
+                "tensorboard=False); "
+                "print('cpus', ray.cluster_resources()['CPU'])")
+        res = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                             text=True, timeout=300, env={**env, "RAY_ADDRESS": address})
+        assert "cpus 1.0" in res.stdout  # the head's 1 CPU, not a new local Ray's 2
+        assert os.path.exists(tmp_path / "out" / "QuarterCarMR-v0-ppo-s0" / "run.json")
+    finally:
+        head.stdin.close()  # the head's driver exits, and its Ray with it
+        head.wait(timeout=120)
