@@ -74,8 +74,8 @@ def start(address: str | None = None, num_cpus: int | None = None,
 
 
 def run_dir(out: str, env_id: str, algo: str, seed: int) -> str:
-    """A sweep's run directory: ``<out>/<env id>-<algo>-s<seed>``, as ``train.py``'s
-    default ``runs/<env id>-<algo>-s<seed>``."""
+    """A run's directory by name: ``<out>/<env id>-<algo>-s<seed>`` (a sweep's runs, and
+    ``train.py``'s default under ``runs/``)."""
     return os.path.join(out, f"{env_id}-{algo}-s{seed}")
 
 

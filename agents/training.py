@@ -309,7 +309,8 @@ def main(argv=None) -> dict:
     quick = (argv is None and len(sys.argv) == 1) or argv == []
     timesteps = args.timesteps if args.timesteps is not None else (
         QUICK_TIMESTEPS if quick else None)
-    out = args.out or os.path.join("runs", f"{args.env}-{args.algo}-s{args.seed}")
+    from .cluster import run_dir
+    out = args.out or run_dir("runs", args.env, args.algo, args.seed)
     env_kwargs = QUICK_ENV_KWARGS if quick else key_values(args.env_kwargs, "--env-kwargs")
     if quick:
         print(f"the main job: {args.algo} on {args.env} for {timesteps} steps with env "

@@ -27,28 +27,28 @@ import tempfile
 import time
 
 
-def _sweep_in_fresh_process(args, out: str, cpus: int) -> float:
-    """Wall seconds of the sweep on a new local Ray with ``cpus`` CPUs (its own process,
-    so each Ray starts from nothing, as a user's command does)."""
-    code = ("import time, sys; t = time.perf_counter(); from agents import cluster; "
-            f"cluster.sweep({args.envs!r}, {args.algos!r}, {args.seeds!r}, {out!r}, "
-            f"timesteps={args.timesteps}, num_cpus={cpus}, tensorboard=False); "
-            "print(time.perf_counter() - t)")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
+def _seconds(code: str) -> float:
+    """Run ``code`` in a fresh Python (so each path starts from nothing, Ray included, as
+    a user's command does); it prints its own wall seconds last."""
+    res = subprocess.run([sys.executable, "-c", "import time; t = time.perf_counter(); "
+                          "from agents import cluster; " + code +
+                          "; print(time.perf_counter() - t)"],
+                         capture_output=True, text=True, check=True)
     return float(res.stdout.strip().splitlines()[-1])
+
+
+def _on_ray(args, out: str, cpus: int) -> float:
+    """The sweep on a new local Ray with ``cpus`` CPUs."""
+    return _seconds(f"cluster.sweep({args.envs!r}, {args.algos!r}, {args.seeds!r}, {out!r}, "
+                    f"timesteps={args.timesteps}, num_cpus={cpus}, tensorboard=False)")
 
 
 def _local(args, out: str) -> float:
-    code = ("import time; t = time.perf_counter(); from agents import cluster; "
-            "cluster.hold_threads(1); "
-            f"[cluster.trial(dict(env_id=e, algo=a, seed=s, out=cluster.run_dir({out!r}, e, a, "
-            f"s), timesteps={args.timesteps}, tensorboard=False)) for e in {args.envs!r} "
-            f"for a in {args.algos!r} for s in {args.seeds!r}]; "
-            "print(time.perf_counter() - t)")
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
-    return float(res.stdout.strip().splitlines()[-1])
+    """The same runs one after another in one process, torch on one thread."""
+    return _seconds("cluster.hold_threads(1); "
+                    f"[cluster.trial(dict(env_id=e, algo=a, seed=s, out=cluster.run_dir("
+                    f"{out!r}, e, a, s), timesteps={args.timesteps}, tensorboard=False)) "
+                    f"for e in {args.envs!r} for a in {args.algos!r} for s in {args.seeds!r}]")
 
 
 def main(argv=None):
@@ -63,10 +63,9 @@ def main(argv=None):
     root = tempfile.mkdtemp(prefix="ray_overhead_")
     try:
         times = {"local (serial, one process)": _local(args, os.path.join(root, "local")),
-                 "ray, 1 CPU (serial)": _sweep_in_fresh_process(
-                     args, os.path.join(root, "ray1"), 1),
-                 f"ray, {args.cpus} CPUs": _sweep_in_fresh_process(
-                     args, os.path.join(root, f"ray{args.cpus}"), args.cpus)}
+                 "ray, 1 CPU (serial)": _on_ray(args, os.path.join(root, "ray1"), 1),
+                 f"ray, {args.cpus} CPUs": _on_ray(args, os.path.join(root, f"ray{args.cpus}"),
+                                                   args.cpus)}
     finally:
         shutil.rmtree(root, ignore_errors=True)
     base = times["local (serial, one process)"]
