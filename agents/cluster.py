@@ -144,6 +144,7 @@ def sweep(envs, algos, seeds, out: str, timesteps: int | None = None,
         raise ValueError(f"cpus_per_trial must be >= 1, got {cpus_per_trial!r}")
     if max_retries < 0:
         raise ValueError(f"max_retries must be >= 0, got {max_retries!r}")
+    out = os.path.abspath(out)  # (a Ray worker's working directory is its own)
     jobs = [{"env_id": e, "algo": a, "seed": int(s), "out": run_dir(out, e, a, int(s)),
              "timesteps": timesteps, "conf": conf, "hyperparams": dict(hyperparams or {}),
              "env_kwargs": dict(env_kwargs or {}),

@@ -153,11 +153,14 @@ def test_without_ray_the_hint_names_the_extra(monkeypatch):
         cluster.require_ray()
 
 
-def test_train_cli_ray_sweep_prints_the_summary_over_seeds(local_ray, tmp_path, capsys):
+def test_train_cli_ray_sweep_prints_the_summary_over_seeds(local_ray, tmp_path, capsys,
+                                                           monkeypatch):
     from agents.training import main
+    monkeypatch.chdir(tmp_path)  # --out relative to here, not to the workers' directory
     runs = main(["--ray", "--env", "QuarterCarMR-v0", "--algo", "ppo", "--seeds", "0", "1",
                  "--timesteps", "256", "--n-envs", "2", "--eval-freq", "256",
-                 "--eval-episodes", "2", "--checkpoint-freq", "256", "--out", str(tmp_path)])
+                 "--eval-episodes", "2", "--checkpoint-freq", "256", "--out", "sweep"])
+    assert (tmp_path / "sweep" / "QuarterCarMR-v0-ppo-s1" / "run.json").exists()
     assert [r["seed"] for r in runs] == [0, 1]
     assert runs[0]["train_seeds"] != runs[1]["train_seeds"]  # never a shared env stream
     assert "| QuarterCarMR-v0 | ppo | 2 |" in capsys.readouterr().out
