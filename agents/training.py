@@ -62,15 +62,31 @@ def _timed_vec_env():
     return Timed
 
 
-def _last_checkpoint(out):
+def _checkpoints(out) -> list[tuple[int, str]]:
+    """``(steps, model path)`` of the run's whole checkpoints, newest first.  A model file
+    that is not a whole zip (a process killed while saving it) is left out."""
+    import zipfile
     ckpt = os.path.join(out, "checkpoints")
     if not os.path.isdir(ckpt):
-        return None
-    zips = [f for f in os.listdir(ckpt) if f.endswith("_steps.zip")]
-    if not zips:
-        return None
-    steps = max(int(f.rsplit("_", 2)[-2]) for f in zips)
-    return steps, os.path.join(ckpt, f"rl_model_{steps}_steps.zip")
+        return []
+    found = []
+    for f in os.listdir(ckpt):
+        if f.startswith("rl_model_") and f.endswith("_steps.zip"):
+            path = os.path.join(ckpt, f)
+            if zipfile.is_zipfile(path):
+                found.append((int(f.rsplit("_", 2)[-2]), path))
+    return sorted(found, reverse=True)
+
+
+def _last_checkpoint(out):
+    """The newest whole checkpoint ``(steps, model path)``, or None."""
+    found = _checkpoints(out)
+    return found[0] if found else None
+
+
+def _stats_file(model_path: str) -> str:
+    """The VecNormalize statistics saved beside a checkpoint's model."""
+    return model_path.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl")
 
 
 def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None = None,
@@ -143,10 +159,20 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
     if resume and last is None:
         raise FileNotFoundError(f"--resume: no checkpoint under {out}/checkpoints")
     if last is not None:
-        done_steps, path = last
-        stats = path.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl")
-        if norm is not None and os.path.exists(stats):
-            venv = VecNormalize.load(stats, venv.venv)
+        if norm is not None:  # the newest checkpoint whose statistics were saved whole
+            import pickle
+            for candidate in _checkpoints(out):
+                try:
+                    venv = VecNormalize.load(_stats_file(candidate[1]), venv.venv)
+                except (FileNotFoundError, EOFError, pickle.UnpicklingError):
+                    continue  # (killed between the model and its statistics)
+                done_steps, path = candidate
+                break
+            else:
+                raise FileNotFoundError(f"--resume: no checkpoint under {out}/checkpoints "
+                                        "has its VecNormalize statistics")
+        else:
+            done_steps, path = last
         model = cls.load(path, env=venv, device="cpu", tensorboard_log=tb)
     else:
         model = cls(settings["policy"], venv, seed=seed, device="cpu", verbose=verbose,

@@ -81,6 +81,26 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
               **{**kw, "out": str(tmp_path / "empty")})
 
 
+def test_resume_skips_a_checkpoint_left_half_written(tmp_path):
+    """A process killed while saving (the model not a whole zip, or its VecNormalize
+    statistics missing) leaves a checkpoint that cannot be resumed: the resume takes the
+    newest whole one before it."""
+    out = str(tmp_path / "run")
+    kw = dict(seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"), eval_freq=10**9,
+              eval_episodes=2, checkpoint_freq=128, progress_bar=False, tensorboard=False)
+    train("QuarterCarMR-v0", "ppo", 384, **kw)
+    ckpt = os.path.join(out, "checkpoints")
+    steps = sorted(int(f.rsplit("_", 2)[-2]) for f in os.listdir(ckpt)
+                   if f.endswith("_steps.zip"))
+    assert len(steps) >= 3
+    newest, second, third = steps[-1], steps[-2], steps[-3]
+    with open(os.path.join(ckpt, f"rl_model_{newest}_steps.zip"), "r+b") as f:
+        f.truncate(100)  # cut off while being written
+    os.remove(os.path.join(ckpt, f"rl_model_vecnormalize_{second}_steps.pkl"))
+    run = train("QuarterCarMR-v0", "ppo", 512, resume=True, **kw)
+    assert run["resumed_from"] == third
+
+
 def test_hyperparameters():
     hp = load_hyperparams("ppo", "HalfCarMR-v0")
     kw, settings = sb3_keywords(hp)
