@@ -129,7 +129,6 @@ def search(env_id: str, algo: str, space_file: str, samples: int, timesteps: int
         trainable, param_space=param_space(load_space(space_file, env_id)),
         tune_config=tune.TuneConfig(metric=METRIC, mode="max", scheduler=scheduler,
                                     num_samples=samples),
-        # (param_space: the env's block of the space file)
         run_config=tune.RunConfig(name=name, storage_path=out, verbose=0,
                                   failure_config=tune.FailureConfig(max_failures=max_failures)))
     return tuner.fit()
