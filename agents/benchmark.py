@@ -181,13 +181,13 @@ def benchmark(env_id: str, policies, plants=("nominal",), roads=("iso:C",), spee
     plist = plant_set(env_id, plants)
     episodes = [(label, params, TEST_SEED_BASE + k)
                 for label, params in plist for k in range(seeds)]
+    if ray:  # (a run directory as an absolute path: a worker's working directory is its own)
+        policies = [os.path.abspath(p) if isinstance(p, str) and os.path.isdir(p) else p
+                    for p in policies]
     jobs = [(spec, env_id, road, float(speed), episodes, seconds, batch)
             for spec in policies for road in roads for speed in speeds]
     if ray:
         from .cluster import map_tasks
-        # (a run directory as an absolute path: a worker's working directory is its own)
-        jobs = [(os.path.abspath(j[0]) if isinstance(j[0], str) and os.path.isdir(j[0])
-                 else j[0], *j[1:]) for j in jobs]
         blocks = map_tasks(policy_block, jobs, address=address)
     else:
         blocks = [policy_block(*job) for job in jobs]

@@ -79,12 +79,6 @@ def run_dir(out: str, env_id: str, algo: str, seed: int) -> str:
     return os.path.join(out, f"{env_id}-{algo}-s{seed}")
 
 
-def finished(path: str) -> bool:
-    """Whether the run in ``path`` completed (it writes ``run.json`` last)."""
-    from .policy import RUN_FILE
-    return os.path.exists(os.path.join(path, RUN_FILE))
-
-
 def record_attempt(path: str) -> None:
     """Append this attempt (host, pid, start time) to the run's ``trial.json``."""
     os.makedirs(path, exist_ok=True)
@@ -101,15 +95,15 @@ def record_attempt(path: str) -> None:
 def trial(job: dict) -> dict:
     """One run of a sweep, in a Ray worker (or in this process): train unless finished,
     resuming from the last checkpoint when an earlier attempt left one."""
-    from .policy import read_run
-    from .training import _last_checkpoint, train
+    from .policy import finished, read_run
+    from .training import last_checkpoint, train
     path = job["out"]
     if finished(path):
         return read_run(path)
     record_attempt(path)
     return train(job["env_id"], job["algo"], job.get("timesteps"), job["seed"], path,
                  hyperparams=job.get("conf"), overrides=job.get("hyperparams"),
-                 env_kwargs=job.get("env_kwargs"), resume=_last_checkpoint(path) is not None,
+                 env_kwargs=job.get("env_kwargs"), resume=last_checkpoint(path) is not None,
                  progress_bar=False, tensorboard=job.get("tensorboard", True),
                  command=local_command(job), **job.get("train_kwargs", {}))
 
@@ -150,7 +144,7 @@ def sweep(envs, algos, seeds, out: str, timesteps: int | None = None,
              "env_kwargs": dict(env_kwargs or {}),
              "train_kwargs": dict(train_kwargs or {}), "tensorboard": tensorboard}
             for e in envs for a in algos for s in seeds]
-    from .policy import read_run
+    from .policy import finished, read_run
     todo = [j for j in jobs if not finished(j["out"])]
     if todo:
         map_tasks(trial, [(j,) for j in todo], address, num_cpus, cpus_per_trial, max_retries)
@@ -219,7 +213,6 @@ def summary_markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "finished", "hold_threads",
-           "map_tasks", "record_attempt",
-           "require_ray",
-           "run_dir", "start", "summary", "summary_markdown", "sweep", "trial"]
+__all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "hold_threads", "map_tasks",
+           "record_attempt", "require_ray", "run_dir", "start", "summary", "summary_markdown",
+           "sweep", "trial"]

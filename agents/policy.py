@@ -80,6 +80,12 @@ def read_run(path: str) -> dict:
         return json.load(f)
 
 
+def finished(path: str) -> bool:
+    """Whether the training run in ``path`` completed (``train`` writes ``run.json``
+    last)."""
+    return os.path.exists(os.path.join(path, RUN_FILE))
+
+
 def run_name(path: str, run: dict | None = None) -> str:
     """The label of a run directory's agent (``run.json``'s ``name``, else the
     directory's name), without loading its model."""
@@ -103,5 +109,5 @@ def policy_from_files(run: dict, model_path: str, norm_path: str | None, name: s
                        which)
 
 
-__all__ = ["MODEL_FILE", "NORMALIZE_FILE", "RUN_FILE", "AgentPolicy", "load_policy",
-           "policy_from_files", "read_run", "run_name"]
+__all__ = ["MODEL_FILE", "NORMALIZE_FILE", "RUN_FILE", "AgentPolicy", "finished",
+           "load_policy", "policy_from_files", "read_run", "run_name"]

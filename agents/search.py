@@ -99,10 +99,10 @@ def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS)
 def _one(job: dict) -> dict:
     """Train (unless done) and validate one (candidate, seed)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from .policy import read_run
+    from .policy import finished, read_run
     from .training import train
     out = job["out"]
-    if not os.path.exists(os.path.join(out, "run.json")):
+    if not finished(out):
         train(job["env_id"], job["algo"], job["timesteps"], job["seed"], out,
               hyperparams=job["conf"], overrides=job["hyperparams"],
               env_kwargs=job["env_kwargs"], progress_bar=False, tensorboard=False)

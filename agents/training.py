@@ -62,7 +62,7 @@ def _timed_vec_env():
     return Timed
 
 
-def _checkpoints(out) -> list[tuple[int, str]]:
+def checkpoints(out) -> list[tuple[int, str]]:
     """``(steps, model path)`` of the run's whole checkpoints, newest first.  A model file
     that is not a whole zip (a process killed while saving it) is left out."""
     import zipfile
@@ -78,13 +78,13 @@ def _checkpoints(out) -> list[tuple[int, str]]:
     return sorted(found, reverse=True)
 
 
-def _last_checkpoint(out):
+def last_checkpoint(out):
     """The newest whole checkpoint ``(steps, model path)``, or None."""
-    found = _checkpoints(out)
+    found = checkpoints(out)
     return found[0] if found else None
 
 
-def _stats_file(model_path: str) -> str:
+def checkpoint_stats_file(model_path: str) -> str:
     """The VecNormalize statistics saved beside a checkpoint's model."""
     return model_path.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl")
 
@@ -155,15 +155,15 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
         kw["action_noise"] = NormalActionNoise(np.zeros(n), float(std) * np.ones(n))
     tb = os.path.join(out, "tb") if tensorboard else None
     done_steps = 0
-    last = _last_checkpoint(out) if resume else None
-    if resume and last is None:
+    found = checkpoints(out) if resume else []
+    if resume and not found:
         raise FileNotFoundError(f"--resume: no checkpoint under {out}/checkpoints")
-    if last is not None:
+    if found:
         if norm is not None:  # the newest checkpoint whose statistics were saved whole
             import pickle
-            for candidate in _checkpoints(out):
+            for candidate in found:
                 try:
-                    venv = VecNormalize.load(_stats_file(candidate[1]), venv.venv)
+                    venv = VecNormalize.load(checkpoint_stats_file(candidate[1]), venv.venv)
                 except (FileNotFoundError, EOFError, pickle.UnpicklingError):
                     continue  # (killed between the model and its statistics)
                 done_steps, path = candidate
@@ -172,7 +172,7 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
                 raise FileNotFoundError(f"--resume: no checkpoint under {out}/checkpoints "
                                         "has its VecNormalize statistics")
         else:
-            done_steps, path = last
+            done_steps, path = found[0]
         model = cls.load(path, env=venv, device="cpu", tensorboard_log=tb)
     else:
         model = cls(settings["policy"], venv, seed=seed, device="cpu", verbose=verbose,
@@ -202,7 +202,7 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
     t0 = time.perf_counter()
     remaining = max(timesteps - done_steps, 0)
     model.learn(remaining, callback=CallbackList(callbacks), progress_bar=progress_bar,
-                reset_num_timesteps=last is None, tb_log_name=algo)
+                reset_num_timesteps=not found, tb_log_name=algo)
     wall = time.perf_counter() - t0
     model.save(os.path.join(out, MODEL_FILE))
     if isinstance(venv, VecNormalize):
@@ -362,5 +362,6 @@ def main(argv=None) -> dict:
 
 
 __all__ = ["EVAL_SEED_BASE", "QUICK_ENV_KWARGS", "QUICK_TIMESTEPS", "SEED_SPACING",
-           "TABLE_BASELINES", "TEST_SEED_BASE", "algo_class", "key_values", "main", "parser",
-           "ray_main", "train"]
+           "TABLE_BASELINES", "TEST_SEED_BASE", "algo_class", "checkpoint_stats_file",
+           "checkpoints", "key_values", "last_checkpoint", "main", "parser", "ray_main",
+           "train"]

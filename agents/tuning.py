@@ -81,9 +81,9 @@ def _trial(config: dict, job: dict):
     from ray import tune
 
     from .cluster import hold_threads, record_attempt
-    from .training import _last_checkpoint, train
+    from .training import last_checkpoint, train
     out = os.path.join(job["out"], tune.get_context().get_trial_id())
-    last = _last_checkpoint(out)
+    last = last_checkpoint(out)
     done = last[0] if last is not None else 0
 
     def report(steps, mean_return):

@@ -16,26 +16,24 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 
 import numpy as np
 
 from agents.evaluation import corner_scores
 from agents.policy import policy_from_files, read_run
+from agents.training import checkpoint_stats_file
+from agents.training import checkpoints as training_checkpoints
 from baselines.markdown import invocation, write_between_markers
 
 
 def checkpoints(run_dir: str) -> list[tuple[int, str, str | None]]:
-    """``[(steps, model path, statistics path or None)]`` in order of steps."""
-    d = os.path.join(run_dir, "checkpoints")
+    """``[(steps, model path, statistics path or None)]`` of the run's whole checkpoints
+    (``agents.training.checkpoints``), in order of steps."""
     out = []
-    for f in os.listdir(d):
-        m = re.fullmatch(r"rl_model_(\d+)_steps\.zip", f)
-        if m:
-            stats = os.path.join(d, f"rl_model_vecnormalize_{m.group(1)}_steps.pkl")
-            out.append((int(m.group(1)), os.path.join(d, f),
-                        stats if os.path.exists(stats) else None))
-    return sorted(out)
+    for steps, model in sorted(training_checkpoints(run_dir)):
+        stats = checkpoint_stats_file(model)
+        out.append((steps, model, stats if os.path.exists(stats) else None))
+    return out
 
 
 def main(argv=None):
