@@ -72,6 +72,8 @@ RUN_IN_TIME_CONSTANTS = 2.0
 #: the physics rate settle the fast ones (wheel hop, tyre) on the full-rate road
 RUN_IN_FINE_STEPS = 50
 RESET_OPTIONS = ("params", "road", "load")
+#: the car's state arrays, in :meth:`CarSimulation.bind`'s order
+BOUND_ARRAYS = ("x", "y", "packed", "out", "acc", "clock", "held")
 RELEASE_EVERY = 1024  #: physics steps between releases of the driven road
 
 
@@ -197,6 +199,19 @@ class CarSimulation:
         """Use the given arrays (rows of a vector env's batch) for this car's state."""
         self.x, self.y, self.packed, self.out, self.acc, self.clock, self.held = (
             x, y, packed, out, acc, clock, held)
+
+    def unbound_state(self) -> dict:
+        """The car's attributes less the arrays :meth:`bind` sets: what a vector env's
+        copy keeps of a car whose state arrays are rows of the batch (the copy holds
+        those rows itself and binds the car to them, :meth:`from_unbound_state`)."""
+        return {k: v for k, v in self.__dict__.items() if k not in BOUND_ARRAYS}
+
+    @classmethod
+    def from_unbound_state(cls, state: dict) -> CarSimulation:
+        """A car from :meth:`unbound_state`; it has no state arrays until :meth:`bind`."""
+        car = cls.__new__(cls)
+        car.__dict__.update(state)
+        return car
 
     @property
     def k(self) -> int:

@@ -9,6 +9,8 @@ time-limit end from a termination.  Like SB3's ``VecMonitor``, the step that end
 episode reports ``infos[i]["episode"] = {"r": return, "l": length, "t": seconds since
 the adapter was made}``, so SB3 logs ``rollout/ep_rew_mean`` without a wrapper; the
 episode's comfort and safety summary is in ``infos[i]["episode_metrics"]``.
+``copy.deepcopy`` and ``pickle`` give an adapter that steps exactly as the original
+(bit for bit, same episode ends) and independently of it.
 
 ``get_attr``, ``set_attr`` and ``env_method`` address the cars'
 :class:`~suspension_env.envs.car.CarSimulation` objects (falling back to the vector
@@ -58,6 +60,20 @@ class SB3VecEnv(_vec_env.VecEnv):
         self._returns = np.zeros(self.num_envs)
         self._lengths = np.zeros(self.num_envs, dtype=np.int64)
         self._t0 = time.perf_counter()
+
+    def __getstate__(self):
+        """For ``copy.deepcopy`` and ``pickle`` (the vector env inside copies its cars
+        exactly, :meth:`SuspensionVectorEnv.__getstate__`).  The episode clock
+        ``infos[i]["episode"]["t"]`` is kept as seconds elapsed, so that a copy loaded in
+        another process goes on counting from there (``perf_counter`` has no common
+        origin across processes)."""
+        state = self.__dict__.copy()
+        state["_t0"] = time.perf_counter() - self._t0  # (elapsed, in the state)
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._t0 = time.perf_counter() - state["_t0"]
 
     def reset(self):
         seeds = self._seeds

@@ -21,6 +21,10 @@ Autoreset follows gymnasium 1.x's default ``NEXT_STEP`` mode: the step after a c
 episode ends resets that car (its action is ignored, its reward is 0 and
 ``terminated`` / ``truncated`` are False).  :meth:`reset_car` resets one car at once
 (the SB3 adapter's same-step reset).
+
+Copies: ``copy.deepcopy(venv)`` and ``pickle`` give a vector env whose cars are bound
+to the copy's own batch rows (:meth:`SuspensionVectorEnv.__setstate__`), so the copy
+steps exactly as the original would, bit for bit, and independently of it.
 """
 
 from __future__ import annotations
@@ -88,15 +92,36 @@ class SuspensionVectorEnv(VectorEnv):
         self._CLOCK = np.zeros((N, 3), dtype=np.int64)
         self._H = np.zeros((N, c0.n_actuators))
         self._CLIP = np.zeros(N, dtype=np.int64)
-        for i, car in enumerate(self.cars):
-            car.bind(self._X[i], self._Y[i], self._P[i], self._OUT[i], self._ACC[i],
-                     self._CLOCK[i], self._H[i])
+        self._bind_cars()
         # road windows: rows [base, base + Wlen) of every car's input stream, refilled from
         # the car's own stream when a step would run past them
         self._Wlen = self.WINDOW_STEPS * c0.substeps + 1
         self._W = self._Wv = None
         self._base = np.zeros(N, dtype=np.int64)
         self._autoreset = np.zeros(N, dtype=bool)
+
+    def _bind_cars(self):
+        """Make each car's state arrays views of its rows of the batch arrays."""
+        for i, car in enumerate(self.cars):
+            car.bind(self._X[i], self._Y[i], self._P[i], self._OUT[i], self._ACC[i],
+                     self._CLOCK[i], self._H[i])
+
+    # ---------------------------------------------------------------- copies
+    def __getstate__(self):
+        """For ``copy.deepcopy`` and ``pickle``: the batch arrays hold the cars' state (a
+        car's arrays are views of its rows, :meth:`CarSimulation.bind`).  A copy of a
+        view is an array of its own, so the cars' copies are dropped here and
+        :meth:`__setstate__` binds each copied car to its rows of the copied batch
+        arrays; the copy then steps exactly as the original would."""
+        state = self.__dict__.copy()
+        state["cars"] = [car.unbound_state() for car in self.cars]
+        return state
+
+    def __setstate__(self, state):
+        cars = state.pop("cars")
+        self.__dict__.update(state)
+        self.cars = [CarSimulation.from_unbound_state(c) for c in cars]
+        self._bind_cars()
 
     # ---------------------------------------------------------------- reset
     def reset(self, *, seed=None, options=None):
