@@ -15,9 +15,20 @@ sampled (it maps the stable left half plane onto the unit disc and keeps the fre
 response close below the Nyquist frequency); ``linear_controller()`` returns the
 continuous ``control.StateSpace`` with the env's signal names as inputs and ``u1..un``
 as outputs, so ``control.interconnect`` closes the loop by name.
+
+Every policy pickles (and ``copy.deepcopy`` copies it) with its internal controller
+state, so that it can go to a subprocess or a Ray task by value: python-control's
+``StateSpace`` cannot be pickled (it keeps lambdas as its update and output functions),
+so :meth:`Policy.__getstate__` stores each one the policy holds (in an attribute, or in
+a list, tuple, dict or dataclass there) as its matrices, sampling time and signal names,
+and :meth:`Policy.__setstate__` builds it again.
 """
 
 from __future__ import annotations
+
+import copy
+import dataclasses
+from collections.abc import Callable
 
 import numpy as np
 
@@ -80,6 +91,88 @@ class Policy:
 
     def __repr__(self):
         return f"{type(self).__name__}({self.name!r} on {self.env_id})"
+
+    # ---------------------------------------------------------------- pickling
+    def __getstate__(self) -> dict:
+        memo: dict[int, _SavedSystem] = {}
+        return {k: _save_systems(v, memo) for k, v in self.__dict__.items()}
+
+    def __setstate__(self, state: dict) -> None:
+        memo: dict[int, object] = {}
+        self.__dict__.update({k: _load_systems(v, memo) for k, v in state.items()})
+
+
+@dataclasses.dataclass(frozen=True)
+class _SavedSystem:
+    """A ``control.StateSpace`` as plain data (what pickle can store)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    dt: float | bool | None
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    states: tuple[str, ...]
+    name: str
+
+
+def _save_systems(value: object, memo: dict[int, _SavedSystem]) -> object:
+    """``value`` with every ``control.StateSpace`` in it (itself, or in a list, tuple,
+    dict or dataclass, recursively) replaced by a :class:`_SavedSystem`; containers
+    without one are returned as they are.  ``memo`` maps ``id(system)`` to its record,
+    so that a system held twice comes back as one object."""
+    import control as ct
+    # (exactly StateSpace: a subclass, such as an interconnection, would come back as a
+    # plain StateSpace, losing what it adds; it fails to pickle instead, visibly)
+    if type(value) is ct.StateSpace:
+        if id(value) not in memo:
+            memo[id(value)] = _SavedSystem(
+                *(np.array(m, dtype=float) for m in (value.A, value.B, value.C, value.D)),
+                value.dt, tuple(value.input_labels), tuple(value.output_labels),
+                tuple(value.state_labels), value.name)
+        return memo[id(value)]
+    return _map_containers(value, lambda v: _save_systems(v, memo))
+
+
+def _load_systems(value: object, memo: dict[int, object]) -> object:
+    """The inverse of :func:`_save_systems`."""
+    import control as ct
+    if isinstance(value, _SavedSystem):
+        if id(value) not in memo:
+            memo[id(value)] = ct.ss(value.A, value.B, value.C, value.D, value.dt,
+                                    inputs=list(value.inputs), outputs=list(value.outputs),
+                                    states=list(value.states), name=value.name)
+        return memo[id(value)]
+    return _map_containers(value, lambda v: _load_systems(v, memo))
+
+
+def _map_containers(value: object, f: Callable[[object], object]) -> object:
+    """``f`` applied to the items of a list, tuple or dict or the fields of a dataclass
+    instance; the same object back when ``f`` changes none of them."""
+    if type(value) in (list, tuple):
+        items = [f(v) for v in value]
+        if all(a is b for a, b in zip(items, value)):
+            return value
+        return type(value)(items)
+    if type(value) is dict:
+        items = {k: f(v) for k, v in value.items()}
+        if all(items[k] is v for k, v in value.items()):
+            return value
+        return items
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        fields = {fl.name: getattr(value, fl.name) for fl in dataclasses.fields(value)}
+        changed = {k: f(v) for k, v in fields.items()}
+        changed = {k: v for k, v in changed.items() if v is not fields[k]}
+        if not changed:
+            return value
+        # (a shallow copy with the fields set, not dataclasses.replace: that runs
+        # __init__ and __post_init__ again, and cannot set init=False fields)
+        new = copy.copy(value)
+        for k, v in changed.items():
+            object.__setattr__(new, k, v)  # (frozen dataclasses too)
+        return new
+    return value
 
 
 class LinearPolicy(Policy):
