@@ -3,12 +3,14 @@ streamed in bounded memory; a tabulated road must cover the episode's whole path
 
 import copy
 import pickle
+import tracemalloc
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import suspension_env  # noqa: F401 (registers the ids)
+from suspension_env.envs import car as car_module
 from suspension_env.envs.car import BOUND_ARRAYS
 from suspension_env.envs.vector import SuspensionVectorEnv
 
@@ -166,3 +168,41 @@ def test_sb3_vec_env_copy_steps_exactly_as_the_original(how):
         assert_same(r0, r1, f"step {t}")
         ends += int(r0[2].sum())
     assert ends >= 3 * (STEPS // 51)
+
+
+# ---------------------------------------------------------------- long run-ins
+def _reset_peak_bytes(env_id, run_in_seconds):
+    env = gym.make(env_id, run_in_seconds=run_in_seconds)
+    env.reset(seed=0)  # (compiled, warm)
+    tracemalloc.start()
+    try:
+        env.reset(seed=1)
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+@pytest.mark.parametrize("env_id", ["HalfCarMR-v0", "FullCarMR-v0"])
+def test_long_run_in_streams_in_bounded_memory(env_id):
+    """The run-in's road is generated and released in chunks: a reset after a 2000 s
+    run-in (2 M road rows of 4-7 inputs plus velocities: 64-180 MB in one piece) needs
+    no more memory than one after 100 s, a few MB."""
+    short, long = _reset_peak_bytes(env_id, 100.0), _reset_peak_bytes(env_id, 2000.0)
+    assert long < short + 0.5e6
+    assert long < 10e6
+
+
+@pytest.mark.parametrize(("env_id", "road"), [("HalfCarMR-v0", "iso:C"),
+                                              ("FullCarSharp-v0", "iso:D"),
+                                              ("QuarterCarMR-v0", "bump")])
+def test_run_in_does_not_depend_on_the_chunk_size(env_id, road, monkeypatch):
+    def started(chunk):
+        monkeypatch.setattr(car_module, "RUN_IN_CHUNK_STEPS", chunk)
+        env = gym.make(env_id, road=road, run_in_seconds=30.0, record_road=True)
+        obs, _ = env.reset(seed=3)
+        return obs, env.unwrapped.sim.x.copy(), env.unwrapped.input_signal()
+    ref = started(10**9)  # (one chunk: the whole run-in at once)
+    for chunk in (1, 7, 1024):
+        got = started(chunk)
+        for a, b in zip(ref, got):
+            np.testing.assert_array_equal(a, b)

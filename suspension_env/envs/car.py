@@ -71,6 +71,9 @@ RUN_IN_TIME_CONSTANTS = 2.0
 #: control rate (10x cheaper): that settles the slow body modes, and the last 0.5 s at
 #: the physics rate settle the fast ones (wheel hop, tyre) on the full-rate road
 RUN_IN_FINE_STEPS = 50
+#: control steps of the run-in's road generated at a time (:meth:`CarSimulation._run_in`):
+#: ~1 MB of road rows at a time for a full car at 1 ms
+RUN_IN_CHUNK_STEPS = 1024
 RESET_OPTIONS = ("params", "road", "load")
 #: the car's state arrays, in :meth:`CarSimulation.bind`'s order
 BOUND_ARRAYS = ("x", "y", "packed", "out", "acc", "clock", "held")
@@ -227,7 +230,8 @@ class CarSimulation:
     def run_in_steps(self) -> int:
         """Control steps of the run-in before an episode on the current road:
         ``run_in_seconds`` if given, else on a random (ISO) road at speed
-        :data:`RUN_IN_TIME_CONSTANTS` time constants of the slowest mode, else 0."""
+        :data:`RUN_IN_TIME_CONSTANTS` time constants of the slowest mode, else 0.  Any
+        length works in bounded memory (the run-in is streamed, :meth:`_run_in`)."""
         if self._run_in_given is not None:
             return self._run_in_given
         if self._road_spec.kind != "iso" or self.speed == 0:
@@ -340,16 +344,40 @@ class CarSimulation:
         self.held[:] = 0.0
         self._equilibrium(self.road.rows(0, 1)[0][0])
         if run_in:
-            W, _, i0 = self.road.window(0, k0 + 1)
-            if coarse:  # one exact ZOH step per control step, on every S-th road row
-                car_run_in(self.x, W[i0:i0 + coarse * S + 1:S], 0, 1, coarse,
-                           self._packed_run_in, self.layout)
-            car_run_in(self.x, W, i0 + coarse * S, S, fine, self.packed, self.layout)
+            self._run_in(coarse, fine)
             self._outputs_now(self.road.rows(k0, k0 + 1)[0][0])
         self.clock[:] = (k0, 0, k0)
         self.acc[:] = 0.0
         self._release_at = 0
         return self.observe(), {"params": dict(self.params), "t": 0.0}
+
+    def _run_in(self, coarse: int, fine: int):
+        """Drive the run-in at zero action: ``coarse`` control steps of one exact ZOH
+        step each on every ``S``-th road row, then ``fine`` control steps at the physics
+        rate.
+
+        Streamed: the road is generated :data:`RUN_IN_CHUNK_STEPS` control steps at a
+        time and released behind the car, so the memory a reset needs is bounded
+        whatever ``run_in_seconds`` (a few MB; in one piece the road of a 10^6 s run-in
+        at 1 ms was ~30 GB).  Streaming was chosen over an upper bound on the keyword
+        because no length is wrong in itself (a long run-in settles a slow mode or a
+        slow load) and streaming costs nothing: only the reset's time grows with the
+        run-in, ~0.05-0.15 ms per second of run-in (1-3 min for 10^6 s), mostly
+        generating the road.  Each step reads only its own road rows, so the state
+        after the run-in does not depend on the chunk size (tested)."""
+        S, road = self.substeps, self.road
+        done = 0
+        while done < coarse:
+            m = min(coarse - done, RUN_IN_CHUNK_STEPS)
+            k = done * S  # (rows k .. k + m S: each step reads its row and the next)
+            W, _, i0 = road.window(k, k + m * S + 1)
+            car_run_in(self.x, W[i0:i0 + m * S + 1:S], 0, 1, m, self._packed_run_in,
+                       self.layout)
+            done += m
+            road.release(done * S - self.render_rows)  # (render draws what lies behind)
+        k = coarse * S
+        W, _, i0 = road.window(k, k + fine * S + 1)
+        car_run_in(self.x, W, i0, S, fine, self.packed, self.layout)
 
     def _equilibrium(self, r0):
         """At rest at the static equilibrium for the inputs ``r0`` (road heights under
