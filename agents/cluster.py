@@ -20,19 +20,18 @@ Needs the ``cluster`` extra (``pip install -e '.[cluster]'``).
 
 from __future__ import annotations
 
-import json
 import os
 import socket
 import time
 
 import numpy as np
 
+from .runs import TRIAL_FILE  # (where a trial records each attempt: host, pid, start)
+
 #: what a user without Ray is told
 INSTALL_HINT = "the Ray options need the 'cluster' extra: pip install -e '.[cluster]'"
 #: Ray's switch for single-machine mode (loopback node address; see :func:`start`)
 LOCAL_ONLY_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
-#: where a trial records where and when each attempt ran (host, pid, start time)
-TRIAL_FILE = "trial.json"
 
 
 def require_ray():
@@ -81,31 +80,31 @@ def run_dir(out: str, env_id: str, algo: str, seed: int) -> str:
 
 def record_attempt(path: str) -> None:
     """Append this attempt (host, pid, start time) to the run's ``trial.json``."""
+    from .runs import atomic_json, read_json
     os.makedirs(path, exist_ok=True)
     file = os.path.join(path, TRIAL_FILE)
-    attempts = []
-    if os.path.exists(file):
-        with open(file) as f:
-            attempts = json.load(f)["attempts"]
+    attempts = read_json(file)["attempts"] if os.path.exists(file) else []
     attempts.append({"host": socket.gethostname(), "pid": os.getpid(), "started": time.time()})
-    with open(file, "w") as f:
-        json.dump({"attempts": attempts}, f, indent=1)
+    atomic_json(file, {"attempts": attempts})
+
+
+def train_job(job: dict) -> dict:
+    """``agents.training.train``'s keywords for a sweep's job."""
+    return {"env_id": job["env_id"], "algo": job["algo"], "timesteps": job.get("timesteps"),
+            "seed": job["seed"], "out": job["out"], "hyperparams": job.get("conf"),
+            "overrides": job.get("hyperparams"), "env_kwargs": job.get("env_kwargs"),
+            "progress_bar": False, "tensorboard": job.get("tensorboard", True),
+            "command": local_command(job), **job.get("train_kwargs", {})}
 
 
 def trial(job: dict) -> dict:
-    """One run of a sweep, in a Ray worker (or in this process): train unless finished,
-    resuming from the last checkpoint when an earlier attempt left one."""
-    from .policy import finished, read_run
-    from .training import last_checkpoint, train
-    path = job["out"]
-    if finished(path):
-        return read_run(path)
-    record_attempt(path)
-    return train(job["env_id"], job["algo"], job.get("timesteps"), job["seed"], path,
-                 hyperparams=job.get("conf"), overrides=job.get("hyperparams"),
-                 env_kwargs=job.get("env_kwargs"), resume=last_checkpoint(path) is not None,
-                 progress_bar=False, tensorboard=job.get("tensorboard", True),
-                 command=local_command(job), **job.get("train_kwargs", {}))
+    """One run of a sweep, in a Ray worker (or in this process): the run of this
+    configuration, trained, resumed from an earlier attempt's checkpoint or read when
+    finished (``agents.training.run_or_resume``); another configuration's run in its
+    directory is retrained or refused by ``job["on_mismatch"]``."""
+    from .training import run_or_resume
+    return run_or_resume(train_job(job), job.get("on_mismatch", "retrain"),
+                         on_start=record_attempt)
 
 
 def local_command(job: dict) -> str:
@@ -131,21 +130,45 @@ def sweep(envs, algos, seeds, out: str, timesteps: int | None = None,
           conf: str | None = None, hyperparams: dict | None = None,
           env_kwargs: dict | None = None, cpus_per_trial: int = 1, max_retries: int = 3,
           address: str | None = None, num_cpus: int | None = None,
-          train_kwargs: dict | None = None, tensorboard: bool = True) -> list[dict]:
+          train_kwargs: dict | None = None, tensorboard: bool = True,
+          on_mismatch: str = "retrain") -> list[dict]:
     """Train every (env id, algorithm, seed) as a Ray task; returns their run records in
-    that order.  Runs already finished under ``out`` are read, not trained."""
-    if cpus_per_trial < 1:
-        raise ValueError(f"cpus_per_trial must be >= 1, got {cpus_per_trial!r}")
-    if max_retries < 0:
-        raise ValueError(f"max_retries must be >= 0, got {max_retries!r}")
+    that order.  A run of the same configuration already finished under ``out`` is read,
+    not trained (its ``run.json``'s config digest is compared); a run of another
+    configuration there is retrained, or refused with ``on_mismatch="refuse"``.  Every
+    job's configuration is checked, and its budget against the evaluation interval,
+    before anything is trained."""
+    from .config import count
+    from .training import ON_MISMATCH, plan_run
+    cpus_per_trial = count("cpus_per_trial", cpus_per_trial)
+    max_retries = count("max_retries", max_retries, minimum=0)
+    if on_mismatch not in ON_MISMATCH:
+        raise ValueError(f"on_mismatch must be one of {ON_MISMATCH}, got {on_mismatch!r}")
     out = os.path.abspath(out)  # (a Ray worker's working directory is its own)
     jobs = [{"env_id": e, "algo": a, "seed": int(s), "out": run_dir(out, e, a, int(s)),
              "timesteps": timesteps, "conf": conf, "hyperparams": dict(hyperparams or {}),
              "env_kwargs": dict(env_kwargs or {}),
-             "train_kwargs": dict(train_kwargs or {}), "tensorboard": tensorboard}
+             "train_kwargs": dict(train_kwargs or {}), "tensorboard": tensorboard,
+             "on_mismatch": on_mismatch}
             for e in envs for a in algos for s in seeds]
-    from .policy import finished, read_run
-    todo = [j for j in jobs if not finished(j["out"])]
+    from . import runs
+    from .policy import read_run
+    todo = []
+    eval_freq = (train_kwargs or {}).get("eval_freq", 50_000)
+    for j in jobs:
+        plan = plan_run(j["env_id"], j["algo"], timesteps, j["seed"],
+                        j["train_kwargs"].get("n_envs"), conf, j["env_kwargs"],
+                        j["hyperparams"])
+        if plan.timesteps < eval_freq:  # (the summary is the runs' last evaluation)
+            raise ValueError(f"{j['env_id']} {j['algo']}: the budget of {plan.timesteps} "
+                             f"steps is below the evaluation interval --eval-freq "
+                             f"{eval_freq}: no evaluation would run; lower --eval-freq")
+        found, _ = runs.state(j["out"], plan.digest)
+        if found == "other" and on_mismatch == "refuse":
+            raise runs.RunDirectoryError(f"{j['out']} holds a run of another configuration "
+                                         "(on_mismatch='refuse')")
+        if found != "finished":
+            todo.append(j)
     if todo:
         map_tasks(trial, [(j,) for j in todo], address, num_cpus, cpus_per_trial, max_retries)
     return [read_run(j["out"]) for j in jobs]
@@ -179,9 +202,14 @@ def map_tasks(fn, jobs, address: str | None = None, num_cpus: int | None = None,
 
 
 def final_evaluation(path: str) -> float:
-    """The mean return of the run's last evaluation (``eval/evaluations.npz``)."""
-    data = np.load(os.path.join(path, "eval", "evaluations.npz"))
-    return float(np.mean(data["results"][-1]))
+    """The mean return of the run's last evaluation (``eval/evaluations.npz``); nan for a
+    run that made none (a budget below its evaluation interval)."""
+    from .runs import EVAL_DIR, EVAL_FILE
+    file = os.path.join(path, EVAL_DIR, EVAL_FILE)
+    if not os.path.exists(file):
+        return float("nan")
+    with np.load(file, allow_pickle=False) as data:
+        return float(np.mean(data["results"][-1])) if len(data["results"]) else float("nan")
 
 
 def summary(runs: list[dict], out: str) -> list[dict]:
@@ -215,4 +243,4 @@ def summary_markdown(rows: list[dict]) -> str:
 
 __all__ = ["INSTALL_HINT", "TRIAL_FILE", "final_evaluation", "hold_threads", "map_tasks",
            "record_attempt", "require_ray", "run_dir", "start", "summary", "summary_markdown",
-           "sweep", "trial"]
+           "sweep", "train_job", "trial"]

@@ -7,12 +7,16 @@ string such as ``"dict(log_std_init=-1.5, net_arch=[64, 64])"``), ``noise_type``
 ``noise_std`` (TD3's action noise), ``lin_<value>`` schedules for ``learning_rate``
 and ``clip_range``; every other key goes to the algorithm as a keyword.
 The zoo evaluates ``policy_kwargs`` with ``eval``; we parse it as a literal ``dict(...)``
-call (no code runs), which is what the files here use.
+call (no code runs), which is what the files here use, with the keys of
+``POLICY_KWARGS`` only; ``activation_fn`` is a name (``nn.ReLU``, as the zoo writes it, or
+``"relu"``) from ``ACTIVATIONS``.  These literal values are all a saved agent's network is
+rebuilt from (``agents.policy``), so nothing in a shared run directory is code.
 """
 
 from __future__ import annotations
 
 import ast
+import numbers
 import os
 
 HYPERPARAMS = os.path.join(os.path.dirname(__file__), "hyperparams")
@@ -23,12 +27,54 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "no
             "noise_std")
 
 
+#: the policies each algorithm may use (Stable-Baselines3's names for the MLP policies)
+POLICIES = {"ppo": ("MlpPolicy",), "sac": ("MlpPolicy",), "td3": ("MlpPolicy",),
+            "ppo_lstm": ("MlpLstmPolicy",)}
+#: the ``policy_kwargs`` keys a run may set: literal settings of the MLP (and LSTM)
+#: policies; anything else (a feature-extractor class, an optimiser class) would be code
+POLICY_KWARGS = ("net_arch", "log_std_init", "ortho_init", "activation_fn", "squash_output",
+                 "full_std", "use_expln", "share_features_extractor", "n_critics",
+                 "lstm_hidden_size", "n_lstm_layers", "shared_lstm", "enable_critic_lstm",
+                 "optimizer_kwargs", "clip_mean", "normalize_images")
+#: ``activation_fn`` by name: torch.nn's class names (as the zoo's ``nn.ReLU``)
+ACTIVATIONS = ("Tanh", "ReLU", "ELU", "LeakyReLU", "GELU", "SiLU")
+
+
+def algo_class(algo: str):
+    """The Stable-Baselines3 (or sb3-contrib) class of an algorithm name of ``ALGOS``."""
+    import stable_baselines3 as sb3
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; available: {list(ALGOS)}")
+    if algo == "ppo_lstm":
+        from sb3_contrib import RecurrentPPO
+        return RecurrentPPO
+    return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+
+
+def count(name: str, value, minimum: int = 1) -> int:
+    """``value`` as an int when it is a whole number >= ``minimum`` (an integral float
+    such as YAML's ``1e6`` included); otherwise ``ValueError`` naming it."""
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    if (not isinstance(value, bool) and isinstance(value, numbers.Real)
+            and float(value).is_integer() and value >= minimum):
+        return int(value)
+    raise ValueError(f"{name} must be a whole number >= {minimum}, got {value!r}")
+
+
 def _literal_call(text: str, key: str):
-    """``dict(a=1, b=[2, 3])`` (nested) as a Python dict, with literals only."""
+    """``dict(a=1, b=[2, 3])`` (nested) as a Python dict, with literals only (and
+    ``nn.<name>`` for an activation of ``ACTIVATIONS``, kept as its name)."""
     def conv(node):
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and \
                 node.func.id == "dict" and not node.args:
             return {kw.arg: conv(kw.value) for kw in node.keywords}
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and \
+                node.value.id == "nn" and node.attr in ACTIVATIONS:
+            return node.attr
         return ast.literal_eval(node)
     try:
         return conv(ast.parse(text, mode="eval").body)
@@ -43,10 +89,24 @@ def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict:
         raise ValueError(f"unknown algorithm {algo!r}; available: {list(ALGOS)}")
     path = path or os.path.join(HYPERPARAMS, f"{algo}.yml")
     with open(path) as f:
-        table = yaml.safe_load(f)
+        try:
+            table = yaml.safe_load(f)
+        except yaml.YAMLError as e:
+            raise ValueError(f"{path} is not valid YAML: {e}") from None
+    if table is None:
+        raise ValueError(f"{path} is empty: expected a mapping of env ids (or 'default') "
+                         "to hyperparameter blocks")
+    if not isinstance(table, dict):
+        raise ValueError(f"{path}: expected a mapping of env ids to hyperparameter blocks, "
+                         f"got {type(table).__name__} {table!r}")
     if env_id not in table and "default" not in table:
         raise ValueError(f"{path} has no block for {env_id} and no default block")
-    return dict(table.get(env_id, table.get("default")))
+    name = env_id if env_id in table else "default"
+    block = table[name]
+    if not isinstance(block, dict):
+        raise ValueError(f"{path}: block {name!r} must be a mapping of hyperparameters, "
+                         f"got {block!r}")
+    return dict(block)
 
 
 class LinearSchedule:
@@ -81,8 +141,8 @@ def sb3_keywords(hp: dict) -> tuple[dict, dict]:
     are ``n_envs``, ``n_timesteps``, ``policy``, ``normalize`` (a dict of
     ``VecNormalize`` keywords, or None)."""
     hp = dict(hp)
-    settings = {"n_envs": int(hp.pop("n_envs", 1)),
-                "n_timesteps": int(float(hp.pop("n_timesteps", 1e5))),
+    settings = {"n_envs": count("n_envs", hp.pop("n_envs", 1)),
+                "n_timesteps": count("n_timesteps", hp.pop("n_timesteps", 1e5)),
                 "policy": hp.pop("policy", "MlpPolicy")}
     norm = hp.pop("normalize", False)
     if isinstance(norm, str):
@@ -91,12 +151,43 @@ def sb3_keywords(hp: dict) -> tuple[dict, dict]:
     kw = {}
     if "policy_kwargs" in hp:
         pk = hp.pop("policy_kwargs")
-        kw["policy_kwargs"] = _literal_call(pk, "policy_kwargs") if isinstance(pk, str) else pk
+        pk = _literal_call(pk, "policy_kwargs") if isinstance(pk, str) else pk
+        kw["policy_kwargs"] = policy_keywords(pk)
     noise_type, noise_std = hp.pop("noise_type", None), hp.pop("noise_std", None)
     settings["action_noise"] = (noise_type, noise_std) if noise_type else None
     kw.update({k: _schedule(k, v) if k in SCHEDULED else v for k, v in hp.items()})
     return kw, settings
 
 
-__all__ = ["ALGOS", "HYPERPARAMS", "SCHEDULED", "ZOO_KEYS", "LinearSchedule",
-           "load_hyperparams", "sb3_keywords"]
+def policy_keywords(pk) -> dict:
+    """``policy_kwargs`` checked against ``POLICY_KWARGS`` (literal values only), with
+    ``activation_fn``'s name turned into its torch class."""
+    if not isinstance(pk, dict):
+        raise ValueError(f"policy_kwargs must be a dict, got {pk!r}")
+    unknown = sorted(set(pk) - set(POLICY_KWARGS))
+    if unknown:
+        raise ValueError(f"policy_kwargs: {unknown} are not allowed (allowed: "
+                         f"{list(POLICY_KWARGS)}); a saved agent is rebuilt from literal "
+                         "settings only")
+    out = dict(pk)
+    if "activation_fn" in out:
+        name = out["activation_fn"]
+        by_lower = {a.lower(): a for a in ACTIVATIONS}
+        if not isinstance(name, str) or name.lower() not in by_lower:
+            raise ValueError(f"policy_kwargs: activation_fn must be one of "
+                             f"{list(ACTIVATIONS)} (nn.<name> or a string), got {name!r}")
+        from torch import nn
+        out["activation_fn"] = getattr(nn, by_lower[name.lower()])
+    return out
+
+
+def check_policy(algo: str, policy) -> str:
+    """The policy name of a run, when ``algo`` may use it (``POLICIES``)."""
+    if policy not in POLICIES[algo]:
+        raise ValueError(f"policy {policy!r} is not one of {list(POLICIES[algo])} for {algo}")
+    return policy
+
+
+__all__ = ["ACTIVATIONS", "ALGOS", "HYPERPARAMS", "POLICIES", "POLICY_KWARGS", "SCHEDULED",
+           "ZOO_KEYS", "LinearSchedule", "algo_class", "check_policy", "count",
+           "load_hyperparams", "policy_keywords", "sb3_keywords"]

@@ -75,38 +75,36 @@ def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS)
     """Score the final and the best model of a run on the validation episodes, record the
     better one (lower mean ``a_w``) as ``selected`` in its ``run.json``; returns the
     selected model's means over corners and seeds."""
+    from . import runs
     from .evaluation import VALIDATION_SEED_BASE
-    from .policy import RUN_FILE, load_policy
+    from .policy import load_policy, read_run
     scores = {}
     for which in ("final", "best"):
-        if which == "best" and not os.path.exists(os.path.join(run_dir, "best",
-                                                               "best_model.zip")):
+        if which == "best" and not os.path.exists(os.path.join(run_dir, runs.BEST_DIR,
+                                                               runs.WEIGHTS_FILE)):
             continue
         agent = load_policy(run_dir, which=which)
         scores[which] = validation_means(agent, agent.env_id, seeds, seconds)
     selected = min(scores, key=lambda w: scores[w]["a_w"])
-    path = os.path.join(run_dir, RUN_FILE)
-    with open(path) as f:
-        run = json.load(f)
+    run = read_run(run_dir)
     run["selected"] = selected
     run["validation"] = {"seed_base": VALIDATION_SEED_BASE, "seeds_per_corner": seeds,
                          "seconds": seconds, "scores": scores}
-    with open(path, "w") as f:
-        json.dump(run, f, indent=2, default=str)
+    runs.atomic_json(os.path.join(run_dir, runs.RUN_FILE), run)
     return {"selected": selected, **scores[selected]}
 
 
 def _one(job: dict) -> dict:
     """Train (unless done) and validate one (candidate, seed)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from .policy import finished, read_run
-    from .training import train
+    from .training import run_or_resume
     out = job["out"]
-    if not finished(out):
-        train(job["env_id"], job["algo"], job["timesteps"], job["seed"], out,
-              hyperparams=job["conf"], overrides=job["hyperparams"],
-              env_kwargs=job["env_kwargs"], progress_bar=False, tensorboard=False)
-    run = read_run(out)
+    # (a finished run of this candidate is read; one of an edited candidate is retrained)
+    run = run_or_resume({"env_id": job["env_id"], "algo": job["algo"],
+                         "timesteps": job["timesteps"], "seed": job["seed"], "out": out,
+                         "hyperparams": job["conf"], "overrides": job["hyperparams"],
+                         "env_kwargs": job["env_kwargs"], "progress_bar": False,
+                         "tensorboard": False})
     if job.get("report_only"):  # the recorded validation, if it used the same episodes
         val = run.get("validation", {})
         if (val.get("seeds_per_corner"), val.get("seconds")) != (job["val_seeds"],

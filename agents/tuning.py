@@ -81,20 +81,24 @@ def _trial(config: dict, job: dict):
     from ray import tune
 
     from .cluster import hold_threads, record_attempt
-    from .training import last_checkpoint, train
+    from .runs import latest_checkpoint
+    from .training import run_or_resume
     out = os.path.join(job["out"], tune.get_context().get_trial_id())
-    last = last_checkpoint(out)
-    done = last[0] if last is not None else 0
+    last, _ = latest_checkpoint(out)
+    done = last.steps if last is not None else 0
 
     def report(steps, mean_return):
         if steps > done:  # (a resumed attempt does not report its checkpoint's steps again)
             tune.report({METRIC: mean_return, TIME_ATTR: steps})
     hold_threads(job["cpus"])
-    record_attempt(out)
-    train(job["env_id"], job["algo"], job["timesteps"], job["seed"], out,
-          hyperparams=job["conf"], overrides=dict(config), env_kwargs=job["env_kwargs"],
-          resume=done > 0, progress_bar=False, tensorboard=False, after_eval=report,
-          **job["train_kwargs"])
+    # (the trial's own directory: a killed attempt's run is resumed, or restarted when
+    # it died before its first checkpoint)
+    run_or_resume({"env_id": job["env_id"], "algo": job["algo"],
+                   "timesteps": job["timesteps"], "seed": job["seed"], "out": out,
+                   "hyperparams": job["conf"], "overrides": dict(config),
+                   "env_kwargs": job["env_kwargs"], "progress_bar": False,
+                   "tensorboard": False, "after_eval": report, **job["train_kwargs"]},
+                  on_start=record_attempt)
 
 
 def search(env_id: str, algo: str, space_file: str, samples: int, timesteps: int, out: str,

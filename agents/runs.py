@@ -1,0 +1,455 @@
+"""A run directory: its layout, its files in plain formats, and the rules that keep one
+run in one directory.
+
+What a run directory holds (``agents.training.train`` writes it, ``agents.load_policy``
+reads it; docs/agents.md, "The run directory"):
+
+* ``run.json``: the record, JSON: env id and keywords, algorithm, literal hyperparameters,
+  seed, steps trained, the configuration and its digest (:func:`config_digest`).
+  Written last: a directory with a ``run.json`` holds a finished run.
+* ``policy.safetensors``: the policy network's weights (safetensors: tensors and their
+  names, nothing executable), and ``normalize.json``: the observation normalisation
+  (``VecNormalize``'s statistics: mean, var, count, clip, epsilon, gamma).
+* ``best/``: the same two files for the evaluation callback's best model, and
+  ``best.json`` (the steps and mean return of the evaluation that chose it).
+* ``eval/evaluations.npz``: the evaluation history (numbers only, read without pickle).
+* ``checkpoints/ckpt_<steps>.zip``: one zip per checkpoint, with ``checkpoint.json``
+  (steps, digest, the evaluation state), ``parameters.pt`` (the policy's and optimisers'
+  state dicts, read with ``torch.load(weights_only=True)``), ``variables.pt`` (SAC's
+  entropy coefficient) and ``normalize.json``.
+* ``tb/`` (TensorBoard), ``trial.json`` (a Ray sweep's attempts), ``run.lock`` (held by
+  the process training into the directory), ``sb3/`` (an explicit export to
+  Stable-Baselines3's own pickle-based format, never read here).
+
+Loading trusts nothing but the weights and the literal record: the network is rebuilt
+from whitelisted hyperparameters (``agents.config``), then the tensors are copied in.
+Every file is written to a temporary name in the same directory and moved into place
+with ``os.replace``, so a reader never sees a partial file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import io
+import json
+import os
+import shutil
+import socket
+import tempfile
+import time
+import zipfile
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+#: the run directory format (1: Stable-Baselines3's pickles, refused; 2: this module's)
+FORMAT = 2
+RUN_FILE = "run.json"
+WEIGHTS_FILE = "policy.safetensors"
+NORMALIZE_FILE = "normalize.json"
+BEST_DIR = "best"
+BEST_FILE = "best.json"
+EVAL_DIR = "eval"
+EVAL_FILE = "evaluations.npz"
+CHECKPOINT_DIR = "checkpoints"
+TENSORBOARD_DIR = "tb"
+TRIAL_FILE = "trial.json"
+LOCK_FILE = "run.lock"
+SB3_EXPORT_DIR = "sb3"
+#: a converted run's record of the conversion check (``agents.convert``): observations
+#: and the actions the original pickled model gave for them
+CONVERSION_FILE = "conversion.npz"
+#: Stable-Baselines3's pickle-based files of format 1 (``model.zip`` unpickles
+#: cloudpickled entries of its ``data``; ``vecnormalize.pkl`` is a pickle)
+LEGACY_FILES = ("model.zip", "vecnormalize.pkl", os.path.join(BEST_DIR, "best_model.zip"),
+                os.path.join(BEST_DIR, "vecnormalize.pkl"))
+#: every name a run writes at the top of its directory (``--force`` removes these only)
+RUN_ENTRIES = (RUN_FILE, WEIGHTS_FILE, NORMALIZE_FILE, BEST_DIR, EVAL_DIR, CHECKPOINT_DIR,
+               TENSORBOARD_DIR, TRIAL_FILE, LOCK_FILE, SB3_EXPORT_DIR, BEST_DIR + ".new",
+               BEST_DIR + ".old", CONVERSION_FILE, ".convert-backup", "model.zip", "vecnormalize.pkl")
+#: entries that do not make a directory "used": the lock and a Ray trial's attempt log
+#: (written by the cluster for the run about to start)
+NEUTRAL_ENTRIES = (LOCK_FILE, TRIAL_FILE)
+
+CONVERT_HINT = ("convert it with `python -m agents.convert {path} --trust` (it unpickles the "
+                "old files once; only do that for a directory you trust, such as one you "
+                "trained yourself)")
+
+
+class LegacyRunError(ValueError):
+    """A run directory in Stable-Baselines3's pickle format, refused unread."""
+
+
+class RunDirectoryError(ValueError):
+    """A run directory that cannot take this run: used by another run, another
+    configuration, locked by another process, or not writable."""
+
+
+# ------------------------------------------------------------------ atomic files
+def atomic_write(path: str, write: Callable[[io.BufferedWriter], None]) -> None:
+    """Write a file through ``write(f)`` into a temporary name beside ``path``, flush it
+    to disk and move it into place: the file at ``path`` is always either the old one or
+    the whole new one, whatever kills the process."""
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", suffix=".tmp",
+                               dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(tmp)
+        raise
+
+
+def atomic_json(path: str, obj) -> None:
+    """``obj`` as indented JSON at ``path``, atomically (:func:`atomic_write`)."""
+    data = (json.dumps(obj, indent=2, default=_json_default) + "\n").encode()
+    atomic_write(path, lambda f: f.write(data))
+
+
+def _json_default(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"{value!r} ({type(value).__name__}) is not a JSON value")
+
+
+def read_json(path: str) -> dict:
+    with open(path) as f:
+        return json.load(f)
+
+
+# ------------------------------------------------------------------ configuration
+def config_digest(config: dict) -> str:
+    """The SHA-256 of a run's configuration as canonical JSON (sorted keys): two runs
+    with the same digest trained the same env, algorithm, hyperparameters and seed."""
+    text = json.dumps(config, sort_keys=True, separators=(",", ":"), default=_json_default)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+# ------------------------------------------------------------------ the directory
+def legacy_files(path: str) -> list[str]:
+    """The pickle-format files of ``path`` (empty for a safe run directory)."""
+    found = [f for f in LEGACY_FILES if os.path.exists(os.path.join(path, f))]
+    ckpt = os.path.join(path, CHECKPOINT_DIR)
+    if os.path.isdir(ckpt):
+        found += [os.path.join(CHECKPOINT_DIR, f) for f in sorted(os.listdir(ckpt))
+                  if f.startswith("rl_model_")]
+    return found
+
+
+def refuse_legacy(path: str) -> None:
+    """Raise :class:`LegacyRunError` when ``path`` holds a run in the pickle format."""
+    found = legacy_files(path)
+    if found:
+        raise LegacyRunError(
+            f"{path} holds a run in Stable-Baselines3's pickle format ({', '.join(found)}): "
+            "loading it would unpickle files that can run any code, so it is not read; "
+            + CONVERT_HINT.format(path=path))
+
+
+def used_entries(path: str) -> list[str]:
+    """The entries of ``path`` that belong to some run (all but the lock and the trial
+    log); empty when the directory is missing or fresh."""
+    if not os.path.isdir(path):
+        return []
+    return sorted(e for e in os.listdir(path) if e not in NEUTRAL_ENTRIES)
+
+
+def clear(path: str) -> None:
+    """Remove a run from ``path`` (``--force``): only the entries a run writes
+    (``RUN_ENTRIES``); a directory holding anything else is refused, so that ``--force``
+    never deletes a user's other files."""
+    foreign = [e for e in used_entries(path) if e not in RUN_ENTRIES]
+    if foreign:
+        raise RunDirectoryError(f"--force clears run directories only; {path} also holds "
+                                f"{foreign}, which no run writes: choose another --out")
+    for entry in used_entries(path):
+        target = os.path.join(path, entry)
+        if os.path.isdir(target) and not os.path.islink(target):
+            shutil.rmtree(target)
+        else:
+            os.remove(target)
+
+
+def replace_dir(new: str, target: str) -> None:
+    """Put the directory ``new`` (written whole) in the place of ``target``: a reader
+    sees the old directory or the new one, and after a crash between the two renames,
+    ``target.old`` (still whole) is taken back by the next call."""
+    old = target + ".old"
+    if os.path.isdir(old):
+        if os.path.isdir(target):
+            shutil.rmtree(old)
+        else:
+            os.replace(old, target)
+    if os.path.isdir(target):
+        os.replace(target, old)
+    os.replace(new, target)
+    if os.path.isdir(old):
+        shutil.rmtree(old)
+
+
+def check_writable(path: str) -> None:
+    """Raise :class:`RunDirectoryError` unless ``path`` (or the directory that would hold
+    it) can be written by this process: checked before any work starts."""
+    probe = os.path.abspath(path)
+    while not os.path.exists(probe):
+        parent = os.path.dirname(probe)
+        if parent == probe:
+            break
+        probe = parent
+    if not os.path.isdir(probe):
+        raise RunDirectoryError(f"cannot write {path}: {probe} is not a directory")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise RunDirectoryError(f"cannot write {path}: {probe} is not writable")
+
+
+@contextlib.contextmanager
+def run_lock(path: str) -> Iterator[None]:
+    """Hold ``path/run.lock`` for the block: a second process training into the same
+    directory gets :class:`RunDirectoryError` at once.  The lock is the kernel's
+    (``fcntl.flock``), so a killed process never leaves a stale one."""
+    import fcntl
+    os.makedirs(path, exist_ok=True)
+    lock = os.path.join(path, LOCK_FILE)
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            try:
+                holder = read_json(lock)
+            except (OSError, ValueError):
+                holder = {}
+            raise RunDirectoryError(
+                f"{path} is in use by another training process ({holder or 'unknown'}); "
+                "one run per directory: wait for it or choose another --out") from None
+        # (the file may have been unlinked by a holder finishing just now: lock the
+        # path's file, not an orphan)
+        if os.fstat(fd).st_ino != os.stat(lock).st_ino:
+            raise RunDirectoryError(f"{path}: the lock changed hands while taking it; retry")
+        info = json.dumps({"host": socket.gethostname(), "pid": os.getpid(),
+                           "since": time.time()}).encode()
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, info, 0)
+        yield
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(lock)
+    finally:
+        os.close(fd)
+
+
+# ------------------------------------------------------------------ normalisation
+@dataclass(frozen=True)
+class ObsNormalizer:
+    """``VecNormalize``'s observation normalisation as plain numbers:
+    ``clip((obs - mean) / sqrt(var + epsilon), -clip_obs, clip_obs)``."""
+
+    mean: np.ndarray
+    var: np.ndarray
+    clip_obs: float
+    epsilon: float
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return np.clip((obs - self.mean) / np.sqrt(self.var + self.epsilon), -self.clip_obs,
+                       self.clip_obs)
+
+
+def _rms_state(rms) -> dict:
+    return {"mean": np.asarray(rms.mean, float).tolist(),
+            "var": np.asarray(rms.var, float).tolist(), "count": float(rms.count)}
+
+
+def vecnormalize_state(vn) -> dict:
+    """A ``VecNormalize``'s statistics and settings as JSON-ready data (the running
+    means and variances as float64 lists: JSON round-trips them exactly)."""
+    if isinstance(vn.obs_rms, dict):
+        raise ValueError("dict observation spaces are not supported")
+    return {"format": FORMAT, "obs_rms": _rms_state(vn.obs_rms),
+            "ret_rms": _rms_state(vn.ret_rms), "clip_obs": float(vn.clip_obs),
+            "clip_reward": float(vn.clip_reward), "gamma": float(vn.gamma),
+            "epsilon": float(vn.epsilon), "norm_obs": bool(vn.norm_obs),
+            "norm_reward": bool(vn.norm_reward)}
+
+
+def restore_vecnormalize(vn, state: dict) -> None:
+    """Put saved statistics into a ``VecNormalize`` built with the run's settings."""
+    for name in ("obs_rms", "ret_rms"):
+        rms, saved = getattr(vn, name), state[name]
+        mean = np.asarray(saved["mean"], dtype=np.float64)
+        if mean.shape != np.shape(rms.mean):
+            raise ValueError(f"saved {name} has shape {mean.shape}, the env's "
+                             f"{np.shape(rms.mean)}")
+        rms.mean, rms.var = mean, np.asarray(saved["var"], dtype=np.float64)
+        rms.count = float(saved["count"])
+    for key in ("clip_obs", "clip_reward", "gamma", "epsilon"):
+        setattr(vn, key, float(state[key]))
+    vn.norm_obs, vn.norm_reward = bool(state["norm_obs"]), bool(state["norm_reward"])
+
+
+def normalizer_from_state(state: dict) -> ObsNormalizer | None:
+    """The observation normalisation a policy sees (None when the run did not
+    normalise observations)."""
+    if not state["norm_obs"]:
+        return None
+    return ObsNormalizer(np.asarray(state["obs_rms"]["mean"], dtype=np.float64),
+                         np.asarray(state["obs_rms"]["var"], dtype=np.float64),
+                         float(state["clip_obs"]), float(state["epsilon"]))
+
+
+# ------------------------------------------------------------------ weights
+def save_weights(policy, path: str) -> None:
+    """A policy network's state dict as safetensors, atomically (tensors are cloned:
+    safetensors refuses tensors that share memory, as shared feature extractors do)."""
+    from safetensors.torch import save
+    tensors = {k: v.detach().cpu().clone().contiguous()
+               for k, v in policy.state_dict().items()}
+    data = save(tensors, metadata={"format": str(FORMAT)})
+    atomic_write(path, lambda f: f.write(data))
+
+
+def load_weights(path: str) -> dict:
+    """The tensors of a safetensors file (its format has no code to run)."""
+    from safetensors.torch import load_file
+    return load_file(path, device="cpu")
+
+
+# ------------------------------------------------------------------ checkpoints
+CHECKPOINT_PREFIX, CHECKPOINT_SUFFIX = "ckpt_", ".zip"
+CHECKPOINT_META = "checkpoint.json"
+PARAMETERS_MEMBER = "parameters.pt"
+VARIABLES_MEMBER = "variables.pt"
+
+
+def checkpoint_path(out: str, steps: int) -> str:
+    return os.path.join(out, CHECKPOINT_DIR, f"{CHECKPOINT_PREFIX}{steps:012d}"
+                        f"{CHECKPOINT_SUFFIX}")
+
+
+def write_checkpoint(path: str, meta: dict, parameters: dict, variables: dict,
+                     normalize: dict | None) -> None:
+    """One checkpoint zip, atomically: the metadata, the state dicts (``torch.save``, to
+    be read with ``weights_only=True``) and the normalisation statistics."""
+    import torch
+
+    def tensors(obj) -> bytes:
+        buf = io.BytesIO()
+        torch.save(obj, buf)
+        return buf.getvalue()
+
+    def write(f):
+        with zipfile.ZipFile(f, "w", zipfile.ZIP_STORED) as z:
+            z.writestr(CHECKPOINT_META, json.dumps(meta, default=_json_default))
+            z.writestr(PARAMETERS_MEMBER, tensors(parameters))
+            z.writestr(VARIABLES_MEMBER, tensors(variables))
+            if normalize is not None:
+                z.writestr(NORMALIZE_FILE, json.dumps(normalize))
+    atomic_write(path, write)
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """A verified checkpoint: its steps, path and contents."""
+
+    steps: int
+    path: str
+    meta: dict
+    parameters: dict
+    variables: dict
+    normalize: dict | None
+
+
+def read_checkpoint(path: str) -> Checkpoint:
+    """Open and verify a checkpoint: the zip's CRCs (``testzip``), its metadata and a
+    whole load of its tensors (``weights_only``: no code runs).  Any damage raises
+    ``ValueError`` naming the file."""
+    import torch
+    try:
+        with zipfile.ZipFile(path) as z:
+            bad = z.testzip()
+            if bad is not None:
+                raise ValueError(f"member {bad} fails its CRC")
+            meta = json.loads(z.read(CHECKPOINT_META))
+            parameters = torch.load(io.BytesIO(z.read(PARAMETERS_MEMBER)), map_location="cpu",
+                                    weights_only=True)
+            variables = torch.load(io.BytesIO(z.read(VARIABLES_MEMBER)), map_location="cpu",
+                                   weights_only=True)
+            normalize = (json.loads(z.read(NORMALIZE_FILE)) if NORMALIZE_FILE in z.namelist()
+                         else None)
+    except Exception as e:  # (zipfile, json, torch: every way a damaged file fails)
+        raise ValueError(f"checkpoint {path} is damaged: {type(e).__name__}: {e}") from None
+    if not isinstance(meta, dict) or not isinstance(meta.get("steps"), int):
+        raise ValueError(f"checkpoint {path} has no step count")
+    return Checkpoint(meta["steps"], path, meta, parameters, variables, normalize)
+
+
+def checkpoint_files(out: str) -> list[tuple[int, str]]:
+    """``(steps, path)`` of the checkpoint files in ``out/checkpoints``, newest first
+    (unverified: :func:`latest_checkpoint` verifies)."""
+    ckpt = os.path.join(out, CHECKPOINT_DIR)
+    if not os.path.isdir(ckpt):
+        return []
+    found = []
+    for f in os.listdir(ckpt):
+        digits = f[len(CHECKPOINT_PREFIX):-len(CHECKPOINT_SUFFIX)]
+        if f.startswith(CHECKPOINT_PREFIX) and f.endswith(CHECKPOINT_SUFFIX) and \
+                digits.isdigit():
+            found.append((int(digits), os.path.join(ckpt, f)))
+    return sorted(found, reverse=True)
+
+
+def latest_checkpoint(out: str) -> tuple[Checkpoint | None, list[str]]:
+    """The newest checkpoint that verifies (:func:`read_checkpoint`), and the reasons the
+    newer ones were passed over (a resume falls back past a damaged file)."""
+    skipped = []
+    for steps, path in checkpoint_files(out):
+        try:
+            ckpt = read_checkpoint(path)
+        except ValueError as e:
+            skipped.append(str(e))
+            continue
+        if ckpt.steps != steps:
+            skipped.append(f"checkpoint {path} says {ckpt.steps} steps")
+            continue
+        return ckpt, skipped
+    return None, skipped
+
+
+def state(path: str, digest: str) -> tuple[str, Checkpoint | None]:
+    """What ``path`` holds for a run of configuration ``digest``: ``"empty"``,
+    ``"finished"`` (its ``run.json`` has this digest), ``"resumable"`` (unfinished, with a
+    whole checkpoint of this digest, returned), ``"other"`` (a finished run or a
+    checkpoint of another configuration) or ``"partial"`` (an unfinished run with no
+    whole checkpoint: an attempt killed before its first).  The pickle format raises
+    :class:`LegacyRunError`."""
+    refuse_legacy(path)
+    if not used_entries(path):
+        return "empty", None
+    run_file = os.path.join(path, RUN_FILE)
+    if os.path.exists(run_file):
+        same = read_json(run_file).get("config_digest") == digest
+        return ("finished" if same else "other"), None
+    ckpt, _ = latest_checkpoint(path)
+    if ckpt is None:
+        return "partial", None
+    return ("resumable", ckpt) if ckpt.meta.get("config_digest") == digest else ("other",
+                                                                                 None)
+
+
+__all__ = ["BEST_DIR", "BEST_FILE", "CHECKPOINT_DIR", "CONVERSION_FILE", "EVAL_DIR", "EVAL_FILE",
+           "FORMAT", "LEGACY_FILES", "LOCK_FILE", "NORMALIZE_FILE", "RUN_ENTRIES", "RUN_FILE",
+           "SB3_EXPORT_DIR", "TENSORBOARD_DIR", "TRIAL_FILE", "WEIGHTS_FILE", "Checkpoint",
+           "LegacyRunError", "ObsNormalizer", "RunDirectoryError", "atomic_json", "atomic_write",
+           "check_writable", "checkpoint_files", "checkpoint_path", "clear", "config_digest",
+           "latest_checkpoint", "legacy_files", "load_weights", "normalizer_from_state",
+           "read_checkpoint", "read_json", "refuse_legacy", "replace_dir", "restore_vecnormalize",
+           "run_lock", "save_weights", "state", "used_entries", "vecnormalize_state",
+           "write_checkpoint"]
