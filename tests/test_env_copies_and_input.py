@@ -13,6 +13,7 @@ import suspension_env  # noqa: F401 (registers the ids)
 from suspension_env.envs import car as car_module
 from suspension_env.envs.car import BOUND_ARRAYS
 from suspension_env.envs.vector import SuspensionVectorEnv
+from suspension_env.physics.road import RoadInput, Tabulated
 
 # (env id, keywords): episodes of 0.3-0.5 s, so that every car's episode ends a few
 # times in the 200+ steps compared (autoresets and window refills included)
@@ -206,3 +207,102 @@ def test_run_in_does_not_depend_on_the_chunk_size(env_id, road, monkeypatch):
         got = started(chunk)
         for a, b in zip(ref, got):
             np.testing.assert_array_equal(a, b)
+
+
+# ---------------------------------------------------------------- tabulated roads
+WHEELBASE = {"HalfCarMR-v0": 2.4, "FullCarSharp-v0": 2.5}  # lf + lr of the nominal cars
+REAR = {"HalfCarMR-v0": "the rear wheel starts",
+        "FullCarSharp-v0": "the rear-left and rear-right wheels start"}
+
+
+def _table(x0, x1, outside="error"):
+    x = np.linspace(x0, x1, 4001)
+    return Tabulated(x, 0.005 + 0.01 * np.sin(0.7 * x), outside)
+
+
+def _run_episodes(env, episodes=2):
+    env.reset(seed=0)
+    for _ in range(episodes):
+        while True:
+            _o, _r, term, trunc, _i = env.step(env.action_space.sample())
+            if term or trunc:
+                break
+        env.reset()
+
+
+@pytest.mark.parametrize("env_id", sorted(WHEELBASE))
+def test_table_shorter_than_the_episode_is_refused_before_it_starts(env_id):
+    L = WHEELBASE[env_id]
+    short = _table(-L - 1.0, 50.0)  # 10 s at 20 m/s drive to x = 200 m
+    env = gym.make(env_id, road=short, speed=20.0)  # (length not given: a time limit
+    with pytest.raises(ValueError, match=r"covers x = \[-3\.[45], 50\] m.*reach\w* x = 200 m"
+                       r" \(20 m/s for 10 s of episode\)"):  # may still set it)
+        env.reset(seed=0)
+    # length given: refused at construction, with the run-in and the preview counted
+    with pytest.raises(ValueError, match=r"x = 70\.4 m \(20 m/s for 1\.5 s of run-in and 2 s "
+                       r"of episode, plus a preview of 0\.4 m \(2 control steps\)"):
+        gym.make(env_id, road=short, speed=20.0, episode_seconds=2.0, run_in_seconds=1.5,
+                 preview=2)
+    with pytest.raises(ValueError, match="covers x = "):
+        SuspensionVectorEnv(env_id, 2, road=short, speed=20.0, max_episode_steps=300)
+    # as a reset option: refused, and the env is as it was (the next reset equals a
+    # fresh env's)
+    for kw in ({"episode_seconds": 3.0}, {}):  # (refused with the options, or at start)
+        env, ref = gym.make(env_id, **kw), gym.make(env_id, **kw)
+        env.reset(seed=4)
+        ref.reset(seed=4)
+        with pytest.raises(ValueError, match="covers x = "):
+            env.reset(options={"road": short})
+        np.testing.assert_array_equal(env.reset()[0], ref.reset()[0])
+
+
+@pytest.mark.parametrize("env_id", sorted(WHEELBASE))
+@pytest.mark.parametrize("kw", [{}, {"preview": 5, "run_in_seconds": 0.5}])
+def test_table_covering_the_whole_path_drives_whole_episodes(env_id, kw):
+    """A table from the rear wheel's start to the front wheel's last position (run-in,
+    episode and preview at the speed) is enough, in the single and the vector env (whose
+    road window reaches past the episode's end); 1 mm less is refused."""
+    L, V, T = WHEELBASE[env_id], 15.0, 0.8
+    reach = V * (kw.get("run_in_seconds", 0.0) + T + kw.get("preview", 0) * 0.01)
+    kw = {**kw, "speed": V, "episode_seconds": T}
+    table = _table(-L, reach + 1e-9)
+    _run_episodes(gym.make(env_id, road=table, **kw))
+    venv = SuspensionVectorEnv(env_id, 2, road=table, **kw)
+    venv.reset(seed=0)
+    for a in _actions(venv, 0, 2 * 81 + 5):  # two episodes each, with the autoresets
+        venv.step(a)
+    with pytest.raises(ValueError, match="so the table must reach that far"):
+        gym.make(env_id, road=_table(-L, reach - 1e-3), **kw)
+    with pytest.raises(ValueError, match="so the table must start there or earlier"):
+        gym.make(env_id, road=_table(-L + 1e-3, reach + 1e-9), **kw)
+
+
+@pytest.mark.parametrize("env_id", sorted(WHEELBASE))
+def test_table_starting_under_the_front_axle_needs_outside_for_the_rear_wheels(env_id):
+    L = WHEELBASE[env_id]
+    table = _table(0.0, 400.0)
+    env = gym.make(env_id, road=table, speed=20.0)
+    with pytest.raises(ValueError, match=f"covers x = \\[0, 400\\] m, but {REAR[env_id]} at "
+                       f"x = -{L} m \\({L} m behind the front axle.*must start there or "
+                       "earlier.*outside='hold' or 'zero'"):
+        env.reset(seed=0)
+    # the same table as one track of a RoadInput
+    n = env.unwrapped.n_actuators
+    road = RoadInput((table,), (0,) * n, (0.0,) * (n // 2) + (L,) * (n // 2))
+    with pytest.raises(ValueError, match=f"x = -{L} m"):
+        gym.make(env_id, road=road, speed=20.0).reset(seed=0)
+    # 'hold' and 'zero' define the road before the table: the rear wheels start on the
+    # table's first height, or on zero
+    rear = slice(n // 2, n)
+    for outside, first in (("hold", table.z[0]), ("zero", 0.0)):
+        env = gym.make(env_id, road=_table(0.0, 400.0, outside), speed=20.0,
+                       episode_seconds=1.0, record_road=True)
+        _run_episodes(env, 1)
+        _t, zr = env.unwrapped.road_signal()
+        np.testing.assert_array_equal(zr[rear, 0], first)
+        np.testing.assert_array_equal(zr[:n // 2, 0], table.z[0])
+
+
+def test_quarter_car_table_may_start_under_the_wheel():
+    _run_episodes(gym.make("QuarterCarMR-v0", road=_table(0.0, 10.0), speed=10.0,
+                           episode_seconds=1.0))

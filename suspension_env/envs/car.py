@@ -48,7 +48,14 @@ from ._kernels import (
 )
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
-from .roads import ISO_LR_COHERENCE, SHAPING_FILTER_N00, RoadStream, parse_road
+from .roads import (
+    ISO_LR_COHERENCE,
+    SHAPING_FILTER_N00,
+    RoadStream,
+    check_covers,
+    make_road,
+    parse_road,
+)
 from .specs import ENV_SPECS
 
 #: observation bound in scaled units: signals are divided by physical scales of their
@@ -196,6 +203,8 @@ class CarSimulation:
         self._entropy = None
         self._episode = 0
         self._noise_rng = None
+        if self.episode_length_given:  # (else a time limit may set it at reset)
+            self.check_road_covers(self._road_spec, self.plant)
 
     # ------------------------------------------------------------------ arrays
     def bind(self, x, y, packed, out, acc, clock, held):
@@ -227,14 +236,15 @@ class CarSimulation:
         """Episode time [s] (0 at the start of the episode, after the run-in)."""
         return float(self.clock[0] - self.clock[2]) * self.physics_dt
 
-    def run_in_steps(self) -> int:
-        """Control steps of the run-in before an episode on the current road:
+    def run_in_steps(self, road=None) -> int:
+        """Control steps of the run-in before an episode on the current road (or on
+        ``road``, a parsed :class:`~suspension_env.envs.roads.RoadSpec`):
         ``run_in_seconds`` if given, else on a random (ISO) road at speed
         :data:`RUN_IN_TIME_CONSTANTS` time constants of the slowest mode, else 0.  Any
         length works in bounded memory (the run-in is streamed, :meth:`_run_in`)."""
         if self._run_in_given is not None:
             return self._run_in_given
-        if self._road_spec.kind != "iso" or self.speed == 0:
+        if (road or self._road_spec).kind != "iso" or self.speed == 0:
             return 0
         return math.ceil(RUN_IN_TIME_CONSTANTS * self._slowest_tau / self.control_dt - 1e-9)
 
@@ -296,14 +306,42 @@ class CarSimulation:
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
                 raise TypeError(f"parameter {name!r} must be a real number, got {value!r}")
         pinned = {k: float(v) for k, v in pinned.items()}
-        self.parameter_set.params(pinned)  # unknown names, non-physical values
+        plant, _ = self.parameter_set.params(pinned)  # unknown names, non-physical values
         self.parameter_set.check_plausible(pinned)  # outside the model's domain
         plan = {"params": pinned}
         if "road" in options:
             plan["road"] = self.check_road(options["road"])
         if "load" in options:
             plan["load"] = self.check_load(options["load"])
+        if self.episode_length_given:  # (else a time limit may set it: start() checks)
+            self.check_road_covers(plan.get("road", self._road_spec), plant)
         return plan
+
+    def last_road_step(self, run_in: int) -> int:
+        """The last physics step whose road row an episode after a run-in of ``run_in``
+        control steps reads: its last step's end, plus the preview's reach there."""
+        return (run_in + self.episode_steps + self.preview) * self.substeps
+
+    def check_road_covers(self, road, plant):
+        """Refuse a tabulated road (a ``Tabulated`` track with ``outside="error"``) that
+        does not cover every wheel's whole path over an episode of ``plant`` on
+        ``road`` (a parsed road): the run-in, the episode at :attr:`speed` and the
+        preview beyond its end, the rear wheels starting ``wheelbase`` behind the front
+        axle's ``x = 0`` (:func:`~suspension_env.envs.roads.check_covers`; raises a
+        ``ValueError`` naming the table's extent and the distance needed)."""
+        if road.kind not in ("input", "profile"):
+            return  # (the built-in roads are defined everywhere)
+        run_in = self.run_in_steps(road)
+        x_end = self.speed * self.physics_dt * self.last_road_step(run_in)
+        why = f"{self.speed:g} m/s for "
+        if run_in:
+            why += f"{run_in * self.control_dt:g} s of run-in and "
+        why += f"{self.episode_steps * self.control_dt:g} s of episode"
+        if self.preview:
+            why += (f", plus a preview of {self.preview * self.control_dt * self.speed:g} m "
+                    f"({self.preview} control step{'s' * (self.preview > 1)}) beyond "
+                    f"its end")
+        check_covers(make_road(road, plant, self.speed), x_end, why)
 
     def start(self, plan: dict | None = None):
         """Start an episode (``plan`` from :meth:`check_reset_options`): draw the
@@ -324,12 +362,14 @@ class CarSimulation:
                   if self.randomize else {})
         values.update(plan["params"])
         plant, act = self.parameter_set.params(values)  # (validated: raises before changes)
+        road_spec = plan.get("road", self._road_spec)
+        self.check_road_covers(road_spec, plant)  # (the episode's plant and length)
         # -- from here on the car changes
         self._episode += 1
         self._noise_rng = (np.random.Generator(np.random.PCG64(ss_noise))
                            if self.sensor_noise else None)
         self.params = {**self.nominal_params, **values}
-        self._road_spec = plan.get("road", self._road_spec)
+        self._road_spec = road_spec
         self._load = plan.get("load", self._load)
         run_in = self.run_in_steps()
         fine = min(run_in, RUN_IN_FINE_STEPS)
@@ -340,7 +380,8 @@ class CarSimulation:
         k0 = run_in * S  # the episode's first physics step
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
                                np.random.Generator(np.random.PCG64(ss_road)), self._load,
-                               self._loads_in, k_origin=k0)
+                               self._loads_in, k_origin=k0,
+                               k_last=self.last_road_step(run_in))
         self.held[:] = 0.0
         self._equilibrium(self.road.rows(0, 1)[0][0])
         if run_in:

@@ -25,6 +25,7 @@ from ..physics.road import (
     RoadInput,
     Sine,
     Step,
+    Tabulated,
     iso8608_gd0,
     seed000_bump,
     shaping_filter_step,
@@ -118,6 +119,68 @@ def make_road(spec: RoadSpec, plant, speed: float) -> RoadInput:
     return RoadInput.for_plant(plant, profile)
 
 
+WHEEL_NAMES = {1: ("wheel",), 2: ("front wheel", "rear wheel"),
+               4: ("front-left wheel", "front-right wheel", "rear-left wheel",
+                   "rear-right wheel")}
+
+
+def check_covers(road: RoadInput, x_end: float, why: str) -> None:
+    """Refuse a road whose tables do not cover the episode: raise ``ValueError`` unless
+    every track with ends (a :class:`~suspension_env.physics.road.Tabulated` with
+    ``outside="error"``, which raises beyond them) covers the whole path of each wheel
+    on it while the front axle drives from ``x = 0`` to ``x_end`` [m].  A wheel
+    ``o`` metres behind the front axle reads the track at ``x - o``
+    (:meth:`RoadInput.heights`), so a half car's rear wheel starts at ``x = -wheelbase``.
+    ``why`` (in the message) says what the path is made of.  A table with ``outside``
+    ``"hold"`` or ``"zero"`` defines the road beyond its ends and always covers it."""
+    names = WHEEL_NAMES.get(road.n_wheels) or tuple(f"wheel {i + 1}"
+                                                    for i in range(road.n_wheels))
+    for t, track in enumerate(road.tracks):
+        if not isinstance(track, Tabulated) or track.outside != "error":
+            continue
+        wheels = [(o, w) for w, (tt, o) in enumerate(zip(road.wheel_track,
+                                                          road.wheel_offset)) if tt == t]
+        if not wheels:
+            continue
+        lo, hi = float(track.x[0]), float(track.x[-1])
+        o_back, o_front = max(wheels)[0], min(wheels)[0]
+        start, end = 0.0 - o_back, x_end - o_front  # (as RoadInput.heights computes them)
+        problems = []
+        if start < lo:
+            behind = (f" ({_m(o_back)} m behind the front axle, which starts at x = 0 m)"
+                      if o_back else "")
+            problems.append(f"{_wheels(names, wheels, o_back, 'starts', 'start')} at x = "
+                            f"{_m(start, up=False)} m{behind}, so the table must start there "
+                            f"or earlier")
+        if end > hi:
+            problems.append(f"{_wheels(names, wheels, o_front, 'reaches', 'reach')} x = "
+                            f"{_m(end)} m ({why}), so the table must reach that far")
+        if problems:
+            of = f" of track {t}" if len(road.tracks) > 1 else ""
+            raise ValueError(f"the road table{of} covers x = [{_m(lo)}, {_m(hi)}] m, but "
+                             + "; ".join(problems) + "; or give it outside='hold' or "
+                             "'zero', which define the road beyond the table's ends")
+
+
+def _wheels(names, wheels, offset, one: str, many: str) -> str:
+    """"the rear wheel starts", "the rear-left and rear-right wheels start": the wheels
+    at ``offset`` with the verb."""
+    at = [names[w] for o, w in sorted(wheels, key=lambda p: p[1]) if o == offset]
+    if len(at) == 1:
+        return f"the {at[0]} {one}"
+    return f"the {' and '.join(n.removesuffix(' wheel') for n in at)} wheels {many}"
+
+
+def _m(v: float, up: bool = True) -> str:
+    """``v`` in the fewest digits (6 or more) that still round up (``up``) or down to a
+    bound a table can meet."""
+    for digits in range(6, 18):
+        s = f"{v:.{digits}g}"
+        if (float(s) >= v) if up else (float(s) <= v):
+            return s
+    return repr(v)
+
+
 class RoadStream:
     """The episode's road under each wheel, sampled at the physics rate and generated in
     chunks as the car drives (so ``reset()`` only pays for the first chunk).
@@ -131,14 +194,21 @@ class RoadStream:
     behind the car to cover the rear wheels.  Road velocities of sampled tracks are the
     slopes of that linear interpolation.  Two tracks (a full car) are
     ``left = w1``, ``right = c w1 + sqrt(1 - c^2) w2`` of two independent OU processes.
+
+    ``k_last``: the last physics step the episode reads (None: no end).  A deterministic
+    road is evaluated only up to it: the rows after it, which the stream's chunks and
+    the vector env's road window hold beyond the episode's end but no step reads, repeat
+    the row of ``k_last``, so a table that covers the episode (:func:`check_covers`) is
+    never read past its end.
     """
 
     FIRST_CHUNK, MAX_CHUNK = 32, 2048  #: chunks grow geometrically from the first one
 
     def __init__(self, spec: RoadSpec, plant, speed: float, dt: float,
                  rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = (),
-                 k_origin: int = 0):
+                 k_origin: int = 0, k_last: int | None = None):
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
+        self.k_last = None if k_last is None else int(k_last)
         #: physics step at which the episode's clock (and the loads' time) starts: the
         #: run-in on a random road drives the steps before it, under the loads of t = 0
         self.k_origin = int(k_origin)
@@ -191,7 +261,10 @@ class RoadStream:
             _wheel_rows(self._tracks._buf, k0, self._back - self._tracks.offset,
                         self._wheel_track_a, self._shift, self._frac, self.dt, R, V)
         else:
-            x = self.speed * self.dt * np.arange(k0, k1)
+            k = np.arange(k0, k1)
+            if self.k_last is not None:
+                np.minimum(k, self.k_last, out=k)
+            x = self.speed * self.dt * k
             R[:, :self.nw] = self._input.heights(x).T
             V[:] = self._input.velocities(x, self.speed).T
         if self.load_channels:
