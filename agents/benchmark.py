@@ -71,6 +71,28 @@ def resolve_policy(spec: str, env_id: str):
     return spec, (lambda env: baselines.make(spec, env)), baselines.env_kwargs(spec, env_id)
 
 
+def policy_label(spec) -> str:
+    """The row label of a ``--policies`` entry: a baseline's name, a run's name
+    (``run.json``'s ``name``, else its path: ``agents.policy.run_name``)."""
+    from .policy import AgentPolicy, run_name
+    if isinstance(spec, AgentPolicy):
+        return spec.name
+    if isinstance(spec, str) and os.path.isdir(spec):
+        return run_name(spec)
+    return spec
+
+
+def unique_labels(policies) -> list[str]:
+    """The policies' labels, refusing duplicates: two entries with one label would be
+    merged into one row, with a falsely narrow interval."""
+    labels = [policy_label(p) for p in policies]
+    repeated = sorted({x for x in labels if labels.count(x) > 1})
+    if repeated:
+        raise ValueError(f"--policies: {repeated} named more than once (a run's label is "
+                         "its run.json 'name', else its path); give each policy once")
+    return labels
+
+
 def plant_set(env_id: str, plants) -> list[tuple[str, dict]]:
     """``[(label, params)]`` for the ``--plants`` entries."""
     import gymnasium as gym
@@ -178,6 +200,11 @@ def benchmark(env_id: str, policies, plants=("nominal",), roads=("iso:C",), spee
     """All episode rows: every policy on the same (road, speed, plant, seed) grid.  With
     ``ray``, each (policy, road, speed) block is a Ray task (``agents.cluster``), on the
     cluster at ``address`` or a local Ray; the rows are the same, in the same order."""
+    from .config import count
+    seeds, batch = count("--seeds", seeds), count("--batch", batch)
+    if not float(seconds) > 0:
+        raise ValueError(f"--seconds must be > 0, got {seconds!r}")
+    unique_labels(policies)
     plist = plant_set(env_id, plants)
     episodes = [(label, params, TEST_SEED_BASE + k)
                 for label, params in plist for k in range(seeds)]
@@ -363,21 +390,25 @@ def markdown(summary: list[dict], reference: str = "passive") -> str:
 
 
 def write(rows, summary, out: str, agg: list[dict] | None = None) -> None:
-    os.makedirs(out, exist_ok=True)
+    """The benchmark's files in ``out``, each written whole (``agents.runs.atomic_write``)."""
+    import io
+
+    from .runs import atomic_write
+
+    def put(name: str, text: str) -> None:
+        atomic_write(os.path.join(out, name), lambda f: f.write(text.encode()))
+
     for name, table in (("episodes.csv", rows), ("summary.csv", summary)):
-        with open(os.path.join(out, name), "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(table[0]))
-            w.writeheader()
-            w.writerows(table)
-    with open(os.path.join(out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=1)
-    with open(os.path.join(out, "summary.md"), "w") as f:
-        f.write(markdown(summary))
+        buf = io.StringIO(newline="")
+        w = csv.DictWriter(buf, fieldnames=list(table[0]))
+        w.writeheader()
+        w.writerows(table)
+        put(name, buf.getvalue())
+    put("summary.json", json.dumps(summary, indent=1))
+    put("summary.md", markdown(summary))
     if agg:
-        with open(os.path.join(out, "aggregate.json"), "w") as f:
-            json.dump(agg, f, indent=1)
-        with open(os.path.join(out, "aggregate.md"), "w") as f:
-            f.write(aggregate_markdown(agg))
+        put("aggregate.json", json.dumps(agg, indent=1))
+        put("aggregate.md", aggregate_markdown(agg))
 
 
 def parser() -> argparse.ArgumentParser:
@@ -410,10 +441,11 @@ def parser() -> argparse.ArgumentParser:
 def main(argv=None):
     args = parser().parse_args(argv)
     t0, cpu0 = time.perf_counter(), time.process_time()
-    from .policy import run_name
-    agent_labels = {run_name(p) for p in args.policies if os.path.isdir(p)}
+    from .runs import check_writable
     if args.address and not args.ray:
         raise SystemExit("--address needs --ray")
+    check_writable(args.out)  # (before the episodes run, not after)
+    agent_labels = {policy_label(p) for p in args.policies if os.path.isdir(p)}
     rows = benchmark(args.env, args.policies, args.plants, args.roads, args.speeds,
                      args.seeds, args.seconds, args.batch, ray=args.ray,
                      address=args.address)
@@ -425,8 +457,8 @@ def main(argv=None):
     bases = [p for p in dict.fromkeys(r["policy"] for r in rows) if p not in agent_labels]
     if agents and bases:
         checks = bar_check(rows, agents, bases)
-        with open(os.path.join(args.out, "bar.json"), "w") as f:
-            json.dump(checks, f, indent=1, default=float)
+        from .runs import atomic_json
+        atomic_json(os.path.join(args.out, "bar.json"), checks)
         text += ("\nThe bar (beat every baseline run here on mean a_w at each plant, "
                  "pitch, roll, working-space violations and tyre load no more than 10 % "
                  "worse than the best baseline's there):\n\n" + bar_markdown(checks))
@@ -449,5 +481,6 @@ if __name__ == "__main__":
 
 
 __all__ = ["METRICS", "aggregate", "aggregate_markdown", "bar_check", "bar_markdown",
-           "benchmark", "main", "markdown", "plant_set", "policy_block", "resolve_policy",
-           "run_block", "seed_groups", "summarize", "write"]
+           "benchmark", "main", "markdown", "plant_set", "policy_block", "policy_label",
+           "resolve_policy", "run_block", "seed_groups", "summarize", "unique_labels",
+           "write"]

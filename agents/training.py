@@ -115,7 +115,10 @@ def plan_run(env_id: str, algo: str, timesteps: int | None = None, seed: int = 0
     except (TypeError, ValueError) as e:
         raise ValueError(f"hyperparameters must be plain literals (JSON): {e}") from None
     env_kwargs = dict(env_kwargs or {})
-    gym.make(env_id, **env_kwargs).close()  # (unknown or bad env keywords raise here)
+    try:  # (unknown or bad env keywords raise here, before any file is made)
+        gym.make(env_id, **env_kwargs).close()
+    except TypeError as e:
+        raise ValueError(f"env_kwargs {env_kwargs}: {e}") from None
     return RunPlan(env_id, algo, seed, int(timesteps), n_envs, hp, env_kwargs)
 
 

@@ -1,8 +1,8 @@
 """How long does training take on this machine to reach an agent that beats the best
 baseline? (issue 11)
 
-Scores every checkpoint of a training run (``<run>/checkpoints/rl_model_<steps>_steps``
-with its normalisation statistics) at the 8 corner plants of its env, class C at 20 m/s,
+Scores every checkpoint of a training run (``<run>/checkpoints/ckpt_<steps>.zip``, its
+policy and normalisation statistics; ``agents.runs``) at the 8 corner plants of its env, class C at 20 m/s,
 on test seeds, against the baselines (the same episodes for all), and reports the first
 checkpoint that beats every baseline on mean ``a_w`` at every corner, with the training
 wall time it took (``run.json``'s wall time, prorated by steps: the run's throughput).
@@ -20,20 +20,15 @@ import os
 import numpy as np
 
 from agents.evaluation import corner_scores
-from agents.policy import policy_from_files, read_run
-from agents.training import checkpoint_stats_file
-from agents.training import checkpoints as training_checkpoints
+from agents.policy import policy_from_checkpoint, read_run
+from agents.runs import checkpoint_files, read_checkpoint
 from baselines.markdown import invocation, write_between_markers
 
 
-def checkpoints(run_dir: str) -> list[tuple[int, str, str | None]]:
-    """``[(steps, model path, statistics path or None)]`` of the run's whole checkpoints
-    (``agents.training.checkpoints``), in order of steps."""
-    out = []
-    for steps, model in sorted(training_checkpoints(run_dir)):
-        stats = checkpoint_stats_file(model)
-        out.append((steps, model, stats if os.path.exists(stats) else None))
-    return out
+def checkpoints(run_dir: str) -> list[tuple[int, str]]:
+    """``[(steps, path)]`` of the run's checkpoints (``agents.runs.checkpoint_files``), in
+    order of steps."""
+    return sorted(checkpoint_files(run_dir))
 
 
 def main(argv=None):
@@ -50,7 +45,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     run = read_run(args.run_dir)
     env_id = run["env_id"]
-    rate = run["wall_seconds"] / max(run["timesteps"] - (run.get("resumed_from") or 0), 1)
+    rate = run["wall_seconds"] / max(run["timesteps"], 1)  # (the whole run's wall time)
     base = {b: [r["a_w"] for r in corner_scores(b, env_id, args.seeds, seconds=args.seconds)]
             for b in args.baselines}
     best = np.min(np.array(list(base.values())), axis=0)  # per corner
@@ -59,10 +54,15 @@ def main(argv=None):
     lines = ["| steps | training wall time [s] | a_w vs best baseline, per corner | "
              f"corners won | mean a_w vs {overall} |", "|---|---|---|---|---|"]
     first = first_mean = None
-    for i, (steps, model, stats) in enumerate(checkpoints(args.run_dir)):
+    for i, (steps, path) in enumerate(checkpoints(args.run_dir)):
         if i % args.every:
             continue
-        agent = policy_from_files(run, model, stats, os.path.basename(model))
+        try:
+            ckpt = read_checkpoint(path)
+        except ValueError as e:  # (a damaged file: say so, score the others)
+            print(f"skipped: {e}", flush=True)
+            continue
+        agent = policy_from_checkpoint(args.run_dir, ckpt)
         aw = np.array([r["a_w"] for r in corner_scores(agent, env_id, args.seeds,
                                                        seconds=args.seconds)])
         ratio = 100 * (aw / best - 1)

@@ -45,60 +45,224 @@ def _train(tmp_path, algo, env_id, steps=300, **kw):
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_lstm"])
 @pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "FullCarSharp-v0"])
 def test_smoke_training_and_identical_reload(tmp_path, algo, env_id):
-    from stable_baselines3.common.vec_env import VecNormalize
+    """The safe files give the trained model's actions exactly: the same as the model
+    still in memory's own export to Stable-Baselines3's format (``export_sb3``), read
+    back with SB3's loaders."""
+    import pickle
 
-    from agents.training import algo_class
-    from suspension_env.envs.sb3 import SB3VecEnv
-    out, run = _train(tmp_path, algo, env_id)
-    assert run["timesteps"] == 300 and os.path.exists(os.path.join(out, "model.zip"))
+    from agents.config import algo_class
+    out, run = _train(tmp_path, algo, env_id, export_sb3=True)
+    # SB3 trains whole rollouts (PPO: n_steps x n_envs = 128): the record says so
+    assert run["timesteps_requested"] == 300 and run["timesteps"] >= 300
+    assert os.path.exists(os.path.join(out, "policy.safetensors"))
+    assert not os.path.exists(os.path.join(out, "model.zip"))  # (only the explicit export)
     assert run["train_seeds"] == [SEED_SPACING, SEED_SPACING + 1]
     pol = load_policy(out)
     assert pol.env_id == env_id and pol.env_kwargs == {}
     env = gym.make(env_id)
     obs = np.stack([env.reset(seed=s)[0] for s in range(5)])
     a1, _ = pol.predict(obs)
-    # the same through Stable-Baselines3's own loaders
-    vn = VecNormalize.load(os.path.join(out, "vecnormalize.pkl"), SB3VecEnv(env_id, 1))
-    model = algo_class(algo).load(os.path.join(out, "model.zip"), device="cpu")
+    # the same through Stable-Baselines3's own loaders, on the explicit export
+    with open(os.path.join(out, "sb3", "vecnormalize.pkl"), "rb") as f:
+        vn = pickle.load(f)  # (our own file, written by this test's training)
+    model = algo_class(algo).load(os.path.join(out, "sb3", "model.zip"), device="cpu")
     a2, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
     assert np.array_equal(a1, a2)
     assert np.array_equal(load_policy(out).predict(obs)[0], a1)
     assert a1.shape == (5,) + env.action_space.shape
+    # and the export from the safe files afterwards (agents.convert --export-sb3)
+    from agents.convert import export_sb3
+    folder = export_sb3(out, str(tmp_path / "export"))
+    with open(os.path.join(folder, "vecnormalize.pkl"), "rb") as f:
+        vn = pickle.load(f)
+    model = algo_class(algo).load(os.path.join(folder, "model.zip"), device="cpu")
+    assert np.array_equal(model.predict(vn.normalize_obs(obs), deterministic=True)[0], a1)
 
 
 def test_resume_continues_from_the_last_checkpoint(tmp_path):
+    """A run stopped after its checkpoint at 256 steps (simulated: the run record and
+    the final files removed, as a kill before they were written leaves it) resumes
+    from there, to the same total, with the evaluation history kept."""
     out = str(tmp_path / "run")
-    kw = dict(seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"), eval_freq=10**9,
-              eval_episodes=2, checkpoint_freq=128, progress_bar=False, tensorboard=False)
-    train("QuarterCarMR-v0", "ppo", 256, **kw)
+    kw = dict(seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"), eval_freq=128,
+              eval_episodes=2, checkpoint_freq=256, progress_bar=False, tensorboard=False)
+    first = train("QuarterCarMR-v0", "ppo", 512, **kw)
+    evals = np.load(os.path.join(out, "eval", "evaluations.npz"))["timesteps"].tolist()
+    assert evals == [128, 256, 384, 512]
+    for f in ("run.json", "policy.safetensors", "normalize.json"):
+        os.remove(os.path.join(out, f))
+    os.remove(os.path.join(out, "checkpoints", "ckpt_000000000512.zip"))
     run = train("QuarterCarMR-v0", "ppo", 512, resume=True, **kw)
-    assert run["resumed_from"] == 256
-    assert os.path.exists(os.path.join(out, "checkpoints", "rl_model_512_steps.zip"))
-    with open(os.path.join(out, "run.json")) as f:
-        assert json.load(f)["timesteps"] == 512
-    with pytest.raises(FileNotFoundError, match="no checkpoint"):
+    assert run["resumed_from"] == 256 and run["timesteps"] == 512
+    assert run["config_digest"] == first["config_digest"]
+    # the history up to the checkpoint is kept, the steps after it are evaluated again
+    evals = np.load(os.path.join(out, "eval", "evaluations.npz"))["timesteps"].tolist()
+    assert evals == [128, 256, 384, 512]
+    assert run["wall_seconds"] > 0
+    with pytest.raises(FileNotFoundError, match="does not exist"):
         train("QuarterCarMR-v0", "ppo", 256, resume=True,
               **{**kw, "out": str(tmp_path / "empty")})
+    assert not os.path.exists(tmp_path / "empty")
 
 
-def test_resume_skips_a_checkpoint_left_half_written(tmp_path):
-    """A process killed while saving (the model not a whole zip, or its VecNormalize
-    statistics missing) leaves a checkpoint that cannot be resumed: the resume takes the
-    newest whole one before it."""
+def test_resume_keeps_the_best_model_selection(tmp_path):
+    """After a resume, a new evaluation replaces ``best/`` only if it beats the best one
+    before the checkpoint (the threshold is not reset to minus infinity)."""
+    out = str(tmp_path / "run")
+    kw = dict(seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"), eval_freq=128,
+              eval_episodes=2, checkpoint_freq=256, progress_bar=False, tensorboard=False)
+    train("QuarterCarMR-v0", "ppo", 256, **kw)
+    best = json.load(open(os.path.join(out, "best", "best.json")))
+    ckpt = os.path.join(out, "checkpoints", "ckpt_000000000256.zip")
+    # a checkpoint whose recorded best is unbeatable: no later evaluation may replace it
+    import zipfile
+    with zipfile.ZipFile(ckpt) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    meta = json.loads(members["checkpoint.json"])
+    meta["best_mean_reward"] = 1e9
+    members["checkpoint.json"] = json.dumps(meta).encode()
+    with zipfile.ZipFile(ckpt, "w") as z:
+        for n, data in members.items():
+            z.writestr(n, data)
+    for f in ("run.json", "policy.safetensors", "normalize.json"):
+        os.remove(os.path.join(out, f))
+    train("QuarterCarMR-v0", "ppo", 256 + 0, resume=True, **kw)  # (nothing left to train)
+    # the same total: resumed and finished at once; now a longer budget needs a new run
+    assert json.load(open(os.path.join(out, "best", "best.json"))) == best
+    from agents.runs import RunDirectoryError
+    with pytest.raises(RunDirectoryError, match="another configuration"):
+        train("QuarterCarMR-v0", "ppo", 1024, resume=True, **kw)
+    out2 = str(tmp_path / "run2")
+    train("QuarterCarMR-v0", "ppo", 512, **{**kw, "out": out2})
+    ckpt2 = os.path.join(out2, "checkpoints", "ckpt_000000000256.zip")
+    with zipfile.ZipFile(ckpt2) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    meta = json.loads(members["checkpoint.json"])
+    meta["best_mean_reward"] = 1e9
+    members["checkpoint.json"] = json.dumps(meta).encode()
+    with zipfile.ZipFile(ckpt2, "w") as z:
+        for n, data in members.items():
+            z.writestr(n, data)
+    best_before = json.load(open(os.path.join(out2, "best", "best.json")))
+    assert best_before["steps"] <= 512
+    for f in ("run.json", "policy.safetensors", "normalize.json"):
+        os.remove(os.path.join(out2, f))
+    os.remove(os.path.join(out2, "checkpoints", "ckpt_000000000512.zip"))
+    os.remove(os.path.join(out2, "best", "best.json"))  # (as if best/ was from before 256)
+    best_files = open(os.path.join(out2, "best", "policy.safetensors"), "rb").read()
+    train("QuarterCarMR-v0", "ppo", 512, resume=True, **{**kw, "out": out2})
+    # evaluations at 384 and 512 ran, but none beat the threshold: best/ is untouched
+    assert np.load(os.path.join(out2, "eval", "evaluations.npz"))["timesteps"].tolist() == \
+        [128, 256, 384, 512]
+    assert open(os.path.join(out2, "best", "policy.safetensors"), "rb").read() == best_files
+
+
+def test_resume_skips_damaged_checkpoints_at_every_cut(tmp_path):
+    """A checkpoint cut off at any point (every 1 % of its length) is detected
+    (``read_checkpoint``: zip CRCs, metadata, a whole tensor load), and a resume falls
+    back to the newest whole one before it."""
+    from agents.runs import checkpoint_path, latest_checkpoint, read_checkpoint
     out = str(tmp_path / "run")
     kw = dict(seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"), eval_freq=10**9,
               eval_episodes=2, checkpoint_freq=128, progress_bar=False, tensorboard=False)
     train("QuarterCarMR-v0", "ppo", 384, **kw)
-    ckpt = os.path.join(out, "checkpoints")
-    steps = sorted(int(f.rsplit("_", 2)[-2]) for f in os.listdir(ckpt)
-                   if f.endswith("_steps.zip"))
-    assert len(steps) >= 3
-    newest, second, third = steps[-1], steps[-2], steps[-3]
-    with open(os.path.join(ckpt, f"rl_model_{newest}_steps.zip"), "r+b") as f:
-        f.truncate(100)  # cut off while being written
-    os.remove(os.path.join(ckpt, f"rl_model_vecnormalize_{second}_steps.pkl"))
-    run = train("QuarterCarMR-v0", "ppo", 512, resume=True, **kw)
-    assert run["resumed_from"] == third
+    newest = checkpoint_path(out, 384)
+    data = open(newest, "rb").read()
+    for pct in range(1, 100):
+        with open(newest, "wb") as f:
+            f.write(data[:len(data) * pct // 100])
+        with pytest.raises(ValueError, match="damaged|step count"):
+            read_checkpoint(newest)
+        found, skipped = latest_checkpoint(out)
+        assert found.steps == 256 and len(skipped) == 1, pct
+    # a flipped byte in a tensor (the zip's CRC) is caught as well
+    flipped = bytearray(data)
+    flipped[len(data) // 2] ^= 0xFF
+    open(newest, "wb").write(bytes(flipped))
+    assert latest_checkpoint(out)[0].steps == 256
+    with open(newest, "wb") as f:
+        f.write(data[:len(data) // 3])
+    for f in ("run.json", "policy.safetensors", "normalize.json"):
+        os.remove(os.path.join(out, f))
+    run = train("QuarterCarMR-v0", "ppo", 384, resume=True, **kw)
+    assert run["resumed_from"] == 256 and run["timesteps"] == 384
+
+
+def test_resume_of_a_finished_run_does_nothing(tmp_path, capsys):
+    out = str(tmp_path / "run")
+    kw = dict(seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"), eval_freq=10**9,
+              eval_episodes=2, checkpoint_freq=128, progress_bar=False, tensorboard=False)
+    first = train("QuarterCarMR-v0", "ppo", 256, **kw)
+    weights = open(os.path.join(out, "policy.safetensors"), "rb").read()
+    again = train("QuarterCarMR-v0", "ppo", 256, resume=True, **kw)
+    assert "the run is finished" in capsys.readouterr().out
+    assert again == first  # the record, untouched (its wall time too)
+    assert open(os.path.join(out, "policy.safetensors"), "rb").read() == weights
+
+
+def test_one_run_per_directory(tmp_path):
+    """A fresh run into a used directory is refused (--resume or --force), --force
+    clears the old run first and refuses to clear files a run does not write, and a
+    second process training into the directory at the same time is refused."""
+    from agents.runs import LOCK_FILE, RunDirectoryError, run_lock
+    out = str(tmp_path / "run")
+    kw = dict(seed=0, out=out, hyperparams=_yaml(tmp_path, "ppo"), eval_freq=10**9,
+              eval_episodes=2, checkpoint_freq=10**9, progress_bar=False, tensorboard=False)
+    train("QuarterCarMR-v0", "ppo", 128, **kw)
+    with pytest.raises(RunDirectoryError, match="holds a finished run"):
+        train("QuarterCarMR-v0", "ppo", 128, **{**kw, "seed": 1})
+    with pytest.raises(RunDirectoryError, match="another configuration"):
+        train("QuarterCarMR-v0", "ppo", 128, resume=True, **{**kw, "seed": 1})
+    run = train("QuarterCarMR-v0", "ppo", 128, force=True, **{**kw, "seed": 1})
+    assert run["seed"] == 1 and json.load(open(os.path.join(out, "run.json")))["seed"] == 1
+    # a directory with leftovers of an unfinished run (no record): refused too
+    os.remove(os.path.join(out, "run.json"))
+    with pytest.raises(RunDirectoryError, match="not empty"):
+        train("QuarterCarMR-v0", "ppo", 128, **kw)
+    # --force never deletes what a run does not write
+    (tmp_path / "run" / "notes.txt").write_text("mine")
+    with pytest.raises(RunDirectoryError, match="notes.txt"):
+        train("QuarterCarMR-v0", "ppo", 128, force=True, **kw)
+    assert (tmp_path / "run" / "notes.txt").read_text() == "mine"
+    with pytest.raises(ValueError, match="contradict"):
+        train("QuarterCarMR-v0", "ppo", 128, force=True, resume=True, **kw)
+    # the lock: another process holding it makes this one fail at once, before any work
+    other = str(tmp_path / "busy")
+    code = ("import sys, time; from agents.runs import run_lock\n"
+            "with run_lock(sys.argv[1]):\n    print('held', flush=True); time.sleep(60)")
+    holder = subprocess.Popen([sys.executable, "-c", code, other], stdout=subprocess.PIPE,
+                              text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(RunDirectoryError, match="in use by another training process"):
+            train("QuarterCarMR-v0", "ppo", 128, **{**kw, "out": other})
+        with pytest.raises(RunDirectoryError, match="in use"), run_lock(other):
+            pass
+    finally:
+        holder.kill()
+        holder.wait()
+    with run_lock(other):  # (the kernel released the killed holder's lock)
+        assert os.path.exists(os.path.join(other, LOCK_FILE))
+    assert not os.path.exists(os.path.join(other, LOCK_FILE))
+
+
+def test_two_trainings_into_one_directory_at_once(tmp_path):
+    """Started together, one of two trainings into one --out wins; the other exits
+    non-zero with the lock's error, and the directory holds one run."""
+    out = str(tmp_path / "run")
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    cmd = [sys.executable, os.path.join(root, "train.py"), "--env", "QuarterCarMR-v0",
+           "--timesteps", "256", "--out", out, "--conf-file", _yaml(tmp_path, "ppo"),
+           "--no-progress", "--no-eval-table", "--eval-freq", "1000000"]
+    procs = [subprocess.Popen(cmd + ["--seed", str(s)], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for s in (0, 1)]
+    results = [(p.wait(timeout=300), p.stderr.read()) for p in procs]
+    codes = sorted(r[0] for r in results)
+    assert codes[0] == 0 and codes[1] != 0, results
+    loser = next(err for rc, err in results if rc != 0)
+    assert "in use by another training process" in loser or "not empty" in loser
+    winner = next(s for s, (rc, _) in zip((0, 1), results) if rc == 0)
+    assert json.load(open(os.path.join(out, "run.json")))["seed"] == winner
 
 
 def test_hyperparameters():
@@ -254,7 +418,7 @@ def test_train_cli_overrides_and_env_kwargs_reach_the_agent(tmp_path):
     assert set(run["validation"]["scores"]) == {"final", "best"}
     agent = load_policy(out)
     env = gym.make("QuarterCarMR-v0", **agent.env_kwargs)
-    assert agent.model.observation_space.shape == env.observation_space.shape
+    assert agent.network.observation_space.shape == env.observation_space.shape
     assert env.observation_space.shape[0] == gym.make("QuarterCarMR-v0").observation_space \
         .shape[0] + 3
 
@@ -281,7 +445,7 @@ def test_search_trains_validates_records_and_resumes(tmp_path):
     assert set(record["references"]) == {"passive", "lqr", "lqg"}
     table = search.markdown(record)
     assert "| smaller_lr | learning_rate=1e-05, reward_weights={'tire': 0.5} |" in table
-    model = os.path.join(out, "base-s3", "model.zip")
+    model = os.path.join(out, "base-s3", "policy.safetensors")
     mtime = os.path.getmtime(model)
     again = search.main(args)  # a second call validates again but does not retrain
     assert os.path.getmtime(model) == mtime
@@ -408,6 +572,14 @@ def test_time_to_bar_scores_every_checkpoint(tmp_path, capsys):
                                  "--seconds", "1", "--write", str(doc)])
     text = doc.read_text()
     assert "| 128 |" in text and "| 256 |" in text and text.endswith("b\n")
+    # a damaged checkpoint is reported and skipped, the others still scored
+    ckpt = os.path.join(out, "checkpoints", "ckpt_000000000128.zip")
+    data = open(ckpt, "rb").read()
+    open(ckpt, "wb").write(data[:len(data) // 2])
+    _script("time_to_bar").main([out, "--baselines", "passive", "--seeds", "1",
+                                 "--seconds", "1"])
+    printed = capsys.readouterr().out
+    assert "skipped: checkpoint" in printed and "| 256 |" in printed
 
 
 def test_results_table_active_bar_counts_by_hand():
@@ -432,7 +604,8 @@ def test_linear_schedules_as_rl_zoo_writes_them(tmp_path):
     assert kw["clip_range"](0.5) == pytest.approx(0.1) and kw["gamma"] == 0.99
     with pytest.raises(ValueError, match="learning_rate: 'lin_x' is not lin_<number>"):
         sb3_keywords({"learning_rate": "lin_x"})
-    out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128,
-                    overrides={"learning_rate": "lin_1e-3"})
-    agent = load_policy(out)
-    assert agent.model.lr_schedule(0.5) == pytest.approx(5e-4)
+    out, run = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128,
+                      overrides={"learning_rate": "lin_1e-3"})
+    assert run["hyperparams"]["learning_rate"] == "lin_1e-3"  # (recorded as a literal)
+    assert sb3_keywords(load_policy(out).run["hyperparams"])[0]["learning_rate"](0.5) == \
+        pytest.approx(5e-4)
