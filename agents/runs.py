@@ -68,7 +68,8 @@ LEGACY_FILES = ("model.zip", "vecnormalize.pkl", os.path.join(BEST_DIR, "best_mo
 #: every name a run writes at the top of its directory (``--force`` removes these only)
 RUN_ENTRIES = (RUN_FILE, WEIGHTS_FILE, NORMALIZE_FILE, BEST_DIR, EVAL_DIR, CHECKPOINT_DIR,
                TENSORBOARD_DIR, TRIAL_FILE, LOCK_FILE, SB3_EXPORT_DIR, BEST_DIR + ".new",
-               BEST_DIR + ".old", CONVERSION_FILE, ".convert-backup", "model.zip", "vecnormalize.pkl")
+               BEST_DIR + ".old", CONVERSION_FILE, ".convert-backup", "model.zip",
+               "vecnormalize.pkl")
 #: entries that do not make a directory "used": the lock and a Ray trial's attempt log
 #: (written by the cluster for the run about to start)
 NEUTRAL_ENTRIES = (LOCK_FILE, TRIAL_FILE)

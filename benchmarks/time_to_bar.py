@@ -2,10 +2,11 @@
 baseline? (issue 11)
 
 Scores every checkpoint of a training run (``<run>/checkpoints/ckpt_<steps>.zip``, its
-policy and normalisation statistics; ``agents.runs``) at the 8 corner plants of its env, class C at 20 m/s,
-on test seeds, against the baselines (the same episodes for all), and reports the first
-checkpoint that beats every baseline on mean ``a_w`` at every corner, with the training
-wall time it took (``run.json``'s wall time, prorated by steps: the run's throughput).
+policy and normalisation statistics; ``agents.runs``) at the 8 corner plants of its env,
+class C at 20 m/s, on test seeds, against the baselines (the same episodes for all), and
+reports the first checkpoint that beats every baseline on mean ``a_w`` at every corner,
+with the training wall time it took (``run.json``'s wall time, prorated by steps: the
+run's throughput).
 
 Run: ``python benchmarks/time_to_bar.py RUN_DIR [--baselines passive skyhook lqr lqg qft]
 [--seeds 2] [--seconds 30] [--write docs/agents.md]`` (``--write`` replaces the table

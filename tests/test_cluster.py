@@ -90,7 +90,8 @@ def test_sweep_writes_every_run_and_skips_finished_runs(local_ray, tmp_path):
     assert [(r["env_id"], r["algo"]) for r in runs] == [(e, a) for e in envs for a in algos]
     for r in runs:
         path = cluster.run_dir(out, r["env_id"], r["algo"], 0)
-        for name in ("model.zip", "run.json", "eval/evaluations.npz", cluster.TRIAL_FILE):
+        for name in ("policy.safetensors", "run.json", "eval/evaluations.npz",
+                     cluster.TRIAL_FILE):
             assert os.path.exists(os.path.join(path, name)), (path, name)
         # the record names the local command that makes the same run
         assert r["command"].startswith(f"train.py --env {r['env_id']} --algo {r['algo']} ")
@@ -106,6 +107,16 @@ def test_sweep_writes_every_run_and_skips_finished_runs(local_ray, tmp_path):
         with open(os.path.join(cluster.run_dir(out, r["env_id"], r["algo"], 0),
                                cluster.TRIAL_FILE)) as f:
             assert len(json.load(f)["attempts"]) == 1
+    # another budget is another configuration: retrained, not reported from the old run
+    # (or refused, on request); the other runs are left as they are
+    from agents.runs import RunDirectoryError
+    with pytest.raises(RunDirectoryError, match="another configuration"):
+        cluster.sweep(["QuarterCarMR-v0"], ["ppo"], [0], out, timesteps=512,
+                      train_kwargs=TINY, tensorboard=False, on_mismatch="refuse")
+    longer = cluster.sweep(["QuarterCarMR-v0"], ["ppo"], [0], out, timesteps=512,
+                           train_kwargs=TINY, tensorboard=False)
+    assert longer[0]["timesteps_requested"] == 512 and longer[0] != runs[0]
+    assert longer[0]["config_digest"] != runs[0]["config_digest"]
 
 
 def test_a_killed_trial_is_retried_and_resumes_from_its_checkpoint(local_ray, tmp_path):
@@ -123,7 +134,7 @@ def test_a_killed_trial_is_retried_and_resumes_from_its_checkpoint(local_ray, tm
     trial_file = os.path.join(path, cluster.TRIAL_FILE)
     while time.time() < deadline and not (
             os.path.exists(trial_file) and glob.glob(os.path.join(path, "checkpoints",
-                                                                  "*_steps.zip"))):
+                                                                  "ckpt_*.zip"))):
         time.sleep(0.2)
     time.sleep(0.5)  # (let the first checkpoint's files be written whole)
     with open(trial_file) as f:
@@ -137,7 +148,7 @@ def test_a_killed_trial_is_retried_and_resumes_from_its_checkpoint(local_ray, tm
         attempts = json.load(f)["attempts"]
     assert len(attempts) == 2 and attempts[1]["pid"] != pid
     assert run["resumed_from"] and run["resumed_from"] > 0
-    assert run["timesteps"] == 12_000
+    assert run["timesteps_requested"] == 12_000 and run["timesteps"] >= 12_000
 
 
 def test_without_ray_the_hint_names_the_extra(monkeypatch):
@@ -214,7 +225,7 @@ def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
     for r in results:
         if r.metrics[tuning.TIME_ATTR] >= 1024:
             trial_dir = tmp_path / "tune" / "QuarterCarMR-v0-ppo" / r.metrics["trial_id"]
-            assert (trial_dir / "run.json").exists() and (trial_dir / "model.zip").exists()
+            assert (trial_dir / "run.json").exists() and (trial_dir / "policy.safetensors").exists()
     for r in results:
         assert tuning.METRIC in r.metrics and r.metrics[tuning.TIME_ATTR] >= 256
         assert 1e-4 <= r.config["learning_rate"] <= 1e-3 and r.config["n_epochs"] in (1, 2)
@@ -276,7 +287,7 @@ def test_a_killed_tune_trial_is_restarted_and_resumes(local_ray, tmp_path):
     deadline = time.time() + 120
     while time.time() < deadline and not (glob.glob(str(out / "*" / "*" / cluster.TRIAL_FILE))
                                           and glob.glob(str(out / "*" / "*" / "checkpoints"
-                                                            / "*_steps.zip"))):
+                                                            / "ckpt_*.zip"))):
         time.sleep(0.2)
     time.sleep(0.5)
     trial_file = glob.glob(str(out / "*" / "*" / cluster.TRIAL_FILE))[0]
@@ -291,7 +302,7 @@ def test_a_killed_tune_trial_is_restarted_and_resumes(local_ray, tmp_path):
         assert len(json.load(f)["attempts"]) == 2
     with open(os.path.join(os.path.dirname(trial_file), "run.json")) as f:
         run = json.load(f)
-    assert run["resumed_from"] > 0 and run["timesteps"] == 12_000
+    assert run["resumed_from"] > 0 and run["timesteps_requested"] == 12_000
     # the restarted trial went on reporting, past the checkpoint it resumed from
     assert grid[0].metrics[tuning.TIME_ATTR] > run["resumed_from"]
 
