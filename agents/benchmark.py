@@ -39,6 +39,7 @@ stratified-bootstrap intervals, ``aggregate``).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import os
@@ -189,9 +190,29 @@ def policy_block(spec, env_id: str, road, speed: float, episodes, seconds: float
     """The rows of one policy on one road and speed: the unit of work the benchmark
     splits into (a Ray task each with ``--ray``)."""
     label, make_policy, kw = resolve_policy(spec, env_id)
-    return [{"policy": label, **r}
-            for r in run_block(make_policy, kw, env_id, road, float(speed), episodes,
-                               seconds, batch)]
+    with _one_torch_thread():
+        return [{"policy": label, **r}
+                for r in run_block(make_policy, kw, env_id, road, float(speed), episodes,
+                                   seconds, batch)]
+
+
+@contextlib.contextmanager
+def _one_torch_thread():
+    """A block's policy network on one torch thread (restored after): a batched matmul's
+    rounding depends on how it is split over threads, and a Ray task runs on one
+    (``agents.cluster.hold_threads``), so the local and the Ray benchmark give the same
+    numbers to the last digit."""
+    try:
+        import torch
+    except ImportError:
+        yield
+        return
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 def benchmark(env_id: str, policies, plants=("nominal",), roads=("iso:C",), speeds=(20.0,),
