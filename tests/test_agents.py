@@ -105,6 +105,19 @@ def test_resume_continues_from_the_last_checkpoint(tmp_path):
     assert not os.path.exists(tmp_path / "empty")
 
 
+def _set_recorded_best(ckpt: str, value: float) -> None:
+    """Rewrite a checkpoint's recorded best mean return (its other members as they are)."""
+    import zipfile
+    with zipfile.ZipFile(ckpt) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    meta = json.loads(members["checkpoint.json"])
+    meta["best_mean_reward"] = value
+    members["checkpoint.json"] = json.dumps(meta).encode()
+    with zipfile.ZipFile(ckpt, "w") as z:
+        for n, data in members.items():
+            z.writestr(n, data)
+
+
 def test_resume_keeps_the_best_model_selection(tmp_path):
     """After a resume, a new evaluation replaces ``best/`` only if it beats the best one
     before the checkpoint (the threshold is not reset to minus infinity)."""
@@ -115,15 +128,7 @@ def test_resume_keeps_the_best_model_selection(tmp_path):
     best = json.load(open(os.path.join(out, "best", "best.json")))
     ckpt = os.path.join(out, "checkpoints", "ckpt_000000000256.zip")
     # a checkpoint whose recorded best is unbeatable: no later evaluation may replace it
-    import zipfile
-    with zipfile.ZipFile(ckpt) as z:
-        members = {n: z.read(n) for n in z.namelist()}
-    meta = json.loads(members["checkpoint.json"])
-    meta["best_mean_reward"] = 1e9
-    members["checkpoint.json"] = json.dumps(meta).encode()
-    with zipfile.ZipFile(ckpt, "w") as z:
-        for n, data in members.items():
-            z.writestr(n, data)
+    _set_recorded_best(ckpt, 1e9)
     for f in ("run.json", "policy.safetensors", "normalize.json"):
         os.remove(os.path.join(out, f))
     train("QuarterCarMR-v0", "ppo", 256 + 0, resume=True, **kw)  # (nothing left to train)
@@ -135,14 +140,7 @@ def test_resume_keeps_the_best_model_selection(tmp_path):
     out2 = str(tmp_path / "run2")
     train("QuarterCarMR-v0", "ppo", 512, **{**kw, "out": out2})
     ckpt2 = os.path.join(out2, "checkpoints", "ckpt_000000000256.zip")
-    with zipfile.ZipFile(ckpt2) as z:
-        members = {n: z.read(n) for n in z.namelist()}
-    meta = json.loads(members["checkpoint.json"])
-    meta["best_mean_reward"] = 1e9
-    members["checkpoint.json"] = json.dumps(meta).encode()
-    with zipfile.ZipFile(ckpt2, "w") as z:
-        for n, data in members.items():
-            z.writestr(n, data)
+    _set_recorded_best(ckpt2, 1e9)
     best_before = json.load(open(os.path.join(out2, "best", "best.json")))
     assert best_before["steps"] <= 512
     for f in ("run.json", "policy.safetensors", "normalize.json"):
