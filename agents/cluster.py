@@ -163,7 +163,7 @@ def sweep(envs, algos, seeds, out: str, timesteps: int | None = None,
             raise ValueError(f"{j['env_id']} {j['algo']}: the budget of {plan.timesteps} "
                              f"steps is below the evaluation interval --eval-freq "
                              f"{eval_freq}: no evaluation would run; lower --eval-freq")
-        found, _ = runs.state(j["out"], plan.digest)
+        found = runs.state(j["out"], plan.digest).kind
         if found == "other" and on_mismatch == "refuse":
             raise runs.RunDirectoryError(f"{j['out']} holds a run of another configuration "
                                          "(on_mismatch='refuse')")

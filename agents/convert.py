@@ -178,9 +178,8 @@ def export_sb3(path: str, folder: str | None = None) -> str:
     from .training import export_sb3_files
     run = read_run(path)
     kw, settings = sb3_keywords(run["hyperparams"])
-    if "buffer_size" in kw or run["algo"] in ("sac", "td3"):
+    if run["algo"] in ("sac", "td3"):
         kw["buffer_size"] = 1  # (the replay buffer is not exported; do not allocate it)
-    kw.pop("action_noise", None)
     venv = SB3VecEnv(run["env_id"], 1, **run.get("env_kwargs", {}))
     norm_file = os.path.join(path, runs.NORMALIZE_FILE)
     vn = None

@@ -424,31 +424,45 @@ def latest_checkpoint(out: str) -> tuple[Checkpoint | None, list[str]]:
     return None, skipped
 
 
-def state(path: str, digest: str) -> tuple[str, Checkpoint | None]:
-    """What ``path`` holds for a run of configuration ``digest``: ``"empty"``,
-    ``"finished"`` (its ``run.json`` has this digest), ``"resumable"`` (unfinished, with a
-    whole checkpoint of this digest, returned), ``"other"`` (a finished run or a
-    checkpoint of another configuration) or ``"partial"`` (an unfinished run with no
-    whole checkpoint: an attempt killed before its first).  The pickle format raises
-    :class:`LegacyRunError`."""
+@dataclass(frozen=True)
+class RunState:
+    """What a directory holds for a run of one configuration (:func:`state`)."""
+
+    #: ``"empty"``; ``"finished"`` (its ``run.json`` has this digest); ``"resumable"``
+    #: (unfinished, with a whole checkpoint of this digest); ``"other"`` (a finished run
+    #: or a checkpoint of another configuration); ``"partial"`` (an unfinished run with no
+    #: whole checkpoint: an attempt killed before its first)
+    kind: str
+    record: dict | None = None  #: ``run.json``, when the directory has one
+    checkpoint: Checkpoint | None = None  #: the newest whole checkpoint, when unfinished
+    skipped: tuple[str, ...] = ()  #: why newer checkpoints were passed over
+
+
+def state(path: str, digest: str) -> RunState:
+    """What ``path`` holds for a run of configuration ``digest`` (the one place that
+    decides it: ``train``, ``run_or_resume`` and the sweep read it).  The pickle format
+    raises :class:`LegacyRunError`."""
     refuse_legacy(path)
     if not used_entries(path):
-        return "empty", None
+        return RunState("empty")
     run_file = os.path.join(path, RUN_FILE)
     if os.path.exists(run_file):
-        same = read_json(run_file).get("config_digest") == digest
-        return ("finished" if same else "other"), None
-    ckpt, _ = latest_checkpoint(path)
+        record = read_json(run_file)
+        return RunState("finished" if record.get("config_digest") == digest else "other",
+                        record)
+    ckpt, skipped = latest_checkpoint(path)
     if ckpt is None:
-        return "partial", None
-    return ("resumable", ckpt) if ckpt.meta.get("config_digest") == digest else ("other",
-                                                                                 None)
+        kind = "partial"
+    else:
+        kind = "resumable" if ckpt.meta.get("config_digest") == digest else "other"
+    return RunState(kind, None, ckpt, tuple(skipped))
 
 
 __all__ = ["BEST_DIR", "BEST_FILE", "CHECKPOINT_DIR", "CONVERSION_FILE", "EVAL_DIR", "EVAL_FILE",
            "FORMAT", "LEGACY_FILES", "LOCK_FILE", "NORMALIZE_FILE", "RUN_ENTRIES", "RUN_FILE",
            "SB3_EXPORT_DIR", "TENSORBOARD_DIR", "TRIAL_FILE", "WEIGHTS_FILE", "Checkpoint",
-           "LegacyRunError", "ObsNormalizer", "RunDirectoryError", "atomic_json", "atomic_write",
+           "LegacyRunError", "ObsNormalizer", "RunDirectoryError", "RunState", "atomic_json",
+           "atomic_write",
            "check_writable", "checkpoint_files", "checkpoint_path", "clear", "config_digest",
            "latest_checkpoint", "legacy_files", "load_weights", "normalizer_from_state",
            "read_checkpoint", "read_json", "refuse_legacy", "replace_dir", "restore_vecnormalize",

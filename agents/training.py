@@ -161,44 +161,42 @@ def train(env_id: str = "HalfCarMR-v0", algo: str = "ppo", timesteps: int | None
         raise FileNotFoundError(f"--resume: {out} does not exist (no checkpoint to resume)")
     runs.check_writable(out)
     with runs.run_lock(out):
-        runs.refuse_legacy(out)
-        run_file = os.path.join(out, runs.RUN_FILE)
-        if os.path.exists(run_file):
-            record = runs.read_json(run_file)
-            same = record.get("config_digest") == plan.digest
-            if resume and same:
-                print(f"{out}: the run is finished ({record.get('timesteps')} steps); "
+        checkpoint = None
+        if force:
+            runs.refuse_legacy(out)
+            runs.clear(out)
+        else:
+            found = runs.state(out, plan.digest)
+            if found.kind == "finished" and resume:
+                print(f"{out}: the run is finished ({found.record.get('timesteps')} steps); "
                       "--resume does nothing")
-                return record
-            if not force:
+                return found.record
+            if found.record is not None:
                 raise runs.RunDirectoryError(
                     f"{out} holds a finished run"
-                    + ("" if same else " of another configuration (config digest "
-                       f"{record.get('config_digest')}, this one's {plan.digest})")
+                    + ("" if found.kind == "finished" else " of another configuration "
+                       f"(config digest {found.record.get('config_digest')}, this one's "
+                       f"{plan.digest})")
                     + ": one run per directory; choose another --out, or --force to "
                     "replace it")
-        used = runs.used_entries(out)
-        if force:
-            runs.clear(out)
-        elif used and not resume:
-            raise runs.RunDirectoryError(
-                f"{out} is not empty ({', '.join(used)}): one run per directory; "
-                "--resume continues the run there, --force replaces it, or choose another "
-                "--out")
-        checkpoint = None
-        if resume:
-            checkpoint, skipped = runs.latest_checkpoint(out)
-            for reason in skipped:
-                print(f"--resume: skipping {reason}", file=sys.stderr)
-            if checkpoint is None:
-                raise FileNotFoundError(f"--resume: no whole checkpoint under "
-                                        f"{out}/{runs.CHECKPOINT_DIR}")
-            if checkpoint.meta.get("config_digest") != plan.digest:
+            if resume:
+                for reason in found.skipped:
+                    print(f"--resume: skipping {reason}", file=sys.stderr)
+                checkpoint = found.checkpoint
+                if checkpoint is None:
+                    raise FileNotFoundError(f"--resume: no whole checkpoint under "
+                                            f"{out}/{runs.CHECKPOINT_DIR}")
+                if found.kind == "other":
+                    raise runs.RunDirectoryError(
+                        f"--resume: {checkpoint.path} was written by another configuration "
+                        f"(digest {checkpoint.meta.get('config_digest')}, this one's "
+                        f"{plan.digest}); resume it with its own settings (run.json's "
+                        "command), or --force to start this configuration afresh")
+            elif found.kind != "empty":
                 raise runs.RunDirectoryError(
-                    f"--resume: {checkpoint.path} was written by another configuration "
-                    f"(digest {checkpoint.meta.get('config_digest')}, this one's "
-                    f"{plan.digest}); resume it with its own settings (run.json's "
-                    "command), or --force to start this configuration afresh")
+                    f"{out} is not empty ({', '.join(runs.used_entries(out))}): one run per "
+                    "directory; --resume continues the run there, --force replaces it, or "
+                    "choose another --out")
         return _train(plan, out, checkpoint, eval_freq, eval_episodes, checkpoint_freq,
                       progress_bar, tensorboard, verbose, command, after_eval, name,
                       export_sb3)
@@ -224,13 +222,13 @@ def run_or_resume(job: dict, on_mismatch: str = "retrain",
     plan = plan_run(job["env_id"], job["algo"], job.get("timesteps"), job.get("seed", 0),
                     job.get("n_envs"), job.get("hyperparams"), job.get("env_kwargs"),
                     job.get("overrides"))
-    found, _ = runs.state(out, plan.digest)
+    found = runs.state(out, plan.digest).kind
     if found == "finished":
         return read_run(out)
     if found == "other" and on_mismatch == "refuse":
         raise runs.RunDirectoryError(f"{out} holds a run of another configuration than "
                                      f"this one (digest {plan.digest}); refused")
-    if found in ("other", "partial"):
+    if found in ("other", "partial"):  # (cleared before on_start records the attempt)
         with runs.run_lock(out):
             runs.clear(out)
     if on_start is not None:
