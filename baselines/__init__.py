@@ -8,18 +8,22 @@
 ``baselines.signals(name, env_id)`` the signals a baseline reads (an empty list means it
 reads nothing) and ``baselines.env_kwargs(name, env_id)`` the keywords to make the env
 with (its ``observation=``, ``semi_active=False`` for ``qft_active``, ``control_dt``
-for ``hinf`` and ``mu``).  Details:
-docs/baselines.md.
+for ``hinf`` and ``mu``, ``preview`` for the preview baselines).
+``baselines.is_privileged(name, env_id)`` says whether a baseline reads signals a
+production car does not measure.  Details: docs/baselines.md.
 """
 
 from __future__ import annotations
+
+import functools
 
 import gymnasium as gym
 
 from suspension_env.envs import ENV_SPECS
 
 from .base import LinearPolicy, Policy, rollout
-from .lqr import LQG, LQR
+from .lqr import LQG
+from .mpc import MPC, PREVIEW, lqr_policy
 from .qft import QFT, QFTActive, QFTSequential
 from .robust import CONTROL_DT as ROBUST_CONTROL_DT
 from .robust import HInf, Mu
@@ -34,8 +38,18 @@ _REGISTRY = {
     "hybrid": (Hybrid, lambda spec: spec.pset.actuator.kind == "mr", None),
     "add": (ADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
     "sh_add": (SHADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
-    "lqr": (LQR, lambda spec: True, "full_state_and_tyres"),
+    "lqr": (lqr_policy, lambda spec: True, "full_state_and_tyres"),
     "lqg": (LQG, lambda spec: True, None),
+    "mpc": (MPC, lambda spec: True, "full_state_and_tyres"),
+    "mpc_clipped": (functools.partial(MPC, semi_active="clipped"),
+                    lambda spec: spec.pset.actuator.kind == "mr", "full_state_and_tyres"),
+    "mpc_kalman": (functools.partial(MPC, estimator="kalman"), lambda spec: True, None),
+    "lqr_preview": (functools.partial(lqr_policy, preview=PREVIEW), lambda spec: True,
+                    "full_state_and_tyres"),
+    "mpc_preview": (functools.partial(MPC, preview=PREVIEW), lambda spec: True,
+                    "full_state_and_tyres"),
+    "mpc_kalman_preview": (functools.partial(MPC, estimator="kalman", preview=PREVIEW),
+                           lambda spec: True, None),
     "qft": (QFT, lambda spec: spec.env_id == "HalfCarMR-v0", "with_heave_pitch"),
     "qft_active": (QFTActive, lambda spec: spec.env_id == "HalfCarMR-v0", "with_heave_pitch"),
     "qft_sequential": (QFTSequential, lambda spec: spec.env_id == "HalfCarMR-v0",
@@ -46,7 +60,9 @@ _REGISTRY = {
 }
 #: env keywords a baseline needs besides its observation
 _ENV_KWARGS = {"qft_active": {"semi_active": False},
-               "hinf": {"control_dt": ROBUST_CONTROL_DT}, "mu": {"control_dt": ROBUST_CONTROL_DT}}
+               "hinf": {"control_dt": ROBUST_CONTROL_DT}, "mu": {"control_dt": ROBUST_CONTROL_DT},
+               **{name: {"preview": PREVIEW}
+                  for name in ("lqr_preview", "mpc_preview", "mpc_kalman_preview")}}
 NAMES = tuple(_REGISTRY)
 
 
@@ -59,6 +75,12 @@ def available(env_id: str) -> list[str]:
 def signals(name: str, env_id: str) -> list[str]:
     """The signals baseline ``name`` reads on ``env_id`` (pass as ``observation=``)."""
     return list(make(name, _env_for(name, env_id)).signals)
+
+
+def is_privileged(name: str, env_id: str) -> bool:
+    """Whether baseline ``name`` reads signals a production car does not measure (the
+    full state, the road under the wheels)."""
+    return bool(make(name, _env_for(name, env_id)).privileged)
 
 
 def observation(name: str, env_id: str):
@@ -103,7 +125,8 @@ def _observation(name, env_id):
 def env_kwargs(name: str, env_id: str) -> dict:
     """The keywords to make ``env_id`` with for baseline ``name``: its ``observation``
     and, for ``qft_active``, ``semi_active=False``; for ``hinf`` and ``mu``
-    ``control_dt=0.001`` (:data:`baselines.robust.CONTROL_DT`)."""
+    ``control_dt=0.001`` (:data:`baselines.robust.CONTROL_DT`); for the preview
+    baselines ``preview`` (:data:`baselines.mpc.PREVIEW` control steps)."""
     return {"observation": _observation(name, env_id), **_ENV_KWARGS.get(name, {})}
 
 
@@ -111,5 +134,5 @@ def _env_for(name, env_id):
     return gym.make(env_id, **env_kwargs(name, env_id))
 
 
-__all__ = ["NAMES", "LinearPolicy", "Policy", "available", "env_kwargs", "make",
-           "observation", "rollout", "signals"]
+__all__ = ["NAMES", "LinearPolicy", "Policy", "available", "env_kwargs", "is_privileged",
+           "make", "observation", "rollout", "signals"]

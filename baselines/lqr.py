@@ -2,15 +2,18 @@
 weighted by the env's own reward terms: the optimal-control reference for the agents.
 
 The quadratic cost integrates, with the env's reward weights (``RewardWeights``):
-heave, pitch and roll acceleration (``comfort``, ``pitch``, ``roll``; the reward's heave
-term is Wk-weighted, the LQR's is not: the linear model has no Wk states), the dynamic
-tyre load over the static load per wheel (``tire``), the strut deflection over the
-working space per corner (``travel_weight``, default 1: the reward only charges travel
-beyond the working space, which a quadratic cannot express), the actuator force over
-the env's ``force_scale`` and the command over its limit (both ``effort`` times
-``effort_scale``).  Designed with python-control (``lqr`` with the cross term, ``lqe``)
-on the nominal ``linear_model()``.  On the MR envs the LQR force is the desired damper
-force and the env makes it semi-active (clipped optimal control).
+heave, pitch and roll acceleration (``comfort``, ``pitch``, ``roll``), the dynamic tyre
+load over the static load per wheel (``tire``), the strut deflection over the working
+space per corner (``travel_weight``, default 1: the reward only charges travel beyond
+the working space, which a quadratic cannot express), the actuator force over the env's
+``force_scale`` and the command over its limit (both ``effort`` times
+``effort_scale``).  The heave term is the reward's own, the ISO 2631-1 Wk-weighted
+acceleration, with ``comfort="wk"`` (the default): the Wk filter's states are then
+states of the design model (:func:`design_model`; the LQR runs them inside the
+controller, the LQG's filter estimates them); ``comfort="heave"`` weights the
+unweighted acceleration.  Designed with python-control (``lqr`` with the cross term,
+``lqe``) on the nominal ``linear_model()``.  On the MR envs the LQR force is the
+desired damper force and the env makes it semi-active (clipped optimal control).
 
 ``effort_scale`` defaults per env id (:data:`EFFORT_SCALE`): the best of 1, 100 and 1e4
 for the LQR under the default reward in ``benchmarks/reward_gap.py`` (1e4 on the MR and
@@ -19,10 +22,13 @@ motor quarter cars, 100 on the others; 1 saturates the Sharp actuator most of th
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import control as ct
 import numpy as np
 
 from suspension_env.envs.roads import SHAPING_FILTER_N00
+from suspension_env.physics.iso2631 import weighting_statespace
 from suspension_env.physics.metrics import static_tire_loads
 from suspension_env.physics.model import mechanics
 from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
@@ -35,6 +41,13 @@ EFFORT_SCALE = {"QuarterCarMR-v0": 1e4, "QuarterCarMotor-v0": 1e4, "QuarterCarSh
                 "HalfCarMR-v0": 100.0, "HalfCarSharp-v0": 100.0, "FullCarSharp-v0": 100.0,
                 "FullCarMR-v0": 100.0}
 
+#: the heave terms a design can weight: the Wk-weighted acceleration (the reward's) or
+#: the unweighted one
+COMFORT = ("wk", "heave")
+#: the default, the better of the two on the validation seeds
+#: (``python benchmarks/comfort_weighting.py``, docs/baselines.md)
+DEFAULT_COMFORT = "wk"
+
 
 def road_model(env, road_class: str = "C"):
     """``(a, q)``: the env's road under each wheel as the shaping filter
@@ -45,25 +58,104 @@ def road_model(env, road_class: str = "C"):
     return a, 2 * a * shaping_filter_variance(iso8608_gd0(road_class), SHAPING_FILTER_N00)
 
 
-def augmented_plant(env):
-    """``linear_model()`` with the road heights as states: ``(A, Bu, C, Du, names)`` of
-    ``[x; zr]`` (``x' = A x + Bu u + Br zr``, ``zr' = -a zr``), outputs as the model's."""
+@dataclass(frozen=True)
+class DesignModel:
+    """The nominal ``linear_model()`` with the road heights under the wheels and, for
+    ``comfort="wk"``, the ISO 2631-1 Wk filter on the heave acceleration as states.
+
+    States ``s = [x; zr; xw]`` (``x`` the plant's, in ``state_names`` order; ``zr`` one
+    road height per wheel [m]; ``xw`` the Wk filter's, none for ``comfort="heave"``);
+    inputs the commands ``u`` and the road *rates* ``r = zr'`` [m/s]::
+
+        s' = A s + B u + E r,     y = C s + D u
+
+    ``A`` has ``zr' = r`` (the road is whatever the rates make it): the regulators
+    close it with the road model, ``r = -a zr`` (:meth:`with_road_decay`), the preview
+    designs with the previewed heights.  Outputs: ``linear_model()``'s, then
+    ``z_acc_wk`` (``comfort="wk"``).  The body loads are not modelled.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    E: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    outputs: tuple[str, ...]
+    states: tuple[str, ...]
+    n_plant: int
+    n_road: int
+    n_wk: int
+    road_decay: float  #: ``a = 2 pi n00 V`` of :func:`road_model` [1/s]
+    comfort: str
+
+    @property
+    def n_states(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def road(self) -> slice:
+        return slice(self.n_plant, self.n_plant + self.n_road)
+
+    @property
+    def wk(self) -> slice:
+        return slice(self.n_plant + self.n_road, self.n_states)
+
+    def with_road_decay(self) -> np.ndarray:
+        """``A`` closed with the road model ``r = -a zr`` (the regulators' model)."""
+        A = self.A.copy()
+        A += self.E @ (-self.road_decay * np.eye(self.n_states)[self.road])
+        return A
+
+    def rows(self, names) -> tuple[np.ndarray, np.ndarray]:
+        """``(C, D)`` rows of the named outputs."""
+        idx = [self.outputs.index(nm) for nm in names]
+        return self.C[idx], self.D[idx]
+
+
+def design_model(env, comfort: str = "heave") -> DesignModel:
+    """The :class:`DesignModel` of ``env``'s nominal plant at its speed."""
+    if comfort not in COMFORT:
+        raise ValueError(f"comfort must be one of {COMFORT}, got {comfort!r}")
     uw = env.unwrapped
     sys_ = uw.linear_model()
     n, nx = uw.n_actuators, sys_.nstates
     A, B, C, D = (np.asarray(m, dtype=float) for m in (sys_.A, sys_.B, sys_.C, sys_.D))
+    outputs = list(sys_.output_labels)
+    states = list(sys_.state_labels) + [f"zr{i + 1}" for i in range(n)]
+    Bu, Br = B[:, :n], B[:, n:2 * n]
+    Ap = np.block([[A, Br], [np.zeros((n, nx + n))]])
+    Bp = np.vstack([Bu, np.zeros((n, n))])
+    Ep = np.vstack([np.zeros((nx, n)), np.eye(n)])
+    Cp = np.hstack([C, D[:, n:2 * n]])
+    Dp = D[:, :n]
+    n_wk = 0
+    if comfort == "wk":
+        Aw, Bw, Cw, Dw = (np.asarray(m, dtype=float) for m in weighting_statespace("Wk"))
+        n_wk = Aw.shape[0]
+        iz = outputs.index("z_acc")
+        cz, dz = Cp[iz:iz + 1], Dp[iz:iz + 1]  # z_acc = cz [x; zr] + dz u
+        m = Ap.shape[0]
+        Ap = np.block([[Ap, np.zeros((m, n_wk))], [Bw @ cz, Aw]])
+        Bp = np.vstack([Bp, Bw @ dz])
+        Ep = np.vstack([Ep, np.zeros((n_wk, n))])
+        Cp = np.vstack([np.hstack([Cp, np.zeros((Cp.shape[0], n_wk))]),
+                        np.hstack([Dw @ cz, Cw])])
+        Dp = np.vstack([Dp, Dw @ dz])
+        outputs.append("z_acc_wk")
+        states += [f"wk{j + 1}" for j in range(n_wk)]
     a, _ = road_model(env)
-    Aa = np.block([[A, B[:, n:2 * n]], [np.zeros((n, nx)), -a * np.eye(n)]])
-    Ba = np.vstack([B[:, :n], np.zeros((n, n))])
-    Ca = np.hstack([C, D[:, n:2 * n]])
-    return Aa, Ba, Ca, D[:, :n], list(sys_.output_labels)
+    return DesignModel(Ap, Bp, Ep, Cp, Dp, tuple(outputs), tuple(states), nx, n, n_wk,
+                       float(a), comfort)
 
 
-def reward_cost(env, travel_weight: float = 1.0, effort_scale: float | None = None):
-    """``(Cy, Dy, W, R)``: cost outputs ``Cy [x; zr] + Dy u`` (rows of the outputs of
-    :func:`augmented_plant`, scaled), their weights ``W`` and the command weight ``R``."""
+def reward_cost(env, model: DesignModel, travel_weight: float = 1.0,
+                effort_scale: float | None = None):
+    """``(Cy, Dy, W, R)``: cost outputs ``Cy s + Dy u`` (rows of ``model``'s outputs,
+    scaled as the reward scales them), their weights ``W`` and the command weight ``R``
+    (module docstring).  The heave row is ``z_acc_wk`` on a ``comfort="wk"`` model,
+    else ``z_acc``."""
     uw = env.unwrapped
-    _, _, C, D, names = augmented_plant(env)
+    C, D, names = model.C, model.D, model.outputs
     n = uw.n_actuators
     w = uw.reward_weights
     plant = uw.parameter_set.plant  # the nominal plant the design uses
@@ -72,8 +164,9 @@ def reward_cost(env, travel_weight: float = 1.0, effort_scale: float | None = No
     if effort_scale is None:
         effort_scale = EFFORT_SCALE[uw.env_id]
     effort = w.effort * effort_scale
+    heave = "z_acc_wk" if model.comfort == "wk" else "z_acc"
     rows, weights = [], []
-    for name, wt in (("z_acc", w.comfort), ("pitch_acc", w.pitch), ("roll_acc", w.roll)):
+    for name, wt in ((heave, w.comfort), ("pitch_acc", w.pitch), ("roll_acc", w.roll)):
         if name in names:
             rows.append((names.index(name), 1.0))
             weights.append(wt)
@@ -96,21 +189,47 @@ def _symmetric(M):
     return 0.5 * (M + M.T)
 
 
-def lqr_gain(env, travel_weight: float = 1.0, effort_scale: float | None = None):
-    """State feedback ``u = -K [x; zr]`` on the road-augmented model
-    (:func:`augmented_plant`, cost :func:`reward_cost`).  The road is a disturbance the
-    regulator cannot move: designed without it, the LQR drives the body and wheel
-    positions to zero against a road that is centimetres off zero and saturates its
-    actuator at every step; with it, the gain on ``zr`` lets the car ride the road."""
-    A, B, _, _, _ = augmented_plant(env)
-    Cy, Dy, W, Rc = reward_cost(env, travel_weight, effort_scale)
+def lqr_gain(env, travel_weight: float = 1.0, effort_scale: float | None = None,
+             comfort: str = "heave"):
+    """``(K, model)``: state feedback ``u = -K s`` on the :class:`DesignModel` closed
+    with the road model (``zr' = -a zr``), cost :func:`reward_cost`.  The road is a
+    disturbance the regulator cannot move: designed without it, the LQR drives the body
+    and wheel positions to zero against a road that is centimetres off zero and
+    saturates its actuator at every step; with it, the gain on ``zr`` lets the car ride
+    the road."""
+    model = design_model(env, comfort)
+    A, B = model.with_road_decay(), model.B
+    Cy, Dy, W, Rc = reward_cost(env, model, travel_weight, effort_scale)
     # (symmetric in exact arithmetic; rounded, Cy' W Cy can miss python-control's symmetry
     # check, as it did for pitch and roll weights 0.1 on FullCarSharp-v0)
     Q = _symmetric(Cy.T @ W @ Cy)
     R = _symmetric(Dy.T @ W @ Dy + Rc)
     N = Cy.T @ W @ Dy
     K, _, _ = ct.lqr(A, B, Q, R, N, method="scipy")
-    return np.asarray(K)
+    return np.asarray(K), model
+
+
+def sensor_noise(env, names, noise_floor: float = 0.01) -> np.ndarray:
+    """Standard deviations [physical units] of the sensors ``names``: the env's
+    ``sensor_noise`` times each signal's scale, at least ``noise_floor`` scales (a filter
+    designed for noise-free sensors would trust them without limit)."""
+    uw = env.unwrapped
+    obs = list(uw.observation_names)
+    scale = np.array([uw.observation_scale[obs.index(s)] for s in names])
+    return np.maximum(uw.sensor_noise, noise_floor) * scale
+
+
+def _plant_and_road(model: DesignModel, signals, n: int):
+    """``T`` with ``[x; zr] = T [signals]``: the plant states read by name and the road
+    heights from ``zr_i = zu_i - tire_i`` (signals: the states, then ``tire1..n``)."""
+    nx = model.n_plant
+    T = np.zeros((nx + n, len(signals)))
+    T[:nx, :nx] = np.eye(nx)
+    states = list(model.states)
+    for i in range(n):
+        T[nx + i, states.index(f"zu{i + 1}")] = 1.0
+        T[nx + i, nx + i] = -1.0
+    return T
 
 
 class LQR(LinearPolicy):
@@ -120,57 +239,63 @@ class LQR(LinearPolicy):
                    "under each wheel follows, zr_i = zu_i - tire_i)")
     privileged = True
 
-    def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None):
+    def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None,
+                 comfort: str = DEFAULT_COMFORT):
         uw = env.unwrapped
-        K = lqr_gain(env, travel_weight, effort_scale)
+        K, model = lqr_gain(env, travel_weight, effort_scale, comfort)
         n, states = uw.n_actuators, list(uw.state_names)
-        nx = len(states)
-        # u = -Kx x - Kr zr with zr_i = zu_i - tire_i, on the signals [x, tire_1..n]
-        G = np.hstack([-K[:, :nx], K[:, nx:]])
-        for i in range(n):
-            G[:, states.index(f"zu{i + 1}")] -= K[:, nx + i]
-        gain = ct.ss([], [], [], G, inputs=states + [f"tire{i + 1}" for i in range(n)],
-                     outputs=[f"u{i + 1}" for i in range(n)], name="lqr")
-        super().__init__(env, gain)
-        self.K = K
+        signals = states + [f"tire{i + 1}" for i in range(n)]
+        T = _plant_and_road(model, signals, n)
+        m = model.n_plant + model.n_road
+        Kp, Kw = K[:, :m], K[:, m:]
+        outputs = [f"u{i + 1}" for i in range(n)]
+        if model.n_wk:
+            # the Wk filter's states are the controller's own, driven by the heave
+            # acceleration the model gives for the measured state and the command:
+            # xw' = A_wp [x; zr] + A_ww xw + B_w u,  u = -Kp [x; zr] - Kw xw
+            A_wp, A_ww, B_w = model.A[model.wk, :m], model.A[model.wk, model.wk], \
+                model.B[model.wk]
+            ctrl = ct.ss(A_ww - B_w @ Kw, (A_wp - B_w @ Kp) @ T, -Kw, -Kp @ T,
+                         inputs=signals, outputs=outputs, name="lqr")
+        else:
+            ctrl = ct.ss([], [], [], -Kp @ T, inputs=signals, outputs=outputs, name="lqr")
+        super().__init__(env, ctrl)
+        self.K, self.comfort = K, comfort
 
 
 class LQG(LinearPolicy):
     """LQR on a Kalman filter's estimate from the ``"sensors"`` observation.
 
-    The filter's model is the nominal plant with the road height under each wheel as a
-    state: the env's own road model, the shaping filter ``zr' = -a zr + w`` with
-    ``a = 2 pi n00 V`` and the stationary variance ``shaping_filter_variance`` of the
-    road class (default C), at the env's speed; the wheels' roads independent (the
-    filter does not know the wheelbase delay or the left/right coherence).  The sensors
-    carry white noise of the env's ``sensor_noise`` (times each signal's scale, sampled
-    at ``control_dt``), at least 1 % of the scale.  Body loads are not modelled.  The
-    filter is driven by the commanded force (on the MR cars the env may deliver less:
-    the usual clipped LQG).
+    The filter's model is the :class:`DesignModel` (with the Wk filter's states for
+    ``comfort="wk"``) closed with the road model: the shaping filter
+    ``zr' = -a zr + w`` with ``a = 2 pi n00 V`` and the stationary variance
+    ``shaping_filter_variance`` of the road class (default C), at the env's speed; the
+    wheels' roads independent (the filter does not know the wheelbase delay or the
+    left/right coherence).  The sensors carry white noise of the env's ``sensor_noise``
+    (times each signal's scale, sampled at ``control_dt``), at least 1 % of the scale
+    (:func:`sensor_noise`).  Body loads are not modelled.  The filter is driven by the
+    commanded force (on the MR cars the env may deliver less: the usual clipped LQG).
     """
 
     name = "lqg"
     description = "LQG: Kalman filter on the sensors (default observation) + LQR"
 
     def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None,
-                 road_class: str = "C", noise_floor: float = 0.01):
+                 road_class: str = "C", noise_floor: float = 0.01,
+                 comfort: str = DEFAULT_COMFORT):
         uw = env.unwrapped
         n = uw.n_actuators
-        K = lqr_gain(env, travel_weight, effort_scale)
-        Aa, Ba, C, D, outputs = augmented_plant(env)
-        names = [s for s in uw.observation_names if s in outputs]
-        iy = [outputs.index(s) for s in names]
-        Ca, Da = C[iy], D[iy]
-        G = np.vstack([np.zeros((Aa.shape[0] - n, n)), np.eye(n)])
+        K, model = lqr_gain(env, travel_weight, effort_scale, comfort)
+        names = [s for s in uw.observation_names if s in model.outputs]
+        Cm, Dm = model.rows(names)
+        A, B = model.with_road_decay(), model.B
         _, q = road_model(env, road_class)
-        scale = np.array([uw.observation_scale[list(uw.observation_names).index(s)]
-                          for s in names])
-        sigma = np.maximum(uw.sensor_noise, noise_floor) * scale
-        L, _, _ = ct.lqe(Aa, G, Ca, q * np.eye(n), np.diag(sigma**2 * uw.control_dt))
+        sigma = sensor_noise(env, names, noise_floor)
+        L, _, _ = ct.lqe(A, model.E, Cm, q * np.eye(n), np.diag(sigma**2 * uw.control_dt))
         L = np.asarray(L)
-        # xhat' = Aa xhat + Ba u + L (y - Ca xhat - Da u), u = -K xhat
-        Ac = Aa - L @ Ca - (Ba - L @ Da) @ K
+        # xhat' = A xhat + B u + L (y - Cm xhat - Dm u), u = -K xhat
+        Ac = A - L @ Cm - (B - L @ Dm) @ K
         ctrl = ct.ss(Ac, L, -K, np.zeros((n, len(names))), inputs=names,
                      outputs=[f"u{i + 1}" for i in range(n)], name="lqg")
         super().__init__(env, ctrl)
-        self.K, self.L = K, L
+        self.K, self.L, self.comfort = K, L, comfort

@@ -14,7 +14,12 @@ state that would push is dropped (``F v > 0 -> F = 0``,
 projected (``u v > 0 -> 0``,
 :meth:`~suspension_env.physics.actuators.MRDamper.project_command`).  After the last
 physics step the force rule is applied once more (the force the damper delivers now)
-and the outputs are ``y = C x_S + D [u_S-1; r_S]``.
+and the outputs are ``y = C x_S + D [u_S-1; r_S]``.  ``out[OUT_PROJECTED]`` is the
+largest command the projection removed at the step's first physics step (``|u|`` where
+it zeroed ``u``, over the dampers: the command against the strut velocity it was
+computed from), ``out[OUT_PROJECTED + 1]`` the largest over all the step's physics steps
+(a velocity that reverses within the step zeroes the command from then on); both 0
+when the projection removed nothing, and on the other cars.
 
 Why compiled code: a control step is ten products of a ~20 x 28 matrix with the rules
 in between; in numpy every small operation costs about a microsecond of dispatch, which
@@ -106,12 +111,16 @@ def constants(ws, fa_scale, weights: dict, bump_stop, obs_bound, rot_names,
 
 
 def n_out(L) -> int:
-    """Length of ``out``: reward, max deflection, termination code, the
-    ``len(BASE_TERMS) + n_rot`` terms, the observation."""
+    """Length of ``out``: reward, max deflection, termination code, the command the
+    semi-active projection removed, the ``len(BASE_TERMS) + n_rot`` terms, the
+    observation."""
     return OUT_TERMS + len(BASE_TERMS) + int(L[5]) + int(L[6])
 
 
-OUT_TERMS = 3  #: index of the first reward term in ``out``
+#: index in ``out`` of the largest command the projection removed at the first physics
+#: step of the control step [N]; the next entry: at any physics step of it
+OUT_PROJECTED = 3
+OUT_TERMS = 5  #: index of the first reward term in ``out``
 N_ACC_HEAD = 5  #: the episode sums before the per-corner blocks of ``acc``
 
 
@@ -202,6 +211,8 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
             clipped += 1
         held[i] = ai * u_lim
     u[:] = held
+    removed = 0.0
+    removed_first = 0.0
     v = nxt[nx:]
     if mr:  # strut velocities at the start: v = C_v x + D_vr r_0
         for i in range(n):
@@ -218,7 +229,14 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
                 f = L[o_iF + i]
                 if not (x[f] * v[i] <= 0.0):  # the lagged force would push: dropped
                     x[f] = 0.0
-                held[i] = u[i] if u[i] * v[i] <= 0.0 else 0.0
+                if u[i] * v[i] <= 0.0:
+                    held[i] = u[i]
+                else:
+                    held[i] = 0.0
+                    if abs(u[i]) > removed:
+                        removed = abs(u[i])
+                    if s == 0 and abs(u[i]) > removed_first:
+                        removed_first = abs(u[i])
         for j in range(nx):
             z[j] = x[j]
         for i in range(n):
@@ -297,6 +315,8 @@ def _car_step(x, a, W, Wv, k0, S, P, L, K, y, held, out, acc, z, nxt, u):
         reward -= K[_KHEAD + r] * t
     out[0] = reward
     out[1] = max_defl
+    out[OUT_PROJECTED] = removed_first
+    out[OUT_PROJECTED + 1] = removed
     o += nb + n_rot
     max_obs = 0.0
     for i in range(n_obs):

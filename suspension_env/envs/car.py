@@ -35,6 +35,7 @@ from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ._kernels import (
     BASE_TERMS,
+    OUT_PROJECTED,
     OUT_TERMS,
     TERMINATIONS,
     car_run_in,
@@ -480,6 +481,9 @@ class CarSimulation:
         info.update(reward_terms=dict(zip(self.reward_term_names, ol[OUT_TERMS:])),
                     action_clipped=clipped, t=self.t, params=dict(self.params),
                     actuator_force=self.y[self._fa_slice].copy())
+        if self.is_semi_active:
+            info["semi_active_refused"] = float(out[OUT_PROJECTED])
+            info["semi_active_removed"] = float(out[OUT_PROJECTED + 1])
         if why:
             info["termination"] = why
         if why or truncated:

@@ -38,7 +38,15 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ._kernels import OUT_TERMS, TERMINATIONS, cars_step, cars_step_serial, n_acc, n_out
+from ._kernels import (
+    OUT_PROJECTED,
+    OUT_TERMS,
+    TERMINATIONS,
+    cars_step,
+    cars_step_serial,
+    n_acc,
+    n_out,
+)
 from .car import OBS_BOUND, CarSimulation, real_array
 from .core import spaces_for
 
@@ -255,6 +263,9 @@ class SuspensionVectorEnv(VectorEnv):
                                  for j, name in enumerate(c0.reward_term_names)}
         infos["_reward_terms"] = mask.copy()
         put("action_clipped", self._CLIP[act], int)
+        if c0.is_semi_active:
+            put("semi_active_refused", OUT[:, OUT_PROJECTED])
+            put("semi_active_removed", OUT[:, OUT_PROJECTED + 1])
         put("t", (self._CLOCK[act, 0] - self._CLOCK[act, 2]) * c0.physics_dt)
         if ended.any():
             arr = np.full(self.num_envs, "", dtype=object)

@@ -1,0 +1,613 @@
+"""Linear model predictive control (``mpc``) on every env, with and without road preview,
+and the preview LQR (``lqr`` with ``preview=k``).
+
+The model is the nominal :class:`~baselines.lqr.DesignModel` (``linear_model()`` with the
+road heights under the wheels and the ISO 2631-1 Wk filter's states), discretised at the
+env's ``control_dt`` by zero-order hold of the command and of the road *rate*: the road
+heights are taken piecewise linear between control steps (first-order hold), which is
+what a previewed road sampled at the control rate says of the road in between.  One
+step, ``s_{k+1} = Ad s_k + Bd u_k + Ed r_k`` with ``r_k = (zr_{k+1} - zr_k) / dt``.
+
+**The cost** is the reward's own physical terms at the end of every control step of the
+horizon (the sampled outputs ``z_k = Cy s_k + Dy u_{k-1}`` of
+:func:`baselines.lqr.reward_cost`: Wk-weighted heave acceleration, pitch and roll
+acceleration, dynamic tyre load, actuator force and command, strut travel with
+``travel_weight``), with the infinite-horizon LQR's cost-to-go ``s_N' P s_N`` as terminal
+cost (the discrete Riccati solution of the same stage cost with the road model
+``zr_{k+1} = rho zr_k``, ``rho = exp(-a dt)``).  So with no constraint active the first
+move *is* the discrete LQR's, at any horizon (tested).
+
+**The road over the horizon.**  Without preview the road model predicts it, as the LQR
+does: ``zr_j = rho^j zr_0`` under every wheel, the wheels independent.  With
+``preview=k`` (the env made with ``preview=k``) the front wheels' heights ``1..k``
+control steps ahead are the previewed ones, and a rear wheel reads its track's front
+heights ``wheelbase / V`` later (kept from earlier steps, interpolated); beyond what is
+known the road model continues from the last known height.
+
+**Constraints.**  The command limits are hard bounds (the decision variables are the
+commands over their limits, the env's actions).  The working space is soft: one slack
+per corner over the horizon, ``|defl_i,k| <= ws (1 + e_i)``, ``e_i >= 0``, charged
+``slack_weight (e_i + e_i^2)`` (a linear term makes the penalty exact: no violation
+while one can be avoided; the slack keeps the problem feasible always).  The actuator
+states need no bound of their own: the env limits only the command, and the MR force
+and the motor current are first-order lags of it (within the command's range); the
+Sharp extension, a second-order lag with damping 0.707, overshoots by at most 4.3 %.
+
+**Semi-active (MR cars).**  ``semi_active="constrained"`` (default on the MR cars)
+puts the damper's constraint in the problem: the force commanded over step ``k`` must
+oppose the strut velocity ``v`` at both ends of the step, so each command is bounded to
+``[-f_max, 0]`` (``v > 0`` at both), ``[0, f_max]`` (``v < 0`` at both) or ``0`` (a sign
+change within the step).  ``v_0`` is measured; the later ``v_k`` are the predictions of
+the previous solution: a sequential QP of ``sqp_passes`` passes (default 2), the first
+on the last step's solution shifted by one step, each later one on the solution before
+it.  The constraint is then a pair of bounds per command: the QP stays a QP, each pass
+costs one solve, and the dissipation sign pattern is what the previous solution
+predicts (a hybrid/MIQP form would choose the pattern optimally at a branch-and-bound
+cost per step that the real-time target does not allow; docs/baselines.md).
+``semi_active="clipped"`` is the active MPC whose force the env projects (clipped
+optimal control), the comparison.
+
+**State.**  ``estimator="state"`` (default, privileged like ``lqr``) reads the plant's
+states and the tyre deflections (``zr_i = zu_i - tire_i``) and runs the Wk filter's
+states on the model; ``estimator="kalman"`` reads the ``"sensors"`` observation
+through a steady-state Kalman filter with :class:`~baselines.lqr.LQG`'s noise model
+(the road model's white noise, the sensors' noise of :func:`baselines.lqr.sensor_noise`),
+discretised at ``control_dt``; with preview the front wheels' current heights (the last
+step's ``preview_1``) and the rear wheels' (their tracks' earlier heights) enter it as
+measurements too.
+
+**Solver.**  A condensed dense QP (commands and slacks; the states eliminated), solved
+by DAQP (a dual active-set solver for small dense QPs, warm-started from the last
+step's active set, one workspace per car) or OSQP (``solver="osqp"``, ADMM, warm-started
+from the last solution); the choice is measured in ``benchmarks/bench_mpc.py``.  The
+Hessian does not depend on the state, so it is factorised once per car.  ``predict``
+takes a batch of cars (one problem each, rows independent: the same as row by row,
+tested).  ``stats`` counts the solves and the failed ones (a failed solve, which the
+soft constraints should make impossible, falls back to the last solution shifted).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg as sl
+
+from suspension_env.physics.road import wheel_layout
+
+from .base import Policy
+from .lqr import (
+    DEFAULT_COMFORT,
+    LQR,
+    DesignModel,
+    _symmetric,
+    design_model,
+    reward_cost,
+    road_model,
+    sensor_noise,
+)
+
+ESTIMATORS = ("state", "kalman")
+SEMI_ACTIVE = ("constrained", "clipped")
+SOLVERS = ("daqp", "osqp")
+#: default horizon [control steps] (the search: ``python benchmarks/mpc_search.py``)
+HORIZON = 20
+#: default weight of the working-space slack (linear and quadratic)
+SLACK_WEIGHT = 1e3
+#: default SQP passes on the MR cars
+SQP_PASSES = 2
+#: the preview baselines' preview [control steps] (``baselines.env_kwargs``): that of
+#: the pretrained preview agents
+PREVIEW = 20
+
+
+def discretise(model: DesignModel, dt: float):
+    """``(Ad, Bd, Ed)``: the exact zero-order-hold discretisation over ``dt`` of the
+    model's command and road-rate inputs (Van Loan's block exponential)."""
+    ns, n, nr = model.n_states, model.B.shape[1], model.E.shape[1]
+    blk = np.zeros((ns + n + nr, ns + n + nr))
+    blk[:ns, :ns] = model.A
+    blk[:ns, ns:ns + n] = model.B
+    blk[:ns, ns + n:] = model.E
+    M = sl.expm(blk * dt)
+    return M[:ns, :ns], M[:ns, ns:ns + n], M[:ns, ns + n:]
+
+
+def road_decay_matrix(model: DesignModel, dt: float) -> np.ndarray:
+    """``G`` with ``r_k = G s_k`` under the road model (``zr_{k+1} = rho zr_k``)."""
+    rho = math.exp(-model.road_decay * dt)
+    return (rho - 1.0) / dt * np.eye(model.n_states)[model.road]
+
+
+def discrete_lqr(model: DesignModel, cost, dt: float):
+    """``(K, P, (Q, R, N))``: the infinite-horizon discrete LQR ``u_k = -K s_k`` of the
+    stage cost ``|z_{k+1}|_W^2 + u_k' Rc u_k`` (``z = Cy s + Dy u``, ``cost = (Cy, Dy, W,
+    Rc)``, the outputs sampled at the end of the step the command is held over) on the
+    model discretised at ``dt`` with the road model; ``P`` the cost-to-go."""
+    Ad, Bd, Ed = discretise(model, dt)
+    Cy, Dy, W, Rc = cost
+    Ar = Ad + Ed @ road_decay_matrix(model, dt)
+    Mx, Mu = Cy @ Ar, Cy @ Bd + Dy
+    Q = _symmetric(Mx.T @ W @ Mx)
+    R = _symmetric(Mu.T @ W @ Mu + Rc)
+    N = Mx.T @ W @ Mu
+    P = sl.solve_discrete_are(Ar, Bd, Q, R, s=N)
+    P = _symmetric(P)
+    K = np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ar + N.T)
+    return K, P, (Q, R, N)
+
+
+class _Condensed:
+    """The horizon's prediction ``S = Phi s0 + Gam U + Lam Rr`` (``S = [s_1..s_N]``,
+    ``U = [u_0..u_{N-1}]``, ``Rr = [r_0..r_{N-1}]``) and the QP in the scaled commands
+    ``a = U / limit`` and the slacks ``e``: cost ``0.5 z' H z + (Fs s0 + Fr Rr)' z``
+    (``z = [a; e]``), constraints ``lo(s0, Rr) <= G a - e <= hi`` on the strut travel over
+    the working space at ``s_1..s_N``, the strut velocities ``v_k = Vs s0 + Vu a + Vr Rr``
+    at ``k = 0..N``."""
+
+    def __init__(self, model: DesignModel, cost, dt: float, horizon: int, limits,
+                 working_space: float, defl_rows, vel_rows, slack_weight: float):
+        Ad, Bd, Ed = discretise(model, dt)
+        ns, n, nr, N = model.n_states, Bd.shape[1], Ed.shape[1], horizon
+        _, P, _ = discrete_lqr(model, cost, dt)
+        Cy, Dy, W, Rc = cost
+        pw = [np.eye(ns)]
+        for _ in range(N):
+            pw.append(Ad @ pw[-1])
+        Phi = np.vstack(pw[1:])  # (N ns, ns)
+        Gam = np.zeros((N * ns, N * n))
+        Lam = np.zeros((N * ns, N * nr))
+        for k in range(1, N + 1):
+            for j in range(k):
+                Gam[(k - 1) * ns:k * ns, j * n:(j + 1) * n] = pw[k - 1 - j] @ Bd
+                Lam[(k - 1) * ns:k * ns, j * nr:(j + 1) * nr] = pw[k - 1 - j] @ Ed
+        Dl = np.diag(np.tile(np.asarray(limits, dtype=float), N))
+        Gam = Gam @ Dl  # in the scaled commands
+        I_N = np.eye(N)
+        Cyb, Dyb = np.kron(I_N, Cy), np.kron(I_N, Dy) @ Dl
+        Wb, Rb = np.kron(I_N, W), Dl @ np.kron(I_N, Rc) @ Dl
+        M = Cyb @ Gam + Dyb
+        last = slice((N - 1) * ns, N * ns)
+        GN = Gam[last]
+        H = 2.0 * (M.T @ Wb @ M + Rb + GN.T @ P @ GN)
+        self.Fs = 2.0 * (M.T @ Wb @ Cyb @ Phi + GN.T @ P @ Phi[last])
+        self.Fr = 2.0 * (M.T @ Wb @ Cyb @ Lam + GN.T @ P @ Lam[last])
+        # travel over the working space at s_1..s_N: Cd s_k + Dd u_{k-1}
+        Cd, Dd = defl_rows
+        Cdb, Ddb = np.kron(I_N, Cd) / working_space, np.kron(I_N, Dd) @ Dl / working_space
+        self.G = Cdb @ Gam + Ddb
+        self.Gs, self.Gr = Cdb @ Phi, Cdb @ Lam
+        nd = Cd.shape[0]  # (one slack per corner: e_i against every k of corner i)
+        slack_of_row = np.tile(np.arange(nd), N)
+        self.E_slack = np.zeros((N * nd, nd))
+        self.E_slack[np.arange(N * nd), slack_of_row] = 1.0
+        nz = N * n + nd
+        self.H = np.zeros((nz, nz))
+        self.H[:N * n, :N * n] = _symmetric(H)
+        self.H[N * n:, N * n:] = 2.0 * slack_weight * np.eye(nd)
+        self.f_slack = slack_weight * np.ones(nd)
+        # the strut velocities at k = 0..N (rows of the states only: D_v u = 0, asserted)
+        Cv = vel_rows
+        self.Vs = np.vstack([Cv, np.kron(I_N, Cv) @ Phi])
+        self.Vu = np.vstack([np.zeros((Cv.shape[0], N * n)), np.kron(I_N, Cv) @ Gam])
+        self.Vr = np.vstack([np.zeros((Cv.shape[0], N * nr)), np.kron(I_N, Cv) @ Lam])
+        self.n, self.N, self.nd, self.ns, self.nr = n, N, nd, ns, nr
+        self.Ad, self.Bd, self.Ed = Ad, Bd, Ed
+        # the unconstrained minimiser's first move: a_0 = -(H^-1 (Fs s0 + Fr Rr))[:n]
+        Hu = self.H[:N * n, :N * n]
+        self.first_s = -np.linalg.solve(Hu, self.Fs)[:n]
+        self.first_r = -np.linalg.solve(Hu, self.Fr)[:n]
+
+    @property
+    def n_commands(self) -> int:
+        return self.n * self.N
+
+
+class _DAQP:
+    """One DAQP workspace per car: ``H`` and the constraint matrix set up once, the
+    linear term and the bounds updated per step (DAQP keeps the last active set, a warm
+    start)."""
+
+    def __init__(self, H, A):
+        import daqp
+        self._daqp, self._H, self._A = daqp, np.ascontiguousarray(H), np.ascontiguousarray(A)
+        self._model = None
+
+    def solve(self, f, lo, hi):
+        if self._model is None:
+            self._model = self._daqp.Model()
+            self._model.setup(self._H, f, self._A, hi, lo)
+        else:
+            self._model.update(f=f, bupper=hi, blower=lo)
+        x, _, flag, _ = self._model.solve()
+        return np.asarray(x), flag == 1
+
+
+class _OSQP:
+    """One OSQP workspace per car (sparse ``H`` and constraints factorised once; the
+    bounds include the simple bounds as identity rows), warm-started from the last
+    solution."""
+
+    def __init__(self, H, A):
+        import osqp
+        import scipy.sparse as sp
+        nz = H.shape[0]
+        self._Afull = sp.csc_matrix(np.vstack([np.eye(nz), A]))
+        self._H = sp.csc_matrix(np.triu(H))
+        self._solver = None
+        self._osqp = osqp
+
+    def solve(self, f, lo, hi):
+        lo, hi = np.maximum(lo, -1e20), np.minimum(hi, 1e20)
+        if self._solver is None:
+            self._solver = self._osqp.OSQP()
+            self._solver.setup(P=self._H, q=f, A=self._Afull, l=lo, u=hi, verbose=False,
+                               eps_abs=1e-7, eps_rel=1e-7, polishing=True, max_iter=20000)
+        else:
+            self._solver.update(q=f, l=lo, u=hi)
+        res = self._solver.solve()
+        ok = res.info.status_val in (1, 2)  # solved, solved inaccurate
+        return np.asarray(res.x), ok
+
+
+_SOLVER_CLASSES = {"daqp": _DAQP, "osqp": _OSQP}
+
+
+class MPC(Policy):
+    """Model predictive control on the reward's terms (module docstring).
+
+    Options: ``horizon`` [control steps] (default :data:`HORIZON`); ``preview`` (the
+    env's ``preview=k``, 0 for none); ``estimator`` ``"state"`` (privileged) or
+    ``"kalman"`` (the sensors); ``semi_active`` ``"constrained"`` or ``"clipped"`` (MR
+    cars; else ignored must be left at its default); ``sqp_passes``; the cost's
+    ``travel_weight``, ``effort_scale`` and ``comfort`` (as :class:`~baselines.lqr.LQR`);
+    ``slack_weight``; ``solver`` ``"daqp"`` or ``"osqp"``; for the Kalman filter
+    ``road_class`` and ``noise_floor`` (as :class:`~baselines.lqr.LQG`).
+    """
+
+    name = "mpc"
+    description = ("linear MPC on the reward's terms (Wk-weighted heave), command limits "
+                   "hard, working space soft, semi-active constraint by sequential QP on "
+                   "the MR cars")
+    constrained = True
+
+    def __init__(self, env, horizon: int = HORIZON, preview: int = 0,
+                 estimator: str = "state", semi_active: str = "constrained",
+                 sqp_passes: int = SQP_PASSES, travel_weight: float = 1.0,
+                 effort_scale: float | None = None, comfort: str = DEFAULT_COMFORT,
+                 slack_weight: float = SLACK_WEIGHT, solver: str = "daqp",
+                 road_class: str = "C", noise_floor: float = 0.01):
+        uw = env.unwrapped
+        horizon = _count("horizon", horizon, 1)
+        preview = _count("preview", preview, 0)
+        sqp_passes = _count("sqp_passes", sqp_passes, 1)
+        for label, value, choices in (("estimator", estimator, ESTIMATORS),
+                                      ("semi_active", semi_active, SEMI_ACTIVE),
+                                      ("solver", solver, SOLVERS)):
+            if value not in choices:
+                raise ValueError(f"{self.name} {label} must be one of {choices}, got "
+                                 f"{value!r}")
+        if not uw.is_semi_active and semi_active != "constrained":
+            raise ValueError(f"semi_active={semi_active!r} applies to the MR cars, not "
+                             f"{uw.env_id}")
+        if getattr(uw, "preview", 0) != preview:
+            raise ValueError(f"{self.name} with preview={preview} needs the env made with "
+                             f"preview={preview} (it has preview="
+                             f"{getattr(uw, 'preview', 0)})")
+        if preview > horizon:
+            raise ValueError(f"preview={preview} is longer than the horizon ({horizon} "
+                             "steps): the previewed heights past the horizon would be unused")
+        slack_weight = float(slack_weight)
+        if not (np.isfinite(slack_weight) and slack_weight > 0):
+            raise ValueError(f"slack_weight must be finite and > 0, got {slack_weight!r}")
+        n = uw.n_actuators
+        self.horizon, self.preview, self.estimator = horizon, preview, estimator
+        self.semi_active = uw.is_semi_active and semi_active == "constrained"
+        self.sqp_passes = sqp_passes if self.semi_active else 1
+        self.dissipation = "start"
+        self.privileged = estimator == "state"
+        self.dt = float(uw.control_dt)
+        model = design_model(env, comfort)
+        self.model, self.comfort = model, comfort
+        cost = reward_cost(env, model, travel_weight, effort_scale)
+        self.limits = np.asarray(uw.command_limit, dtype=float)
+        defl = model.rows([f"defl{i + 1}" for i in range(n)])
+        Cv, Dv = model.rows([f"defl{i + 1}_vel" for i in range(n)])
+        if np.any(Dv):
+            raise AssertionError("the strut velocities must not depend on the command")
+        self.qp = _Condensed(model, cost, self.dt, horizon, self.limits,
+                             float(uw.working_space), defl, Cv, slack_weight)
+        self.K, self.P, _ = discrete_lqr(model, cost, self.dt)
+        self.rho = math.exp(-model.road_decay * self.dt)
+        self.solver = solver
+        # the road's geometry: each wheel's track and its distance behind the front axle
+        tracks, offsets = wheel_layout(uw.parameter_set.plant)
+        self.wheel_track = np.asarray(tracks, dtype=int)
+        speed = float(uw.speed)
+        self.delay_steps = (np.asarray(offsets) / (speed * self.dt) if speed > 0
+                            else np.zeros(len(offsets)))
+        self.n_tracks = int(self.wheel_track.max()) + 1
+        self.fronts = [int(np.flatnonzero((self.wheel_track == t) & (self.delay_steps == 0))[0])
+                       for t in range(self.n_tracks)]
+        if preview:
+            prev = ([f"preview_{k}" for k in range(1, preview + 1)] if self.n_tracks == 1
+                    else [f"preview_{s}{k}" for s in "lr" for k in range(1, preview + 1)])
+        else:
+            prev = []
+        self._history = int(math.ceil(self.delay_steps.max())) + 1 if preview else 0
+        if estimator == "state":
+            sig = list(uw.state_names) + [f"tire{i + 1}" for i in range(n)]
+            self._n_meas = len(sig)
+        else:
+            sig = [s for s in uw.observation_names if s in model.outputs]
+            self._n_meas = len(sig)
+            self._kalman_setup(env, sig, road_class, noise_floor)
+        super().__init__(env, sig + prev)
+        self.stats = {"solves": 0, "failed": 0}
+        self.reset()
+
+    # ---------------------------------------------------------------- the runtime
+    def reset(self):
+        self._rows = None
+
+    def _start_rows(self, state, episode_start, n_rows):
+        if state is not None:
+            raise ValueError(f"{self.name} keeps its cars' states itself; pass state=None "
+                             "(and episode_start to mark new episodes)")
+        if self._rows is None or self._rows["s"].shape[0] != n_rows:
+            self._rows = self._fresh(n_rows)
+        if episode_start is not None:
+            new = np.asarray(episode_start, dtype=bool).reshape(-1)
+            if new.any():
+                fresh = self._fresh(int(new.sum()))
+                for k, v in self._rows.items():
+                    if isinstance(v, list):
+                        for j, i in enumerate(np.flatnonzero(new)):
+                            v[i] = fresh[k][j]
+                    else:
+                        v[new] = fresh[k]
+        return None
+
+    def _fresh(self, n_rows):
+        qp = self.qp
+        return {"s": np.zeros((n_rows, qp.ns)), "u": np.zeros((n_rows, qp.n)),
+                "started": np.zeros(n_rows, dtype=bool),
+                "a": np.zeros((n_rows, qp.n_commands)),
+                "hist": np.full((n_rows, self.n_tracks, max(self._history, 1)), np.nan),
+                "front_next": np.full((n_rows, self.n_tracks), np.nan),
+                "solver": [None] * n_rows}
+
+    def command(self, signals, state):
+        rows = self._rows
+        meas, prev = signals[:, :self._n_meas], signals[:, self._n_meas:]
+        s0 = self._state_now(meas, rows)
+        Rr, heights = self._road_rates(s0, prev, rows)
+        a = self._solve(s0, Rr, rows)
+        u = a[:, :self.qp.n] * self.limits
+        rows["s"], rows["u"], rows["started"] = s0, u, np.ones(len(u), dtype=bool)
+        if self.preview:
+            rows["hist"] = np.concatenate([rows["hist"][:, :, 1:],
+                                           heights[:, :, None]], axis=2)
+            rows["front_next"] = prev.reshape(len(u), self.n_tracks, self.preview)[:, :, 0]
+        return u, None
+
+    # the state now
+    def _state_now(self, meas, rows):
+        model, qp = self.model, self.qp
+        if self.estimator == "kalman":
+            return self._kalman_update(meas, rows)
+        n, nx = qp.n, model.n_plant
+        s0 = np.zeros((meas.shape[0], qp.ns))
+        s0[:, :nx] = meas[:, :nx]
+        zu = [list(model.states).index(f"zu{i + 1}") for i in range(n)]
+        s0[:, model.road] = meas[:, zu] - meas[:, nx:nx + n]
+        if model.n_wk:
+            # the Wk filter on the model: its states one step on from the last step's
+            # (state, command, and the road rate the new heights say it had)
+            st = rows["started"]
+            r = (s0[:, model.road] - rows["s"][:, model.road]) / self.dt
+            pred = rows["s"] @ qp.Ad.T + rows["u"] @ qp.Bd.T + r @ qp.Ed.T
+            s0[:, model.wk] = np.where(st[:, None], pred[:, model.wk], 0.0)
+        return s0
+
+    # the road over the horizon
+    def _road_rates(self, s0, prev, rows):
+        """``(Rr, front)``: the road rates ``r_0..r_{N-1}`` per car (module docstring)
+        and the front wheels' heights now (kept for the rear wheels)."""
+        N, n, dt = self.horizon, self.qp.n, self.dt
+        n_rows = s0.shape[0]
+        zr0 = s0[:, self.model.road]
+        j = np.arange(N + 1)
+        Z = zr0[:, :, None] * self.rho ** j[None, None, :]  # (rows, wheels, N + 1)
+        front = zr0[:, self.fronts]
+        if self.preview:
+            p, Hh = self.preview, self._history
+            pv = prev.reshape(n_rows, self.n_tracks, p)
+            # each track's front heights at steps -Hh..p: kept, now, previewed
+            seq = np.concatenate([rows["hist"], front[:, :, None], pv], axis=2)
+            steps_seq = np.arange(-Hh, p + 1)
+            for w in range(n):
+                trk, d = self.wheel_track[w], self.delay_steps[w]
+                # wheel w is at step j where its track's front was at j - d: known up to
+                # j = p + d
+                jk = j[j <= p + d]
+                z = np.empty((n_rows, jk.size))
+                for r in range(n_rows):
+                    z[r] = np.interp(jk - d, steps_seq, seq[r, trk])
+                # (from before the kept history, at an episode's start: its height now)
+                z = np.where(np.isnan(z), zr0[:, w:w + 1], z)
+                z[:, 0] = zr0[:, w]  # (its own height now, measured or estimated)
+                m = jk.size
+                Z[:, w, :m] = z
+                Z[:, w, m:] = z[:, -1:] * self.rho ** (j[m:] - (m - 1))[None, :]
+        Rr = (Z[:, :, 1:] - Z[:, :, :-1]) / dt  # (rows, wheels, N)
+        return Rr.transpose(0, 2, 1).reshape(n_rows, N * n), front
+
+    # the QP
+    def _solve(self, s0, Rr, rows):
+        qp = self.qp
+        n_rows = s0.shape[0]
+        if not self.constrained:
+            return s0 @ qp.first_s.T + Rr @ qp.first_r.T
+        f = np.hstack([s0 @ qp.Fs.T + Rr @ qp.Fr.T,
+                       np.tile(qp.f_slack, (n_rows, 1))])
+        off = s0 @ qp.Gs.T + Rr @ qp.Gr.T
+        nA = qp.n_commands
+        lo_a = -np.ones((n_rows, nA))
+        hi_a = np.ones((n_rows, nA))
+        lo_e = np.zeros((n_rows, qp.nd))
+        hi_e = np.full((n_rows, qp.nd), np.inf)
+        # G a - e <= 1 - off and -G a - e <= 1 + off: rows [G, -E; -G, -E] <= ...
+        hi_g = np.hstack([1.0 - off, 1.0 + off])
+        lo_g = np.full_like(hi_g, -np.inf)
+        # the last solution shifted one step (the first guess of the SQP and the fallback)
+        guess = np.hstack([rows["a"][:, qp.n:], rows["a"][:, -qp.n:]])
+        out = np.empty((n_rows, nA))
+        v_base = s0 @ qp.Vs.T + Rr @ qp.Vr.T if self.semi_active else None
+        for r in range(n_rows):
+            if rows["solver"][r] is None:
+                A = np.vstack([np.hstack([qp.G, -qp.E_slack]),
+                               np.hstack([-qp.G, -qp.E_slack])])
+                rows["solver"][r] = _SOLVER_CLASSES[self.solver](qp.H, A)
+            a = guess[r]
+            for _ in range(self.sqp_passes):
+                la, ha = lo_a[r], hi_a[r]
+                if self.semi_active:
+                    v = v_base[r] + a @ qp.Vu.T  # (v_0: the measured, Vu's rows 0)
+                    la, ha = self._dissipative_bounds(v)
+                z, ok = rows["solver"][r].solve(
+                    f[r], np.concatenate([la, lo_e[r], lo_g[r]]),
+                    np.concatenate([ha, hi_e[r], hi_g[r]]))
+                self.stats["solves"] += 1
+                if not ok:
+                    self.stats["failed"] += 1
+                    break
+                a = z[:nA]
+            out[r] = a
+        rows["a"] = out
+        return out
+
+    def _dissipative_bounds(self, v):
+        """Bounds on the scaled commands ``a_k`` (``k = 0..N-1``) that oppose the strut
+        velocities ``v_k`` and ``v_{k+1}`` (``v`` rows ``k = 0..N``, corner-minor)."""
+        n = self.qp.n
+        v = v.reshape(self.horizon + 1, n)
+        if self.dissipation == "start":
+            ext, com = v[:-1] > 0, v[:-1] < 0
+        else:
+            ext = (v[:-1] > 0) & (v[1:] > 0)  # extending over the whole step: pull
+            com = (v[:-1] < 0) & (v[1:] < 0)  # compressing: push
+        lo = np.where(com, 0.0, np.where(ext, -1.0, 0.0)).reshape(-1)
+        hi = np.where(ext, 0.0, np.where(com, 1.0, 0.0)).reshape(-1)
+        return lo, hi
+
+    # the Kalman filter
+    def _kalman_setup(self, env, names, road_class, noise_floor):
+        model, dt = self.model, self.dt
+        Ad, Bd, Ed = discretise(model, dt)
+        self._Akf = Ad + Ed @ road_decay_matrix(model, dt)
+        self._Bkf = Bd
+        _, q = road_model(env, road_class)
+        ns, n = model.n_states, model.n_road
+        # the road's white noise enters zr' (continuous intensity q per wheel), its
+        # discrete covariance by Van Loan over one step
+        Ac = model.with_road_decay()
+        G = model.E
+        blk = np.block([[-Ac, G @ (q * np.eye(n)) @ G.T], [np.zeros((ns, ns)), Ac.T]]) * dt
+        V = sl.expm(blk)
+        Qd = _symmetric(V[ns:, ns:].T @ V[:ns, ns:])
+        Cm, Dm = model.rows(names)
+        self._Cm, self._Dm = Cm, Dm
+        self._Rm = np.diag(sensor_noise(env, names, noise_floor) ** 2)
+        self._Qkf = Qd
+        self._gains = {}
+
+    def _kalman_gain(self, road_known: tuple):
+        """The steady-state filter gain with the sensors and, where ``road_known``, the
+        road heights under those wheels as measurements (preview)."""
+        if road_known not in self._gains:
+            C, R = self._Cm, self._Rm
+            known = [w for w, k in enumerate(road_known) if k]
+            if known:
+                Cr = np.eye(self.model.n_states)[self.model.road][known]
+                C = np.vstack([C, Cr])
+                R = sl.block_diag(R, (1e-4) ** 2 * np.eye(len(known)))
+            P = _symmetric(sl.solve_discrete_are(self._Akf.T, C.T, self._Qkf, R))
+            L = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+            self._gains[road_known] = (L, C)
+        return self._gains[road_known]
+
+    def _kalman_update(self, meas, rows):
+        n_rows = meas.shape[0]
+        pred = rows["s"] @ self._Akf.T + rows["u"] @ self._Bkf.T
+        y = meas - rows["u"] @ self._Dm.T
+        out = np.empty_like(pred)
+        # the road heights known now: a front wheel's from the last step's preview_1, a
+        # rear wheel's from its track's kept heights (delay within the history)
+        known = np.zeros((n_rows, self.qp.n), dtype=bool)
+        heights = np.zeros((n_rows, self.qp.n))
+        if self.preview:
+            Hh = self._history
+            steps_past = np.arange(-Hh, 1)
+            for w in range(self.qp.n):
+                trk, d = self.wheel_track[w], self.delay_steps[w]
+                past = np.concatenate([rows["hist"][:, trk],
+                                       rows["front_next"][:, trk:trk + 1]], axis=1)
+                for r in range(n_rows):
+                    heights[r, w] = np.interp(-d, steps_past, past[r])
+                known[:, w] = np.isfinite(heights[:, w])
+        for r in range(n_rows):
+            key = tuple(bool(k) for k in known[r])
+            L, C = self._kalman_gain(key)
+            yr = np.concatenate([y[r], heights[r, known[r]]])
+            x = pred[r] if rows["started"][r] else np.zeros_like(pred[r])
+            out[r] = x + L @ (yr - C @ x)
+        return out
+
+    def __repr__(self):
+        return (f"{type(self).__name__}({self.name!r} on {self.env_id}, horizon "
+                f"{self.horizon}, preview {self.preview}, estimator {self.estimator!r})")
+
+
+class PreviewLQR(MPC):
+    """The classical preview LQR: the discrete LQR on the reward's terms (as ``mpc``'s
+    cost) with the optimal feedforward on the previewed road heights, over a horizon
+    of ``horizon`` steps with the LQR's cost-to-go beyond it.  It is ``mpc`` with no
+    constraint (a fixed linear gain on the state and the previewed heights, no QP; the
+    env clips the command and, on the MR cars, projects the force)."""
+
+    name = "lqr"
+    description = "discrete LQR with the optimal feedforward on the road preview"
+    constrained = False
+
+    def __init__(self, env, preview: int, horizon: int | None = None,
+                 estimator: str = "state", travel_weight: float = 1.0,
+                 effort_scale: float | None = None, comfort: str = DEFAULT_COMFORT,
+                 road_class: str = "C", noise_floor: float = 0.01):
+        preview = _count("preview", preview, 1)
+        super().__init__(env, horizon=max(preview, HORIZON) if horizon is None else horizon,
+                         preview=preview, estimator=estimator,
+                         semi_active="clipped" if env.unwrapped.is_semi_active
+                         else "constrained",
+                         travel_weight=travel_weight, effort_scale=effort_scale,
+                         comfort=comfort, road_class=road_class, noise_floor=noise_floor)
+
+
+def lqr_policy(env, travel_weight: float = 1.0, effort_scale: float | None = None,
+               comfort: str = DEFAULT_COMFORT, preview: int = 0,
+               horizon: int | None = None) -> Policy:
+    """Baseline ``lqr``: the continuous-time LQR (:class:`~baselines.lqr.LQR`) without
+    preview, the discrete preview LQR (:class:`PreviewLQR`) with ``preview=k``."""
+    preview = _count("preview", preview, 0)
+    if preview == 0:
+        if horizon is not None:
+            raise ValueError("horizon applies to lqr with preview=k only")
+        return LQR(env, travel_weight, effort_scale, comfort)
+    return PreviewLQR(env, preview, horizon, travel_weight=travel_weight,
+                      effort_scale=effort_scale, comfort=comfort)
+
+
+def _count(name, value, minimum) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
