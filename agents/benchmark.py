@@ -292,47 +292,69 @@ def aggregate(rows: list[dict], reference: str = "passive", reps: int = 2000,
     interquartile mean over (training seed x plant) of the ``a_w`` change against
     ``reference`` in percent (each plant's change averaged over its road seeds) and its
     95 % stratified-bootstrap interval (plants are the strata); the per-seed means
-    beside it."""
-    from rliable import library as rly
-    from rliable import metrics
+    beside it (:func:`change_against`)."""
     groups = seed_groups([r["policy"] for r in rows])
-    ref = {(r["road"], r["speed"], r["plant"], r["seed"]): r["a_w"] for r in rows
-           if r["policy"] == reference}
     out = []
     for config, members in groups.items():
         for road, speed in dict.fromkeys((r["road"], r["speed"]) for r in rows):
-            plants = list(dict.fromkeys(r["plant"] for r in rows if r["policy"] == members[0]
-                                        and r["road"] == road and r["speed"] == speed))
-            scores = np.full((len(members), len(plants)), np.nan)
-            for i, pol in enumerate(members):
-                for j, plant in enumerate(plants):
-                    ch = [100 * (r["a_w"] / ref[(road, speed, plant, r["seed"])] - 1)
-                          for r in rows if r["policy"] == pol and r["road"] == road
-                          and r["speed"] == speed and r["plant"] == plant
-                          and (road, speed, plant, r["seed"]) in ref]
-                    scores[i, j] = np.mean(ch) if ch else np.nan
-            if not np.isfinite(scores).all():
-                continue
-            point, interval = rly.get_interval_estimates(
-                {config: scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
-                random_state=np.random.RandomState(seed))
-            out.append({"policy": config, "road": road, "speed": speed,
-                        "training_seeds": len(members), "plants": len(plants),
-                        "a_w_vs_passive_iqm_pct": float(point[config][0]),
-                        "ci95_low": float(interval[config][0, 0]),
-                        "ci95_high": float(interval[config][1, 0]),
-                        "per_seed_pct": [float(x) for x in scores.mean(axis=1)]})
+            res = change_against(rows, members, reference, road, speed, reps, seed)
+            if res is not None:
+                out.append({"policy": config, **res})
     return out
 
 
+def change_against(rows: list[dict], members, reference: str, road, speed,
+                   reps: int = 2000, seed: int = 0) -> dict | None:
+    """The ``a_w`` change of the policies ``members`` (one configuration's training
+    seeds, or a single policy) against ``reference`` on identical episodes, in percent:
+    each plant's paired change averaged over its road seeds; with two or more members
+    the interquartile mean over (member x plant) and its 95 % stratified-bootstrap
+    interval (rliable; plants the strata), with one the mean over plants and its 95 %
+    t-interval.  ``None`` when ``reference`` or a member was not run on every plant."""
+    from scipy import stats
+    ref = {(r["road"], r["speed"], r["plant"], r["seed"]): r["a_w"] for r in rows
+           if r["policy"] == reference}
+    plants = list(dict.fromkeys(r["plant"] for r in rows if r["policy"] == members[0]
+                                and r["road"] == road and r["speed"] == speed))
+    scores = np.full((len(members), len(plants)), np.nan)
+    for i, pol in enumerate(members):
+        for j, plant in enumerate(plants):
+            ch = [100 * (r["a_w"] / ref[(road, speed, plant, r["seed"])] - 1)
+                  for r in rows if r["policy"] == pol and r["road"] == road
+                  and r["speed"] == speed and r["plant"] == plant
+                  and (road, speed, plant, r["seed"]) in ref]
+            scores[i, j] = np.mean(ch) if ch else np.nan
+    if not plants or not np.isfinite(scores).all():
+        return None
+    if len(members) > 1:
+        from rliable import library as rly
+        from rliable import metrics
+        point, interval = rly.get_interval_estimates(
+            {"x": scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+            random_state=np.random.RandomState(seed))
+        est, lo, hi = float(point["x"][0]), float(interval["x"][0, 0]), \
+            float(interval["x"][1, 0])
+    else:
+        x = scores[0]
+        est = float(np.mean(x))
+        half = (float(stats.t.ppf(0.975, len(x) - 1) * np.std(x, ddof=1) / np.sqrt(len(x)))
+                if len(x) > 1 else float("nan"))
+        lo, hi = est - half, est + half
+    return {"road": road, "speed": speed, "reference": reference,
+            "training_seeds": len(members), "plants": len(plants),
+            "a_w_change_pct": est, "ci95_low": lo, "ci95_high": hi,
+            "statistic": "IQM" if len(members) > 1 else "mean",
+            "per_seed_pct": [float(v) for v in scores.mean(axis=1)]}
+
+
 def aggregate_markdown(agg: list[dict]) -> str:
-    lines = ["| configuration | road | speed [m/s] | training seeds x plants | a_w vs passive, "
-             "IQM | 95 % CI (stratified bootstrap) | per training seed |",
+    lines = ["| configuration | road | speed [m/s] | training seeds x plants | a_w vs the "
+             "reference, IQM | 95 % CI (stratified bootstrap) | per training seed |",
              "|---|---|---|---|---|---|---|"]
     for r in agg:
         lines.append(f"| {r['policy']} | {r['road']} | {r['speed']:g} | "
                      f"{r['training_seeds']} x {r['plants']} | "
-                     f"{r['a_w_vs_passive_iqm_pct']:+.1f} % | "
+                     f"{r['a_w_change_pct']:+.1f} % vs {r['reference']} | "
                      f"{r['ci95_low']:+.1f} to {r['ci95_high']:+.1f} % | "
                      + ", ".join(f"{x:+.1f}" for x in r["per_seed_pct"]) + " % |")
     return "\n".join(lines) + "\n"

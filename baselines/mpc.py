@@ -186,6 +186,9 @@ class _Condensed:
         self.H[:N * n, :N * n] = _symmetric(H)
         self.H[N * n:, N * n:] = 2.0 * slack_weight * np.eye(nd)
         self.f_slack = slack_weight * np.ones(nd)
+        # the constraint rows: [G, -E; -G, -E] z <= [1 - off; 1 + off]
+        self.A = np.vstack([np.hstack([self.G, -self.E_slack]),
+                            np.hstack([-self.G, -self.E_slack])])
         # the strut velocities at k = 0..N (rows of the states only: D_v u = 0, asserted)
         Cv = vel_rows
         self.Vs = np.vstack([Cv, np.kron(I_N, Cv) @ Phi])
@@ -204,50 +207,62 @@ class _Condensed:
 
 
 class _DAQP:
-    """One DAQP workspace per car: ``H`` and the constraint matrix set up once, the
-    linear term and the bounds updated per step (DAQP keeps the last active set, a warm
-    start)."""
+    """One DAQP workspace per car: ``H`` and the constraint matrix factorised once, the
+    linear term and the bounds updated per step, warm-started from the active set it is
+    given (the car's last one, kept in the policy's state).  The solution is a function
+    of the problem and that active set only, not of the workspace's history, so a copy of
+    the policy (pickled, with its cars' active sets; the workspace is rebuilt) continues
+    bit for bit."""
 
     def __init__(self, H, A):
-        import daqp
-        self._daqp, self._H, self._A = daqp, np.ascontiguousarray(H), np.ascontiguousarray(A)
+        self._H, self._A = np.ascontiguousarray(H), np.ascontiguousarray(A)
         self._model = None
 
-    def solve(self, f, lo, hi):
+    def solve(self, f, lo, hi, warm):
+        """``(z, ok, warm')``: the minimiser, whether DAQP found it, its active set."""
         if self._model is None:
-            self._model = self._daqp.Model()
+            import daqp
+            self._model = daqp.Model()
             self._model.setup(self._H, f, self._A, hi, lo)
-        else:
-            self._model.update(f=f, bupper=hi, blower=lo)
-        x, _, flag, _ = self._model.solve()
-        return np.asarray(x), flag == 1
+        self._model.update(f=f, bupper=hi, blower=lo, sense=warm)
+        x, _, flag, info = self._model.solve()
+        lam = info["lam"]
+        # (DAQP's flags: 1 active, 2 at the lower bound)
+        active = np.where(lam > 0, 1, np.where(lam < 0, 3, 0)).astype(np.int32)
+        return np.asarray(x), flag == 1, active
+
+    def __getstate__(self):
+        return {"_H": self._H, "_A": self._A, "_model": None}
 
 
 class _OSQP:
     """One OSQP workspace per car (sparse ``H`` and constraints factorised once; the
-    bounds include the simple bounds as identity rows), warm-started from the last
-    solution."""
+    simple bounds as identity rows), warm-started from the car's last solution."""
 
     def __init__(self, H, A):
-        import osqp
         import scipy.sparse as sp
         nz = H.shape[0]
         self._Afull = sp.csc_matrix(np.vstack([np.eye(nz), A]))
         self._H = sp.csc_matrix(np.triu(H))
         self._solver = None
-        self._osqp = osqp
 
-    def solve(self, f, lo, hi):
+    def solve(self, f, lo, hi, warm):
         lo, hi = np.maximum(lo, -1e20), np.minimum(hi, 1e20)
         if self._solver is None:
-            self._solver = self._osqp.OSQP()
+            import osqp
+            self._solver = osqp.OSQP()
             self._solver.setup(P=self._H, q=f, A=self._Afull, l=lo, u=hi, verbose=False,
                                eps_abs=1e-7, eps_rel=1e-7, polishing=True, max_iter=20000)
         else:
             self._solver.update(q=f, l=lo, u=hi)
-        res = self._solver.solve()
+        if warm is not None and np.size(warm) == self._H.shape[0]:
+            self._solver.warm_start(x=warm)
+        res = self._solver.solve(raise_error=False)
         ok = res.info.status_val in (1, 2)  # solved, solved inaccurate
-        return np.asarray(res.x), ok
+        return np.asarray(res.x), ok, np.asarray(res.x).copy()
+
+    def __getstate__(self):
+        return {"_Afull": self._Afull, "_H": self._H, "_solver": None}
 
 
 _SOLVER_CLASSES = {"daqp": _DAQP, "osqp": _OSQP}
@@ -304,7 +319,6 @@ class MPC(Policy):
         self.horizon, self.preview, self.estimator = horizon, preview, estimator
         self.semi_active = uw.is_semi_active and semi_active == "constrained"
         self.sqp_passes = sqp_passes if self.semi_active else 1
-        self.dissipation = "start"
         self.privileged = estimator == "state"
         self.dt = float(uw.control_dt)
         model = design_model(env, comfort)
@@ -375,7 +389,7 @@ class MPC(Policy):
                 "a": np.zeros((n_rows, qp.n_commands)),
                 "hist": np.full((n_rows, self.n_tracks, max(self._history, 1)), np.nan),
                 "front_next": np.full((n_rows, self.n_tracks), np.nan),
-                "solver": [None] * n_rows}
+                "solver": [None] * n_rows, "warm": [None] * n_rows}
 
     def command(self, signals, state):
         rows = self._rows
@@ -446,60 +460,52 @@ class MPC(Policy):
     # the QP
     def _solve(self, s0, Rr, rows):
         qp = self.qp
-        n_rows = s0.shape[0]
+        n_rows, n, nA, nd = s0.shape[0], qp.n, qp.n_commands, qp.nd
         if not self.constrained:
             return s0 @ qp.first_s.T + Rr @ qp.first_r.T
-        f = np.hstack([s0 @ qp.Fs.T + Rr @ qp.Fr.T,
-                       np.tile(qp.f_slack, (n_rows, 1))])
+        f = np.empty((n_rows, nA + nd))
+        f[:, :nA] = s0 @ qp.Fs.T + Rr @ qp.Fr.T
+        f[:, nA:] = qp.f_slack
         off = s0 @ qp.Gs.T + Rr @ qp.Gr.T
-        nA = qp.n_commands
-        lo_a = -np.ones((n_rows, nA))
-        hi_a = np.ones((n_rows, nA))
-        lo_e = np.zeros((n_rows, qp.nd))
-        hi_e = np.full((n_rows, qp.nd), np.inf)
-        # G a - e <= 1 - off and -G a - e <= 1 + off: rows [G, -E; -G, -E] <= ...
-        hi_g = np.hstack([1.0 - off, 1.0 + off])
-        lo_g = np.full_like(hi_g, -np.inf)
+        # the bounds, [commands (scaled), slacks, G a - e <= 1 - off, -G a - e <= 1 + off]
+        ng = off.shape[1]
+        lo = np.empty((n_rows, nA + nd + 2 * ng))
+        hi = np.empty_like(lo)
+        lo[:, :nA], hi[:, :nA] = -1.0, 1.0
+        lo[:, nA:nA + nd], hi[:, nA:nA + nd] = 0.0, np.inf
+        lo[:, nA + nd:] = -np.inf
+        hi[:, nA + nd:nA + nd + ng] = 1.0 - off
+        hi[:, nA + nd + ng:] = 1.0 + off
         # the last solution shifted one step (the first guess of the SQP and the fallback)
-        guess = np.hstack([rows["a"][:, qp.n:], rows["a"][:, -qp.n:]])
+        guess = np.empty((n_rows, nA))
+        guess[:, :-n], guess[:, -n:] = rows["a"][:, n:], rows["a"][:, -n:]
         out = np.empty((n_rows, nA))
         v_base = s0 @ qp.Vs.T + Rr @ qp.Vr.T if self.semi_active else None
+        solvers, warms = rows["solver"], rows["warm"]
         for r in range(n_rows):
-            if rows["solver"][r] is None:
-                A = np.vstack([np.hstack([qp.G, -qp.E_slack]),
-                               np.hstack([-qp.G, -qp.E_slack])])
-                rows["solver"][r] = _SOLVER_CLASSES[self.solver](qp.H, A)
-            a = guess[r]
+            if solvers[r] is None:
+                solvers[r] = _SOLVER_CLASSES[self.solver](qp.H, qp.A)
+            a, warm = guess[r], warms[r]
+            if warm is None and self.solver == "daqp":
+                warm = np.zeros(lo.shape[1], dtype=np.int32)
+            lo_r, hi_r = lo[r], hi[r]
             for _ in range(self.sqp_passes):
-                la, ha = lo_a[r], hi_a[r]
                 if self.semi_active:
-                    v = v_base[r] + a @ qp.Vu.T  # (v_0: the measured, Vu's rows 0)
-                    la, ha = self._dissipative_bounds(v)
-                z, ok = rows["solver"][r].solve(
-                    f[r], np.concatenate([la, lo_e[r], lo_g[r]]),
-                    np.concatenate([ha, hi_e[r], hi_g[r]]))
+                    # the commands oppose the strut velocity at the start of their step:
+                    # v_0 measured, v_k (k >= 1) as the last solution predicts them
+                    v = v_base[r, :nA] + a @ qp.Vu[:nA].T
+                    lo_r[:nA] = -1.0 * (v > 0.0)
+                    hi_r[:nA] = v < 0.0
+                z, ok, new_warm = solvers[r].solve(f[r], lo_r, hi_r, warm)
                 self.stats["solves"] += 1
                 if not ok:
                     self.stats["failed"] += 1
                     break
-                a = z[:nA]
+                a, warm = z[:nA], new_warm
+            warms[r] = warm
             out[r] = a
         rows["a"] = out
         return out
-
-    def _dissipative_bounds(self, v):
-        """Bounds on the scaled commands ``a_k`` (``k = 0..N-1``) that oppose the strut
-        velocities ``v_k`` and ``v_{k+1}`` (``v`` rows ``k = 0..N``, corner-minor)."""
-        n = self.qp.n
-        v = v.reshape(self.horizon + 1, n)
-        if self.dissipation == "start":
-            ext, com = v[:-1] > 0, v[:-1] < 0
-        else:
-            ext = (v[:-1] > 0) & (v[1:] > 0)  # extending over the whole step: pull
-            com = (v[:-1] < 0) & (v[1:] < 0)  # compressing: push
-        lo = np.where(com, 0.0, np.where(ext, -1.0, 0.0)).reshape(-1)
-        hi = np.where(ext, 0.0, np.where(com, 1.0, 0.0)).reshape(-1)
-        return lo, hi
 
     # the Kalman filter
     def _kalman_setup(self, env, names, road_class, noise_floor):

@@ -34,6 +34,17 @@ ROOT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                     "pretrained")
 #: baselines left out of the bar, with the reason
 EXCLUDED = {"qft_active": "runs the MR car as an active actuator (semi_active=False)"}
+#: the baselines that read the road ahead: run where an agent does, and in the bar of
+#: the agents that read it only
+PREVIEW_BASELINES = ("lqr_preview", "mpc_preview", "mpc_kalman_preview")
+#: the references of the MPC comparison, (privileged, sensor-level) without and with
+#: preview
+MPC_REFERENCES = ("mpc", "mpc_kalman")
+MPC_PREVIEW_REFERENCES = ("mpc_preview", "mpc_kalman_preview")
+
+
+def reads_preview(agent_dir: str) -> bool:
+    return bool((read_run(agent_dir).get("env_kwargs") or {}).get("preview"))
 
 
 def agent_dirs(env_id: str) -> list[str]:
@@ -76,8 +87,11 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
     import gymnasium as gym
 
     import baselines
-    bases = [b for b in baselines.available(env_id) if b not in EXCLUDED]
     agents = agent_dirs(env_id)
+    preview_agents = {run_name(a) for a in agents if reads_preview(a)}
+    bases = [b for b in baselines.available(env_id) if b not in EXCLUDED
+             and (preview_agents or b not in PREVIEW_BASELINES)]
+    plain_bases = [b for b in bases if b not in PREVIEW_BASELINES]
     semi_active = gym.make(env_id).unwrapped.is_semi_active
     seeds = seeds_for(env_id, seeds)
     t0 = time.perf_counter()
@@ -88,10 +102,13 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
     summary = bm.summarize(rows)
     labels = [run_name(a) for a in agents]
     agg = {a["policy"]: a for a in bm.aggregate(rows)}
-    checks = bm.bar_check(rows, labels, bases)
+    # (an agent without preview against the baselines without it; one with, against all)
+    checks = (bm.bar_check(rows, [x for x in labels if x not in preview_agents], plain_bases)
+              + bm.bar_check(rows, [x for x in labels if x in preview_agents], bases))
     bm.write(rows, summary, os.path.join(out, env_id), list(agg.values()))
     by = {r["policy"]: r for r in summary}
     n_plants = len({r["plant"] for r in rows})
+    privileged = {b for b in bases if baselines.is_privileged(b, env_id)}
     lines = [f"**{env_id}** ({n_plants} corners x {seeds} seeds = "
              f"{len(rows) // (len(bases) + len(agents))} episodes per policy, {wall:.0f} s)",
              "",
@@ -105,7 +122,8 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
         return f"{pitch} | {roll} | {r['tyre_load_ratio']:.3f} | {r['ws_violations']:.2f}"
     for b in bases:
         r = by[b]
-        lines.append(f"| {b} | {r['a_w_vs_passive_pct']:+.1f} % | {cells(r)} | |")
+        label = f"{b} (privileged)" if b in privileged else b
+        lines.append(f"| {label} | {r['a_w_vs_passive_pct']:+.1f} % | {cells(r)} | |")
     groups = bm.seed_groups(labels)
     shown = set()
     for label in labels:
@@ -128,13 +146,39 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
                 ("pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations")}
         if config:
             a = agg[config]
-            aw = (f"{a['a_w_vs_passive_iqm_pct']:+.1f} % (IQM of {len(members)} seeds, "
+            aw = (f"{a['a_w_change_pct']:+.1f} % (IQM of {len(members)} seeds, "
                   f"{a['ci95_low']:+.1f} to {a['ci95_high']:+.1f})")
             name = f"{config}-s*"
         else:
             aw, name = f"{by[label]['a_w_vs_passive_pct']:+.1f} %", label
         lines.append(f"| **{name}** | {aw} | {cells(mean)} | {note} |")
+    lines += ["", mpc_table(rows, labels, groups, preview_agents, bases)]
     return "\n".join(lines) + "\n" + "\n" + corner_table(env_id, checks, groups, labels), wall
+
+
+def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
+    """Each agent configuration's a_w change against the MPC baselines on identical
+    episodes (``agents.benchmark.change_against``: IQM over training seeds x corners
+    with a 95 % stratified-bootstrap interval, or, for a single run, the mean over
+    corners with a t-interval); negative: the agent is better."""
+    configs = dict(groups)
+    configs.update({x: [x] for x in labels if not any(x in m for m in groups.values())})
+    road, speed = rows[0]["road"], rows[0]["speed"]
+    refs = [b for b in MPC_REFERENCES + MPC_PREVIEW_REFERENCES if b in bases]
+    out = ["| agent | " + " | ".join(f"a_w vs {b}" for b in refs) + " |",
+           "|---|" + "---|" * len(refs)]
+    for name, members in configs.items():
+        cells = []
+        for b in refs:
+            if b in MPC_PREVIEW_REFERENCES and members[0] not in preview_agents:
+                cells.append("(reads no preview)")
+                continue
+            c = bm.change_against(rows, members, b, road, speed)
+            cells.append(f"{c['a_w_change_pct']:+.1f} % ({c['statistic']}, "
+                         f"{c['ci95_low']:+.1f} to {c['ci95_high']:+.1f})")
+        label = f"{name}-s*" if len(members) > 1 else name
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
 
 
 def corner_table(env_id, checks, groups, labels) -> str:

@@ -475,8 +475,8 @@ def test_aggregate_is_the_interquartile_mean_over_seeds_and_plants():
     assert bm.seed_groups([r["policy"] for r in rows]) == {"ppo": ["ppo-s0", "ppo-s1"]}
     (agg,) = bm.aggregate(rows, reps=200)
     changes = 100 * (np.array([0.8, 0.9, 0.7, 1.1, 0.85, 0.75, 0.95, 0.6]) - 1)
-    assert agg["a_w_vs_passive_iqm_pct"] == pytest.approx(stats.trim_mean(changes, 0.25))
-    assert agg["ci95_low"] <= agg["a_w_vs_passive_iqm_pct"] <= agg["ci95_high"]
+    assert agg["a_w_change_pct"] == pytest.approx(stats.trim_mean(changes, 0.25))
+    assert agg["ci95_low"] <= agg["a_w_change_pct"] <= agg["ci95_high"]
     assert agg["per_seed_pct"] == pytest.approx([-12.5, -21.25])
     assert "| ppo | iso:C | 20 | 2 x 4 |" in bm.aggregate_markdown([agg])
 

@@ -1,0 +1,98 @@
+"""Control steps per second of ``mpc`` against ``lqr`` in the same run, per car on one
+core: the real-time target of ``mpc`` (at least 2,000 steps per second on
+``HalfCarMR-v0`` at its default horizon) and the QP solver choice (DAQP against OSQP).
+
+The observations are recorded once from an episode (class C at 20 m/s, the nominal
+plant, the policy itself driving) and replayed to each policy, so that only ``predict`` is
+timed (not the env); one car (``predict`` on a single observation) and a batch of
+``--batch`` cars (one batched ``predict`` per step, the benchmark's way); blocks of the
+policies interleaved, the median over ``--blocks`` blocks.  BLAS and numba on one
+thread (``threadpoolctl``), as a benchmark worker runs.
+
+Run: ``python benchmarks/bench_mpc.py [--envs HalfCarMR-v0 ...] [--steps 1000]
+[--blocks 5] [--batch 16]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import gymnasium as gym
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+import baselines
+import suspension_env  # noqa: F401  (registers the ids)
+
+#: (label, baseline, options): the rows of the table
+POLICIES = (("lqr", "lqr", {}), ("mpc (DAQP)", "mpc", {}),
+            ("mpc (OSQP)", "mpc", {"solver": "osqp"}),
+            ("mpc_kalman (DAQP)", "mpc_kalman", {}))
+
+
+def recorded_observations(env_id: str, name: str, steps: int) -> np.ndarray:
+    """The observations of one closed-loop episode of baseline ``name`` (its own env
+    keywords; class C at 20 m/s, nominal plant, seed 1)."""
+    env = gym.make(env_id, road="iso:C", speed=20.0, randomize=False,
+                   max_episode_steps=steps, **baselines.env_kwargs(name, env_id))
+    policy = baselines.make(name, env)
+    o, _ = env.reset(seed=1)
+    out = []
+    for k in range(steps):
+        out.append(o)
+        a, _ = policy.predict(o, episode_start=np.array([k == 0]))
+        o, *_ = env.step(a)
+    return np.array(out)
+
+
+def steps_per_second(env_id: str, name: str, options: dict, obs: np.ndarray,
+                     batch: int) -> tuple[float, float]:
+    """``(one car, batch)``: control steps per second per car."""
+    env = gym.make(env_id, road="iso:C", speed=20.0, randomize=False,
+                   **baselines.env_kwargs(name, env_id))
+    policy = baselines.make(name, env, **options)
+    t0 = time.perf_counter()
+    for k, o in enumerate(obs):
+        policy.predict(o, episode_start=np.array([k == 0]))
+    single = len(obs) / (time.perf_counter() - t0)
+    rows = np.repeat(obs[:, None, :], batch, axis=1)
+    rows += 1e-3 * np.random.default_rng(0).standard_normal(rows.shape)  # (distinct cars)
+    policy.reset()
+    start = np.ones(batch, dtype=bool)
+    t0 = time.perf_counter()
+    for o in rows:
+        policy.predict(o, episode_start=start)
+        start[:] = False
+    batched = len(obs) * batch / (time.perf_counter() - t0)
+    return single, batched
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", nargs="*", default=["HalfCarMR-v0"])
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--blocks", type=int, default=5)
+    ap.add_argument("--batch", type=int, default=16)
+    args = ap.parse_args(argv)
+    print("| env | policy | steps/s, one car | steps/s per car, batch of "
+          f"{args.batch} |\n|---|---|---|---|")
+    with threadpool_limits(1):
+        import numba
+        numba.set_num_threads(1)
+        for env_id in args.envs:
+            pols = [p for p in POLICIES if p[1] in baselines.available(env_id)]
+            obs = {name: recorded_observations(env_id, name, args.steps)
+                   for _, name, _ in pols}
+            times = {label: [] for label, _, _ in pols}
+            for _ in range(args.blocks):
+                for label, name, options in pols:
+                    times[label].append(steps_per_second(env_id, name, options, obs[name],
+                                                         args.batch))
+            for label, _, _ in pols:
+                one, many = np.median(np.array(times[label]), axis=0)
+                print(f"| {env_id} | {label} | {one:,.0f} | {many:,.0f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,174 @@
+"""The recorded search behind the defaults of ``lqr``/``lqg`` (``comfort``, the effort
+scale) and ``mpc`` (effort scale, travel weight, horizon, the semi-active form), on
+validation episodes only.
+
+Every candidate runs the same episodes: ``--seeds`` plants drawn from the env's
+uncertainty set (a generator seeded ``agents.evaluation.VALIDATION_SEED_BASE``), each
+with its own road seed ``VALIDATION_SEED_BASE + k`` (the agents' validation seeds, never
+the benchmark's test seeds), ISO class C at 20 m/s, ``--seconds`` episodes, all cars of
+a candidate in one vector env with one batched ``predict`` per step.  The score is the
+mean episode return under the env's default reward (the cost both designs weight),
+with ``a_w`` beside it; a candidate with an episode that ended early (at the bump stop,
+or a loop that diverged on a drawn plant) ranks below every one without.
+
+Stages per env id:
+
+1. ``lqr`` and ``lqg`` with ``comfort`` "wk" and "heave" at effort scales 1, 100, 1e4;
+2. ``mpc`` (horizon 20) at effort scales 1, 10, ..., 1e5 and travel weights 0.1,
+   1, 10; then horizons 10, 20, 40 at the best of those;
+3. on the MR cars, at the chosen weights: the semi-active constraint in the problem
+   (1, 2 and 3 SQP passes) against the clipped form.
+
+Run: ``python benchmarks/design_search.py [--envs ...] [--seeds 6] [--seconds 10]
+[--write docs/baselines.md]`` (``--write`` replaces the text between the
+``<!-- design search -->`` markers).  About 20 minutes for every env id on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+import baselines
+import suspension_env  # noqa: F401  (registers the ids)
+from agents.evaluation import VALIDATION_SEED_BASE
+from baselines.markdown import invocation, write_between_markers
+from suspension_env.envs import ENV_SPECS
+from suspension_env.envs.vector import SuspensionVectorEnv
+
+MARK = "<!-- design search -->"
+EFFORT_LQR = (1.0, 100.0, 1e4)
+EFFORT_MPC = (1.0, 10.0, 100.0, 1e3, 1e4, 1e5)
+TRAVEL_MPC = (0.1, 1.0, 10.0)
+HORIZONS = (10, 20, 40)
+SQP = (1, 2, 3)
+
+
+def episodes(env_id: str, seeds: int) -> list[tuple[dict, int]]:
+    """``[(params, road seed)]``: plants drawn from the uncertainty set with the
+    validation generator, one validation road seed each."""
+    import gymnasium as gym
+    uw = gym.make(env_id).unwrapped
+    rng = np.random.default_rng(VALIDATION_SEED_BASE)
+    return [(uw.parameter_set.sample(rng), VALIDATION_SEED_BASE + k) for k in range(seeds)]
+
+
+def score(env_id: str, name: str, options: dict, eps, seconds: float) -> dict:
+    """Mean return and ``a_w`` of baseline ``name`` with ``options`` over ``eps``."""
+    import gymnasium as gym
+    kw = {"road": "iso:C", "speed": 20.0, "episode_seconds": seconds, "randomize": False,
+          **baselines.env_kwargs(name, env_id)}
+    venv = SuspensionVectorEnv(env_id, len(eps), **kw)
+    obs = np.stack([venv.reset_car(i, seed=s, options={"params": p})[0]
+                    for i, (p, s) in enumerate(eps)])
+    policy = baselines.make(name, gym.make(env_id, **kw), **options)
+    policy.reset()
+    total = np.zeros(len(eps))
+    alive = np.ones(len(eps), dtype=bool)
+    aw = np.zeros(len(eps))
+    start = np.ones(len(eps), dtype=bool)
+    t0 = time.perf_counter()
+    ended = np.zeros(len(eps), dtype=bool)
+    while alive.any():
+        action, _ = policy.predict(obs, episode_start=start)
+        # (a car whose episode ended drives on, autoreset, with a fresh controller: its
+        # actions are not scored, and a loop that diverged must not stop the others)
+        action = np.where(alive[:, None], np.asarray(action).reshape(len(eps), -1), 0.0)
+        obs, reward, term, trunc, info = venv.step(action)
+        total += np.where(alive, reward, 0.0)
+        start = term | trunc
+        for i in np.flatnonzero((term | trunc) & alive):
+            aw[i] = info["episode_metrics"]["a_w"][i]
+            ended[i] = term[i]
+            alive[i] = False
+    venv.close()
+    return {"return": float(total.mean()), "a_w": float(aw.mean()),
+            "ended": int(ended.sum()), "seconds": time.perf_counter() - t0}
+
+
+def _fmt(options: dict) -> str:
+    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                     for k, v in options.items())
+
+
+def search(env_id: str, seeds: int, seconds: float, log=print) -> tuple[list, dict]:
+    """The rows ``(baseline, options, score)`` of every stage and the chosen options."""
+    eps = episodes(env_id, seeds)
+    rows, chosen = [], {}
+
+    def run(name, options):
+        """The candidate's rank: episodes ended early (at the bump stop, or diverged)
+        first, then the return (an episode cut short sums fewer rewards)."""
+        s = score(env_id, name, options, eps, seconds)
+        rows.append((name, options, s))
+        log(f"{env_id} {name} {_fmt(options)}: return {s['return']:.2f}, a_w "
+            f"{s['a_w']:.4f}, ended {s['ended']} ({s['seconds']:.0f} s)")
+        return (-s["ended"], s["return"])
+
+    for name in ("lqr", "lqg"):
+        best = max(((c, e) for c in ("wk", "heave") for e in EFFORT_LQR),
+                   key=lambda ce: run(name, {"comfort": ce[0], "effort_scale": ce[1]}))
+        chosen[name] = {"comfort": best[0], "effort_scale": best[1]}
+    fixed = {"semi_active": "clipped"} if ENV_SPECS[env_id].pset.actuator.kind == "mr" else {}
+    # (stage 2 on the MR cars in the clipped form: the cheaper QP; stage 3 compares)
+    best = max(((e, t) for e in EFFORT_MPC for t in TRAVEL_MPC),
+               key=lambda et: run("mpc", {**fixed, "effort_scale": et[0],
+                                          "travel_weight": et[1]}))
+    weights = {"effort_scale": best[0], "travel_weight": best[1]}
+    by_horizon = {20: _last_score(rows, {**fixed, **weights})}
+    for h in HORIZONS:
+        if h not in by_horizon:
+            by_horizon[h] = run("mpc", {**fixed, **weights, "horizon": h})
+    chosen["mpc"] = {**weights, "horizon": max(by_horizon, key=by_horizon.get)}
+    if fixed:
+        forms = {("constrained", p): run("mpc", {**chosen["mpc"], "sqp_passes": p})
+                 for p in SQP}
+        forms[("clipped", 0)] = (by_horizon[chosen["mpc"]["horizon"]])
+        form, passes = max(forms, key=forms.get)
+        chosen["mpc"]["semi_active"] = form
+        if form == "constrained":
+            chosen["mpc"]["sqp_passes"] = passes
+    return rows, chosen
+
+
+def _last_score(rows, options) -> float:
+    """The return of the stage-2 row with exactly ``options`` (the default horizon)."""
+    return next((-s["ended"], s["return"]) for n, o, s in rows if n == "mpc" and o == options)
+
+
+def markdown(results: dict, seeds: int, seconds: float) -> str:
+    lines = [f"Validation episodes: {seeds} plants drawn from each env's uncertainty set "
+             f"with validation road seeds, ISO class C at 20 m/s, {seconds:g} s; mean "
+             "return under the default reward (higher is better), a_w [m/s^2] and the "
+             "episodes ended early.", ""]
+    for env_id, (rows, chosen) in results.items():
+        lines += [f"**{env_id}** (chosen: " + "; ".join(
+            f"`{k}` {_fmt(v)}" for k, v in chosen.items()) + ")", "",
+            "| baseline | options | return | a_w | ended |", "|---|---|---|---|---|"]
+        lines += [f"| {n} | {_fmt(o)} | {s['return']:.2f} | {s['a_w']:.4f} | {s['ended']} |"
+                  for n, o, s in rows]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", nargs="*", default=sorted(ENV_SPECS))
+    ap.add_argument("--seeds", type=int, default=6)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--write", default=None)
+    args = ap.parse_args(argv)
+    results = {env_id: search(env_id, args.seeds, args.seconds) for env_id in args.envs}
+    text = markdown(results, args.seeds, args.seconds)
+    print(text)
+    for env_id, (_, chosen) in results.items():
+        print(env_id, chosen)
+    if args.write:
+        write_between_markers(args.write, MARK, text,
+                              invocation("python benchmarks/design_search.py", argv))
+
+
+if __name__ == "__main__":
+    main()
