@@ -29,6 +29,7 @@ from .robust import (
     CONTROL_DT,
     MU_OMEGA,
     REFERENCE_OUTPUTS,
+    SSV_JOBS,
     HInf,
     Mu,
     block_structure,
@@ -41,7 +42,13 @@ from .robust import (
     stationary_rms,
     uncertainty_scales,
 )
-from .robust_plant import UNCERTAINTY_CHANNELS, MotorQuarterCar, generalized_plant
+from .robust_plant import (
+    PROJECT,
+    UNCERTAINTY_CHANNELS,
+    WEIGHT_SETS,
+    MotorQuarterCar,
+    generalized_plant,
+)
 
 MARK = "<!-- mu_report -->"
 ENV_ID = "QuarterCarMotor-v0"
@@ -61,7 +68,7 @@ def mu_curves(policy, omega=MU_OMEGA, performance: bool = True, mixed: bool = Fa
     Nw = Ps.lft(d.K)(1j * np.asarray(omega))
     n = len(UNCERTAINTY_CHANNELS)
     blocks = block_structure()
-    ssv = dkpy.SsvLmiBisection()
+    ssv = dkpy.SsvLmiBisection(n_jobs=SSV_JOBS)
     rs, *_ = ssv.compute_ssv(Nw[:n, :n, :], blocks[:n])
     rp = ssv.compute_ssv(Nw, blocks)[0] if performance else np.full(len(omega), np.nan)
     nominal = np.array([np.linalg.svd(Nw[n:, n:, k], compute_uv=False)[0]
@@ -120,6 +127,76 @@ def corner_stability(env, policy) -> dict:
     return {"nominal": float(np.max(closed_loop(env, K).poles().real)),
             "corners": len(worst), "unstable": int(np.sum(np.array(worst) >= 0)),
             "worst_real_part": max(worst)}
+
+
+#: the project weights' targets (docs/baselines.md): the smallest BA cuts against the
+#: paper's passive car (nominal; mu's at the worst corner against the passive car with
+#: that corner's body, spring and tyre), the largest DTD ratio to it, and the largest
+#: relative difference of simulated and spectral r.m.s.; the SWS limit is the paper's
+#: (``car.extras["sws_rms_limit"]``, 17.7 mm)
+TARGETS = {"hinf_ba_cut": 0.40, "mu_ba_cut": 0.33, "mu_corner_ba_cut": 0.25,
+           "dtd_ratio": 1.25, "simulated": 0.05}
+
+
+def corner_rms(env, K) -> list[dict]:
+    """At each corner of the env's uncertainty box: the corner's ``params``, the
+    stationary r.m.s. of the loop closed with the controller ``K`` (a policy's
+    ``linear_controller()``) on the paper's road (``None`` where the loop is unstable)
+    and the r.m.s. of the paper's passive car with the corner's body mass, spring and
+    tyre (:func:`~baselines.robust.paper_passive_rms` with ``params``)."""
+    car = MotorQuarterCar.from_env(env)
+    rows = []
+    for c in env.unwrapped.corner_params():
+        cl = closed_loop(env, K, c)
+        stable = float(np.max(cl.poles().real)) < 0
+        rows.append({"params": c, "rms": stationary_rms(cl, car) if stable else None,
+                     "passive": paper_passive_rms(car, params=c)})
+    return rows
+
+
+def nominal_figures(env, K) -> dict:
+    """The nominal loop closed with the controller ``K`` (a ``linear_controller()``) on
+    the paper's road against the paper's passive
+    car: ``ba_cut`` (1 - BA/BA_Cp), ``sws`` [m], ``dtd_ratio`` (DTD/DTD_Cp)."""
+    car = MotorQuarterCar.from_env(env)
+    ref = paper_passive_rms(car)
+    r = stationary_rms(closed_loop(env, K), car)
+    return {"ba_cut": 1 - r["z_acc"] / ref["z_acc"], "sws": r["defl1"],
+            "dtd_ratio": r["tire1"] / ref["tire1"]}
+
+
+def corner_figures(env, K) -> dict:
+    """Over the 128 corners (:func:`corner_rms`): how many loops are ``unstable``, the
+    ``worst_ba_cut`` against each corner's own passive car and its ``worst_corner``, the
+    largest ``sws`` [m] and ``dtd_ratio``, and the largest spectral radius of the loop
+    the env runs at its ``control_dt`` (``sampled_radius``, below 1: stable)."""
+    rows = corner_rms(env, K)
+    ok = [r for r in rows if r["rms"] is not None]
+    cuts = [1 - r["rms"]["z_acc"] / r["passive"]["z_acc"] for r in ok]
+    radius = max(sampled_loop_radius(env, K, r["params"]) for r in rows)
+    worst = int(np.argmin(cuts)) if ok else None
+    return {"corners": len(rows), "unstable": len(rows) - len(ok),
+            "worst_ba_cut": min(cuts) if ok else float("nan"),
+            "worst_corner": ok[worst]["params"] if ok else None,
+            "sws": max(r["rms"]["defl1"] for r in ok) if ok else float("nan"),
+            "dtd_ratio": max(r["rms"]["tire1"] / r["passive"]["tire1"] for r in ok)
+            if ok else float("nan"), "sampled_radius": radius}
+
+
+def dtd_tradeoff(env, gains=(0.5, 0.75, 1.0, 1.5, 2.0, 3.0)) -> list[dict]:
+    """The trade-off the project weights sit on: the nominal H-infinity design with the
+    project's tyre-deflection weight ``W_z3`` times each gain (the other weights as
+    they are), its nominal figures (:func:`nominal_figures`) and gamma."""
+    from .robust import design_hinf, runtime_controller
+    car = MotorQuarterCar.from_env(env)
+    num, den = PROJECT.W_z3
+    rows = []
+    for g in gains:
+        w = PROJECT.replace(W_z3=(tuple(g * x for x in num), den))
+        d = design_hinf(car, "paper", w)
+        rows.append({"gain": g, "W_z3": g * num[0] / den[0], "gamma": d.gamma,
+                     **nominal_figures(env, runtime_controller(d, car))})
+    return rows
 
 
 #: Fig. 12's frequency range [rad/s]
@@ -223,11 +300,11 @@ def weight_scan(env, gains=(1.0, 10.0, 30.0, 100.0, 300.0, 1000.0)) -> list[dict
     SWS, DTD r.m.s. on the paper's road against the paper's passive car, gamma, and the
     corners where the loop is unstable."""
     from .robust import design_hinf, runtime_controller
-    from .robust_plant import TEXT_READING, WEIGHTS
+    from .robust_plant import PRINTED, TEXT_READING
     car = MotorQuarterCar.from_env(env)
     ref = paper_passive_rms(car)
     rows = []
-    for reading, base in (("printed", WEIGHTS), ("text", TEXT_READING)):
+    for reading, base in (("printed", PRINTED), ("text", TEXT_READING)):
         for g in gains:
             d = design_hinf(car, "paper", base.replace(ba_gain=g))
             K = runtime_controller(d, car)
@@ -243,15 +320,16 @@ def weight_scan(env, gains=(1.0, 10.0, 30.0, 100.0, 300.0, 1000.0)) -> list[dict
 
 
 def dk_variants(env, settings=((1, 4), (2, 4), (1, 8))) -> list[dict]:
-    """The paper-plant mu design rerun with other D-scale fit orders and iteration counts
-    ``(fit_order, n_iterations)``: its order, the D-K history's last mu peak, and BA and
-    SWS on the paper's road."""
+    """The paper-plant mu design (printed weights) rerun with other D-scale fit orders
+    and iteration counts ``(fit_order, n_iterations)``: its order, the D-K history's
+    last mu peak, and BA and SWS on the paper's road."""
     from .robust import design_mu, runtime_controller
     car = MotorQuarterCar.from_env(env)
     ref = paper_passive_rms(car)
     rows = []
     for fit_order, n_iterations in settings:
-        d = design_mu(car, "paper", fit_order=fit_order, n_iterations=n_iterations)
+        d = design_mu(car, "paper", WEIGHT_SETS["printed"], fit_order=fit_order,
+                      n_iterations=n_iterations)
         r = stationary_rms(closed_loop(env, runtime_controller(d, car)), car)
         rows.append({"fit_order": fit_order, "n_iterations": n_iterations,
                      "order": d.K.nstates, "mu": d.history[-1][1],
@@ -260,19 +338,22 @@ def dk_variants(env, settings=((1, 4), (2, 4), (1, 8))) -> list[dict]:
     return rows
 
 
-def _policies(env, plant="paper"):
-    return {f"hinf ({plant})": HInf(env, plant=plant), f"mu ({plant})": Mu(env, plant=plant)}
+def _policies(env, plant: str, weights: str) -> dict:
+    return {f"hinf ({plant}, {weights})": HInf(env, plant=plant, weights=weights),
+            f"mu ({plant}, {weights})": Mu(env, plant=plant, weights=weights)}
 
 
 def synthesize_cache():
-    """Rerun the D-K iterations with the default settings and rewrite the cache."""
-    from .robust import DK_FIT_ORDER, DK_ITERATIONS, WEIGHTS, cache_key
+    """Rerun the D-K iterations with the default settings, for both plants and both
+    named weight sets, and rewrite the cache."""
+    from .robust import DK_FIT_ORDER, DK_ITERATIONS, cache_key
     car = MotorQuarterCar.from_env(gym.make(ENV_ID))
     designs = {}
-    for plant in ("paper", "voltage"):
-        d = design_mu(car, plant)
-        designs[cache_key(car, plant, DK_FIT_ORDER, DK_ITERATIONS, WEIGHTS)] = d
-        print(f"mu ({plant}): order {d.K.nstates}, history {d.history}")
+    for name, weights in WEIGHT_SETS.items():
+        for plant in ("paper", "voltage"):
+            d = design_mu(car, plant, weights)
+            designs[cache_key(car, plant, DK_FIT_ORDER, DK_ITERATIONS, weights)] = d
+            print(f"mu ({plant}, {name}): order {d.K.nstates}, history {d.history}")
     save_designs(designs)
 
 
@@ -280,19 +361,109 @@ def _pct(x, ref):
     return f"{100 * (x / ref - 1):+.1f} %"
 
 
+def _met(ok: bool) -> str:
+    return "yes" if ok else "**no**"
+
+
+def targets_table(env, pols: dict, curves: dict, simulated: dict | None = None) -> list[str]:
+    """The project weights' figures against :data:`TARGETS`, as markdown lines (``pols``
+    and ``curves`` hold ``hinf (paper, project)`` and ``mu (paper, project)``;
+    ``simulated``: label -> (simulated, predicted) r.m.s. where the report simulated)."""
+    car = MotorQuarterCar.from_env(env)
+    limit = car.extras["sws_rms_limit"]
+    T = TARGETS
+    lines = ["| controller | figure | target | here | met |", "|---|---|---|---|---|"]
+    for name, cut in (("hinf (paper, project)", T["hinf_ba_cut"]),
+                      ("mu (paper, project)", T["mu_ba_cut"])):
+        f = nominal_figures(env, pols[name].linear_controller())
+        lines += [f"| {name} | BA cut, nominal | >= {100 * cut:.0f} % | "
+                  f"{100 * f['ba_cut']:.1f} % | {_met(f['ba_cut'] >= cut)} |",
+                  f"| {name} | SWS r.m.s., nominal | <= {1e3 * limit:.1f} mm | "
+                  f"{1e3 * f['sws']:.2f} mm | {_met(f['sws'] <= limit)} |",
+                  f"| {name} | DTD / DTD_Cp, nominal | <= {T['dtd_ratio']:.2f} | "
+                  f"{f['dtd_ratio']:.3f} | {_met(f['dtd_ratio'] <= T['dtd_ratio'])} |"]
+    name = "mu (paper, project)"
+    cf = corner_figures(env, pols[name].linear_controller())
+    c = curves[name]
+    rs, rp = float(np.max(c["rs_mixed"])), float(np.max(c["rp_mixed"]))
+    lines += [f"| {name} | BA cut, worst of {cf['corners']} corners (each against its own "
+              f"C_p car) | >= {100 * T['mu_corner_ba_cut']:.0f} % | "
+              f"{100 * cf['worst_ba_cut']:.1f} % | "
+              f"{_met(cf['worst_ba_cut'] >= T['mu_corner_ba_cut'])} |",
+              f"| {name} | SWS r.m.s., largest at a corner | <= {1e3 * limit:.1f} mm | "
+              f"{1e3 * cf['sws']:.2f} mm | {_met(cf['sws'] <= limit)} |",
+              f"| {name} | unstable corners (continuous loop) | 0 | {cf['unstable']} | "
+              f"{_met(cf['unstable'] == 0)} |",
+              f"| {name} | sampled loop at {env.unwrapped.control_dt * 1e3:g} ms, largest "
+              f"spectral radius over the corners | < 1 | {cf['sampled_radius']:.5f} | "
+              f"{_met(cf['sampled_radius'] < 1)} |",
+              f"| {name} | robust stability: mixed-mu upper bound, peak over "
+              f"{len(c['omega'])} frequencies | < 1 | {rs:.3f} | {_met(rs < 1)} |",
+              f"| {name} | robust performance: mixed-mu upper bound, peak | (reported) | "
+              f"{rp:.3f} | - |",
+              f"| {name} | DTD / DTD_Cp, largest at a corner (own C_p car) | (reported) | "
+              f"{cf['dtd_ratio']:.3f} | - |"]
+    for label, (sim, pred) in (simulated or {}).items():
+        worst = max(abs(sim[k] / pred[k] - 1) for k in REFERENCE_OUTPUTS)
+        lines.append(f"| {label} | simulated against spectral r.m.s., largest of BA, SWS, "
+                     f"DTD | <= {100 * T['simulated']:.0f} % | {100 * worst:.1f} % | "
+                     f"{_met(worst <= T['simulated'])} |")
+    return lines
+
+
 def markdown(env, simulate_seconds: float = 0.0, variants: bool = False) -> tuple[str, dict]:
     """The report's tables (``env``: ``QuarterCarMotor-v0`` at the baselines'
     ``control_dt``); ``simulate_seconds > 0`` adds the simulations, ``variants`` the
     D-K iteration with other settings (:func:`dk_variants`)."""
-    pols = {**_policies(env, "paper"), **_policies(env, "voltage")}
+    pols = {**_policies(env, "paper", "project"), **_policies(env, "paper", "printed"),
+            **_policies(env, "voltage", "printed")}
+    curves = {name: mu_curves(p, mixed=True) for name, p in pols.items()}
+    car = MotorQuarterCar.from_env(env)
+    simulated = {}
+    if simulate_seconds > 0:
+        cases = [("passive", "passive", {})] + [
+            (name, name.split()[0], dict(zip(("plant", "weights"),
+                                             name.split("(")[1].rstrip(")").split(", "))))
+            for name in pols]
+        for label, base, opts in cases:
+            model = (env.unwrapped.linear_model() if base == "passive"
+                     else closed_loop(env, pols[label].linear_controller()))
+            simulated[label] = (simulated_rms(base, simulate_seconds, **opts),
+                                stationary_rms(model, car, spectrum="shaping_filter",
+                                               n00=0.011))
+    project = {k: v for k, v in simulated.items() if "project" in k}
+    lines = ["**The project weights against their targets** (the paper's plant; the "
+             "paper's road: class C at 20 m/s, ISO 8608 spectrum over 0.011-2.83 "
+             "cycles/m; against the paper's passive car `C_p`)", ""]
+    lines += targets_table(env, pols, curves, project)
     rms = rms_table(env, pols)
     ref = rms["passive (C_p, the paper's)"]
-    lines = ["**R.m.s. on the paper's road** (class C, 20 m/s; ISO 8608 spectrum, "
-             "0.011-2.83 cycles/m), nominal plant, against the paper's passive car "
-             "(Fig. 14: BA -39.81 % with mu, -44.46 % with H-infinity; SWS up to +37.5 %, "
-             "within 17.7 mm)", "",
-             "| car | BA [m/s^2] | BA vs C_p | SWS [mm] | SWS vs C_p | DTD [mm] | DTD vs C_p |",
-             "|---|---|---|---|---|---|---|"]
+    lines += ["", "**Against the paper** (Fig. 14-16; the paper's plant): the paper's "
+              "figures, and ours with the printed and with the project weights", "",
+              "| figure | paper | printed weights | project weights |", "|---|---|---|---|"]
+
+    def cut(name):
+        return f"{100 * (1 - rms[name]['z_acc'] / ref['z_acc']):.1f} %"
+
+    def peaks(name):
+        c = curves[name]
+        return (f"{c['rs_mixed'].max():.3f} / {c['rp_mixed'].max():.3f} (complex "
+                f"{c['rs'].max():.3f} / {c['rp'].max():.3f})")
+
+    for method, paper_cut in (("hinf", "44.46 %"), ("mu", "39.81 %")):
+        lines.append(f"| {method}: BA cut against the C_p car | {paper_cut} | "
+                     f"{cut(f'{method} (paper, printed)')} | "
+                     f"{cut(f'{method} (paper, project)')} |")
+    for method, paper_mu in (("hinf", "both above 1"), ("mu", "0.33 / 0.97")):
+        lines.append(f"| {method}: RS / RP mu peak, mixed | {paper_mu} | "
+                     f"{peaks(f'{method} (paper, printed)')} | "
+                     f"{peaks(f'{method} (paper, project)')} |")
+    lines += ["", "**R.m.s. on the paper's road** (class C, 20 m/s; ISO 8608 spectrum, "
+              "0.011-2.83 cycles/m), nominal plant, against the paper's passive car "
+              "(Fig. 14: BA -39.81 % with mu, -44.46 % with H-infinity; SWS up to +37.5 %, "
+              "within 17.7 mm)", "",
+              "| car | BA [m/s^2] | BA vs C_p | SWS [mm] | SWS vs C_p | DTD [mm] | DTD vs C_p |",
+              "|---|---|---|---|---|---|---|"]
     for name, r in rms.items():
         lines.append(f"| {name} | {r['z_acc']:.3f} | {_pct(r['z_acc'], ref['z_acc'])} | "
                      f"{1e3 * r['defl1']:.2f} | {_pct(r['defl1'], ref['defl1'])} | "
@@ -305,10 +476,8 @@ def markdown(env, simulate_seconds: float = 0.0, variants: bool = False) -> tupl
               "RP: complex / mixed | NP peak | unstable corners | "
               "sampled loop at 10 ms / 1 ms | D-K history (gamma, mu) |",
               "|---|---|---|---|---|---|---|---|---|"]
-    curves = {}
     for name, p in pols.items():
-        c = mu_curves(p, mixed=True)
-        curves[name] = c
+        c = curves[name]
         s = corner_stability(env, p)
         hist = ", ".join(f"({g:.3f}, {m:.3f})" for g, m in p.design.history) or "-"
         K = p.linear_controller()
@@ -321,7 +490,9 @@ def markdown(env, simulate_seconds: float = 0.0, variants: bool = False) -> tupl
                      f"{c['np'].max():.3f} | "
                      f"{s['unstable']} / {s['corners']} | {rad[0]:.4f} / {rad[1]:.5f} | "
                      f"{hist} |")
-    lines += ["", "(complex: dkpy's bound, every block complex; mixed: the five parameters "
+    lines += ["", "(gamma: the H-infinity steps' gamma, for the project weights "
+              f"{PROJECT.gamma_factor:g} times the smallest reached; complex: dkpy's "
+              "bound, every block complex; mixed: the five parameters "
               "real, `baselines.mixed_mu`; both are maxima over the 61-point frequency "
               "grid, and real mu can peak sharply between grid points, so a grid maximum "
               "may fall below the lower bound; lower bound: `1/k` for the smallest "
@@ -330,21 +501,22 @@ def markdown(env, simulate_seconds: float = 0.0, variants: bool = False) -> tupl
               "sampled loop: the "
               "spectral radius of the loop the env runs, the model held over each control "
               "period and the controller discretised by Tustin; above 1 is unstable)"]
+    lines += ["", "**The trade-off the project weights sit on**: the nominal H-infinity "
+              "design with the project's tyre-deflection weight `W_z3` times a gain (the "
+              "other weights as they are), against the paper's passive car", "",
+              "| W_z3 gain | W_z3 [1/m] | gamma | BA cut | SWS [mm] | DTD / DTD_Cp |",
+              "|---|---|---|---|---|---|"]
+    for r in dtd_tradeoff(env):
+        lines.append(f"| {r['gain']:g} | {r['W_z3']:g} | {r['gamma']:.3f} | "
+                     f"{100 * r['ba_cut']:.1f} % | {1e3 * r['sws']:.2f} | "
+                     f"{r['dtd_ratio']:.3f} |")
     if simulate_seconds > 0:
         lines += ["", f"**Simulated in `{ENV_ID}`** (nominal plant, class C at 20 m/s, "
                   f"2 x {simulate_seconds:g} s, shaping-filter road; the prediction beside "
                   "it uses the same road spectrum)", "",
                   "| controller | BA sim / predicted | SWS sim / predicted [mm] | "
                   "DTD sim / predicted [mm] | voltage clipped |", "|---|---|---|---|---|"]
-        car = MotorQuarterCar.from_env(env)
-        cases = [("passive", "passive", {})] + [
-            (name, name.split()[0], {"plant": name.split("(")[1].rstrip(")")})
-            for name in pols]
-        for label, base, opts in cases:
-            sim = simulated_rms(base, simulate_seconds, **opts)
-            model = (env.unwrapped.linear_model() if base == "passive"
-                     else closed_loop(env, pols[label].linear_controller()))
-            pred = stationary_rms(model, car, spectrum="shaping_filter", n00=0.011)
+        for label, (sim, pred) in simulated.items():
             lines.append(f"| {label} | {sim['z_acc']:.3f} / {pred['z_acc']:.3f} | "
                          f"{1e3 * sim['defl1']:.2f} / {1e3 * pred['defl1']:.2f} | "
                          f"{1e3 * sim['tire1']:.2f} / {1e3 * pred['tire1']:.2f} | "
@@ -367,7 +539,8 @@ def markdown(env, simulate_seconds: float = 0.0, variants: bool = False) -> tupl
             ce = corner_episodes(base, **opts)
             lines.append(f"| {label} | {ce['ended']} / {ce['corners']} | "
                          f"{100 * ce['clipped']:.1f} % |")
-    lines += ["", "**The BA weight**: the nominal H-infinity design (paper's plant) with "
+    lines += ["", "**The printed BA weight**: the nominal H-infinity design (paper's plant, "
+              "printed weights) with "
               "`W_z1` times a gain, as printed and in the text's reading (pole pair at "
               "4.27 Hz); r.m.s. change against the paper's passive car, and the corners "
               "(of 128) where the loop is unstable", "",
@@ -382,7 +555,8 @@ def markdown(env, simulate_seconds: float = 0.0, variants: bool = False) -> tupl
         lines.append(f"| {r['reading']} | {r['gain']:g} | {r['gamma']:.3f} | {cells} | "
                      f"{r['unstable']} |")
     if variants:
-        lines += ["", "**Other D-K settings** (paper's plant): the last iteration's mu peak "
+        lines += ["", "**Other D-K settings** (paper's plant, printed weights): the last "
+                  "iteration's mu peak "
                   "(complex) and the lowest on the way, and the r.m.s. change against the "
                   "paper's passive car", "",
                   "| fit order | iterations | controller order | mu (last / lowest) | BA | "
@@ -450,7 +624,7 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["corner_episodes", "corner_stability", "dk_variants", "frequency_responses",
-           "mu_curves",
-           "real_vertex_margin", "rms_table", "simulated_rms", "switch_on_transient",
-           "synthesize_cache", "weight_scan"]
+__all__ = ["TARGETS", "corner_episodes", "corner_figures", "corner_rms", "corner_stability",
+           "dk_variants", "dtd_tradeoff", "frequency_responses", "mu_curves",
+           "nominal_figures", "real_vertex_margin", "rms_table", "simulated_rms",
+           "switch_on_transient", "synthesize_cache", "targets_table", "weight_scan"]

@@ -49,11 +49,12 @@ from .robust_plant import (
     ALPHA1,
     ALPHA2,
     PLANTS,
+    PROJECT,
     UNCERTAINTY_CHANNELS,
-    WEIGHTS,
     MotorQuarterCar,
     Weights,
     generalized_plant,
+    resolve_weights,
 )
 
 #: the measurements' scales in the synthesis (``y1 = alpha1 BA`` ~ 0.02 V for 1 m/s^2,
@@ -66,6 +67,9 @@ MU_OMEGA = np.logspace(-1, 3, 61)
 #: D-K defaults: D-scale fit order and iteration count (docs/baselines.md)
 DK_FIT_ORDER = 1
 DK_ITERATIONS = 4
+#: processes for dkpy's per-frequency mu bound (its default, -1, takes every core; the
+#: frequencies are independent, so the result is the same with one)
+SSV_JOBS = 1
 #: the committed mu controllers (regenerate: ``python -m baselines.mu_report --synthesize``)
 CACHE = os.path.join(os.path.dirname(__file__), "data", "seed001_mu.npz")
 #: the paper's passive reference outputs
@@ -111,12 +115,15 @@ def _sb10ad(Ps, n_y, n_u, gamma):
 
 
 def hinf_synthesis(P, n_y: int, n_u: int, u_scale=U_SCALE, y_scale=Y_SCALE,
-                   rtol: float = 0.01):
+                   rtol: float = 0.01, gamma_factor: float = 1.0):
     """``(K, gamma)``: an H-infinity controller for the generalized plant ``P`` (the last
     ``n_y`` outputs measured, the last ``n_u`` inputs controlled) whose closed loop is
-    stable with ``||F_l(P, K)||_inf <= gamma``, gamma within ``rtol`` of the smallest
-    such on the bisection (see the module docstring)."""
+    stable with ``||F_l(P, K)||_inf <= gamma``.  The bisection finds the smallest such
+    gamma within ``rtol`` (see the module docstring); ``gamma_factor > 1`` returns the
+    central controller at that multiple of it (:attr:`Weights.gamma_factor`)."""
     require_robust_extra()
+    if not gamma_factor >= 1.0:
+        raise ValueError(f"gamma_factor must be at least 1, got {gamma_factor!r}")
     Ps, su, sy = _scale_plant(P, n_y, n_u, u_scale, y_scale)
 
     def attempt(gamma):
@@ -141,7 +148,11 @@ def hinf_synthesis(P, n_y: int, n_u: int, u_scale=U_SCALE, y_scale=Y_SCALE,
             lo = mid
         else:
             hi = mid
+    if gamma_factor > 1.0:
+        hi *= gamma_factor
     K = attempt(hi)
+    if K is None:  # (a larger gamma is always admissible; this guards the solver)
+        raise RuntimeError(f"H-infinity synthesis failed at gamma {hi:.4g}")
     K = ct.ss(K.A, K.B / sy, su[:, None] * K.C, su[:, None] * K.D / sy)
     return K, hi
 
@@ -150,11 +161,12 @@ class _DkpyHinf:
     """dkpy's ``ControllerSynthesis`` interface around :func:`hinf_synthesis`, keeping
     each K step's gamma (the iteration history)."""
 
-    def __init__(self):
+    def __init__(self, gamma_factor: float = 1.0):
         self.gammas = []
+        self.gamma_factor = gamma_factor
 
     def synthesize(self, P, n_y, n_u):
-        K, gamma = hinf_synthesis(P, n_y, n_u)
+        K, gamma = hinf_synthesis(P, n_y, n_u, gamma_factor=self.gamma_factor)
         self.gammas.append(gamma)
         return K, P.lft(K), gamma, {}
 
@@ -196,22 +208,24 @@ class Design:
     plant: str
     weights: Weights
     method: str
-    gamma: float  #: H-infinity: the achieved norm; mu: the last K step's gamma
+    #: H-infinity: the gamma synthesized for (the achieved norm is at most this);
+    #: mu: the last K step's gamma
+    gamma: float
     history: list = field(default_factory=list)  #: mu: [(gamma, mu peak)] per iteration
     fit_order: int | None = None
     n_iterations: int | None = None
     reduced_from: int | None = None  #: the order before balanced truncation
 
 
-def design_hinf(car: MotorQuarterCar, plant: str = "paper", weights: Weights = WEIGHTS):
+def design_hinf(car: MotorQuarterCar, plant: str = "paper", weights: Weights = PROJECT):
     """The paper's H-infinity controller: designed on the nominal generalized plant
     (Section 3, "concerning the nominal augmented system")."""
     P = generalized_plant(car, weights, plant, uncertain=False)
-    K, gamma = hinf_synthesis(P, 2, 1)
+    K, gamma = hinf_synthesis(P, 2, 1, gamma_factor=weights.gamma_factor)
     return Design(K, plant, weights, "hinf", gamma)
 
 
-def design_mu(car: MotorQuarterCar, plant: str = "paper", weights: Weights = WEIGHTS,
+def design_mu(car: MotorQuarterCar, plant: str = "paper", weights: Weights = PROJECT,
               fit_order: int = DK_FIT_ORDER, n_iterations: int = DK_ITERATIONS,
               omega=DK_OMEGA):
     """The paper's mu controller by D-K iteration (dkpy).  The uncertainty channels are
@@ -221,8 +235,8 @@ def design_mu(car: MotorQuarterCar, plant: str = "paper", weights: Weights = WEI
     P = generalized_plant(car, weights, plant, uncertain=True)
     scales = uncertainty_scales(P, design_hinf(car, plant, weights).K, omega)
     Ps = scale_uncertainty(P, scales)
-    syn = _DkpyHinf()
-    dk = dkpy.DkIterFixedOrder(syn, dkpy.SsvLmiBisection(), dkpy.DScaleFitSlicot(),
+    syn = _DkpyHinf(weights.gamma_factor)
+    dk = dkpy.DkIterFixedOrder(syn, dkpy.SsvLmiBisection(n_jobs=SSV_JOBS), dkpy.DScaleFitSlicot(),
                                n_iterations=n_iterations, fit_order=fit_order)
     K, _, mu, fits, _ = dk.synthesize(Ps, 2, 1, np.asarray(omega), block_structure())
     if K is None:
@@ -303,17 +317,31 @@ def stationary_rms(model, car: MotorQuarterCar, outputs=REFERENCE_OUTPUTS, **kwa
                              road_class=road_class, **kwargs)
 
 
-def paper_passive_model(car: MotorQuarterCar) -> LinearModel:
+#: the parameters the paper's passive car shares with an uncertain plant (Section 4:
+#: "the other parameters of passive suspension are the same as those of active
+#: suspension"); ``C_f``, ``Phi`` and the motor's are the actuator's, not the car's
+PASSIVE_SHARED = ("ms", "ks", "kt")
+
+
+def paper_passive_model(car: MotorQuarterCar, params: dict | None = None) -> LinearModel:
     """Section 4's passive reference: the quarter car with the damper ``C_p = 2083 N s/m``
     in place of the motor (no inertance, no actuator), as a :class:`LinearModel` with the
-    env's signal names (its input ``u1`` is an ideal force, left at zero)."""
-    return build_linear_model(car.extras["passive_plant"], IdealForce(),
-                              name="seed001_passive_Cp")
+    env's signal names (its input ``u1`` is an ideal force, left at zero).  ``params``
+    (an uncertain plant's, e.g. a corner from ``corner_params()``) sets the body mass,
+    spring and tyre (:data:`PASSIVE_SHARED`): the passive car the same as that plant."""
+    import dataclasses
+    plant = car.extras["passive_plant"]
+    if params:
+        plant = dataclasses.replace(plant, **{k: params[k] for k in PASSIVE_SHARED
+                                              if k in params})
+    return build_linear_model(plant, IdealForce(), name="seed001_passive_Cp")
 
 
-def paper_passive_rms(car: MotorQuarterCar, outputs=REFERENCE_OUTPUTS, **kwargs):
-    """The passive reference's stationary r.m.s. on the paper's road."""
-    return stationary_rms(paper_passive_model(car), car, outputs, **kwargs)
+def paper_passive_rms(car: MotorQuarterCar, outputs=REFERENCE_OUTPUTS,
+                      params: dict | None = None, **kwargs):
+    """The passive reference's stationary r.m.s. on the paper's road (``params``: as in
+    :func:`paper_passive_model`)."""
+    return stationary_rms(paper_passive_model(car, params), car, outputs, **kwargs)
 
 
 # ----------------------------------------------------------------------- the cache
@@ -393,9 +421,10 @@ class HInf(_Seed001Policy):
                    "motor voltage, reading z_acc and defl1 (and defl1_vel for the back-EMF "
                    "compensation of the paper's plant)")
 
-    def __init__(self, env, plant: str = "paper", weights: Weights = WEIGHTS,
+    def __init__(self, env, plant: str = "paper", weights: str | Weights = "project",
                  order: int | None = None):
         _check_plant(plant)
+        weights = resolve_weights(weights)
         car = MotorQuarterCar.from_env(env)
         design = design_hinf(car, plant, weights)
         if order is not None:
@@ -408,10 +437,11 @@ class Mu(_Seed001Policy):
     description = ("seed 001's mu-synthesis controller (D-K iteration with dkpy, "
                    "Section 3) on the motor voltage, reading z_acc, defl1 (and defl1_vel)")
 
-    def __init__(self, env, plant: str = "paper", weights: Weights = WEIGHTS,
+    def __init__(self, env, plant: str = "paper", weights: str | Weights = "project",
                  fit_order: int = DK_FIT_ORDER, n_iterations: int = DK_ITERATIONS,
                  order: int | None = None, cached: bool = True):
         _check_plant(plant)
+        weights = resolve_weights(weights)
         for name, v in (("fit_order", fit_order), ("n_iterations", n_iterations)):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
                 raise ValueError(f"{name} must be a non-negative integer, got {v!r}")

@@ -53,8 +53,9 @@ the runtime realises ``V_bat = u + K_emf SWS'`` from the measured strut velocity
 with the road ``x_g = W_i w`` and the sensor noises ``W_n n``; performance outputs
 ``[W_z1 BA, W_z2 SWS, W_z3 DTD, W_uc u]``; measurements
 ``y = [alpha1 BA + W_n n1, alpha2 SWS + W_n n2]`` (Eq. (26)-(27), Table 1's sensor
-gains); control ``u``.  The weights are Section 3's, as printed (:data:`WEIGHTS`,
-which says what the printed ``W_z1`` does).
+gains); control ``u``.  Two weight sets: Section 3's as printed (:data:`PRINTED`, which
+says what the printed ``W_z1`` does) and the project's (:data:`PROJECT`, the default:
+an ISO 8608 road weight, a BA weight over 4-8 Hz; docs/baselines.md).
 """
 
 from __future__ import annotations
@@ -79,15 +80,23 @@ PLANTS = ("paper", "voltage")
 
 @dataclass(frozen=True)
 class Weights:
-    """The design weights of Section 3 (transfer functions as ``(num, den)``)."""
+    """The design weights of Section 3, Fig. 10.  A weight is a constant or a transfer
+    function ``(num, den)`` (coefficients in descending powers of ``s``); ``W_n`` is a
+    constant on each sensor."""
 
-    W_i: float = 0.1  #: road disturbance weight [m]
+    W_i: float | tuple = 0.1  #: road: ``x_g = W_i w`` [m per unit of w]
     W_n: float = 1e-3  #: noise weight on each sensor [V]
-    W_uc: float = 0.0012  #: control effort weight [1/V]
+    W_uc: float | tuple = 0.0012  #: control effort weight [1/V]
     W_z1: tuple = ((5.3e-5, 5.3e-5 * 99.4, 5.3e-5 * 14431.9), (1.0, 3364.8, 720.9))
     W_z2: tuple = ((1.0, 471.6, 7245.1), (1.0, 699.2, 1854.3))
     W_z3: tuple = ((2.0, 247.7, 19411.2), (1.1, 157.7, 293.8))
     ba_gain: float = 1.0  #: a factor on ``W_z1``
+    #: every H-infinity step (the ``hinf`` design, each K step of the D-K iteration)
+    #: takes the central controller at this multiple of the smallest gamma the bisection
+    #: reaches: 1 is the (near-)optimum, as the paper; above 1 the central controller
+    #: is the one of least entropy at that gamma (Mustafa and Glover 1990), which tends
+    #: to the H2 (least r.m.s.) controller as the factor grows
+    gamma_factor: float = 1.0
 
     def replace(self, **kw) -> Weights:
         return Weights(**{**self.__dict__, **kw})
@@ -103,8 +112,64 @@ class Weights:
 #: follows from the damping that trade-off adds); :data:`TEXT_READING` is the reading
 #: closest to the text (one misplaced decimal point, ``s^2 + 33.648 s + 720.9``: a pole
 #: pair at 26.85 rad/s = 4.27 Hz), reported beside it in docs/baselines.md.
-WEIGHTS = Weights()
+PRINTED = Weights()
 TEXT_READING = Weights(W_z1=((5.3e-5, 5.3e-5 * 99.4, 5.3e-5 * 14431.9), (1.0, 33.648, 720.9)))
+
+
+def iso8608_road_weight(road_class: str = "C", speed: float = 20.0) -> tuple:
+    """The road weight ``W_i(s) = 2 pi n0 sqrt(Gd(n0) V) / (s + 2 pi n_lo V)`` [m]: white
+    ``w`` of unit one-sided PSD [1/Hz] through it is the ISO 8608 road displacement of
+    ``road_class`` at ``speed`` [m/s].
+
+    ISO 8608: ``Gd(n) = Gd(n0) (n/n0)^-2`` [m^3] in spatial frequency ``n`` [cycles/m];
+    at speed ``V`` the temporal PSD is ``G(f) = Gd(f/V)/V = Gd(n0) n0^2 V / f^2``
+    [m^2/Hz], i.e. the road *velocity* is white, and ``|c / (j 2 pi f)|^2 = G(f)`` gives
+    ``c = 2 pi n0 sqrt(Gd(n0) V)``.  The integrator's pole is moved to the usual band's
+    lower edge ``n_lo = 0.011 cycles/m`` (1.38 rad/s at 20 m/s): below it ISO 8608
+    defines no spectrum, and a weight pole on the imaginary axis would leave the
+    generalized plant unstabilisable (the H-infinity solution needs none there)."""
+    from suspension_env.physics.road import DEFAULT_BAND, N0, iso8608_gd0
+    c = 2 * np.pi * N0 * np.sqrt(iso8608_gd0(road_class) * speed)
+    return ((float(c),), (1.0, float(2 * np.pi * DEFAULT_BAND[0] * speed)))
+
+
+def _project_weights() -> Weights:
+    """The project's weights (docs/baselines.md, "The project's weights"): the paper's
+    structure (Fig. 10: the same six weights, the same sensors and noises), with the
+    road shaped as the road the paper drives on and the BA weight where the text puts
+    it."""
+    hz = 2 * np.pi  # rad/s per Hz
+    # BA: ~k over 4-8 Hz (ISO 2631-1's most sensitive band, the paper's Section 3 and
+    # 4.1), 0.4 k below 1.6 Hz (the ratio of ISO 2631-1's Wk at 1-2 Hz to its plateau),
+    # and a second-order fall above 8 Hz: at the tyre-hop invariant frequency
+    # sqrt(K_t/m_w) = 14.6 Hz no strut force changes BA, and a weight there would set
+    # the H-infinity norm by a response no controller can change
+    k_ba, w1, w2, wl, zeta = 4.0, 1.6 * hz, 4.0 * hz, 8.0 * hz, 0.7
+    W_z1 = (tuple(float(x) for x in np.polymul([k_ba / w2, k_ba * w1 / w2], [wl ** 2])),
+            tuple(float(x) for x in np.polymul([1 / w2, 1.0], [1.0, 2 * zeta * wl, wl ** 2])))
+    # control: 0.1 /V up to 30 Hz, rising tenfold per decade above (to 30 times at
+    # 900 Hz): the motor's relative uncertainty W_m grows from 10 % to 38 % with
+    # frequency (Eq. (34)) and the controller runs at 1 kHz, so it should not act there
+    wu = 30.0 * hz
+    W_uc = ((0.1 / wu, 0.1), (1 / (30 * wu), 1.0))
+    return Weights(W_i=iso8608_road_weight("C", 20.0), W_n=1e-3, W_uc=W_uc, W_z1=W_z1,
+                   W_z2=((10.0,), (1.0,)), W_z3=((450.0,), (1.0,)), gamma_factor=1.5)
+
+
+#: the project's weights, the default of ``hinf`` and ``mu`` (docs/baselines.md)
+PROJECT = _project_weights()
+#: the named weight sets ``weights=`` accepts
+WEIGHT_SETS = {"printed": PRINTED, "project": PROJECT}
+
+
+def resolve_weights(weights: str | Weights) -> Weights:
+    """``weights`` as a :class:`Weights`: ``"printed"``, ``"project"`` or a ``Weights``."""
+    if isinstance(weights, Weights):
+        return weights
+    if isinstance(weights, str) and weights in WEIGHT_SETS:
+        return WEIGHT_SETS[weights]
+    raise ValueError(f"weights must be one of {list(WEIGHT_SETS)} or a Weights, got "
+                     f"{weights!r}")
 
 
 @dataclass(frozen=True)
@@ -140,6 +205,13 @@ class MotorQuarterCar:
 
 def _tf(numden):
     return ct.tf(list(numden[0]), list(numden[1]))
+
+
+def _as_numden(weight) -> tuple:
+    """A weight given as a constant or as ``(num, den)``, as ``(num, den)``."""
+    if isinstance(weight, (int, float, np.floating)):
+        return ((float(weight),), (1.0,))
+    return weight
 
 
 def uncertain_core(car: MotorQuarterCar, plant: str = "paper") -> ct.StateSpace:
@@ -214,7 +286,7 @@ def close_uncertainty(core: ct.StateSpace, deltas) -> ct.StateSpace:
     return ct.ss(Ax, Bx, Cx, Dx, inputs=["xg", "u"], outputs=["BA", "SWS", "DTD", "SWS_vel"])
 
 
-def generalized_plant(car: MotorQuarterCar, weights: Weights = WEIGHTS,
+def generalized_plant(car: MotorQuarterCar, weights: Weights = PROJECT,
                       plant: str = "paper", uncertain: bool = True) -> ct.StateSpace:
     """Fig. 10's generalized plant ``P``.
 
@@ -226,6 +298,7 @@ def generalized_plant(car: MotorQuarterCar, weights: Weights = WEIGHTS,
     Wz1 = _tf(weights.W_z1) * weights.ba_gain
     Wz2, Wz3, Wm = _tf(weights.W_z2), _tf(weights.W_z3), _tf(W_M)
     Wz1, Wz2, Wz3, Wm = (ct.ss(w) for w in (Wz1, Wz2, Wz3, Wm))
+    Wi, Wuc = (ct.ss(_tf(_as_numden(w))) for w in (weights.W_i, weights.W_uc))
     pnames = [f"p_{c}" for c in UNCERTAINTY_CHANNELS]
     blocks = [
         core,
@@ -233,8 +306,8 @@ def generalized_plant(car: MotorQuarterCar, weights: Weights = WEIGHTS,
         ct.ss(Wz1, inputs="BA", outputs="e_BA", name="Wz1"),
         ct.ss(Wz2, inputs="SWS", outputs="e_SWS", name="Wz2"),
         ct.ss(Wz3, inputs="DTD", outputs="e_DTD", name="Wz3"),
-        ct.ss([], [], [], [[weights.W_uc]], inputs="u", outputs="e_u", name="Wuc"),
-        ct.ss([], [], [], [[weights.W_i]], inputs="w", outputs="xg", name="Wi"),
+        ct.ss(Wuc, inputs="u", outputs="e_u", name="Wuc"),
+        ct.ss(Wi, inputs="w", outputs="xg", name="Wi"),
         ct.ss([], [], [], [[ALPHA1, 0, weights.W_n, 0], [0, ALPHA2, 0, weights.W_n]],
               inputs=["BA", "SWS", "n1", "n2"], outputs=["y1", "y2"], name="sensors"),
     ]
@@ -252,13 +325,17 @@ __all__ = [
     "FIELD",
     "PARAMETRIC",
     "PLANTS",
+    "PRINTED",
+    "PROJECT",
     "TEXT_READING",
     "UNCERTAINTY_CHANNELS",
-    "WEIGHTS",
+    "WEIGHT_SETS",
     "W_M",
     "MotorQuarterCar",
     "Weights",
     "close_uncertainty",
     "generalized_plant",
+    "iso8608_road_weight",
+    "resolve_weights",
     "uncertain_core",
 ]
