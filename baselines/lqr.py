@@ -15,9 +15,9 @@ unweighted acceleration.  Designed with python-control (``lqr`` with the cross t
 ``lqe``) on the nominal ``linear_model()``.  On the MR envs the LQR force is the
 desired damper force and the env makes it semi-active (clipped optimal control).
 
-``effort_scale`` defaults per env id (:data:`EFFORT_SCALE`): the best of 1, 100 and 1e4
-for the LQR under the default reward in ``benchmarks/reward_gap.py`` (1e4 on the MR and
-motor quarter cars, 100 on the others; 1 saturates the Sharp actuator most of the time).
+``comfort`` and ``effort_scale`` default per baseline and env id (:data:`DEFAULTS`): of
+"wk" and "heave" at effort scales 1, 100 and 1e4, the better return on the validation
+episodes (``python benchmarks/design_search.py``, docs/baselines.md).
 """
 
 from __future__ import annotations
@@ -35,18 +35,30 @@ from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
 
 from .base import LinearPolicy
 
-#: default effort scale per env id: the best of 1, 100 and 1e4 for the full-state LQR
-#: under the default reward (``python benchmarks/reward_gap.py --seeds 3``)
-EFFORT_SCALE = {"QuarterCarMR-v0": 1e4, "QuarterCarMotor-v0": 1e4, "QuarterCarSharp-v0": 100.0,
-                "HalfCarMR-v0": 100.0, "HalfCarSharp-v0": 100.0, "FullCarSharp-v0": 100.0,
-                "FullCarMR-v0": 100.0}
+#: per baseline and env id, ``(comfort, effort_scale)``: of "wk" and "heave" at effort
+#: scales 1, 100 and 1e4, the better return on the validation episodes
+#: (``python benchmarks/design_search.py``; the table is in docs/baselines.md)
+DEFAULTS = {
+    "lqr": {"FullCarMR-v0": ("wk", 100.0), "FullCarSharp-v0": ("heave", 100.0),
+            "HalfCarMR-v0": ("wk", 100.0), "HalfCarSharp-v0": ("wk", 100.0),
+            "QuarterCarMR-v0": ("heave", 1e4), "QuarterCarMotor-v0": ("wk", 100.0),
+            "QuarterCarSharp-v0": ("wk", 100.0)},
+    "lqg": {"FullCarMR-v0": ("heave", 100.0), "FullCarSharp-v0": ("wk", 100.0),
+            "HalfCarMR-v0": ("heave", 100.0), "HalfCarSharp-v0": ("wk", 100.0),
+            "QuarterCarMR-v0": ("wk", 100.0), "QuarterCarMotor-v0": ("heave", 100.0),
+            "QuarterCarSharp-v0": ("wk", 100.0)},
+}
 
 #: the heave terms a design can weight: the Wk-weighted acceleration (the reward's) or
 #: the unweighted one
 COMFORT = ("wk", "heave")
-#: the default, the better of the two on the validation seeds
-#: (``python benchmarks/comfort_weighting.py``, docs/baselines.md)
-DEFAULT_COMFORT = "wk"
+
+
+def design_defaults(baseline: str, env, comfort: str | None, effort_scale: float | None):
+    """``(comfort, effort_scale)`` with the unset ones from :data:`DEFAULTS`."""
+    c, e = DEFAULTS[baseline][env.unwrapped.env_id]
+    return (c if comfort is None else comfort), (e if effort_scale is None else
+                                                 float(effort_scale))
 
 
 def road_model(env, road_class: str = "C"):
@@ -148,8 +160,7 @@ def design_model(env, comfort: str = "heave") -> DesignModel:
                        float(a), comfort)
 
 
-def reward_cost(env, model: DesignModel, travel_weight: float = 1.0,
-                effort_scale: float | None = None):
+def reward_cost(env, model: DesignModel, travel_weight: float, effort_scale: float):
     """``(Cy, Dy, W, R)``: cost outputs ``Cy s + Dy u`` (rows of ``model``'s outputs,
     scaled as the reward scales them), their weights ``W`` and the command weight ``R``
     (module docstring).  The heave row is ``z_acc_wk`` on a ``comfort="wk"`` model,
@@ -161,8 +172,6 @@ def reward_cost(env, model: DesignModel, travel_weight: float = 1.0,
     plant = uw.parameter_set.plant  # the nominal plant the design uses
     static = static_tire_loads(plant)
     kt = mechanics(plant).kt
-    if effort_scale is None:
-        effort_scale = EFFORT_SCALE[uw.env_id]
     effort = w.effort * effort_scale
     heave = "z_acc_wk" if model.comfort == "wk" else "z_acc"
     rows, weights = [], []
@@ -189,8 +198,7 @@ def _symmetric(M):
     return 0.5 * (M + M.T)
 
 
-def lqr_gain(env, travel_weight: float = 1.0, effort_scale: float | None = None,
-             comfort: str = "heave"):
+def lqr_gain(env, travel_weight: float, effort_scale: float, comfort: str):
     """``(K, model)``: state feedback ``u = -K s`` on the :class:`DesignModel` closed
     with the road model (``zr' = -a zr``), cost :func:`reward_cost`.  The road is a
     disturbance the regulator cannot move: designed without it, the LQR drives the body
@@ -240,8 +248,9 @@ class LQR(LinearPolicy):
     privileged = True
 
     def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None,
-                 comfort: str = DEFAULT_COMFORT):
+                 comfort: str | None = None):
         uw = env.unwrapped
+        comfort, effort_scale = design_defaults("lqr", env, comfort, effort_scale)
         K, model = lqr_gain(env, travel_weight, effort_scale, comfort)
         n, states = uw.n_actuators, list(uw.state_names)
         signals = states + [f"tire{i + 1}" for i in range(n)]
@@ -260,7 +269,7 @@ class LQR(LinearPolicy):
         else:
             ctrl = ct.ss([], [], [], -Kp @ T, inputs=signals, outputs=outputs, name="lqr")
         super().__init__(env, ctrl)
-        self.K, self.comfort = K, comfort
+        self.K, self.comfort, self.effort_scale = K, comfort, effort_scale
 
 
 class LQG(LinearPolicy):
@@ -282,9 +291,10 @@ class LQG(LinearPolicy):
 
     def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None,
                  road_class: str = "C", noise_floor: float = 0.01,
-                 comfort: str = DEFAULT_COMFORT):
+                 comfort: str | None = None):
         uw = env.unwrapped
         n = uw.n_actuators
+        comfort, effort_scale = design_defaults("lqg", env, comfort, effort_scale)
         K, model = lqr_gain(env, travel_weight, effort_scale, comfort)
         names = [s for s in uw.observation_names if s in model.outputs]
         Cm, Dm = model.rows(names)
@@ -298,4 +308,4 @@ class LQG(LinearPolicy):
         ctrl = ct.ss(Ac, L, -K, np.zeros((n, len(names))), inputs=names,
                      outputs=[f"u{i + 1}" for i in range(n)], name="lqg")
         super().__init__(env, ctrl)
-        self.K, self.L, self.comfort = K, L, comfort
+        self.K, self.L, self.comfort, self.effort_scale = K, L, comfort, effort_scale

@@ -77,10 +77,11 @@ from suspension_env.physics.road import wheel_layout
 
 from .base import Policy
 from .lqr import (
-    DEFAULT_COMFORT,
+    COMFORT,
     LQR,
     DesignModel,
     _symmetric,
+    design_defaults,
     design_model,
     reward_cost,
     road_model,
@@ -90,11 +91,23 @@ from .lqr import (
 ESTIMATORS = ("state", "kalman")
 SEMI_ACTIVE = ("constrained", "clipped")
 SOLVERS = ("daqp", "osqp")
-#: default horizon [control steps] (the search: ``python benchmarks/mpc_search.py``)
-HORIZON = 20
+#: per env id, the defaults ``(effort_scale, travel_weight, horizon)`` of ``mpc``: the
+#: best return on the validation episodes of effort scales 1..1e5 and travel weights
+#: 0.1, 1, 10 (class C), then of horizons 10, 20, 40 (class D: the shortest within 0.2 %
+#: of the best) (``python benchmarks/design_search.py``; docs/baselines.md)
+DEFAULTS = {"FullCarMR-v0": (100.0, 1.0, 10), "FullCarSharp-v0": (10.0, 0.1, 10),
+            "HalfCarMR-v0": (100.0, 0.1, 10), "HalfCarSharp-v0": (10.0, 0.1, 10),
+            "QuarterCarMR-v0": (100.0, 0.1, 10), "QuarterCarMotor-v0": (10.0, 1.0, 10),
+            "QuarterCarSharp-v0": (10.0, 0.1, 10)}
+#: with preview the default horizon covers the rear wheels' known road too, up to this
+#: many control steps (at walking pace the wheelbase is hundreds of steps)
+PREVIEW_HORIZON_CAP = 60
+#: the comfort term of ``mpc``'s cost: the reward's own
+COMFORT_MPC = "wk"
 #: default weight of the working-space slack (linear and quadratic)
 SLACK_WEIGHT = 1e3
-#: default SQP passes on the MR cars
+#: default SQP passes on the MR cars (1, 2 and 3 are level within 0.2 % on the validation
+#: episodes, ``benchmarks/design_search.py``; the second pass costs one more solve)
 SQP_PASSES = 2
 #: the preview baselines' preview [control steps] (``baselines.env_kwargs``): that of
 #: the pretrained preview agents
@@ -271,11 +284,14 @@ _SOLVER_CLASSES = {"daqp": _DAQP, "osqp": _OSQP}
 class MPC(Policy):
     """Model predictive control on the reward's terms (module docstring).
 
-    Options: ``horizon`` [control steps] (default :data:`HORIZON`); ``preview`` (the
-    env's ``preview=k``, 0 for none); ``estimator`` ``"state"`` (privileged) or
-    ``"kalman"`` (the sensors); ``semi_active`` ``"constrained"`` or ``"clipped"`` (MR
-    cars; else ignored must be left at its default); ``sqp_passes``; the cost's
-    ``travel_weight``, ``effort_scale`` and ``comfort`` (as :class:`~baselines.lqr.LQR`);
+    Options: ``horizon`` [control steps] (default per env id, :data:`DEFAULTS`; with
+    preview at least the preview and, up to :data:`PREVIEW_HORIZON_CAP`, the preview
+    plus the rear wheels' delay, so that the known heights are used); ``preview`` (the
+    env's ``preview=k``, 0 for none); ``estimator``
+    ``"state"`` (privileged) or ``"kalman"`` (the sensors); ``semi_active``
+    ``"constrained"`` or ``"clipped"`` (the MR cars only); ``sqp_passes``; the cost's
+    ``travel_weight`` and ``effort_scale`` (defaults :data:`DEFAULTS`) and ``comfort``
+    (as :class:`~baselines.lqr.LQR`, default "wk", the reward's);
     ``slack_weight``; ``solver`` ``"daqp"`` or ``"osqp"``; for the Kalman filter
     ``road_class`` and ``noise_floor`` (as :class:`~baselines.lqr.LQG`).
     """
@@ -286,15 +302,25 @@ class MPC(Policy):
                    "the MR cars")
     constrained = True
 
-    def __init__(self, env, horizon: int = HORIZON, preview: int = 0,
+    def __init__(self, env, horizon: int | None = None, preview: int = 0,
                  estimator: str = "state", semi_active: str = "constrained",
-                 sqp_passes: int = SQP_PASSES, travel_weight: float = 1.0,
-                 effort_scale: float | None = None, comfort: str = DEFAULT_COMFORT,
+                 sqp_passes: int = SQP_PASSES, travel_weight: float | None = None,
+                 effort_scale: float | None = None, comfort: str = COMFORT_MPC,
                  slack_weight: float = SLACK_WEIGHT, solver: str = "daqp",
                  road_class: str = "C", noise_floor: float = 0.01):
         uw = env.unwrapped
-        horizon = _count("horizon", horizon, 1)
         preview = _count("preview", preview, 0)
+        d_effort, d_travel, d_horizon = DEFAULTS[uw.env_id]
+        effort_scale = d_effort if effort_scale is None else float(effort_scale)
+        travel_weight = d_travel if travel_weight is None else float(travel_weight)
+        if horizon is None:
+            horizon = d_horizon
+            if preview:  # (every height known, up to PREVIEW_HORIZON_CAP)
+                horizon = max(horizon, preview,
+                              min(preview + _longest_delay(env), PREVIEW_HORIZON_CAP))
+        horizon = _count("horizon", horizon, 1)
+        if comfort not in COMFORT:
+            raise ValueError(f"comfort must be one of {COMFORT}, got {comfort!r}")
         sqp_passes = _count("sqp_passes", sqp_passes, 1)
         for label, value, choices in (("estimator", estimator, ESTIMATORS),
                                       ("semi_active", semi_active, SEMI_ACTIVE),
@@ -323,6 +349,7 @@ class MPC(Policy):
         self.dt = float(uw.control_dt)
         model = design_model(env, comfort)
         self.model, self.comfort = model, comfort
+        self.effort_scale, self.travel_weight = effort_scale, travel_weight
         cost = reward_cost(env, model, travel_weight, effort_scale)
         self.limits = np.asarray(uw.command_limit, dtype=float)
         defl = model.rows([f"defl{i + 1}" for i in range(n)])
@@ -588,11 +615,12 @@ class PreviewLQR(MPC):
 
     def __init__(self, env, preview: int, horizon: int | None = None,
                  estimator: str = "state", travel_weight: float = 1.0,
-                 effort_scale: float | None = None, comfort: str = DEFAULT_COMFORT,
+                 effort_scale: float | None = None, comfort: str | None = None,
                  road_class: str = "C", noise_floor: float = 0.01):
         preview = _count("preview", preview, 1)
-        super().__init__(env, horizon=max(preview, HORIZON) if horizon is None else horizon,
-                         preview=preview, estimator=estimator,
+        # (the LQR's cost: its defaults, not mpc's)
+        comfort, effort_scale = design_defaults("lqr", env, comfort, effort_scale)
+        super().__init__(env, horizon=horizon, preview=preview, estimator=estimator,
                          semi_active="clipped" if env.unwrapped.is_semi_active
                          else "constrained",
                          travel_weight=travel_weight, effort_scale=effort_scale,
@@ -600,7 +628,7 @@ class PreviewLQR(MPC):
 
 
 def lqr_policy(env, travel_weight: float = 1.0, effort_scale: float | None = None,
-               comfort: str = DEFAULT_COMFORT, preview: int = 0,
+               comfort: str | None = None, preview: int = 0,
                horizon: int | None = None) -> Policy:
     """Baseline ``lqr``: the continuous-time LQR (:class:`~baselines.lqr.LQR`) without
     preview, the discrete preview LQR (:class:`PreviewLQR`) with ``preview=k``."""
@@ -611,6 +639,16 @@ def lqr_policy(env, travel_weight: float = 1.0, effort_scale: float | None = Non
         return LQR(env, travel_weight, effort_scale, comfort)
     return PreviewLQR(env, preview, horizon, travel_weight=travel_weight,
                       effort_scale=effort_scale, comfort=comfort)
+
+
+def _longest_delay(env) -> int:
+    """The rear wheels' delay behind the front ones at the env's speed [control steps,
+    rounded up]."""
+    uw = env.unwrapped
+    _, offsets = wheel_layout(uw.parameter_set.plant)
+    if uw.speed <= 0:
+        return 0
+    return int(math.ceil(max(offsets) / (uw.speed * uw.control_dt) - 1e-9))
 
 
 def _count(name, value, minimum) -> int:

@@ -10,7 +10,8 @@ policies interleaved, the median over ``--blocks`` blocks.  BLAS and numba on on
 thread (``threadpoolctl``), as a benchmark worker runs.
 
 Run: ``python benchmarks/bench_mpc.py [--envs HalfCarMR-v0 ...] [--steps 1000]
-[--blocks 5] [--batch 16]``
+[--blocks 5] [--batch 16] [--write README.md]`` (``--write`` replaces the text between
+the ``<!-- bench mpc -->`` markers).
 """
 
 from __future__ import annotations
@@ -24,11 +25,14 @@ from threadpoolctl import threadpool_limits
 
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
+from baselines.markdown import invocation, write_between_markers
 
 #: (label, baseline, options): the rows of the table
-POLICIES = (("lqr", "lqr", {}), ("mpc (DAQP)", "mpc", {}),
-            ("mpc (OSQP)", "mpc", {"solver": "osqp"}),
-            ("mpc_kalman (DAQP)", "mpc_kalman", {}))
+POLICIES = (("lqr", "lqr", {}), ("mpc (DAQP, default horizon)", "mpc", {}),
+            ("mpc (DAQP, horizon 40)", "mpc", {"horizon": 40}),
+            ("mpc (OSQP, default horizon)", "mpc", {"solver": "osqp"}),
+            ("mpc_kalman (DAQP)", "mpc_kalman", {}),
+            ("mpc_kalman_preview (DAQP)", "mpc_kalman_preview", {}))
 
 
 def recorded_observations(env_id: str, name: str, steps: int) -> np.ndarray:
@@ -74,9 +78,11 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--blocks", type=int, default=5)
     ap.add_argument("--batch", type=int, default=16)
+    ap.add_argument("--write", default=None, metavar="FILE")
     args = ap.parse_args(argv)
-    print("| env | policy | steps/s, one car | steps/s per car, batch of "
-          f"{args.batch} |\n|---|---|---|---|")
+    lines = ["| env | policy | steps/s, one car | steps/s per car, batch of "
+             f"{args.batch} |", "|---|---|---|---|"]
+    print("\n".join(lines))
     with threadpool_limits(1):
         import numba
         numba.set_num_threads(1)
@@ -91,7 +97,11 @@ def main(argv=None):
                                                          args.batch))
             for label, _, _ in pols:
                 one, many = np.median(np.array(times[label]), axis=0)
-                print(f"| {env_id} | {label} | {one:,.0f} | {many:,.0f} |", flush=True)
+                lines.append(f"| {env_id} | {label} | {one:,.0f} | {many:,.0f} |")
+                print(lines[-1], flush=True)
+    if args.write:
+        write_between_markers(args.write, "<!-- bench mpc -->", "\n".join(lines),
+                              invocation("python benchmarks/bench_mpc.py", argv))
 
 
 if __name__ == "__main__":

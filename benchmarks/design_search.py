@@ -3,25 +3,30 @@ scale) and ``mpc`` (effort scale, travel weight, horizon, the semi-active form),
 validation episodes only.
 
 Every candidate runs the same episodes: ``--seeds`` plants drawn from the env's
-uncertainty set (a generator seeded ``agents.evaluation.VALIDATION_SEED_BASE``), each
-with its own road seed ``VALIDATION_SEED_BASE + k`` (the agents' validation seeds, never
-the benchmark's test seeds), ISO class C at 20 m/s, ``--seconds`` episodes, all cars of
+uncertainty set and ``--corners`` of its corner plants (both with a generator seeded
+``agents.evaluation.VALIDATION_SEED_BASE``), each with its own road seed
+``VALIDATION_SEED_BASE + k`` (the agents' validation seeds, never the benchmark's test
+seeds), ISO class C at 20 m/s, ``--seconds`` episodes, all cars of
 a candidate in one vector env with one batched ``predict`` per step.  The score is the
 mean episode return under the env's default reward (the cost both designs weight),
-with ``a_w`` beside it; a candidate with an episode that ended early (at the bump stop,
-or a loop that diverged on a drawn plant) ranks below every one without.
+with ``a_w`` beside it.  A robustness screen runs every candidate on every corner plant
+of the box for 2 s as well; a candidate with an episode that ended early there or in
+the validation episodes (at the bump stop, or a loop that diverged) ranks below every
+one without.
 
 Stages per env id:
 
 1. ``lqr`` and ``lqg`` with ``comfort`` "wk" and "heave" at effort scales 1, 100, 1e4;
 2. ``mpc`` (horizon 20) at effort scales 1, 10, ..., 1e5 and travel weights 0.1,
-   1, 10; then horizons 10, 20, 40 at the best of those;
+   1, 10; then horizons 10, 20, 40 at the best of those, on class D (where the
+   working space binds; on class C the three are level), the shortest within 0.2 % of
+   the best return;
 3. on the MR cars, at the chosen weights: the semi-active constraint in the problem
    (1, 2 and 3 SQP passes) against the clipped form.
 
-Run: ``python benchmarks/design_search.py [--envs ...] [--seeds 6] [--seconds 10]
-[--write docs/baselines.md]`` (``--write`` replaces the text between the
-``<!-- design search -->`` markers).  About 20 minutes for every env id on 2 cores.
+Run: ``python benchmarks/design_search.py [--envs ...] [--seeds 6] [--corners 4]
+[--seconds 10] [--write docs/baselines.md]`` (``--write`` replaces the text between the
+``<!-- design search -->`` markers).  About 6 minutes for every env id on one core.
 """
 
 from __future__ import annotations
@@ -43,22 +48,31 @@ EFFORT_LQR = (1.0, 100.0, 1e4)
 EFFORT_MPC = (1.0, 10.0, 100.0, 1e3, 1e4, 1e5)
 TRAVEL_MPC = (0.1, 1.0, 10.0)
 HORIZONS = (10, 20, 40)
+HORIZON_TOLERANCE = 0.002  #: a return within 0.2 % of the best counts as level
+SCREEN_SECONDS = 2.0  #: the episodes of the robustness screen at every corner plant
 SQP = (1, 2, 3)
 
 
-def episodes(env_id: str, seeds: int) -> list[tuple[dict, int]]:
-    """``[(params, road seed)]``: plants drawn from the uncertainty set with the
-    validation generator, one validation road seed each."""
+def episodes(env_id: str, seeds: int, corners: int) -> list[tuple[dict, int]]:
+    """``[(params, road seed)]``: ``seeds`` plants drawn from the uncertainty set with the
+    validation generator and ``corners`` of its corner plants picked by it (a design that
+    ends an episode at a corner of the box is not a robust one), one validation road
+    seed each."""
     import gymnasium as gym
     uw = gym.make(env_id).unwrapped
     rng = np.random.default_rng(VALIDATION_SEED_BASE)
-    return [(uw.parameter_set.sample(rng), VALIDATION_SEED_BASE + k) for k in range(seeds)]
+    plants = [uw.parameter_set.sample(rng) for _ in range(seeds)]
+    box = uw.corner_params()
+    plants += [box[i] for i in rng.choice(len(box), size=min(corners, len(box)),
+                                          replace=False)]
+    return [(p, VALIDATION_SEED_BASE + k) for k, p in enumerate(plants)]
 
 
-def score(env_id: str, name: str, options: dict, eps, seconds: float) -> dict:
+def score(env_id: str, name: str, options: dict, eps, seconds: float,
+          road: str = "iso:C") -> dict:
     """Mean return and ``a_w`` of baseline ``name`` with ``options`` over ``eps``."""
     import gymnasium as gym
-    kw = {"road": "iso:C", "speed": 20.0, "episode_seconds": seconds, "randomize": False,
+    kw = {"road": road, "speed": 20.0, "episode_seconds": seconds, "randomize": False,
           **baselines.env_kwargs(name, env_id)}
     venv = SuspensionVectorEnv(env_id, len(eps), **kw)
     obs = np.stack([venv.reset_car(i, seed=s, options={"params": p})[0]
@@ -76,6 +90,11 @@ def score(env_id: str, name: str, options: dict, eps, seconds: float) -> dict:
         # (a car whose episode ended drives on, autoreset, with a fresh controller: its
         # actions are not scored, and a loop that diverged must not stop the others)
         action = np.where(alive[:, None], np.asarray(action).reshape(len(eps), -1), 0.0)
+        diverged = alive & ~np.isfinite(action).all(axis=1)  # (the controller's own state)
+        if diverged.any():
+            ended[diverged], alive[diverged] = True, False
+            aw[diverged] = np.inf
+            action[diverged] = 0.0
         obs, reward, term, trunc, info = venv.step(action)
         total += np.where(alive, reward, 0.0)
         start = term | trunc
@@ -93,19 +112,27 @@ def _fmt(options: dict) -> str:
                      for k, v in options.items())
 
 
-def search(env_id: str, seeds: int, seconds: float, log=print) -> tuple[list, dict]:
+def search(env_id: str, seeds: int, corners: int, seconds: float,
+           log=print) -> tuple[list, dict]:
     """The rows ``(baseline, options, score)`` of every stage and the chosen options."""
-    eps = episodes(env_id, seeds)
+    eps = episodes(env_id, seeds, corners)
+    import gymnasium as gym
+    screen_eps = [(c, VALIDATION_SEED_BASE + k)
+                  for k, c in enumerate(gym.make(env_id).unwrapped.corner_params())]
     rows, chosen = [], {}
 
-    def run(name, options):
+    def run(name, options, road="iso:C"):
         """The candidate's rank: episodes ended early (at the bump stop, or diverged)
         first, then the return (an episode cut short sums fewer rewards)."""
-        s = score(env_id, name, options, eps, seconds)
-        rows.append((name, options, s))
-        log(f"{env_id} {name} {_fmt(options)}: return {s['return']:.2f}, a_w "
-            f"{s['a_w']:.4f}, ended {s['ended']} ({s['seconds']:.0f} s)")
-        return (-s["ended"], s["return"])
+        s = score(env_id, name, options, eps, seconds, road)
+        # (the screen: every corner of the box, SCREEN_SECONDS on the same road)
+        s["screen_ended"] = score(env_id, name, options, screen_eps, SCREEN_SECONDS,
+                                  road)["ended"]
+        rows.append((name, {**options, "road": road} if road != "iso:C" else options, s))
+        log(f"{env_id} {name} {_fmt(options)} on {road}: return {s['return']:.2f}, a_w "
+            f"{s['a_w']:.4f}, ended {s['ended']}, at the corners {s['screen_ended']} "
+            f"({s['seconds']:.0f} s)")
+        return (-s["screen_ended"] - s["ended"], s["return"])
 
     for name in ("lqr", "lqg"):
         best = max(((c, e) for c in ("wk", "heave") for e in EFFORT_LQR),
@@ -117,15 +144,17 @@ def search(env_id: str, seeds: int, seconds: float, log=print) -> tuple[list, di
                key=lambda et: run("mpc", {**fixed, "effort_scale": et[0],
                                           "travel_weight": et[1]}))
     weights = {"effort_scale": best[0], "travel_weight": best[1]}
-    by_horizon = {20: _last_score(rows, {**fixed, **weights})}
-    for h in HORIZONS:
-        if h not in by_horizon:
-            by_horizon[h] = run("mpc", {**fixed, **weights, "horizon": h})
-    chosen["mpc"] = {**weights, "horizon": max(by_horizon, key=by_horizon.get)}
+    # the horizon matters where the working space binds: on class D; the shortest within
+    # HORIZON_TOLERANCE of the best (a longer horizon costs time at every step)
+    by_horizon = {h: run("mpc", {**fixed, **weights, "horizon": h}, "iso:D") for h in HORIZONS}
+    top = max(by_horizon.values())
+    horizon = min(h for h, v in by_horizon.items()
+                  if v[0] == top[0] and v[1] >= top[1] - HORIZON_TOLERANCE * abs(top[1]))
+    chosen["mpc"] = {**weights, "horizon": horizon}
     if fixed:
         forms = {("constrained", p): run("mpc", {**chosen["mpc"], "sqp_passes": p})
                  for p in SQP}
-        forms[("clipped", 0)] = (by_horizon[chosen["mpc"]["horizon"]])
+        forms[("clipped", 0)] = run("mpc", {**fixed, **chosen["mpc"]})
         form, passes = max(forms, key=forms.get)
         chosen["mpc"]["semi_active"] = form
         if form == "constrained":
@@ -133,23 +162,21 @@ def search(env_id: str, seeds: int, seconds: float, log=print) -> tuple[list, di
     return rows, chosen
 
 
-def _last_score(rows, options) -> float:
-    """The return of the stage-2 row with exactly ``options`` (the default horizon)."""
-    return next((-s["ended"], s["return"]) for n, o, s in rows if n == "mpc" and o == options)
-
-
-def markdown(results: dict, seeds: int, seconds: float) -> str:
-    lines = [f"Validation episodes: {seeds} plants drawn from each env's uncertainty set "
-             f"with validation road seeds, ISO class C at 20 m/s, {seconds:g} s; mean "
-             "return under the default reward (higher is better), a_w [m/s^2] and the "
-             "episodes ended early.", ""]
+def markdown(results: dict, seeds: int, corners: int, seconds: float) -> str:
+    lines = [f"Validation episodes: {seeds} plants drawn from each env's uncertainty set and "
+             f"{corners} of its corner plants, with validation road seeds, ISO class C (the "
+             f"horizons: D) at 20 m/s, {seconds:g} s; mean return under the default reward "
+             "(higher is better), a_w [m/s^2], the episodes ended early, and those ended "
+             "early in "
+             f"the screen ({SCREEN_SECONDS:g} s at every corner plant).", ""]
     for env_id, (rows, chosen) in results.items():
-        lines += [f"**{env_id}** (chosen: " + "; ".join(
-            f"`{k}` {_fmt(v)}" for k, v in chosen.items()) + ")", "",
-            "| baseline | options | return | a_w | ended |", "|---|---|---|---|---|"]
-        lines += [f"| {n} | {_fmt(o)} | {s['return']:.2f} | {s['a_w']:.4f} | {s['ended']} |"
-                  for n, o, s in rows]
-        lines.append("")
+        lines += [f"<details><summary>{env_id}: " + "; ".join(
+            f"{k} {_fmt(v)}" for k, v in chosen.items()) + "</summary>", "",
+            "| baseline | options | return | a_w | ended | ended at the corners |",
+            "|---|---|---|---|---|---|"]
+        lines += [f"| {n} | {_fmt(o)} | {s['return']:.2f} | {s['a_w']:.4f} | {s['ended']} | "
+                  f"{s['screen_ended']} |" for n, o, s in rows]
+        lines += ["", "</details>", ""]
     return "\n".join(lines)
 
 
@@ -157,11 +184,13 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", nargs="*", default=sorted(ENV_SPECS))
     ap.add_argument("--seeds", type=int, default=6)
+    ap.add_argument("--corners", type=int, default=4)
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--write", default=None)
     args = ap.parse_args(argv)
-    results = {env_id: search(env_id, args.seeds, args.seconds) for env_id in args.envs}
-    text = markdown(results, args.seeds, args.seconds)
+    results = {env_id: search(env_id, args.seeds, args.corners, args.seconds)
+               for env_id in args.envs}
+    text = markdown(results, args.seeds, args.corners, args.seconds)
     print(text)
     for env_id, (_, chosen) in results.items():
         print(env_id, chosen)

@@ -1,5 +1,6 @@
-"""The README's results table: every pretrained agent against every baseline that applies
-to its env, on the benchmark's identical episodes (issue 11).
+"""The results tables (docs/results.md) and the README's short table: every pretrained
+agent against every baseline that applies to its env, on the benchmark's identical
+episodes.
 
 For each env id with agents under ``agents/pretrained/<env id>/``, runs
 ``agents.benchmark`` at the corner plants (class C, 20 m/s, ``--seeds`` test seeds of
@@ -8,13 +9,16 @@ For each env id with agents under ``agents/pretrained/<env id>/``, runs
 builds one table: per policy the mean ``a_w`` change against passive (agents of one
 configuration: rliable's IQM over training seeds and corners with its 95 % interval),
 pitch, tyre load and working-space violations, and whether the agent meets the bar
-(``agents.benchmark.bar_check``) at every corner.
+(``agents.benchmark.bar_check``) at every corner; then each agent configuration against
+the MPC baselines (``agents.benchmark.change_against``).  The preview baselines run
+only where an agent reads the road ahead, and count in the bar of those agents only.
 
 Run: ``python benchmarks/results_table.py [--envs HalfCarMR-v0 ...] [--seeds 5]
-[--seconds 60] [--out results/table] [--write README.md] [--runs docs/agents.md]
-[--ray [--address HOST:PORT]]``
-(``--write`` replaces the text between the ``<!-- results -->`` markers, ``--runs`` the
-pretrained agents' records between the ``<!-- pretrained -->`` markers).
+[--seconds 60] [--out results/table] [--write docs/results.md] [--headline README.md]
+[--runs docs/agents.md] [--ray [--address HOST:PORT]]``
+(``--write`` replaces the text between the ``<!-- results -->`` markers, ``--headline``
+the short table between the ``<!-- headline -->`` markers, ``--runs`` the pretrained
+agents' records between the ``<!-- pretrained -->`` markers).
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ from agents.policy import read_run, run_name
 from baselines.markdown import invocation, write_between_markers
 
 MARK = "<!-- results -->"
+HEADLINE_MARK = "<!-- headline -->"
 ROOT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "agents",
                     "pretrained")
 #: baselines left out of the bar, with the reason
@@ -152,8 +157,35 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
         else:
             aw, name = f"{by[label]['a_w_vs_passive_pct']:+.1f} %", label
         lines.append(f"| **{name}** | {aw} | {cells(mean)} | {note} |")
-    lines += ["", mpc_table(rows, labels, groups, preview_agents, bases)]
-    return "\n".join(lines) + "\n" + "\n" + corner_table(env_id, checks, groups, labels), wall
+    lines += ["", "Against MPC on identical episodes (a_w change; negative: the agent is better):",
+              "", mpc_table(rows, labels, groups, preview_agents, bases)]
+    text = "\n".join(lines) + "\n" + "\n" + corner_table(env_id, checks, groups, labels)
+    return text, wall, headline(env_id, rows, by, agg, labels, groups, preview_agents, bases)
+
+
+def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> str:
+    """One row of the README's short table: the best baseline, ``mpc`` and
+    ``mpc_kalman`` against passive, the best agent configuration, and it against the MPC
+    it may be compared with (with preview if it reads the road ahead)."""
+    configs = dict(groups)
+    configs.update({x: [x] for x in labels if not any(x in m for m in groups.values())})
+
+    def agent_change(members):
+        return (agg[next(g for g, m in groups.items() if m == members)]["a_w_change_pct"]
+                if len(members) > 1 else by[members[0]]["a_w_vs_passive_pct"])
+    best_base = min((b for b in bases if b != "passive"),
+                    key=lambda b: by[b]["a_w_vs_passive_pct"])
+    name, members = min(configs.items(), key=lambda kv: agent_change(kv[1]))
+    preview = members[0] in preview_agents
+    cells = [env_id, f"{best_base} {by[best_base]['a_w_vs_passive_pct']:+.1f} %",
+             *(f"{by[b]['a_w_vs_passive_pct']:+.1f} %" for b in MPC_REFERENCES),
+             f"{name}{'-s*' if len(members) > 1 else ''} {agent_change(members):+.1f} %"]
+    road, speed = rows[0]["road"], rows[0]["speed"]
+    for b in (MPC_PREVIEW_REFERENCES if preview else MPC_REFERENCES):
+        c = bm.change_against(rows, members, b, road, speed)
+        cells.append(f"{c['a_w_change_pct']:+.1f} % ({c['ci95_low']:+.1f} to "
+                     f"{c['ci95_high']:+.1f}){' vs ' + b if preview else ''}")
+    return "| " + " | ".join(cells) + " |"
 
 
 def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
@@ -233,7 +265,10 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--out", default="results/table")
-    ap.add_argument("--write", default=None, metavar="FILE")
+    ap.add_argument("--write", default=None, metavar="FILE", help="the full tables, between "
+                    "the <!-- results --> markers of FILE (docs/results.md)")
+    ap.add_argument("--headline", default=None, metavar="FILE", help="the short table, "
+                    "between the <!-- headline --> markers of FILE (README.md)")
     ap.add_argument("--ray", action="store_true", help="each policy's episodes a Ray task "
                     "(agents.benchmark --ray; the same table)")
     ap.add_argument("--address", default=None, help="with --ray: the cluster's address")
@@ -244,11 +279,12 @@ def main(argv=None):
     if args.runs:
         write_between_markers(args.runs, "<!-- pretrained -->", runs_table(), cmd)
     envs = args.envs or sorted(e for e in os.listdir(ROOT) if agent_dirs(e))
-    parts, total = [], 0.0
+    parts, heads, total = [], [], 0.0
     for env_id in envs:
-        text, wall = env_table(env_id, args.seeds, args.seconds, args.out, args.ray,
-                               args.address)
+        text, wall, head = env_table(env_id, args.seeds, args.seconds, args.out, args.ray,
+                                     args.address)
         parts.append(text)
+        heads.append(head)
         total += wall
         print(text, flush=True)
     text = ("Corner plants, ISO class C at 20 m/s, test seeds, "
@@ -261,6 +297,17 @@ def main(argv=None):
     print(f"{total:.0f} s of benchmark episodes in all")
     if args.write:
         write_between_markers(args.write, MARK, text, cmd)
+    head = ("Corner plants, ISO class C at 20 m/s, test seeds, "
+            f"{args.seconds:g}-s episodes; a_w change against passive, and the best "
+            "agent configuration's against `mpc` (privileged) and `mpc_kalman` (sensors), "
+            "or their preview forms for an agent that reads the road ahead (IQM over "
+            "training seeds x corners, 95 % interval; negative: the agent is better). "
+            "The full tables: docs/results.md.\n\n"
+            "| env | best baseline | mpc | mpc_kalman | best agent | agent vs mpc | "
+            "agent vs mpc_kalman |\n|---|---|---|---|---|---|---|\n" + "\n".join(heads))
+    print(head)
+    if args.headline:
+        write_between_markers(args.headline, HEADLINE_MARK, head, cmd)
 
 
 if __name__ == "__main__":

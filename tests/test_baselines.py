@@ -20,7 +20,10 @@ def _env(name, env_id, **kw):
 
 
 def test_registry_and_clear_errors():
-    assert baselines.available("HalfCarSharp-v0") == ["passive", "lqr", "lqg", "smith_wang"]
+    assert baselines.available("HalfCarSharp-v0") == [
+        "passive", "lqr", "lqg", "mpc", "mpc_kalman", "lqr_preview", "mpc_preview",
+        "mpc_kalman_preview", "smith_wang"]
+    assert "mpc_clipped" in baselines.available("QuarterCarMR-v0")
     assert set(baselines.available("HalfCarMR-v0")) >= {"skyhook", "groundhook", "hybrid",
                                                          "add", "sh_add", "lqr", "lqg"}
     assert baselines.signals("passive", "HalfCarMR-v0") == []

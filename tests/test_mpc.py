@@ -46,21 +46,27 @@ def test_unconstrained_first_move_is_the_infinite_horizon_lqr(env_id):
     s0[model.road] = [x[list(uw.state_names).index(f"zu{i + 1}")] - tire[i] for i in range(n)]
     Ad, Bd, Ed = discretise(model, uw.control_dt)
     Ar = Ad + Ed @ road_decay_matrix(model, uw.control_dt)
-    Cy, Dy, W, Rc = reward_cost(env, model)
+    Cy, Dy, W, Rc = reward_cost(env, model, policy.travel_weight, policy.effort_scale)
     Mx, Mu = Cy @ Ar, Cy @ Bd + Dy
-    K, _, _ = ct.dlqr(Ar, Bd, Mx.T @ W @ Mx, Mu.T @ W @ Mu + Rc, Mx.T @ W @ Mu)
+    def sym(M):  # (symmetric in exact arithmetic; python-control checks it to 1e-10)
+        return 0.5 * (M + M.T)
+    K, _, _ = ct.dlqr(Ar, Bd, sym(Mx.T @ W @ Mx), sym(Mu.T @ W @ Mu + Rc), Mx.T @ W @ Mu)
     expected = -np.asarray(K) @ s0 / uw.command_limit
     assert np.abs(expected).max() > 1e-4  # (a move, not zero)
     np.testing.assert_allclose(action, expected, atol=1e-6, rtol=0)
 
 
 def test_preview_lqr_is_the_unconstrained_preview_mpc():
-    """The preview LQR is the preview MPC without constraints: where none is active
-    (the quarter motor car on class C), the two give the same commands."""
-    env = _env("mpc_preview", "QuarterCarMotor-v0", road="iso:C", speed=20.0,
+    """The preview LQR is the preview MPC without constraints: with the same cost, where
+    none is active (the quarter motor car on class B), the two give the same commands."""
+    env = _env("mpc_preview", "QuarterCarMotor-v0", road="iso:B", speed=20.0,
                episode_seconds=1.0)
-    a = rollout(baselines.make("mpc_preview", env), env, seed=4, record=("actuator_force",))
-    b = rollout(baselines.make("lqr_preview", env), env, seed=4, record=("actuator_force",))
+    lqr = baselines.make("lqr_preview", env)
+    mpc = MPC(env, preview=lqr.preview, horizon=lqr.horizon, comfort=lqr.comfort,
+              effort_scale=lqr.effort_scale, travel_weight=lqr.travel_weight)
+    a = rollout(mpc, env, seed=4, record=("actuator_force",))
+    b = rollout(lqr, env, seed=4, record=("actuator_force",))
+    assert mpc.stats["solves"] > 0 and not isinstance(mpc, type(lqr))
     np.testing.assert_allclose(a["actuator_force"], b["actuator_force"], atol=1e-6)
 
 
@@ -93,13 +99,13 @@ def test_clipped_mpc_is_refused_by_the_damper():
     assert np.mean(out["semi_active_refused"] > 1.0) > 0.2
 
 
-@pytest.mark.parametrize("env_id,gain", [("HalfCarMR-v0", 0.0), ("HalfCarSharp-v0", 0.2)])
-def test_preview_beats_no_preview_on_the_bump(env_id, gain):
-    """Seed 000's bump at 20 m/s: knowing the road ahead, ``mpc`` lowers the episode's
-    cost against ``mpc`` without preview, on seed 000's semi-active half car (a damper
-    cannot lift a wheel before the bump, so little) and by over a fifth on the active
-    half car."""
-    kw = dict(road="bump", speed=20.0, episode_seconds=3.0)
+@pytest.mark.parametrize("env_id,speed,gain", [("HalfCarMR-v0", 0.833, 0.1),
+                                               ("HalfCarSharp-v0", 20.0, 0.2)])
+def test_preview_beats_no_preview_on_the_bump(env_id, speed, gain):
+    """Seed 000's bump: knowing the road ahead, ``mpc`` lowers the episode's cost against
+    ``mpc`` without preview by over a tenth on seed 000's semi-active half car at the
+    paper's speed (0.833 m/s) and by over a fifth on the active half car at 20 m/s."""
+    kw = dict(road="bump", speed=speed, episode_seconds=4.0)
     plain = _env("mpc", env_id, **kw)
     ahead = _env("mpc_preview", env_id, **kw)
     cost_plain = -rollout(baselines.make("mpc", plain), plain, seed=0)["return"]
