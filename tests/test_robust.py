@@ -454,7 +454,6 @@ def test_project_mu_mixed_bounds_over_the_report_grid(mu):
     assert np.all(c["rp_mixed"] >= c["rs_mixed"] * (1 - 3e-3))
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("name", ["hinf", "mu"])
 def test_project_designs_simulated_match_the_spectrum(env, car, name):
     """Simulated in the env (nominal plant, class C at 20 m/s, 2 x 60 s at 1 ms) the BA,
