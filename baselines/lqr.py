@@ -43,7 +43,7 @@ DEFAULTS = {
             "HalfCarMR-v0": ("wk", 100.0), "HalfCarSharp-v0": ("wk", 100.0),
             "QuarterCarMR-v0": ("heave", 1e4), "QuarterCarMotor-v0": ("wk", 100.0),
             "QuarterCarSharp-v0": ("wk", 100.0)},
-    "lqg": {"FullCarMR-v0": ("heave", 100.0), "FullCarSharp-v0": ("wk", 100.0),
+    "lqg": {"FullCarMR-v0": ("wk", 100.0), "FullCarSharp-v0": ("wk", 100.0),
             "HalfCarMR-v0": ("heave", 100.0), "HalfCarSharp-v0": ("wk", 100.0),
             "QuarterCarMR-v0": ("wk", 100.0), "QuarterCarMotor-v0": ("heave", 100.0),
             "QuarterCarSharp-v0": ("wk", 100.0)},

@@ -97,7 +97,7 @@ SOLVERS = ("daqp", "osqp")
 #: of the best) (``python benchmarks/design_search.py``; docs/baselines.md)
 DEFAULTS = {"FullCarMR-v0": (100.0, 1.0, 10), "FullCarSharp-v0": (10.0, 0.1, 10),
             "HalfCarMR-v0": (100.0, 0.1, 10), "HalfCarSharp-v0": (10.0, 0.1, 10),
-            "QuarterCarMR-v0": (100.0, 0.1, 10), "QuarterCarMotor-v0": (10.0, 1.0, 10),
+            "QuarterCarMR-v0": (100.0, 0.1, 10), "QuarterCarMotor-v0": (10.0, 1.0, 20),
             "QuarterCarSharp-v0": (10.0, 0.1, 10)}
 #: with preview the default horizon covers the rear wheels' known road too, up to this
 #: many control steps (at walking pace the wheelbase is hundreds of steps)

@@ -10,7 +10,7 @@ seeds), ISO class C at 20 m/s, ``--seconds`` episodes, all cars of
 a candidate in one vector env with one batched ``predict`` per step.  The score is the
 mean episode return under the env's default reward (the cost both designs weight),
 with ``a_w`` beside it.  A robustness screen runs every candidate on every corner plant
-of the box for 2 s as well; a candidate with an episode that ended early there or in
+of the box on two roads for 10 s as well; a candidate with an episode that ended early there or in
 the validation episodes (at the bump stop, or a loop that diverged) ranks below every
 one without.
 
@@ -49,7 +49,9 @@ EFFORT_MPC = (1.0, 10.0, 100.0, 1e3, 1e4, 1e5)
 TRAVEL_MPC = (0.1, 1.0, 10.0)
 HORIZONS = (10, 20, 40)
 HORIZON_TOLERANCE = 0.002  #: a return within 0.2 % of the best counts as level
-SCREEN_SECONDS = 2.0  #: the episodes of the robustness screen at every corner plant
+SCREEN_SECONDS = 10.0  #: the episodes of the robustness screen at every corner plant
+SCREEN_ROADS = 2  #: road seeds per corner plant in the screen
+SCREEN_SEED_SPACING = 1000  #: between the screen's road seeds of one corner
 SQP = (1, 2, 3)
 
 
@@ -117,8 +119,9 @@ def search(env_id: str, seeds: int, corners: int, seconds: float,
     """The rows ``(baseline, options, score)`` of every stage and the chosen options."""
     eps = episodes(env_id, seeds, corners)
     import gymnasium as gym
-    screen_eps = [(c, VALIDATION_SEED_BASE + k)
-                  for k, c in enumerate(gym.make(env_id).unwrapped.corner_params())]
+    box = gym.make(env_id).unwrapped.corner_params()
+    screen_eps = [(c, VALIDATION_SEED_BASE + SCREEN_SEED_SPACING * r + k)
+                  for r in range(SCREEN_ROADS) for k, c in enumerate(box)]
     rows, chosen = [], {}
 
     def run(name, options, road="iso:C"):
@@ -168,7 +171,8 @@ def markdown(results: dict, seeds: int, corners: int, seconds: float) -> str:
              f"horizons: D) at 20 m/s, {seconds:g} s; mean return under the default reward "
              "(higher is better), a_w [m/s^2], the episodes ended early, and those ended "
              "early in "
-             f"the screen ({SCREEN_SECONDS:g} s at every corner plant).", ""]
+             f"the screen ({SCREEN_SECONDS:g} s at every corner plant on {SCREEN_ROADS} "
+             "roads).", ""]
     for env_id, (rows, chosen) in results.items():
         lines += [f"<details><summary>{env_id}: " + "; ".join(
             f"{k} {_fmt(v)}" for k, v in chosen.items()) + "</summary>", "",
