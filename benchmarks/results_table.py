@@ -42,10 +42,11 @@ EXCLUDED = {"qft_active": "runs the MR car as an active actuator (semi_active=Fa
 #: the baselines that read the road ahead: run where an agent does, and in the bar of
 #: the agents that read it only
 PREVIEW_BASELINES = ("lqr_preview", "mpc_preview", "mpc_kalman_preview")
-#: the references of the MPC comparison, (privileged, sensor-level) without and with
-#: preview
-MPC_REFERENCES = ("mpc", "mpc_kalman")
+#: the references of the MPC comparison: privileged (the constrained and, on the MR cars,
+#: the clipped form) and sensor-level, without and with preview
+MPC_REFERENCES = ("mpc", "mpc_clipped", "mpc_kalman")
 MPC_PREVIEW_REFERENCES = ("mpc_preview", "mpc_kalman_preview")
+SENSOR_MPC = ("mpc_kalman", "mpc_kalman_preview")
 
 
 def reads_preview(agent_dir: str) -> bool:
@@ -157,34 +158,42 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
         else:
             aw, name = f"{by[label]['a_w_vs_passive_pct']:+.1f} %", label
         lines.append(f"| **{name}** | {aw} | {cells(mean)} | {note} |")
-    lines += ["", "Against MPC on identical episodes (a_w change; negative: the agent is better):",
-              "", mpc_table(rows, labels, groups, preview_agents, bases)]
+    lines += ["", "Against MPC on identical episodes (a_w change; negative: the agent is "
+              "better):", "", mpc_table(rows, labels, groups, preview_agents, bases)]
     text = "\n".join(lines) + "\n" + "\n" + corner_table(env_id, checks, groups, labels)
     return text, wall, headline(env_id, rows, by, agg, labels, groups, preview_agents, bases)
 
 
 def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> str:
-    """One row of the README's short table: the best baseline, ``mpc`` and
-    ``mpc_kalman`` against passive, the best agent configuration, and it against the MPC
-    it may be compared with (with preview if it reads the road ahead)."""
+    """One row of the README's short table: the best baseline (of those the agent may be
+    compared with: with preview only if it reads the road ahead), the best privileged and
+    the sensor-level MPC against passive, the best agent configuration, and it against
+    those two MPCs (their preview forms if it reads the road ahead)."""
     configs = dict(groups)
     configs.update({x: [x] for x in labels if not any(x in m for m in groups.values())})
 
     def agent_change(members):
         return (agg[next(g for g, m in groups.items() if m == members)]["a_w_change_pct"]
                 if len(members) > 1 else by[members[0]]["a_w_vs_passive_pct"])
-    best_base = min((b for b in bases if b != "passive"),
-                    key=lambda b: by[b]["a_w_vs_passive_pct"])
+
+    def vs(b):
+        return f"{b} {by[b]['a_w_vs_passive_pct']:+.1f} %"
     name, members = min(configs.items(), key=lambda kv: agent_change(kv[1]))
     preview = members[0] in preview_agents
-    cells = [env_id, f"{best_base} {by[best_base]['a_w_vs_passive_pct']:+.1f} %",
-             *(f"{by[b]['a_w_vs_passive_pct']:+.1f} %" for b in MPC_REFERENCES),
+    best_base = min((b for b in bases if b != "passive"
+                     and (preview or b not in PREVIEW_BASELINES)),
+                    key=lambda b: by[b]["a_w_vs_passive_pct"])
+    refs = [b for b in (MPC_PREVIEW_REFERENCES if preview else MPC_REFERENCES) if b in bases]
+    privileged = min((b for b in refs if b not in SENSOR_MPC),
+                     key=lambda b: by[b]["a_w_vs_passive_pct"])
+    sensors = next(b for b in refs if b in SENSOR_MPC)
+    cells = [env_id, vs(best_base), vs(privileged), vs(sensors),
              f"{name}{'-s*' if len(members) > 1 else ''} {agent_change(members):+.1f} %"]
     road, speed = rows[0]["road"], rows[0]["speed"]
-    for b in (MPC_PREVIEW_REFERENCES if preview else MPC_REFERENCES):
+    for b in (privileged, sensors):
         c = bm.change_against(rows, members, b, road, speed)
         cells.append(f"{c['a_w_change_pct']:+.1f} % ({c['ci95_low']:+.1f} to "
-                     f"{c['ci95_high']:+.1f}){' vs ' + b if preview else ''}")
+                     f"{c['ci95_high']:+.1f})")
     return "| " + " | ".join(cells) + " |"
 
 
@@ -299,12 +308,15 @@ def main(argv=None):
         write_between_markers(args.write, MARK, text, cmd)
     head = ("Corner plants, ISO class C at 20 m/s, test seeds, "
             f"{args.seconds:g}-s episodes; a_w change against passive, and the best "
-            "agent configuration's against `mpc` (privileged) and `mpc_kalman` (sensors), "
-            "or their preview forms for an agent that reads the road ahead (IQM over "
-            "training seeds x corners, 95 % interval; negative: the agent is better). "
-            "The full tables: docs/results.md.\n\n"
-            "| env | best baseline | mpc | mpc_kalman | best agent | agent vs mpc | "
-            "agent vs mpc_kalman |\n|---|---|---|---|---|---|---|\n" + "\n".join(heads))
+            "agent configuration's against the better privileged MPC (`mpc`, or on the MR "
+            "cars `mpc_clipped` where it is better) and the sensor-level `mpc_kalman`, or "
+            "their preview forms for an agent that reads the road ahead (IQM over "
+            "training seeds x corners with a 95 % stratified-bootstrap interval; for a "
+            "single run the mean over corners with a t-interval; negative: the agent is "
+            "better).  The full tables: docs/results.md.\n\n"
+            "| env | best baseline | MPC, privileged | MPC, sensors | best agent | agent vs "
+            "MPC, privileged | agent vs MPC, sensors |\n|---|---|---|---|---|---|---|\n"
+            + "\n".join(heads))
     print(head)
     if args.headline:
         write_between_markers(args.headline, HEADLINE_MARK, head, cmd)
