@@ -52,9 +52,11 @@ states and the tyre deflections (``zr_i = zu_i - tire_i``) and runs the Wk filte
 states on the model; ``estimator="kalman"`` reads the ``"sensors"`` observation
 through a steady-state Kalman filter with :class:`~baselines.lqr.LQG`'s noise model
 (the road model's white noise, the sensors' noise of :func:`baselines.lqr.sensor_noise`),
-discretised at ``control_dt``; with preview the front wheels' current heights (the last
-step's ``preview_1``) and the rear wheels' (their tracks' earlier heights) enter it as
-measurements too.
+discretised at ``control_dt``, and the semi-active bounds of the first step use the
+measured strut velocities (a sensor) rather than the estimate; with preview the front
+wheels' current heights (the last step's ``preview_1``) and the rear wheels' (their
+tracks' earlier heights) enter it as measurements, and its prediction over the step
+uses the road rate they give.
 
 **Solver.**  A condensed dense QP (commands and slacks; the states eliminated), solved
 by DAQP (a dual active-set solver for small dense QPs, warm-started from the last
@@ -383,6 +385,9 @@ class MPC(Policy):
             sig = [s for s in uw.observation_names if s in model.outputs]
             self._n_meas = len(sig)
             self._kalman_setup(env, sig, road_class, noise_floor)
+        vel = [f"defl{i + 1}_vel" for i in range(n)]
+        self._i_strut_vel = ([sig.index(v) for v in vel] if estimator == "kalman"
+                             and all(v in sig for v in vel) else None)
         super().__init__(env, sig + prev)
         self.stats = {"solves": 0, "failed": 0}
         self.reset()
@@ -423,7 +428,7 @@ class MPC(Policy):
         meas, prev = signals[:, :self._n_meas], signals[:, self._n_meas:]
         s0 = self._state_now(meas, rows)
         Rr, heights = self._road_rates(s0, prev, rows)
-        a = self._solve(s0, Rr, rows)
+        a = self._solve(s0, Rr, rows, self._strut_velocities(meas, s0))
         u = a[:, :self.qp.n] * self.limits
         rows["s"], rows["u"], rows["started"] = s0, u, np.ones(len(u), dtype=bool)
         if self.preview:
@@ -485,7 +490,14 @@ class MPC(Policy):
         return Rr.transpose(0, 2, 1).reshape(n_rows, N * n), front
 
     # the QP
-    def _solve(self, s0, Rr, rows):
+    def _strut_velocities(self, meas, s0):
+        """The strut velocities now: measured (``defl<i>_vel``, a sensor), else the
+        state's (exact for the privileged state)."""
+        if self._i_strut_vel is not None:
+            return meas[:, self._i_strut_vel]
+        return s0 @ self.qp.Vs[:self.qp.n].T
+
+    def _solve(self, s0, Rr, rows, v_now):
         qp = self.qp
         n_rows, n, nA, nd = s0.shape[0], qp.n, qp.n_commands, qp.nd
         if not self.constrained:
@@ -507,7 +519,10 @@ class MPC(Policy):
         guess = np.empty((n_rows, nA))
         guess[:, :-n], guess[:, -n:] = rows["a"][:, n:], rows["a"][:, -n:]
         out = np.empty((n_rows, nA))
-        v_base = s0 @ qp.Vs.T + Rr @ qp.Vr.T if self.semi_active else None
+        v_base = None
+        if self.semi_active:
+            v_base = s0 @ qp.Vs.T + Rr @ qp.Vr.T
+            v_base[:, :n] = v_now  # (at the first step, the velocity itself)
         solvers, warms = rows["solver"], rows["warm"]
         for r in range(n_rows):
             if solvers[r] is None:
@@ -589,6 +604,13 @@ class MPC(Policy):
                 for r in range(n_rows):
                     heights[r, w] = np.interp(-d, steps_past, past[r])
                 known[:, w] = np.isfinite(heights[:, w])
+            # (the prediction over the last step with the road rate the known heights
+            # say it had, not the road model's, where they are known)
+            zr_prev = rows["s"][:, self.model.road]
+            rate = np.where(known, (np.where(known, heights, 0.0) - zr_prev) / self.dt,
+                            (self.rho - 1.0) / self.dt * zr_prev)
+            qp = self.qp
+            pred = rows["s"] @ qp.Ad.T + rows["u"] @ qp.Bd.T + rate @ qp.Ed.T
         for r in range(n_rows):
             key = tuple(bool(k) for k in known[r])
             L, C = self._kalman_gain(key)

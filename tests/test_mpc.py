@@ -89,6 +89,15 @@ def test_whole_episodes_hold_the_constraints(env_id):
     assert policy.stats["solves"] > 0 and policy.stats["failed"] == 0
 
 
+@pytest.mark.parametrize("name", ["mpc_kalman", "mpc_kalman_preview"])
+def test_the_sensor_level_mpc_is_refused_nothing_either(name):
+    """On the MR half car the sensor-level MPC bounds its first command by the measured
+    strut velocities (a sensor), not the filter's estimate: the damper refuses nothing."""
+    env = _env(name, "HalfCarMR-v0", road="iso:C", speed=20.0, episode_seconds=2.0)
+    out = rollout(baselines.make(name, env), env, seed=13, record=("semi_active_refused",))
+    assert out["semi_active_refused"].max() <= 1e-6 * env.unwrapped.command_limit.max()
+
+
 def test_clipped_mpc_is_refused_by_the_damper():
     """The clipped form asks for forces the damper cannot give (the env refuses them),
     the constrained form does not: the constraint is in the problem."""
