@@ -27,11 +27,14 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from suspension_env.envs.roads import SHAPING_FILTER_N00
 from suspension_env.physics.iso2631 import weighting_statespace
 from suspension_env.physics.metrics import static_tire_loads
 from suspension_env.physics.model import mechanics
-from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
+from suspension_env.physics.road import (
+    SHAPING_FILTER_N00,
+    iso8608_gd0,
+    shaping_filter_variance,
+)
 
 from .base import LinearPolicy
 

@@ -334,8 +334,7 @@ def test_mr_stepping_equals_physics_step_by_step_reference(env_id):
 def test_env_iso_road_statistics_across_chunks():
     """The streamed ISO road (generated in chunks) keeps the shaping filter's variance,
     its one-step correlation and the left/right coherence over a long episode."""
-    from suspension_env.envs.roads import ISO_LR_COHERENCE
-    from suspension_env.physics.road import iso8608_gd0, shaping_filter_variance
+    from suspension_env.physics.road import ISO_LR_COHERENCE, iso8608_gd0, shaping_filter_variance
     env = gym.make("FullCarMR-v0", road="iso:C", speed=20.0, episode_seconds=600.0,
                    record_road=True)
     env.reset(seed=0)

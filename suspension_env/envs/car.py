@@ -33,6 +33,7 @@ from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
+from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
 from ._kernels import (
     BASE_TERMS,
     OUT_PROJECTED,
@@ -50,8 +51,6 @@ from ._kernels import (
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
 from .roads import (
-    ISO_LR_COHERENCE,
-    SHAPING_FILTER_N00,
     RoadStream,
     check_covers,
     make_road,
@@ -554,8 +553,8 @@ class CarSimulation:
         """Stationary r.m.s. of ``outputs`` of the passive car (zero command) with
         parameters ``params`` (default nominal) on this car's ISO road, predicted from
         the road's spectrum with the env's road model: the shaping-filter spectrum of
-        its tracks (:data:`~suspension_env.envs.roads.SHAPING_FILTER_N00`), their
-        left/right coherence (:data:`~suspension_env.envs.roads.ISO_LR_COHERENCE`), the
+        its tracks (:data:`~suspension_env.physics.road.SHAPING_FILTER_N00`), their
+        left/right coherence (:data:`~suspension_env.physics.road.ISO_LR_COHERENCE`), the
         wheelbase delay at :attr:`speed` and the sampling at :attr:`physics_dt`
         (:func:`suspension_env.physics.metrics.road_response_rms`).  ``weighting``: an
         ISO 2631-1 weighting of the outputs (``"Wk"`` on ``z_acc`` is ``z_acc_wk``)."""

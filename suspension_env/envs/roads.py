@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..physics.road import (
+    ISO_LR_COHERENCE,
+    SHAPING_FILTER_N00,
     Chirp,
     Flat,
     Pothole,
@@ -33,12 +35,6 @@ from ..physics.road import (
 )
 from ._jit import njit_cached
 
-#: constant left/right coherence of the envs' ISO roads (full cars); the isotropic
-#: coherence of a 1.5 m track, averaged over the body-mode band 0.05-0.2 cycles/m, is ~0.5
-ISO_LR_COHERENCE = 0.5
-#: cut-on spatial frequency of the shaping filter of the envs' ISO roads [cycles/m]
-#: (ISO 8608's band starts at 0.011 cycles/m)
-SHAPING_FILTER_N00 = 0.011
 SINE_AMPLITUDE = 0.01  #: [m], seed 000 Eq. (30)
 CHIRP_SECONDS = 9.0  #: sweep duration of ``"chirp"`` [s] (0.5 -> 20 Hz, log sweep)
 KINDS = ("iso:<A..H>", "bump", "sine:<Hz>", "chirp", "step", "pothole", "flat")

@@ -101,6 +101,14 @@ class DCMotorParams(_Params):
                    K_mc=1.0 / R, T_mc=L / R, K_emf=2 * math.pi * K_E / P_l, v_max=v_max)
 
 
+#: seed 001's motor and screw (Table 1: J_r = 0.15 kg cm^2, J_n = 0.1 kg cm^2,
+#: P_l = 0.02 m, K_T = K_E = 0.1518, R = 1.2 ohm, L = 0.004 H), the default of
+#: :class:`DCMotorBallScrew` (here, not in ``parameter_sets``: parameter sets use
+#: actuators, not the other way round)
+SEED001_MOTOR = DCMotorParams.from_hardware(J_r=0.15e-4, J_n=0.1e-4, P_l=0.02, K_T=0.1518,
+                                            K_E=0.1518, R=1.2, L=0.004, v_max=48.0)
+
+
 @dataclass(frozen=True)
 class SharpParams(_Params):
     """Sharp series actuator (seed 002, Eq. (10)-(11)): extension
@@ -338,7 +346,6 @@ class DCMotorBallScrew(Actuator):
         return f"DCMotorBallScrew(back_emf={self.back_emf})"
 
     def default_params(self):
-        from .parameter_sets import SEED001_MOTOR
         return SEED001_MOTOR
 
     def command_limit(self, params):

@@ -30,9 +30,9 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from .actuators import (
+    SEED001_MOTOR,
     Actuator,
     DCMotorBallScrew,
-    DCMotorParams,
     MRDamper,
     MRDamperParams,
     SharpActuator,
@@ -200,10 +200,6 @@ SEED000 = ParameterSet(
 # ------------------------------------------------------------- seed 001 (mu synthesis motor)
 
 SEED001_QUARTER = QuarterCarParams(ms=255.5, mu=24.5, ks=33984.0, cs=200.0, kt=206450.0)
-#: Table 1: J_r = 0.15 kg cm^2, J_n = 0.1 kg cm^2, P_l = 0.02 m, K_T = K_E = 0.1518,
-#: R = 1.2 ohm, L = 0.004 H
-SEED001_MOTOR = DCMotorParams.from_hardware(J_r=0.15e-4, J_n=0.1e-4, P_l=0.02, K_T=0.1518,
-                                            K_E=0.1518, R=1.2, L=0.004, v_max=48.0)
 _S1 = "seed 001, Section 2.2, Eq. (9)"
 _S1m = "seed 001, Section 2.3"
 

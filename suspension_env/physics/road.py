@@ -29,6 +29,12 @@ from .._validation import check_finite, check_nonnegative, check_positive
 N0 = 0.1  #: ISO 8608 reference spatial frequency [cycles/m]
 ISO8608_GD0 = {c: 16e-6 * 4**i for i, c in enumerate("ABCDEFGH")}  #: geometric means [m^3]
 DEFAULT_BAND = (0.011, 2.83)  #: default spatial band [cycles/m] (octave bands 1/64 .. 2)
+#: cut-on spatial frequency of the shaping filter of the envs' ISO roads and of the
+#: designs' road model [cycles/m]: the lower edge of ISO 8608's band
+SHAPING_FILTER_N00 = DEFAULT_BAND[0]
+#: constant left/right coherence of the envs' ISO roads (full cars); the isotropic
+#: coherence of a 1.5 m track, averaged over the body-mode band 0.05-0.2 cycles/m, is ~0.5
+ISO_LR_COHERENCE = 0.5
 
 
 def iso8608_gd0(road_class: str) -> float:
