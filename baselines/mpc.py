@@ -35,9 +35,11 @@ Sharp extension, a second-order lag with damping 0.707, overshoots by at most 4.
 
 **Semi-active (MR cars).**  ``semi_active="constrained"`` (default on the MR cars)
 puts the damper's constraint in the problem: the force commanded over step ``k`` must
-oppose the strut velocity ``v`` at both ends of the step, so each command is bounded to
-``[-f_max, 0]`` (``v > 0`` at both), ``[0, f_max]`` (``v < 0`` at both) or ``0`` (a sign
-change within the step).  ``v_0`` is measured; the later ``v_k`` are the predictions of
+oppose the strut velocity ``v_k`` at the start of the step, so each command is bounded
+to ``[-f_max, 0]`` (``v_k > 0``, extending) or ``[0, f_max]`` (``v_k < 0``).  ``v_0`` is
+measured (the env then refuses nothing of the command at the step's first physics
+step; a velocity that reverses within the step zeroes it from then on, which no
+controller sampling at ``control_dt`` sees); the later ``v_k`` are the predictions of
 the previous solution: a sequential QP of ``sqp_passes`` passes (default 2), the first
 on the last step's solution shifted by one step, each later one on the solution before
 it.  The constraint is then a pair of bounds per command: the QP stays a QP, each pass
