@@ -10,8 +10,8 @@ baselines (``baselines.make``, the env's public interface only):
   (``c_sky = 2000 N s/m``, ``law="karnopp"``: whenever a damper can deliver it), made
   semi-active by the env;
 * ``lqr``: the full-state LQR weighted by the reward's terms (``baselines.lqr``), the
-  best of three effort scales (1, 100, 1e4) on these seeds: how its default per actuator
-  was chosen.
+  best of three effort scales (1, 100, 1e4) on these seeds (its defaults are chosen on
+  validation episodes by ``benchmarks/design_search.py``).
 
 Run: ``python benchmarks/reward_gap.py [--seeds 3] [--ids HalfCarMR-v0 ...]``
 """
