@@ -84,6 +84,7 @@ from .lqr import (
     COMFORT,
     LQR,
     DesignModel,
+    _plant_and_road,
     _symmetric,
     design_defaults,
     design_model,
@@ -136,12 +137,13 @@ def road_decay_matrix(model: DesignModel, dt: float) -> np.ndarray:
     return (rho - 1.0) / dt * np.eye(model.n_states)[model.road]
 
 
-def discrete_lqr(model: DesignModel, cost, dt: float):
+def discrete_lqr(model: DesignModel, cost, dt: float, discrete=None):
     """``(K, P, (Q, R, N))``: the infinite-horizon discrete LQR ``u_k = -K s_k`` of the
     stage cost ``|z_{k+1}|_W^2 + u_k' Rc u_k`` (``z = Cy s + Dy u``, ``cost = (Cy, Dy, W,
     Rc)``, the outputs sampled at the end of the step the command is held over) on the
-    model discretised at ``dt`` with the road model; ``P`` the cost-to-go."""
-    Ad, Bd, Ed = discretise(model, dt)
+    model discretised at ``dt`` with the road model; ``P`` the cost-to-go.  ``discrete``:
+    :func:`discretise`'s ``(Ad, Bd, Ed)`` when the caller has them already."""
+    Ad, Bd, Ed = discretise(model, dt) if discrete is None else discrete
     Cy, Dy, W, Rc = cost
     Ar = Ad + Ed @ road_decay_matrix(model, dt)
     Mx, Mu = Cy @ Ar, Cy @ Bd + Dy
@@ -166,7 +168,8 @@ class _Condensed:
                  working_space: float, defl_rows, vel_rows, slack_weight: float):
         Ad, Bd, Ed = discretise(model, dt)
         ns, n, nr, N = model.n_states, Bd.shape[1], Ed.shape[1], horizon
-        _, P, _ = discrete_lqr(model, cost, dt)
+        K, P, _ = discrete_lqr(model, cost, dt, (Ad, Bd, Ed))
+        self.K, self.P = K, P  # (P: the terminal cost)
         Cy, Dy, W, Rc = cost
         pw = [np.eye(ns)]
         for _ in range(N):
@@ -362,7 +365,7 @@ class MPC(Policy):
             raise AssertionError("the strut velocities must not depend on the command")
         self.qp = _Condensed(model, cost, self.dt, horizon, self.limits,
                              float(uw.working_space), defl, Cv, slack_weight)
-        self.K, self.P, _ = discrete_lqr(model, cost, self.dt)
+        self.K, self.P = self.qp.K, self.qp.P  # (the terminal cost's LQR)
         self.rho = math.exp(-model.road_decay * self.dt)
         self.solver = solver
         # the road's geometry: each wheel's track and its distance behind the front axle
@@ -383,6 +386,7 @@ class MPC(Policy):
         if estimator == "state":
             sig = list(uw.state_names) + [f"tire{i + 1}" for i in range(n)]
             self._n_meas = len(sig)
+            self._T = _plant_and_road(model, sig, n)
         else:
             sig = [s for s in uw.observation_names if s in model.outputs]
             self._n_meas = len(sig)
@@ -430,7 +434,8 @@ class MPC(Policy):
         meas, prev = signals[:, :self._n_meas], signals[:, self._n_meas:]
         s0 = self._state_now(meas, rows)
         Rr, heights = self._road_rates(s0, prev, rows)
-        a = self._solve(s0, Rr, rows, self._strut_velocities(meas, s0))
+        v = None if self._i_strut_vel is None else meas[:, self._i_strut_vel]
+        a = self._solve(s0, Rr, rows, v)
         u = a[:, :self.qp.n] * self.limits
         rows["s"], rows["u"], rows["started"] = s0, u, np.ones(len(u), dtype=bool)
         if self.preview:
@@ -444,11 +449,8 @@ class MPC(Policy):
         model, qp = self.model, self.qp
         if self.estimator == "kalman":
             return self._kalman_update(meas, rows)
-        n, nx = qp.n, model.n_plant
         s0 = np.zeros((meas.shape[0], qp.ns))
-        s0[:, :nx] = meas[:, :nx]
-        zu = [list(model.states).index(f"zu{i + 1}") for i in range(n)]
-        s0[:, model.road] = meas[:, zu] - meas[:, nx:nx + n]
+        s0[:, :self._T.shape[0]] = meas @ self._T.T  # ([x; zr], zr_i = zu_i - tire_i)
         if model.n_wk:
             # the Wk filter on the model: its states one step on from the last step's
             # (state, command, and the road rate the new heights say it had)
@@ -492,14 +494,10 @@ class MPC(Policy):
         return Rr.transpose(0, 2, 1).reshape(n_rows, N * n), front
 
     # the QP
-    def _strut_velocities(self, meas, s0):
-        """The strut velocities now: measured (``defl<i>_vel``, a sensor), else the
-        state's (exact for the privileged state)."""
-        if self._i_strut_vel is not None:
-            return meas[:, self._i_strut_vel]
-        return s0 @ self.qp.Vs[:self.qp.n].T
-
-    def _solve(self, s0, Rr, rows, v_now):
+    def _solve(self, s0, Rr, rows, v_measured=None):
+        """The scaled commands over the horizon per car; on the MR cars the first step's
+        semi-active bounds from ``v_measured`` (the sensors' strut velocities) where
+        given, else from the state."""
         qp = self.qp
         n_rows, n, nA, nd = s0.shape[0], qp.n, qp.n_commands, qp.nd
         if not self.constrained:
@@ -524,7 +522,8 @@ class MPC(Policy):
         v_base = None
         if self.semi_active:
             v_base = s0 @ qp.Vs.T + Rr @ qp.Vr.T
-            v_base[:, :n] = v_now  # (at the first step, the velocity itself)
+            if v_measured is not None:  # (at the first step, the velocity itself)
+                v_base[:, :n] = v_measured
         solvers, warms = rows["solver"], rows["warm"]
         for r in range(n_rows):
             if solvers[r] is None:
@@ -553,10 +552,8 @@ class MPC(Policy):
 
     # the Kalman filter
     def _kalman_setup(self, env, names, road_class, noise_floor):
-        model, dt = self.model, self.dt
-        Ad, Bd, Ed = discretise(model, dt)
-        self._Akf = Ad + Ed @ road_decay_matrix(model, dt)
-        self._Bkf = Bd
+        model, dt, qp = self.model, self.dt, self.qp
+        self._Akf = qp.Ad + qp.Ed @ road_decay_matrix(model, dt)
         _, q = road_model(env, road_class)
         ns, n = model.n_states, model.n_road
         # the road's white noise enters zr' (continuous intensity q per wheel), its
@@ -588,31 +585,29 @@ class MPC(Policy):
         return self._gains[road_known]
 
     def _kalman_update(self, meas, rows):
-        n_rows = meas.shape[0]
-        pred = rows["s"] @ self._Akf.T + rows["u"] @ self._Bkf.T
+        n_rows, qp = meas.shape[0], self.qp
         y = meas - rows["u"] @ self._Dm.T
-        out = np.empty_like(pred)
         # the road heights known now: a front wheel's from the last step's preview_1, a
         # rear wheel's from its track's kept heights (delay within the history)
-        known = np.zeros((n_rows, self.qp.n), dtype=bool)
-        heights = np.zeros((n_rows, self.qp.n))
+        known = np.zeros((n_rows, qp.n), dtype=bool)
+        heights = np.zeros((n_rows, qp.n))
         if self.preview:
             Hh = self._history
             steps_past = np.arange(-Hh, 1)
-            for w in range(self.qp.n):
+            for w in range(qp.n):
                 trk, d = self.wheel_track[w], self.delay_steps[w]
                 past = np.concatenate([rows["hist"][:, trk],
                                        rows["front_next"][:, trk:trk + 1]], axis=1)
                 for r in range(n_rows):
                     heights[r, w] = np.interp(-d, steps_past, past[r])
                 known[:, w] = np.isfinite(heights[:, w])
-            # (the prediction over the last step with the road rate the known heights
-            # say it had, not the road model's, where they are known)
-            zr_prev = rows["s"][:, self.model.road]
-            rate = np.where(known, (np.where(known, heights, 0.0) - zr_prev) / self.dt,
-                            (self.rho - 1.0) / self.dt * zr_prev)
-            qp = self.qp
-            pred = rows["s"] @ qp.Ad.T + rows["u"] @ qp.Bd.T + rate @ qp.Ed.T
+        # the prediction over the last step: the road rate the known heights say it had,
+        # the road model's (zr_{k+1} = rho zr_k) where none is known
+        zr_prev = rows["s"][:, self.model.road]
+        rate = np.where(known, (np.where(known, heights, 0.0) - zr_prev) / self.dt,
+                        (self.rho - 1.0) / self.dt * zr_prev)
+        pred = rows["s"] @ qp.Ad.T + rows["u"] @ qp.Bd.T + rate @ qp.Ed.T
+        out = np.empty_like(pred)
         for r in range(n_rows):
             key = tuple(bool(k) for k in known[r])
             L, C = self._kalman_gain(key)
