@@ -164,21 +164,28 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
     return text, wall, headline(env_id, rows, by, agg, labels, groups, preview_agents, bases)
 
 
+def configurations(labels, groups) -> dict[str, list[str]]:
+    """``{configuration: [its runs]}``: the seed groups, and each run in none of them on
+    its own."""
+    configs = dict(groups)
+    configs.update({x: [x] for x in labels if not any(x in m for m in groups.values())})
+    return configs
+
+
 def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> str:
     """One row of the README's short table: the best baseline (of those the agent may be
     compared with: with preview only if it reads the road ahead), the best privileged and
     the sensor-level MPC against passive, the best agent configuration, and it against
     those two MPCs (their preview forms if it reads the road ahead)."""
-    configs = dict(groups)
-    configs.update({x: [x] for x in labels if not any(x in m for m in groups.values())})
+    configs = configurations(labels, groups)
 
-    def agent_change(members):
-        return (agg[next(g for g, m in groups.items() if m == members)]["a_w_change_pct"]
-                if len(members) > 1 else by[members[0]]["a_w_vs_passive_pct"])
+    def agent_change(name, members):  # (a configuration's IQM, a single run's mean)
+        return (agg[name]["a_w_change_pct"] if len(members) > 1
+                else by[members[0]]["a_w_vs_passive_pct"])
 
     def vs(b):
         return f"{b} {by[b]['a_w_vs_passive_pct']:+.1f} %"
-    name, members = min(configs.items(), key=lambda kv: agent_change(kv[1]))
+    name, members = min(configs.items(), key=lambda kv: agent_change(*kv))
     preview = members[0] in preview_agents
     best_base = min((b for b in bases if b != "passive"
                      and (preview or b not in PREVIEW_BASELINES)),
@@ -188,7 +195,8 @@ def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> st
                      key=lambda b: by[b]["a_w_vs_passive_pct"])
     sensors = next(b for b in refs if b in SENSOR_MPC)
     cells = [env_id, vs(best_base), vs(privileged), vs(sensors),
-             f"{name}{'-s*' if len(members) > 1 else ''} {agent_change(members):+.1f} %"]
+             f"{name}{'-s*' if len(members) > 1 else ''} "
+             f"{agent_change(name, members):+.1f} %"]
     road, speed = rows[0]["road"], rows[0]["speed"]
     for b in (privileged, sensors):
         c = bm.change_against(rows, members, b, road, speed)
@@ -202,8 +210,7 @@ def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
     episodes (``agents.benchmark.change_against``: IQM over training seeds x corners
     with a 95 % stratified-bootstrap interval, or, for a single run, the mean over
     corners with a t-interval); negative: the agent is better."""
-    configs = dict(groups)
-    configs.update({x: [x] for x in labels if not any(x in m for m in groups.values())})
+    configs = configurations(labels, groups)
     road, speed = rows[0]["road"], rows[0]["speed"]
     refs = [b for b in MPC_REFERENCES + MPC_PREVIEW_REFERENCES if b in bases]
     out = ["| agent | " + " | ".join(f"a_w vs {b}" for b in refs) + " |",
@@ -227,8 +234,7 @@ def corner_table(env_id, checks, groups, labels) -> str:
     agent configuration's a_w (mean over its training seeds) against it."""
     import gymnasium as gym
     corners = gym.make(env_id).unwrapped.corner_params()
-    configs = dict(groups)
-    configs.update({lab: [lab] for lab in labels if not any(lab in m for m in groups.values())})
+    configs = configurations(labels, groups)
     head = " | ".join(f"{c} a_w (vs best)" for c in configs)
     lines = [f"<details><summary>{env_id} per corner</summary>", "",
              f"| corner | best baseline | its a_w | {head} |",
