@@ -1,5 +1,5 @@
 """Scale-out on Ray: the same training runs as ``train.py``, scheduled as Ray tasks on a
-local Ray or on a cluster (issue 12).
+local Ray or on a cluster.
 
 The project's own code stays single-process: a trial is ``agents.training.train`` in a
 Ray worker, writing the same run directory as a local run; Ray only schedules, retries

@@ -1,6 +1,6 @@
 """Hyperparameter search with Ray Tune over the YAML hyperparameters, with an early-stopping
 scheduler (ASHA) on the evaluation return, writing the best configuration back in
-rl-baselines3-zoo's YAML format (issue 12).
+rl-baselines3-zoo's YAML format.
 
 ``python -m agents.tuning --env HalfCarMR-v0 --algo ppo --space
 agents/hyperparams/tune/ppo.yml --samples 16 --timesteps 1000000 --out runs/tune

@@ -22,8 +22,7 @@ are of order 6 (the transfer functions of one row share their poles, and one zer
 the printed ones do not follow from the model exactly: their DC gains are -0.709 and
 1.221 where the model gives -0.857 and 0.833, so that the RGA of ``P0 De`` at DC is
 ``[[1.018, -0.018], ...]`` with the printed decoupler and exactly the identity of
-Eq. (21) with the recomputed one.  Status (issue 8 goes on): the active and sequential
-variants and the design report come next.
+Eq. (21) with the recomputed one.
 """
 
 from __future__ import annotations

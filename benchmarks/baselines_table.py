@@ -1,4 +1,4 @@
-"""Every baseline against the passive car on every env it applies to (issue 8).
+"""Every baseline against the passive car on every env it applies to.
 
 ISO class C at 20 m/s, the nominal plant, ``--seeds`` episodes of 10 s (after the
 run-in), the same road draws for every baseline: from each episode's

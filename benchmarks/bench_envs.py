@@ -1,6 +1,6 @@
 """Environment speed, side by side with gymnasium's Pendulum-v1 in the same run.
 
-Targets (issue 3): a single env at least as many steps/s as Pendulum-v1; ``reset()``
+Targets: a single env at least as many steps/s as Pendulum-v1; ``reset()``
 with a new parameter draw under 0.5 ms; the vector env at least 10 million car-steps/s
 at N = 4096 on ``HalfCarMR-v0``.
 

@@ -1,5 +1,5 @@
 """Cost of a new parameter draw: sample the uncertain parameters, build plant + actuator,
-discretise it exactly (ZOH).  Target (issue 2): at most 200 us for the seed-000 half car.
+discretise it exactly (ZOH).  Target: at most 200 us for the seed-000 half car.
 
 Run: ``python benchmarks/bench_param_draw.py [--reps 5000] [--dt 0.001]``
 

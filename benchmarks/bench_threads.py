@@ -1,11 +1,11 @@
 """Thread settings, side by side in one run: PPO on ``SB3VecEnv`` and the raw vector env.
 
-Issue 7, item 13: on a 2-core machine PPO on ``SB3VecEnv("HalfCarMR-v0", num_envs=8)``
+Why: on 2 cores PPO on ``SB3VecEnv("HalfCarMR-v0", num_envs=8)``
 ran ~30x slower with the default thread settings than with ``NUMBA_NUM_THREADS=1
 OMP_NUM_THREADS=1`` (numba's pool and torch's fought for the cores).  This script checks
 that the defaults are now within 10 % of the best explicit setting, and whether
 ``PARALLEL_MIN_CARS`` (from that many cars on, the vector env uses numba's pool) is a
-sensible threshold on this machine.
+sensible threshold on the machine it runs on.
 
 Run (from the repository root)::
 

@@ -1,4 +1,4 @@
-"""How long must benchmark episodes be for stable ratios? (issue 11)
+"""How long must benchmark episodes be for stable ratios?
 
 For each episode length, runs passive and skyhook on ``HalfCarMR-v0`` (class C, 20 m/s,
 the nominal plant) over ``--seeds`` road seeds on the batched benchmark, and reports the

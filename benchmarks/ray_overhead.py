@@ -1,4 +1,4 @@
-"""The Ray path against the local path for the same small sweep (issue 12).
+"""The Ray path against the local path for the same small sweep.
 
 The sweep: ``--envs`` x ``--algos`` x ``--seeds``, ``--timesteps`` steps per run, trained
 three ways into fresh directories:

@@ -1,4 +1,4 @@
-"""How far apart passive and good control are under the default reward (issue 3).
+"""How far apart passive and good control are under the default reward.
 
 For every registered id, on the nominal plant (``randomize=False``), ISO class C at
 20 m/s, 10 s episodes over a few seeds: the mean episode return and its terms for the

@@ -1,5 +1,5 @@
-"""How long does training take on this machine to reach an agent that beats the best
-baseline? (issue 11)
+"""How long does training take (on 2 cores, 24 GiB) to reach an agent that beats the best
+baseline?
 
 Scores every checkpoint of a training run (``<run>/checkpoints/ckpt_<steps>.zip``, its
 policy and normalisation statistics; ``agents.runs``) at the 8 corner plants of its env,
