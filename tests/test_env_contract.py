@@ -97,12 +97,15 @@ def test_one_episode_clock():
                 return n
 
     assert length(gym.make("QuarterCarSharp-v0", episode_seconds=30.0)) == 3000
-    assert length(gym.make("QuarterCarSharp-v0", max_episode_steps=2500)) == 2500
     assert length(gym.make("QuarterCarSharp-v0")) == 1000
+    assert length(SuspensionEnv("QuarterCarSharp-v0", max_episode_steps=2500)) == 2500
+    # gymnasium.make's max_episode_steps is gymnasium's TimeLimit around the env: it ends
+    # an episode earlier than the env's length, never later
+    assert length(gym.make("QuarterCarSharp-v0", max_episode_steps=40)) == 40
     assert length(gym.make("QuarterCarSharp-v0", max_episode_steps=40,
-                           episode_seconds=0.4)) == 40
+                           episode_seconds=0.2)) == 20
     with pytest.raises(ValueError, match="disagree"):
-        gym.make("QuarterCarSharp-v0", max_episode_steps=40, episode_seconds=30.0).reset()
+        SuspensionEnv("QuarterCarSharp-v0", max_episode_steps=40, episode_seconds=30.0)
     with pytest.raises(ValueError, match="whole number of control steps"):
         gym.make("QuarterCarSharp-v0", episode_seconds=0.015)
     venv = gym.make_vec("QuarterCarSharp-v0", num_envs=2,

@@ -234,11 +234,10 @@ def _run_episodes(env, episodes=2):
 def test_table_shorter_than_the_episode_is_refused_before_it_starts(env_id):
     L = WHEELBASE[env_id]
     short = _table(-L - 1.0, 50.0)  # 10 s at 20 m/s drive to x = 200 m
-    env = gym.make(env_id, road=short, speed=20.0)  # (length not given: a time limit
     with pytest.raises(ValueError, match=r"covers x = \[-3\.[45], 50\] m.*reach\w* x = 200 m"
-                       r" \(20 m/s for 10 s of episode\)"):  # may still set it)
-        env.reset(seed=0)
-    # length given: refused at construction, with the run-in and the preview counted
+                       r" \(20 m/s for 10 s of episode\)"):  # (the default length)
+        gym.make(env_id, road=short, speed=20.0)
+    # refused at construction, with the run-in and the preview counted
     with pytest.raises(ValueError, match=r"x = 70\.4 m \(20 m/s for 1\.5 s of run-in and 2 s "
                        r"of episode, plus a preview of 0\.4 m \(2 control steps\)"):
         gym.make(env_id, road=short, speed=20.0, episode_seconds=2.0, run_in_seconds=1.5,
@@ -281,16 +280,15 @@ def test_table_covering_the_whole_path_drives_whole_episodes(env_id, kw):
 def test_table_starting_under_the_front_axle_needs_outside_for_the_rear_wheels(env_id):
     L = WHEELBASE[env_id]
     table = _table(0.0, 400.0)
-    env = gym.make(env_id, road=table, speed=20.0)
     with pytest.raises(ValueError, match=f"covers x = \\[0, 400\\] m, but {REAR[env_id]} at "
                        f"x = -{L} m \\({L} m behind the front axle.*must start there or "
                        "earlier.*outside='hold' or 'zero'"):
-        env.reset(seed=0)
+        gym.make(env_id, road=table, speed=20.0)
     # the same table as one track of a RoadInput
-    n = env.unwrapped.n_actuators
+    n = gym.make(env_id).unwrapped.n_actuators
     road = RoadInput((table,), (0,) * n, (0.0,) * (n // 2) + (L,) * (n // 2))
     with pytest.raises(ValueError, match=f"x = -{L} m"):
-        gym.make(env_id, road=road, speed=20.0).reset(seed=0)
+        gym.make(env_id, road=road, speed=20.0)
     # 'hold' and 'zero' define the road before the table: the rear wheels start on the
     # table's first height, or on zero
     rear = slice(n // 2, n)

@@ -22,8 +22,9 @@ ROADS = ["iso:C", "bump", "sine:2.0", "chirp", "step", "pothole", "flat"]
 def test_gymnasium_check_env(env_id):
     env = gym.make(env_id)
     check_env(env.unwrapped, skip_render_check=True)
-    # no registered time limit: the env's own clock (10 s) is the one clock
-    assert env.spec.max_episode_steps is None and env.unwrapped.episode_steps == 1000
+    # the registered time limit is the env's own clock (10 s)
+    assert env.spec.max_episode_steps == env.unwrapped.episode_steps == 1000
+    assert gym.spec(env_id).max_episode_steps is None  # (it depends on the keywords)
     assert env.action_space.shape == (env.unwrapped.n_actuators,)
     assert len(env.unwrapped.observation_names) == env.observation_space.shape[0]
 

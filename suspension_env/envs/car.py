@@ -159,7 +159,6 @@ class CarSimulation:
             raise ValueError(f"preview must be an integer >= 0, got {preview!r}")
         self.preview = int(preview)
         self.reward_weights = RewardWeights.from_any(reward_weights)
-        self.episode_length_given = episode_seconds is not None or max_episode_steps is not None
         self.episode_steps = episode_steps(self.control_dt, episode_seconds, max_episode_steps)
         self._run_in_given = None if run_in_seconds is None else _control_steps(
             "run_in_seconds", run_in_seconds, self.control_dt, allow_zero=True)
@@ -203,8 +202,7 @@ class CarSimulation:
         self._entropy = None
         self._episode = 0
         self._noise_rng = None
-        if self.episode_length_given:  # (else a time limit may set it at reset)
-            self.check_road_covers(self._road_spec, self.plant)
+        self.check_road_covers(self._road_spec, self.plant)
 
     # ------------------------------------------------------------------ arrays
     def bind(self, x, y, packed, out, acc, clock, held):
@@ -313,8 +311,7 @@ class CarSimulation:
             plan["road"] = self.check_road(options["road"])
         if "load" in options:
             plan["load"] = self.check_load(options["load"])
-        if self.episode_length_given:  # (else a time limit may set it: start() checks)
-            self.check_road_covers(plan.get("road", self._road_spec), plant)
+        self.check_road_covers(plan.get("road", self._road_spec), plant)
         return plan
 
     def last_road_step(self, run_in: int) -> int:
@@ -434,11 +431,6 @@ class CarSimulation:
         y = self._C @ self.x + self._D[:, self.n_actuators:] @ r
         self.y[:y.size] = y
         self.y[y.size:] = 0.0
-
-    def set_episode_steps(self, steps: int):
-        """Change the episode length (control steps); used when the env adopts a time
-        limit given to ``gymnasium.make``."""
-        self.episode_steps = episode_steps(self.control_dt, None, steps)
 
     @property
     def n_phys(self) -> int:

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import sys
+import dataclasses
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 from gymnasium.error import ResetNeeded
 
 from .car import OBS_BOUND, CarSimulation
@@ -83,11 +84,16 @@ class SuspensionEnv(gym.Env):
     observation leaves the Box (it is clipped into it), with ``info["termination"]``
     saying which (``"bump_stop"``, ``"numerical_blowup"``, ``"observation_out_of_range"``);
     ``truncated`` at the episode length: ``episode_seconds`` or ``max_episode_steps``
-    (control steps), the latter given to the env or to ``gymnasium.make``; default
-    10 s; both given and disagreeing is an error.  The last step's ``info`` carries
-    ``episode_metrics`` (a_w, VDV, r.m.s. pitch/roll acceleration, travel, working-space
-    violations, dynamic tyre load, actuator force).  ``step()`` before ``reset()`` or
-    after the episode ended raises ``gymnasium.error.ResetNeeded``.
+    (control steps); default 10 s; both given and disagreeing is an error.
+    ``env.spec.max_episode_steps`` is that length (gymnasium's ``TimeAwareObservation``
+    and rl-zoo's wrappers read it there).  Through ``gymnasium.make`` give the length as
+    ``episode_seconds``: gymnasium keeps a ``max_episode_steps`` given to ``make`` for
+    its own ``TimeLimit`` around the env, which can end an episode earlier than the
+    env's length (that last step then has no ``episode_metrics``), never later.  The
+    last step's ``info`` carries ``episode_metrics`` (a_w, VDV, r.m.s. pitch/roll
+    acceleration, travel, working-space violations, dynamic tyre load, actuator force).
+    ``step()`` before ``reset()`` or after the episode ended raises
+    ``gymnasium.error.ResetNeeded``.
 
     ## Arguments
 
@@ -145,6 +151,7 @@ class SuspensionEnv(gym.Env):
         self.render_mode = render_mode
         #: the car simulation (plain object, no gymnasium) behind this env
         self.sim = sim = CarSimulation(env_id, **kwargs)
+        self._spec: EnvSpec | None = None
         self.action_space, self.observation_space = spaces_for(sim)
         self._needs_reset = True
 
@@ -168,6 +175,31 @@ class SuspensionEnv(gym.Env):
         """Physical commands ``(..., n)`` to actions (not clipped; see
         :meth:`CarSimulation.command_to_action`)."""
         return self.sim.command_to_action(command)
+
+    @property
+    def spec(self) -> EnvSpec | None:
+        """gymnasium's spec of the env (set by ``gymnasium.make``; ``None`` for an env
+        built directly), with ``max_episode_steps`` the env's episode length.
+
+        Why a property: gymnasium keeps the episode length in the spec, and
+        ``TimeAwareObservation``, sb3-contrib's ``TimeFeatureWrapper`` and rl-zoo read it
+        there, but ``gymnasium.make`` sets the unwrapped env's spec with
+        ``max_episode_steps=None`` (that field belongs to gymnasium's ``TimeLimit``).  The
+        ids are registered without a ``TimeLimit``, since their length depends on the
+        keywords (``episode_seconds``, ``control_dt``); the env's own clock ends the
+        episode, and the spec reports its length."""
+        return self._spec
+
+    @spec.setter
+    def spec(self, spec: EnvSpec | None) -> None:
+        if spec is not None:
+            if spec.max_episode_steps not in (None, self.sim.episode_steps):
+                raise ValueError(
+                    f"spec.max_episode_steps={spec.max_episode_steps} disagrees with the env's "
+                    f"episode length ({self.sim.episode_steps} control steps); give the "
+                    "length as episode_seconds or max_episode_steps to the env")
+            spec = dataclasses.replace(spec, max_episode_steps=self.sim.episode_steps)
+        self._spec = spec
 
     def render(self):
         """``rgb_array``: side view (and for full cars a rear view), ``(360, W, 3)`` uint8."""
@@ -206,14 +238,6 @@ class SuspensionEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         sim = self.sim
         plan = sim.check_reset_options(options)  # raises before anything changes
-        steps = _outer_time_limit(self)
-        if steps is not None and steps != sim.episode_steps:
-            if sim.episode_length_given:
-                raise ValueError(
-                    f"the time limit max_episode_steps={steps} (given to gymnasium.make) and "
-                    f"the env's episode length ({sim.episode_steps} steps of {sim.control_dt} s"
-                    ", from episode_seconds or max_episode_steps) disagree; give one")
-            sim.set_episode_steps(steps)  # the length asked for is the length you get
         super().reset(seed=seed)
         if seed is not None or not sim.seeded:
             sim.reseed(int(self.np_random.integers(0, 2**63)))
@@ -256,25 +280,3 @@ def _sim_property(name):
 
 for _name in SIM_ATTRIBUTES:
     setattr(SuspensionEnv, _name, _sim_property(_name))
-
-
-def _outer_time_limit(env) -> int | None:
-    """The ``max_episode_steps`` of a gymnasium ``TimeLimit`` wrapped around ``env``
-    that is calling its ``reset`` now, or None.
-
-    Why: ``gymnasium.make(id, max_episode_steps=N)`` hands ``N`` only to the
-    ``TimeLimit`` wrapper it puts around the env, never to the env; the env's own clock
-    (which must exist for ``episode_seconds``) would then end the episode first,
-    silently.  The ids are registered without a time limit, so a ``TimeLimit`` around
-    the env is one the user asked for; the env finds it among the callers of ``reset``
-    (the wrappers' ``reset`` methods, a few frames up) and adopts its length.
-    """
-    frame = sys._getframe(2)
-    for _ in range(12):
-        if frame is None:
-            return None
-        wrapper = frame.f_locals.get("self")
-        if isinstance(wrapper, gym.wrappers.TimeLimit) and wrapper.unwrapped is env:
-            return int(wrapper._max_episode_steps)
-        frame = frame.f_back
-    return None
