@@ -257,6 +257,12 @@ class CarSimulation:
         return dict(zip(self.signal_names, self.y[:len(self.signal_names)].tolist()))
 
     @property
+    def road_label(self) -> str:
+        """The road of the current episode (or of the next, before the first), as a
+        label: ``"iso:C"``, ``"bump"``, ``"sine:2"``, ... (``RoadSpec.label``)."""
+        return self._road_spec.label
+
+    @property
     def seeded(self) -> bool:
         return self._entropy is not None
 

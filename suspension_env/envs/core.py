@@ -11,6 +11,7 @@ from gymnasium.envs.registration import EnvSpec
 from gymnasium.error import ResetNeeded
 
 from .car import OBS_BOUND, CarSimulation
+from .render import RENDER_MODES, check_render_mode, render_frame
 
 
 class SuspensionEnv(gym.Env):
@@ -141,13 +142,11 @@ class SuspensionEnv(gym.Env):
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}  # noqa: RUF012 (gym API)
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 100}  # noqa: RUF012 (gym API)
 
     def __init__(self, env_id: str = "HalfCarMR-v0", *, render_mode: str | None = None,
                  **kwargs):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode {render_mode!r} is not supported (supported: "
-                             f"{self.metadata['render_modes']})")
+        check_render_mode(render_mode)
         self.render_mode = render_mode
         #: the car simulation (plain object, no gymnasium) behind this env
         self.sim = sim = CarSimulation(env_id, **kwargs)
@@ -209,8 +208,7 @@ class SuspensionEnv(gym.Env):
             return None
         if self.sim.road is None:
             raise ResetNeeded("call reset() before render()")
-        from .render import render
-        return render(self.sim)
+        return render_frame(self.sim)
 
     def road_signal(self) -> tuple[np.ndarray, np.ndarray]:
         """``(t, zr)``: the episode's road under each wheel at the physics rate, for the

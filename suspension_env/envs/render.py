@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+#: the render modes of the single env (``SuspensionEnv.metadata``)
+RENDER_MODES = ("rgb_array",)
 EXAGGERATION = 5.0
 PX_PER_M = 110.0
 WHEEL_RADIUS = 0.31  #: [m]
@@ -62,7 +64,14 @@ class Canvas:
                       (xb - nrm[0], yb - nrm[1]), (xa - nrm[0], ya - nrm[1])], color)
 
 
-def render(car) -> np.ndarray:
+def check_render_mode(render_mode: str | None) -> None:
+    """Refuse a render mode the env does not have (``ValueError`` naming the modes)."""
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError(f"render_mode {render_mode!r} is not supported (supported: "
+                         f"{list(RENDER_MODES)})")
+
+
+def render_frame(car) -> np.ndarray:
     """The current frame of a :class:`~suspension_env.envs.car.CarSimulation`."""
     # the outputs of the last step (or reset): the state the frame shows
     y = car.outputs
