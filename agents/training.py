@@ -36,6 +36,25 @@ EVAL_SEED_BASE = 10**8
 TEST_SEED_BASE = 2 * 10**8
 
 
+def set_torch_threads(threads: int | str | None = "auto") -> None:
+    """torch's intra-op thread count for training (process-wide: the training entry
+    points call it, never the envs).  ``"auto"``: one thread, unless ``OMP_NUM_THREADS``
+    says otherwise; ``k``: ``k`` threads; ``None``: torch as it is.
+
+    Why one: the policies trained here are small MLPs on small batches, for which
+    torch's second thread buys nothing, and with any other busy process on 2 cores it
+    made PPO on 8 cars 3.5x slower (``benchmarks/bench_threads.py``)."""
+    if threads == "auto":
+        threads = None if "OMP_NUM_THREADS" in os.environ else 1
+    elif threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
+                                  or threads < 1):
+        raise ValueError(f"torch threads must be 'auto', None or a positive integer, got "
+                         f"{threads!r}")
+    if threads is not None:
+        import torch  # (stable-baselines3's own dependency)
+        torch.set_num_threads(threads)
+
+
 def _timed_vec_env():
     """A VecEnv wrapper that adds up the wall time spent stepping the env."""
     from stable_baselines3.common.vec_env import VecEnvWrapper
@@ -251,6 +270,7 @@ def _train(plan: RunPlan, out: str, checkpoint: runs.Checkpoint | None, eval_fre
 
     kw, settings = sb3_keywords(plan.hyperparams)
     n_envs, seed = plan.n_envs, plan.seed
+    set_torch_threads("auto")
     Timed = _timed_vec_env()
     # VecMonitor: episode returns and lengths for the logs and the evaluation callback
     timed = Timed(SB3VecEnv(plan.env_id, n_envs, **plan.env_kwargs))

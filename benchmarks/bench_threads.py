@@ -24,16 +24,15 @@ settings only take effect before numba and torch are imported); it does a warm-u
 boundary after ``--max-seconds`` so a slow setting cannot eat the time budget (the rate
 is then over the rollouts done, each with its training phase).  Settings:
 
-    a  defaults: no thread variables, no ``torch.set_num_threads``; ``SB3VecEnv``'s
-       ``torch_threads="auto"`` gives torch one thread
+    a  defaults: no thread variables; the training code's
+       ``agents.training.set_torch_threads("auto")`` gives torch one thread
     b  ``NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1``
-    c  ``torch.set_num_threads(1)`` by the user (right after ``import torch``), the
-       adapter leaving torch alone (``torch_threads=None``)
+    c  ``torch.set_num_threads(1)`` by the user (right after ``import torch``)
     d  ``OMP_NUM_THREADS=1`` only
     e  the old defaults: the env on numba's pool (``num_threads=2``) and torch's own
-       thread count (``torch_threads=None``)
-    g  torch's own thread count (``torch_threads=None``), the env on one thread: what
-       ``torch_threads="auto"`` avoids
+       thread count
+    g  torch's own thread count, the env on one thread: what
+       ``set_torch_threads("auto")`` avoids
     f  ``NUMBA_NUM_THREADS=1`` only (not in the default list)
 
 The settings run in interleaved rounds (a, b, c, d, e, g, a, b, ...), so a busy machine
@@ -71,18 +70,19 @@ PPO_KW = {"n_steps": 256, "batch_size": 256, "n_epochs": 4}
 THREAD_VARS = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
                "OPENBLAS_NUM_THREADS")
 
-#: letter -> (label, environment variables, torch.set_num_threads(k) or None, SB3VecEnv
-#: keywords)
+#: letter -> (label, environment variables, what the child gives
+#: ``agents.training.set_torch_threads`` before anything else: "auto", k, or None for
+#: torch as it is, SB3VecEnv keywords)
 SETTINGS = {
-    "a": ("defaults", {}, None, {}),
+    "a": ("defaults", {}, "auto", {}),
     "b": ("NUMBA_NUM_THREADS=1 OMP_NUM_THREADS=1",
-          {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, None, {}),
-    "c": ("torch.set_num_threads(1)", {}, 1, {"torch_threads": None}),
-    "d": ("OMP_NUM_THREADS=1", {"OMP_NUM_THREADS": "1"}, None, {}),
+          {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}, "auto", {}),
+    "c": ("torch.set_num_threads(1)", {}, 1, {}),
+    "d": ("OMP_NUM_THREADS=1", {"OMP_NUM_THREADS": "1"}, "auto", {}),
     "e": ("old defaults: env num_threads=2, torch's own threads", {}, None,
-          {"num_threads": 2, "torch_threads": None}),
-    "f": ("NUMBA_NUM_THREADS=1", {"NUMBA_NUM_THREADS": "1"}, None, {}),
-    "g": ("torch's own threads (torch_threads=None)", {}, None, {"torch_threads": None}),
+          {"num_threads": 2}),
+    "f": ("NUMBA_NUM_THREADS=1", {"NUMBA_NUM_THREADS": "1"}, "auto", {}),
+    "g": ("torch's own threads", {}, None, {}),
 }
 EXPLICIT = "bcdf"  # the user-made thread settings the default is compared with
 
@@ -124,8 +124,9 @@ def child_ppo(letter: str, timesteps: int, max_seconds: float) -> dict:
     _, _, torch_threads, env_kw = SETTINGS[letter]
     t_start = time.perf_counter()
     import torch
-    if torch_threads is not None:
-        torch.set_num_threads(torch_threads)
+
+    from agents.training import set_torch_threads
+    set_torch_threads(torch_threads)
     import numba
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback

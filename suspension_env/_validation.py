@@ -94,3 +94,26 @@ def replace_checked(obj: Any, **changes: Any) -> Any:
     """``dataclasses.replace`` that rejects unknown field names with a clear message."""
     check_known_keys(type(obj).__name__, changes, (f.name for f in dataclasses.fields(obj)))
     return dataclasses.replace(obj, **changes)
+
+
+def check_bool(owner: str, name: str, value: Any) -> bool:
+    """``True`` or ``False`` (a Python or numpy bool); anything else is a ``ValueError``
+    (``bool("no")`` would be ``True``)."""
+    if not isinstance(value, bool | np.bool_):
+        raise ValueError(_fmt(owner, name, value, "True or False"))
+    return bool(value)
+
+
+def check_integer(owner: str, name: str, value: Any, minimum: int | None = None) -> int:
+    """A whole number (an ``int``, an integral numpy scalar or an integral float such as
+    ``10.0``; not a ``bool``), at least ``minimum`` if given."""
+    if not is_real_number(value) or not math.isfinite(float(value)) or int(value) != value:
+        raise ValueError(_fmt(owner, name, value, "an integer"))
+    if minimum is not None and value < minimum:
+        raise ValueError(_fmt(owner, name, value, f"an integer >= {minimum}"))
+    return int(value)
+
+
+def check_optional(check, owner: str, name: str, value: Any, *args: Any) -> Any:
+    """``None``, or ``value`` through ``check(owner, name, value, *args)``."""
+    return None if value is None else check(owner, name, value, *args)

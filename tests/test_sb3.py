@@ -79,23 +79,119 @@ def test_adapter_reports_episodes_like_vec_monitor():
     assert all(e["l"] == 20 for e in model.ep_info_buffer)
 
 
-def test_adapter_sets_torch_threads_unless_told_otherwise(monkeypatch):
+def test_the_adapter_leaves_torch_threads_alone_and_training_sets_them(monkeypatch):
     import torch
 
+    from agents.training import set_torch_threads
     from suspension_env.envs.sb3 import SB3VecEnv
     before = torch.get_num_threads()
     try:
         torch.set_num_threads(2)
-        monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
         SB3VecEnv("QuarterCarMR-v0", num_envs=2)
+        assert torch.get_num_threads() == 2  # no process-wide side effect
+        monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+        set_torch_threads("auto")
         assert torch.get_num_threads() == 1  # "auto": small MLPs, one thread
         torch.set_num_threads(2)
-        SB3VecEnv("QuarterCarMR-v0", num_envs=2, torch_threads=None)
+        set_torch_threads(None)
         assert torch.get_num_threads() == 2  # left alone
         monkeypatch.setenv("OMP_NUM_THREADS", "2")
-        SB3VecEnv("QuarterCarMR-v0", num_envs=2)
+        set_torch_threads("auto")
         assert torch.get_num_threads() == 2  # the user's OMP_NUM_THREADS wins
-        with pytest.raises(ValueError, match="torch_threads"):
-            SB3VecEnv("QuarterCarMR-v0", num_envs=2, torch_threads=0)
+        with pytest.raises(ValueError, match="torch threads"):
+            set_torch_threads(0)
     finally:
         torch.set_num_threads(before)
+
+
+# ---------------------------------------------------------------- the VecEnv contract
+def _adapter(n=3, **kw):
+    from suspension_env.envs.sb3 import SB3VecEnv
+    return SB3VecEnv("HalfCarMR-v0", num_envs=n, **{"max_episode_steps": 20, **kw})
+
+
+def test_reset_takes_seeds_and_options_once_as_dummy_vec_env_does():
+    venv = _adapter()
+    venv.seed(5)
+    venv.set_options({"params": {"M": 610.0}})
+    venv.reset()
+    assert [i["params"]["M"] for i in venv.reset_infos] == [610.0] * 3
+    assert venv.get_attr("params")[0]["M"] == 610.0
+    # per car, and forgotten after one reset
+    venv.set_options([{"params": {"M": 600.0 + i}} for i in range(3)])
+    venv.reset()
+    assert [i["params"]["M"] for i in venv.reset_infos] == [600.0, 601.0, 602.0]
+    venv.reset()
+    assert all(i["params"]["M"] not in (600.0, 601.0, 602.0) for i in venv.reset_infos)
+    # the seeds: car i as a single env reset with seed s + i
+    venv.seed(11)
+    obs = venv.reset()
+    for i in range(3):
+        single, _ = gym.make("HalfCarMR-v0").reset(seed=11 + i)
+        np.testing.assert_array_equal(obs[i], single)
+    with pytest.raises(ValueError, match="unknown reset option"):
+        venv.set_options({"weather": "rain"})
+        venv.reset()
+
+
+def test_set_attr_reward_weights_changes_the_reward():
+    venv = _adapter()
+    a = np.full((3, 2), 0.5)
+    venv.seed(0)
+    venv.reset()
+    base = venv.step(a)[1]
+    venv.seed(0)
+    venv.reset()
+    venv.set_attr("reward_weights", {"effort": 10.0})
+    r, infos = venv.step(a)[1::2]
+    effort = np.array([i["reward_terms"]["effort"] for i in infos])
+    assert np.all(effort > 0)
+    np.testing.assert_allclose(r, base - (10.0 - 0.01) * effort, rtol=1e-5)
+    assert venv.get_attr("reward_weights")[0].effort == 10.0
+    assert venv.venv.config.reward_weights.effort == 10.0
+    with pytest.raises(ValueError, match="shared by the 3 cars"):
+        venv.set_attr("reward_weights", {"effort": 1.0}, indices=[0])
+    with pytest.raises(ValueError, match="can change only"):
+        venv.set_attr("speed", 30.0)
+    with pytest.raises(ValueError, match="unknown parameter name"):
+        venv.set_attr("reward_weights", {"smoothness": 1.0})
+
+
+def test_evaluate_policy_counts_whole_episodes_with_raw_returns():
+    """``env_is_wrapped(Monitor)`` is True, so ``evaluate_policy`` reads the episodes'
+    own returns from ``info["episode"]``, also under ``VecNormalize`` (whose rewards it
+    would otherwise sum normalised)."""
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    venv = _adapter(2)
+    assert venv.env_is_wrapped(Monitor) == [True, True]
+    assert venv.env_is_wrapped(gym.wrappers.TimeLimit) == [False, False]
+
+    class Zero:
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return np.zeros((obs.shape[0], 2)), None
+
+    venv.seed(1)
+    rets, lens = evaluate_policy(Zero(), venv, n_eval_episodes=4, return_episode_rewards=True,
+                                 warn=True)
+    assert lens == [20] * 4
+    # the same episodes by hand: car i's first and second episode from seed 1 + i
+    ref = []
+    for i in range(2):
+        env = gym.make("HalfCarMR-v0", episode_seconds=0.2)
+        env.reset(seed=1 + i)
+        for _ in range(2):
+            total, done = 0.0, False
+            while not done:
+                _, r, te, tr, _ = env.step(np.zeros(2))
+                total, done = total + r, te or tr
+            ref.append(total)
+            env.reset()
+    assert sorted(rets) == pytest.approx(sorted(ref), rel=1e-6)
+    normed = VecNormalize(_adapter(2), norm_reward=True)
+    normed.seed(1)
+    rets_n, _ = evaluate_policy(Zero(), normed, n_eval_episodes=4,
+                                return_episode_rewards=True)
+    assert sorted(rets_n) == pytest.approx(sorted(ref), rel=1e-6)  # not the normalised sums

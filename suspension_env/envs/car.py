@@ -20,14 +20,15 @@ Units: SI throughout (``docs/conventions.md``); the observation is scaled (divid
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
-import numbers
 from collections.abc import Mapping
 
 import numpy as np
 from scipy.linalg import expm
 
+from .._validation import is_real_number
 from ..physics.actuators import MRDamper
 from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
@@ -48,6 +49,7 @@ from ._kernels import (
     n_out,
     padded,
 )
+from .config import EnvConfig
 from .observations import preset_signals, scale_of
 from .rewards import RewardWeights
 from .roads import (
@@ -62,12 +64,6 @@ from .specs import ENV_SPECS
 #: normal range, so only a blow-up or an implausible plant gets near it; an episode whose
 #: observation leaves it ends (``"observation_out_of_range"``)
 OBS_BOUND = 1000.0
-#: smallest speed [m/s] other than standing still: the rear wheels read the road
-#: ``wheelbase / V`` behind the front ones, and below walking pace that history
-#: (``wheelbase / (V physics_dt)`` samples) stops being a sensible cost; use ``speed=0``
-#: for a car standing still
-MIN_SPEED = 0.1
-DEFAULT_EPISODE_SECONDS = 10.0  #: when neither ``episode_seconds`` nor ``max_episode_steps``
 #: default run-in on a random road, in time constants of the slowest mode of the nominal
 #: plant + Wk filter: a mode's variance, starting from rest, then lies within
 #: exp(-2 x 2) = 1.8 % of its stationary value, well inside the statistical noise of any
@@ -85,28 +81,6 @@ RESET_OPTIONS = ("params", "road", "load")
 #: the car's state arrays, in :meth:`CarSimulation.bind`'s order
 BOUND_ARRAYS = ("x", "y", "packed", "out", "acc", "clock", "held")
 RELEASE_EVERY = 1024  #: physics steps between releases of the driven road
-
-
-def episode_steps(control_dt: float, episode_seconds=None, max_episode_steps=None) -> int:
-    """The one episode clock: the number of control steps of an episode, from
-    ``episode_seconds`` (a whole number of control steps) or ``max_episode_steps``
-    (default :data:`DEFAULT_EPISODE_SECONDS`); both given and disagreeing is an error."""
-    steps = None
-    if max_episode_steps is not None:
-        if (isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, numbers.Real)
-                or int(max_episode_steps) != max_episode_steps or max_episode_steps < 1):
-            raise ValueError(f"max_episode_steps must be a positive integer, got "
-                             f"{max_episode_steps!r}")
-        steps = int(max_episode_steps)
-    if episode_seconds is not None:
-        n = _control_steps("episode_seconds", episode_seconds, control_dt)
-        if steps is not None and steps != n:
-            raise ValueError(f"episode_seconds={episode_seconds!r} ({n} steps of {control_dt} s)"
-                             f" and max_episode_steps={max_episode_steps!r} disagree; give one")
-        steps = n
-    if steps is None:
-        steps = round(DEFAULT_EPISODE_SECONDS / control_dt)
-    return steps
 
 
 class CarSimulation:
@@ -127,52 +101,40 @@ class CarSimulation:
     physics step of the episode's start]`` (the steps before it are the run-in).
     """
 
-    def __init__(self, env_id: str = "HalfCarMR-v0", *, road=None, speed=None, load=None,
-                 randomize: bool = True, control_dt: float = 0.01, physics_dt: float = 0.001,
-                 observation="sensors", sensor_noise: float = 0.0, preview: int = 0,
-                 reward_weights=None, episode_seconds=None, max_episode_steps=None,
-                 run_in_seconds=None, record_road: bool = False, semi_active: bool = True):
+    def __init__(self, env_id: str = "HalfCarMR-v0", config: EnvConfig | None = None):
         if not isinstance(env_id, str) or env_id not in ENV_SPECS:
             raise ValueError(f"unknown env_id {env_id!r}; registered: {sorted(ENV_SPECS)}")
+        config = EnvConfig() if config is None else config
+        if not isinstance(config, EnvConfig):
+            raise TypeError(f"config must be an EnvConfig, got {config!r}")
+        #: the configuration (:class:`~suspension_env.envs.config.EnvConfig`)
+        self.config = config
         self.env_id = env_id
         spec = ENV_SPECS[env_id]
         self.parameter_set = pset = spec.pset
         self.actuator = pset.actuator
-        self.control_dt = positive("control_dt", control_dt)
-        self.physics_dt = positive("physics_dt", physics_dt)
-        ratio = self.control_dt / self.physics_dt
-        self.substeps = int(round(ratio))
-        if self.substeps < 1 or abs(ratio - self.substeps) > 1e-9 * ratio:
-            raise ValueError(f"control_dt ({control_dt}) must be an integer multiple of "
-                             f"physics_dt ({physics_dt})")
-        self.speed = _speed(spec.speed if speed is None else speed)
-        self._road_spec = self.check_road(spec.road if road is None else road)
-        if not isinstance(randomize, bool):
-            raise ValueError(f"randomize must be True or False, got {randomize!r}")
-        self.randomize = randomize
-        if not isinstance(record_road, bool):
-            raise ValueError(f"record_road must be True or False, got {record_road!r}")
-        self.record_road = record_road
-        self.sensor_noise = positive("sensor_noise", sensor_noise, allow_zero=True)
-        if (isinstance(preview, bool) or not isinstance(preview, numbers.Real)
-                or int(preview) != preview or preview < 0):
-            raise ValueError(f"preview must be an integer >= 0, got {preview!r}")
-        self.preview = int(preview)
-        self.reward_weights = RewardWeights.from_any(reward_weights)
-        self.episode_steps = episode_steps(self.control_dt, episode_seconds, max_episode_steps)
-        self._run_in_given = None if run_in_seconds is None else _control_steps(
-            "run_in_seconds", run_in_seconds, self.control_dt, allow_zero=True)
+        self.control_dt, self.physics_dt = config.control_dt, config.physics_dt
+        self.substeps = config.substeps
+        self.speed = spec.speed if config.speed is None else config.speed
+        self._road_spec = self.check_road(spec.road if config.road is None else config.road)
+        self.randomize = config.randomize
+        self.record_road = config.record_road
+        self.sensor_noise = config.sensor_noise
+        self.preview = config.preview
+        self.reward_weights = config.reward_weights
+        self.episode_steps = config.episode_steps
+        self._run_in_given = None if config.run_in_seconds is None else config.control_steps(
+            "run_in_seconds", config.run_in_seconds, allow_zero=True)
         self.working_space = pset.working_space or spec.working_space
         self.bump_stop = 1.5 * self.working_space  #: strut travel that ends an episode [m]
         self.nominal_params = pset.values()
-        if not isinstance(semi_active, bool):
-            raise ValueError(f"semi_active must be True or False, got {semi_active!r}")
-        if not semi_active and not isinstance(self.actuator, MRDamper):
+        if not config.semi_active and not isinstance(self.actuator, MRDamper):
             raise ValueError(f"semi_active=False applies to the MR envs, not {env_id}")
         #: MR dampers held to the semi-active constraint; ``semi_active=False`` makes the
         #: MR env's actuator an active force source with the damper's lag (the "ideal
         #: actuator" comparison of seed 000's controllers), still bounded by ``f_max``
-        self.is_semi_active = isinstance(self.actuator, MRDamper) and semi_active
+        self.is_semi_active = isinstance(self.actuator, MRDamper) and config.semi_active
+        observation, load = config.observation, config.load
 
         model = pset.linear_model()
         self.n_actuators = n = sum(1 for s in model.inputs if s.startswith("zr"))
@@ -307,7 +269,7 @@ class CarSimulation:
             raise TypeError(f"options['params'] must be a dict, got {pinned!r}")
         pinned = dict(pinned)
         for name, value in pinned.items():
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            if not is_real_number(value):
                 raise TypeError(f"parameter {name!r} must be a real number, got {value!r}")
         pinned = {k: float(v) for k, v in pinned.items()}
         plant, _ = self.parameter_set.params(pinned)  # unknown names, non-physical values
@@ -724,18 +686,31 @@ class CarSimulation:
         self.layout = layout(nx, n, nr, ny, self.is_semi_active, idx["z_acc_wk"], i_F,
                              self._i_vel, i_defl, i_tire, i_zu_vel, i_fa,
                              [idx[f"{d}_acc"] for d in rot], src)
-        n_sig = len(self._obs_signals)
-        self.constants = constants(self.working_space, self.force_scale,
-                                   self.reward_weights.as_dict(), self.bump_stop, OBS_BOUND,
-                                   rot, self.observation_scale[:n_sig])
         #: names of the reward terms, in ``info["reward_terms"]`` order
         self.reward_term_names = (*BASE_TERMS, *rot)
+        self._rot = rot
+        self.constants = self._constants(self.reward_weights)
         self._n_terms = len(self.reward_term_names)
         self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)
         self._kt_ct = (mech.kt.copy(), mech.ct.copy())
         poles = np.concatenate([np.linalg.eigvals(model.A), np.linalg.eigvals(Aw)])
         self._slowest_tau = float(1.0 / np.min(-poles.real))  #: [s]
+
+    def _constants(self, weights: RewardWeights) -> np.ndarray:
+        """The kernel's float constants ``K`` for the reward ``weights``."""
+        n_sig = len(self._obs_signals)
+        return constants(self.working_space, self.force_scale, weights.as_dict(),
+                         self.bump_stop, OBS_BOUND, self._rot, self.observation_scale[:n_sig])
+
+    def set_reward_weights(self, weights: RewardWeights | Mapping[str, float]) -> None:
+        """Pay the reward with ``weights`` from the next step on (a ``RewardWeights`` or a
+        dict of its fields, the rest at their defaults): the kernel's constants are
+        rebuilt, and :attr:`config` records the change."""
+        weights = RewardWeights.from_any(weights)
+        self.constants = self._constants(weights)
+        self.reward_weights = weights
+        self.config = dataclasses.replace(self.config, reward_weights=weights)
 
     def _resolve_observation(self, observation, model):
         """Observation signal names and their sources: ``("y", 0)`` an output (or
@@ -825,32 +800,3 @@ def real_array(values, what: str) -> np.ndarray:
         if np.asarray(values).dtype.kind not in "biuf":
             raise ValueError(f"{what} must be real numbers, got {values!r}")
     return np.ascontiguousarray(values, dtype=float)
-
-
-def positive(name, value, allow_zero=False) -> float:
-    """``value`` as a finite float ``> 0`` (or ``>= 0``); raises naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        need = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be finite and {need}, got {value!r}")
-    return v
-
-
-def _control_steps(name, seconds, control_dt, allow_zero=False) -> int:
-    """``seconds`` as a whole number of control steps (raises naming ``name``)."""
-    secs = positive(name, seconds, allow_zero=allow_zero)
-    n = round(secs / control_dt)
-    if abs(n * control_dt - secs) > 1e-9 * max(secs, 1.0) or (n < 1 and not allow_zero):
-        raise ValueError(f"{name} ({seconds!r}) must be a whole number of control steps "
-                         f"(control_dt = {control_dt} s)")
-    return n
-
-
-def _speed(speed) -> float:
-    v = positive("speed", speed, allow_zero=True)
-    if 0 < v < MIN_SPEED:
-        raise ValueError(f"speed must be 0 (standing still) or >= {MIN_SPEED} m/s, got "
-                         f"{speed!r}")
-    return v

@@ -3,15 +3,25 @@
 from __future__ import annotations
 
 import dataclasses
+import sys
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec
+
+if sys.version_info >= (3, 11):
+    from typing import Unpack
+else:  # (typing_extensions: a dependency of gymnasium)
+    from typing_extensions import Unpack
 from gymnasium.error import ResetNeeded
 
+from ..physics.actuators import Actuator
+from ..physics.parameter_sets import ParameterSet
 from .car import OBS_BOUND, CarSimulation
+from .config import EnvConfig, EnvOptions
 from .render import RENDER_MODES, check_render_mode, render_frame
+from .rewards import RewardWeights
 
 
 class SuspensionEnv(gym.Env):
@@ -98,17 +108,15 @@ class SuspensionEnv(gym.Env):
 
     ## Arguments
 
-    ``road`` (``"iso:C"``, ``"iso:A".."iso:H"``, ``"bump"``, ``"sine:<Hz>"``, ``"chirp"``,
-    ``"step"``, ``"pothole"``, ``"flat"`` or a physics-layer ``Profile``/``RoadInput``),
-    ``speed`` [m/s], ``load`` (a :class:`~suspension_env.physics.loads.LoadScenario`),
-    ``randomize``, ``control_dt`` [s], ``physics_dt`` [s], ``observation``,
-    ``sensor_noise``, ``preview``, ``reward_weights`` (dict or :class:`RewardWeights`),
-    ``episode_seconds``, ``max_episode_steps``, ``run_in_seconds``, ``semi_active`` (MR
-    envs: ``False`` drops the semi-active constraint, an active lagged force source
-    bounded by ``f_max``, for comparisons), ``record_road``
-    (keep the whole road for ``road_signal()`` / ``input_signal()``; by default the
-    driven road is released, so memory stays bounded).  ``speed`` is 0 (standing
-    still) or at least 0.1 m/s.  ``reset(options=...)`` takes ``"params"`` (pin
+    ``SuspensionEnv(env_id, config=None, *, render_mode=None, **options)``: the
+    configuration is one :class:`~suspension_env.envs.config.EnvConfig` (every keyword
+    with its type, default, unit and valid range: ``road``, ``speed``, ``load``,
+    ``randomize``, ``semi_active``, ``control_dt``, ``physics_dt``, ``episode_seconds``,
+    ``max_episode_steps``, ``run_in_seconds``, ``observation``, ``sensor_noise``,
+    ``preview``, ``reward_weights``, ``record_road``), given as ``config`` or as
+    keywords (which replace fields of ``config``); the vector env and the SB3 adapter
+    take the same.  An unknown keyword is a ``TypeError``, a bad value a
+    ``ValueError`` naming the field.  ``reset(options=...)`` takes ``"params"`` (pin
     parameters by field name, within their plausible ranges,
     ``suspension_env.physics.plausibility``), ``"road"`` and ``"load"``; a reset that
     raises leaves the env as it was.
@@ -144,12 +152,12 @@ class SuspensionEnv(gym.Env):
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 100}  # noqa: RUF012 (gym API)
 
-    def __init__(self, env_id: str = "HalfCarMR-v0", *, render_mode: str | None = None,
-                 **kwargs):
+    def __init__(self, env_id: str = "HalfCarMR-v0", config: EnvConfig | None = None, *,
+                 render_mode: str | None = None, **options: Unpack[EnvOptions]):
         check_render_mode(render_mode)
         self.render_mode = render_mode
         #: the car simulation (plain object, no gymnasium) behind this env
-        self.sim = sim = CarSimulation(env_id, **kwargs)
+        self.sim = sim = CarSimulation(env_id, EnvConfig.resolve(config, options))
         self._spec: EnvSpec | None = None
         self.action_space, self.observation_space = spaces_for(sim)
         self._needs_reset = True
@@ -232,6 +240,159 @@ class SuspensionEnv(gym.Env):
         ``ISO_LR_COHERENCE``, the wheelbase delay at its speed)."""
         return self.sim.road_response_rms(outputs, params, weighting)
 
+
+    # ------------------------------------------------------------------ the car, read-only
+    # (each reads the CarSimulation behind the env, see there)
+    @property
+    def config(self) -> EnvConfig:
+        """The configuration (every keyword, :class:`~suspension_env.envs.config.EnvConfig`)."""
+        return self.sim.config
+
+    @property
+    def env_id(self) -> str:
+        """The registered id."""
+        return self.sim.env_id
+
+    @property
+    def parameter_set(self) -> ParameterSet:
+        """The paper's parameter set: nominal values, uncertainty box, plant."""
+        return self.sim.parameter_set
+
+    @property
+    def actuator(self) -> Actuator:
+        """The actuator model (``MRDamper``, ``DCMotorBallScrew``, ``SharpActuator``)."""
+        return self.sim.actuator
+
+    @property
+    def n_actuators(self) -> int:
+        """Actuators (one per corner): the length of an action."""
+        return self.sim.n_actuators
+
+    @property
+    def speed(self) -> float:
+        """Forward speed of the episode [m/s]."""
+        return self.sim.speed
+
+    @property
+    def randomize(self) -> bool:
+        """Whether each episode draws the uncertain parameters."""
+        return self.sim.randomize
+
+    @property
+    def control_dt(self) -> float:
+        """Control period [s]."""
+        return self.sim.control_dt
+
+    @property
+    def physics_dt(self) -> float:
+        """Simulation step [s]."""
+        return self.sim.physics_dt
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control step."""
+        return self.sim.substeps
+
+    @property
+    def sensor_noise(self) -> float:
+        """Observation noise, in signal scales."""
+        return self.sim.sensor_noise
+
+    @property
+    def preview(self) -> int:
+        """Road preview [control steps ahead]."""
+        return self.sim.preview
+
+    @property
+    def reward_weights(self) -> RewardWeights:
+        """The reward's weights."""
+        return self.sim.reward_weights
+
+    @property
+    def working_space(self) -> float:
+        """Strut travel limit +- [m] (the ``travel`` term's threshold)."""
+        return self.sim.working_space
+
+    @property
+    def bump_stop(self) -> float:
+        """Strut travel that ends an episode [m]."""
+        return self.sim.bump_stop
+
+    @property
+    def signal_names(self) -> tuple[str, ...]:
+        """The signals in ``info``: ``linear_model()``'s outputs, ``z_acc_wk``."""
+        return self.sim.signal_names
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """The states of ``linear_model()``, in its order."""
+        return self.sim.state_names
+
+    @property
+    def reward_term_names(self) -> tuple[str, ...]:
+        """The reward terms, in ``info['reward_terms']`` order."""
+        return self.sim.reward_term_names
+
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        """The observation's entries."""
+        return self.sim.observation_names
+
+    @property
+    def observation_scale(self) -> np.ndarray:
+        """The physical scale each observation entry is divided by."""
+        return self.sim.observation_scale
+
+    @property
+    def nominal_params(self) -> dict[str, float]:
+        """The parameter set's nominal values by field name."""
+        return self.sim.nominal_params
+
+    @property
+    def is_semi_active(self) -> bool:
+        """Whether the actuators are MR dampers held to the semi-active rule."""
+        return self.sim.is_semi_active
+
+    @property
+    def force_scale(self) -> float:
+        """The force [N] the effort term and the force observations scale by."""
+        return self.sim.force_scale
+
+    @property
+    def command_limit(self) -> np.ndarray:
+        """Per actuator, the command bound in physical units (N, V or m)."""
+        return self.sim.command_limit
+
+    @property
+    def episode_steps(self) -> int:
+        """Control steps of an episode."""
+        return self.sim.episode_steps
+
+    @property
+    def params(self) -> dict[str, float] | None:
+        """The episode's parameter values (``None`` before a reset)."""
+        return self.sim.params
+
+    @property
+    def state(self) -> np.ndarray:
+        """The state of ``linear_model()`` now (``state_names`` order, SI)."""
+        return self.sim.state
+
+    @property
+    def outputs(self) -> dict[str, float]:
+        """The outputs of the last step (or reset) by signal name."""
+        return self.sim.outputs
+
+    @property
+    def record_road(self) -> bool:
+        """Whether the whole episode's road is kept (``road_signal()``)."""
+        return self.sim.record_road
+
+    @property
+    def body_dofs(self) -> tuple[str, ...]:
+        """The body's degrees of freedom (``z``, ``pitch``, ``roll``)."""
+        return self.sim.body_dofs
+
     # ------------------------------------------------------------------ episodes
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         sim = self.sim
@@ -258,23 +419,3 @@ def spaces_for(sim: CarSimulation) -> tuple[spaces.Box, spaces.Box]:
     them)."""
     return (spaces.Box(-1.0, 1.0, (sim.n_actuators,), np.float32),
             spaces.Box(-OBS_BOUND, OBS_BOUND, (len(sim.observation_names),), np.float32))
-
-
-#: what the env shows of its car, read-only properties (``env.unwrapped.<name>``; see
-#: :class:`~suspension_env.envs.car.CarSimulation` for each)
-SIM_ATTRIBUTES = ("env_id", "parameter_set", "actuator", "n_actuators", "speed", "randomize",
-                  "control_dt", "physics_dt", "substeps", "sensor_noise", "preview",
-                  "reward_weights", "working_space", "bump_stop", "signal_names",
-                  "state_names", "reward_term_names", "observation_names",
-                  "observation_scale", "nominal_params", "is_semi_active", "force_scale",
-                  "command_limit", "episode_steps", "params", "state", "outputs",
-                  "record_road", "body_dofs")
-
-
-def _sim_property(name):
-    return property(lambda self: getattr(self.sim, name),
-                    doc=f"``sim.{name}`` (:class:`~suspension_env.envs.car.CarSimulation`)")
-
-
-for _name in SIM_ATTRIBUTES:
-    setattr(SuspensionEnv, _name, _sim_property(_name))

@@ -2,58 +2,68 @@
 
 ``SB3VecEnv("HalfCarMR-v0", num_envs=N)`` is a ``stable_baselines3`` ``VecEnv`` over
 :class:`~suspension_env.envs.vector.SuspensionVectorEnv`: same cars, same physics, with
-SB3's conventions: ``reset()`` returns observations only, a finished car is reset in the
-same step (:meth:`SuspensionVectorEnv.reset_car`), its last observation is in
-``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]`` tells a
-time-limit end from a termination.  Like SB3's ``VecMonitor``, the step that ends an
-episode reports ``infos[i]["episode"] = {"r": return, "l": length, "t": seconds since
-the adapter was made}``, so SB3 logs ``rollout/ep_rew_mean`` without a wrapper; the
-episode's comfort and safety summary is in ``infos[i]["episode_metrics"]``.
+SB3's conventions, as ``DummyVecEnv`` over N single envs has them:
+
+- ``reset()`` returns observations only, with the seeds of :meth:`seed` and the options
+  of ``set_options`` (per car: a dict for all, or a list), each used once, and each car's
+  reset info in ``reset_infos``;
+- a finished car is reset in the same step (:meth:`SuspensionVectorEnv.reset_car`), its
+  last observation in ``infos[i]["terminal_observation"]``, and
+  ``infos[i]["TimeLimit.truncated"]`` tells a time-limit end from a termination;
+- like SB3's ``Monitor``, the step that ends an episode reports ``infos[i]["episode"] =
+  {"r": return, "l": length, "t": seconds since the adapter was made}``, so SB3 logs
+  ``rollout/ep_rew_mean`` without a wrapper, and ``env_is_wrapped(Monitor)`` says so:
+  ``evaluate_policy`` then counts whole episodes with their unnormalised returns, also
+  under ``VecNormalize``; the episode's comfort and safety summary is in
+  ``infos[i]["episode_metrics"]``;
+- ``get_attr``, ``set_attr`` and ``env_method`` address the cars'
+  :class:`~suspension_env.envs.car.CarSimulation` objects (``get_attr`` falls back to the
+  vector env for what a car does not have, such as ``render_mode``); ``set_attr`` changes
+  what a live car can change (:data:`SETTABLE`: ``reward_weights``, rebuilt into the
+  kernel's constants) and refuses anything else with an error naming what can be set.
+
 ``copy.deepcopy`` and ``pickle`` give an adapter that steps exactly as the original
-(bit for bit, same episode ends) and independently of it.
-
-``get_attr``, ``set_attr`` and ``env_method`` address the cars'
-:class:`~suspension_env.envs.car.CarSimulation` objects (falling back to the vector
-env for attributes a car does not have, such as ``render_mode``).
-
-Threads: ``torch_threads="auto"`` (the default) sets torch's intra-op threads to one,
-unless ``OMP_NUM_THREADS`` says otherwise.  The policies trained on these envs are small
-MLPs on small batches, for which torch's second thread buys nothing and, with any other
-busy process on a 2-core machine, made PPO on 8 cars 3.5x slower (measured with
-``benchmarks/bench_threads.py``).  ``torch_threads=k`` sets ``k`` threads,
-``torch_threads=None`` leaves torch as it is.
+(bit for bit, same episode ends) and independently of it.  Constructing one changes no
+process-wide setting: torch's thread count is the training code's business
+(:func:`agents.training.set_torch_threads`).
 """
 
 from __future__ import annotations
 
-import os
+import sys
 import time
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
 from .._optional import require
+from .config import EnvConfig, EnvOptions
 from .vector import SuspensionVectorEnv
 
+if sys.version_info >= (3, 11):
+    from typing import Unpack
+else:  # (typing_extensions: a dependency of gymnasium)
+    from typing_extensions import Unpack
+
 _vec_env = require("stable_baselines3.common.vec_env")
+_monitor = require("stable_baselines3.common.monitor")
+
+#: the car attributes ``set_attr`` can change on live cars (the vector env's setter for
+#: each: it rebuilds what depends on the value)
+SETTABLE = ("reward_weights",)
 
 
 class SB3VecEnv(_vec_env.VecEnv):
-    """``num_envs`` cars of ``env_id`` for Stable-Baselines3; keywords as for the vector
-    env (``max_episode_steps``, ``episode_seconds``, ``num_threads``, ...)."""
+    """``num_envs`` cars of ``env_id`` for Stable-Baselines3; the configuration as for the
+    vector env (an :class:`~suspension_env.envs.config.EnvConfig` or its fields as
+    keywords), plus its ``num_threads``."""
 
-    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1, *,
-                 torch_threads="auto", **kwargs):
-        if torch_threads == "auto":
-            torch_threads = None if "OMP_NUM_THREADS" in os.environ else 1
-        elif torch_threads is not None and (isinstance(torch_threads, bool) or
-                                            not isinstance(torch_threads, int)
-                                            or torch_threads < 1):
-            raise ValueError(f"torch_threads must be 'auto', None or a positive integer, "
-                             f"got {torch_threads!r}")
-        self.venv = SuspensionVectorEnv(env_id, num_envs, **kwargs)
-        if torch_threads is not None:
-            import torch  # (stable-baselines3's own dependency)
-            torch.set_num_threads(torch_threads)
+    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1,
+                 config: EnvConfig | None = None, *, num_threads: int | None = None,
+                 **options: Unpack[EnvOptions]):
+        self.venv = SuspensionVectorEnv(env_id, num_envs, config, num_threads=num_threads,
+                                        **options)
         super().__init__(self.venv.num_envs, self.venv.single_observation_space,
                          self.venv.single_action_space)
         self._actions = None
@@ -76,17 +86,17 @@ class SB3VecEnv(_vec_env.VecEnv):
         self._t0 = time.perf_counter() - state["_t0"]
 
     def reset(self):
-        seeds = self._seeds
+        """Reset every car with the seeds of :meth:`seed` and the options of
+        ``set_options`` (then forgotten, as SB3's ``DummyVecEnv`` does)."""
+        obs = np.zeros((self.num_envs, *self.observation_space.shape), dtype=np.float32)
+        for i in range(self.num_envs):
+            obs[i], self.reset_infos[i] = self.venv.reset_car(
+                i, seed=self._seeds[i], options=self._options[i] or None)
         self._reset_seeds()
-        obs, _ = self.venv.reset(seed=seeds if any(s is not None for s in seeds) else None)
+        self._reset_options()
         self._returns[:] = 0.0
         self._lengths[:] = 0
         return obs
-
-    def seed(self, seed: int | None = None):
-        """Seeds for the next ``reset()`` (car ``i`` gets ``seed + i``)."""
-        self._seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
-        return self._seeds
 
     def step_async(self, actions) -> None:
         self._actions = np.asarray(actions, dtype=float).reshape(self.num_envs, -1)
@@ -112,7 +122,7 @@ class SB3VecEnv(_vec_env.VecEnv):
             info["episode_metrics"] = {k: (v[i].copy() if isinstance(v, np.ndarray)
                                            and v.ndim > 1 else v[i].item())
                                        for k, v in metrics.items() if not k.startswith("_")}
-            obs[i], _ = self.venv.reset_car(i)  # SB3 resets in the same step
+            obs[i], self.reset_infos[i] = self.venv.reset_car(i)  # SB3 resets in the step
             self._returns[i] = 0.0
             self._lengths[i] = 0
         return obs, rewards.astype(np.float32), done, infos
@@ -120,24 +130,34 @@ class SB3VecEnv(_vec_env.VecEnv):
     def close(self) -> None:
         self.venv.close()
 
-    def get_attr(self, attr_name, indices=None):
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
         return [getattr(self.venv.cars[i], attr_name) if hasattr(self.venv.cars[i], attr_name)
-                else getattr(self.venv, attr_name) for i in self._indices(indices)]
+                else getattr(self.venv, attr_name) for i in self._get_indices(indices)]
 
-    def set_attr(self, attr_name, value, indices=None) -> None:
-        for i in self._indices(indices):
-            setattr(self.venv.cars[i], attr_name, value)
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        """Change ``attr_name`` on the cars: only what :data:`SETTABLE` lists (each through
+        the vector env's setter, which rebuilds what depends on it); anything else is a
+        ``ValueError``, since a car's other settings are built into its kernel layout,
+        spaces or streams (make a new env with them)."""
+        if attr_name not in SETTABLE:
+            raise ValueError(f"set_attr({attr_name!r}): a live car can change only "
+                             f"{list(SETTABLE)}; for anything else make a new env with it")
+        self.venv.set_reward_weights(value, self._get_indices(indices))
 
-    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
         return [getattr(self.venv.cars[i], method_name)(*method_args, **method_kwargs)
-                for i in self._indices(indices)]
+                for i in self._get_indices(indices)]
 
-    def env_is_wrapped(self, wrapper_class, indices=None):
-        return [False for _ in self._indices(indices)]
+    def env_is_wrapped(self, wrapper_class: type, indices=None) -> list[bool]:
+        """True for SB3's ``Monitor``, whose contract the adapter fulfils (``info
+        ["episode"]`` at each episode's end, unnormalised); False for any other wrapper
+        (the cars are not gymnasium envs and are wrapped in nothing)."""
+        wrapped = wrapper_class is _monitor.Monitor
+        return [wrapped for _ in self._get_indices(indices)]
 
-    def _indices(self, indices):
+    def _get_indices(self, indices) -> Sequence[int]:
         if indices is None:
             return range(self.num_envs)
-        if isinstance(indices, int):
-            return [indices]
-        return indices
+        if isinstance(indices, int | np.integer):
+            return [int(indices)]
+        return list(indices)

@@ -29,7 +29,8 @@ steps exactly as the original would, bit for bit, and independently of it.
 
 from __future__ import annotations
 
-import numbers
+import sys
+from collections.abc import Mapping, Sequence
 
 import numba
 import numpy as np
@@ -38,6 +39,12 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+if sys.version_info >= (3, 11):
+    from typing import Unpack
+else:  # (typing_extensions: a dependency of gymnasium)
+    from typing_extensions import Unpack
+
+from .._validation import check_integer
 from ._kernels import (
     OUT_PROJECTED,
     OUT_TERMS,
@@ -48,7 +55,9 @@ from ._kernels import (
     n_out,
 )
 from .car import OBS_BOUND, CarSimulation, real_array
+from .config import EnvConfig, EnvOptions
 from .core import spaces_for
+from .rewards import RewardWeights
 
 #: from this many cars on, a step uses numba's thread pool.  Measured on 2 cores
 #: (``benchmarks/bench_threads.py``): on a quiet machine the pool steps 64-1024 cars
@@ -59,31 +68,33 @@ PARALLEL_MIN_CARS = 256
 
 
 class SuspensionVectorEnv(VectorEnv):
-    """``num_envs`` cars of one registered id; keyword arguments as for the single env,
-    plus ``num_threads`` (None: by batch size, see the module docstring; 1: the calling
-    thread; k: numba's pool with k threads)."""
+    """``num_envs`` cars of one registered id; the configuration as for the single env (an
+    :class:`~suspension_env.envs.config.EnvConfig` or its fields as keywords, the same for
+    every car), plus ``num_threads`` (None: by batch size, see the module docstring; 1:
+    the calling thread; k: numba's pool with k threads)."""
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP,  # noqa: RUF012 (gymnasium API)
                 "render_modes": []}
     WINDOW_STEPS = 32  #: control steps of road rows held per car between refills
 
-    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1, *,
-                 num_threads: int | None = None, render_mode=None, **kwargs):
-        if (isinstance(num_envs, bool) or not isinstance(num_envs, numbers.Integral)
-                or num_envs < 1):
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+    def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1,
+                 config: EnvConfig | None = None, *, num_threads: int | None = None,
+                 render_mode: str | None = None, **options: Unpack[EnvOptions]):
+        num_envs = check_integer("SuspensionVectorEnv", "num_envs", num_envs, 1)
         if render_mode is not None:
             raise ValueError(f"the vector env does not render (render_mode={render_mode!r}); "
                              "render a single env")
         self.num_envs = N = int(num_envs)
         if num_threads is None:
             num_threads = numba.get_num_threads() if N >= PARALLEL_MIN_CARS else 1
-        if (isinstance(num_threads, bool) or not isinstance(num_threads, numbers.Integral)
-                or not 1 <= num_threads <= numba.config.NUMBA_NUM_THREADS):
-            raise ValueError(f"num_threads must be an integer in [1, "
+        num_threads = check_integer("SuspensionVectorEnv", "num_threads", num_threads, 1)
+        if num_threads > numba.config.NUMBA_NUM_THREADS:
+            raise ValueError(f"SuspensionVectorEnv.num_threads must be an integer in [1, "
                              f"{numba.config.NUMBA_NUM_THREADS}], got {num_threads!r}")
-        self.num_threads = int(num_threads)
-        self.cars = [CarSimulation(env_id, **kwargs) for _ in range(N)]
+        self.num_threads = num_threads
+        #: the configuration of every car (:class:`~suspension_env.envs.config.EnvConfig`)
+        self.config = config = EnvConfig.resolve(config, options)
+        self.cars = [CarSimulation(env_id, config) for _ in range(N)]
         c0 = self.cars[0]
         self.env_id = env_id
         self.single_action_space, self.single_observation_space = spaces_for(c0)
@@ -155,6 +166,21 @@ class SuspensionVectorEnv(VectorEnv):
         """Reset car ``i`` now (its pending autoreset, if any, is done by this); returns
         its ``(observation, info)``."""
         return self._start_car(i, seed, self.cars[i].check_reset_options(options))
+
+    def set_reward_weights(self, weights: RewardWeights | Mapping[str, float],
+                           indices: Sequence[int] | None = None) -> None:
+        """Pay every car's reward with ``weights`` from the next step on
+        (:meth:`CarSimulation.set_reward_weights`).  The cars share the kernel's
+        constants (one set per batch), so ``indices`` must name every car, or be None;
+        a subset is a ``ValueError``."""
+        if indices is not None and sorted(int(i) for i in indices) != list(
+                range(self.num_envs)):
+            raise ValueError(f"reward_weights are shared by the {self.num_envs} cars of a "
+                             f"vector env (one kernel constant set); set them for all "
+                             f"(indices=None), not for {list(indices)}")
+        for car in self.cars:
+            car.set_reward_weights(weights)
+        self.config = self.cars[0].config
 
     def _start_car(self, i, seed, plan):
         car = self.cars[i]

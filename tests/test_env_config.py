@@ -1,0 +1,100 @@
+"""The env's configuration: one frozen dataclass behind every entry point."""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import typing
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import suspension_env  # noqa: F401 (registers the ids)
+from suspension_env.envs.config import EnvConfig, EnvOptions
+from suspension_env.envs.core import SuspensionEnv
+from suspension_env.envs.rewards import RewardWeights
+from suspension_env.envs.vector import SuspensionVectorEnv
+
+
+def test_options_are_the_config_fields_with_their_types():
+    names = [f.name for f in dataclasses.fields(EnvConfig)]
+    assert list(EnvOptions.__annotations__) == names
+    assert typing.get_type_hints(EnvOptions) == typing.get_type_hints(EnvConfig)
+
+
+def test_every_entry_point_shares_the_config():
+    cfg = EnvConfig(road="iso:D", speed=15.0, episode_seconds=0.5, preview=3,
+                    reward_weights={"effort": 0.1})
+    single = SuspensionEnv("HalfCarMR-v0", cfg)
+    made = gym.make("HalfCarMR-v0", road="iso:D", speed=15.0, episode_seconds=0.5, preview=3,
+                    reward_weights={"effort": 0.1}).unwrapped
+    vec = SuspensionVectorEnv("HalfCarMR-v0", 2, cfg)
+    assert single.config == made.config == vec.config == cfg
+    assert cfg.reward_weights == RewardWeights(effort=0.1)
+    # keywords replace fields of a given config
+    assert SuspensionEnv("HalfCarMR-v0", cfg, speed=10.0).config == dataclasses.replace(
+        cfg, speed=10.0)
+    # the same episodes from either
+    o1, _ = single.reset(seed=3)
+    o2, _ = made.reset(seed=3)
+    o3, _ = vec.reset(seed=3)
+    np.testing.assert_array_equal(o1, o2)
+    np.testing.assert_array_equal(o1, o3[0])
+
+
+def test_help_and_signatures_show_the_keywords_and_properties():
+    params = inspect.signature(SuspensionEnv.__init__).parameters
+    assert params["config"].annotation in ("EnvConfig | None", EnvConfig | None)
+    assert "Unpack[EnvOptions]" in str(params["options"].annotation)
+    doc = EnvConfig.__doc__
+    for f in dataclasses.fields(EnvConfig):
+        assert f"``{f.name}``" in doc, f.name  # every field documented
+    # the car's public attributes are real properties of the env class, with docs
+    for name in ("n_actuators", "command_limit", "observation_names", "working_space",
+                 "state", "params", "reward_weights", "config"):
+        prop = inspect.getattr_static(SuspensionEnv, name)
+        assert isinstance(prop, property) and prop.__doc__, name
+        assert "return" in typing.get_type_hints(prop.fget), name
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"control_dt": -0.01}, r"EnvConfig\.control_dt must be > 0"),
+    ({"control_dt": 0.0105}, "integer multiple"),
+    ({"randomize": "yes"}, r"EnvConfig\.randomize must be True or False"),
+    ({"record_road": 1}, r"EnvConfig\.record_road must be True or False"),
+    ({"preview": 2.5}, r"EnvConfig\.preview must be an integer"),
+    ({"preview": -1}, r"EnvConfig\.preview must be an integer >= 0"),
+    ({"max_episode_steps": 0}, r"EnvConfig\.max_episode_steps must be an integer >= 1"),
+    ({"episode_seconds": 0.015}, "whole number of control steps"),
+    ({"episode_seconds": 0.3, "max_episode_steps": 40}, "disagree"),
+    ({"run_in_seconds": -1.0}, r"EnvConfig\.run_in_seconds must be >= 0"),
+    ({"sensor_noise": float("nan")}, r"EnvConfig\.sensor_noise must be a finite"),
+    ({"speed": 0.05}, "standing still"),
+    ({"speed": "fast"}, r"EnvConfig\.speed must be a real number"),
+    ({"observation": []}, "preset name or a list of signal names"),
+    ({"load": "braking"}, "load must be None or a LoadScenario"),
+    ({"reward_weights": {"smoothness": 1.0}}, "unknown parameter name"),
+])
+def test_bad_values_are_refused_at_the_config(kw, match):
+    with pytest.raises(ValueError, match=match):
+        EnvConfig(**kw)
+    with pytest.raises(ValueError, match=match):  # and through every entry point
+        SuspensionEnv("HalfCarMR-v0", **kw)
+    with pytest.raises(ValueError, match=match):
+        SuspensionVectorEnv("HalfCarMR-v0", 2, **kw)
+
+
+def test_unknown_keywords_are_a_type_error_naming_the_valid_ones():
+    with pytest.raises(TypeError, match=r"unknown env keyword\(s\) \['wheel_count'\].*road"):
+        SuspensionEnv("HalfCarMR-v0", wheel_count=3)
+    with pytest.raises(TypeError, match="unknown env keyword"):
+        SuspensionVectorEnv("HalfCarMR-v0", 2, wheel_count=3)
+    with pytest.raises(TypeError, match="config must be an EnvConfig"):
+        SuspensionEnv("HalfCarMR-v0", {"road": "iso:D"})
+
+
+def test_the_config_is_frozen():
+    cfg = EnvConfig()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.speed = 3.0
