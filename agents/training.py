@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import numbers
 import os
 import shlex
 import shutil
@@ -27,6 +26,8 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+
+from suspension_env.validation import check_integer
 
 from . import runs
 from .config import ALGOS, algo_class, count, load_hyperparams, sb3_keywords
@@ -46,10 +47,8 @@ def set_torch_threads(threads: int | str | None = "auto") -> None:
     made PPO on 8 cars 3.5x slower (``benchmarks/bench_threads.py``)."""
     if threads == "auto":
         threads = None if "OMP_NUM_THREADS" in os.environ else 1
-    elif threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
-                                  or threads < 1):
-        raise ValueError(f"torch threads must be 'auto', None or a positive integer, got "
-                         f"{threads!r}")
+    elif threads is not None:
+        threads = check_integer("", "torch threads", threads, 1)
     if threads is not None:
         import torch  # (stable-baselines3's own dependency)
         torch.set_num_threads(threads)
@@ -109,8 +108,7 @@ def plan_run(env_id: str, algo: str, timesteps: int | None = None, seed: int = 0
     import gymnasium as gym
 
     import suspension_env  # noqa: F401  (registers the env ids)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    seed = check_integer("", "seed", seed, 0)
     if algo not in ALGOS:
         raise ValueError(f"unknown algorithm {algo!r}; available: {list(ALGOS)}")
     if env_id not in gym.registry:
@@ -125,9 +123,8 @@ def plan_run(env_id: str, algo: str, timesteps: int | None = None, seed: int = 0
     n_envs = settings["n_envs"] if n_envs is None else count("n_envs", n_envs)
     if timesteps is None:
         timesteps = settings["n_timesteps"]
-    elif isinstance(timesteps, bool) or not isinstance(timesteps, numbers.Integral) or \
-            timesteps < 1:
-        raise ValueError(f"timesteps must be a positive integer, got {timesteps!r}")
+    else:
+        timesteps = check_integer("", "timesteps", timesteps, 1)
     hp = {**hp, "n_envs": n_envs, "n_timesteps": int(timesteps)}
     try:
         json.dumps(hp, allow_nan=False)

@@ -78,6 +78,7 @@ import numpy as np
 import scipy.linalg as sl
 
 from suspension_env.physics.road import wheel_layout
+from suspension_env.validation import check_integer
 
 from .base import Policy
 from .lqr import (
@@ -671,6 +672,4 @@ def _longest_delay(env) -> int:
 
 
 def _count(name, value, minimum) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
+    return check_integer("", name, value, minimum)

@@ -43,6 +43,7 @@ import scipy.linalg as sl
 from suspension_env.physics.actuators import IdealForce
 from suspension_env.physics.metrics import road_response_rms
 from suspension_env.physics.model import LinearModel, build_linear_model
+from suspension_env.validation import check_integer
 
 from .base import DISCRETISATION, LinearPolicy, disturbance_inputs
 from .robust_plant import (
@@ -251,8 +252,7 @@ def reduce(design: Design, order: int) -> Design:
     """Balanced truncation of the controller to ``order`` states (``control.balred``,
     slycot's ``ab09ad``; an unstable controller keeps its unstable part)."""
     K = design.K
-    if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
-        raise ValueError(f"order must be a positive integer, got {order!r}")
+    order = check_integer("", "order", order, 1)
     if order >= K.nstates:
         return design
     require_robust_extra()
@@ -442,9 +442,8 @@ class Mu(_Seed001Policy):
                  order: int | None = None, cached: bool = True):
         _check_plant(plant)
         weights = resolve_weights(weights)
-        for name, v in (("fit_order", fit_order), ("n_iterations", n_iterations)):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
-                raise ValueError(f"{name} must be a non-negative integer, got {v!r}")
+        fit_order = check_integer("", "fit_order", fit_order, 0)
+        n_iterations = check_integer("", "n_iterations", n_iterations, 0)
         car = MotorQuarterCar.from_env(env)
         key = cache_key(car, plant, fit_order, n_iterations, weights)
         design = load_design(key, weights) if cached else None

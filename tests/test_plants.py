@@ -43,7 +43,7 @@ def test_physics_layer_does_not_import_gymnasium():
             assert not any(n.split(".")[0] in ("gymnasium", "suspension_env") or
                            n.startswith("..envs") for n in names), path.name
             if (isinstance(node, ast.ImportFrom) and node.level >= 2
-                    and node.module not in ("_validation", "_optional")):
+                    and node.module not in ("validation", "_optional")):
                 raise AssertionError(f"{path.name} imports from outside the physics layer")
 
 

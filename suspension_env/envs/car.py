@@ -28,13 +28,13 @@ from collections.abc import Mapping
 import numpy as np
 from scipy.linalg import expm
 
-from .._validation import is_real_number
 from ..physics.actuators import MRDamper
 from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
+from ..validation import is_real_number
 from ._kernels import (
     BASE_TERMS,
     OUT_PROJECTED,

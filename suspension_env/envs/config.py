@@ -10,7 +10,7 @@ valid range.  The entry points take either a config or the same fields as keywor
 dataclass's fields.
 
 What is checked here needs only the value (types, ranges: through
-:mod:`suspension_env._validation`); what needs the car as well (a road that the speed
+:mod:`suspension_env.validation`); what needs the car as well (a road that the speed
 or the physics rate rules out, ``semi_active`` on an MR car, ``control_dt`` a multiple
 of ``physics_dt``) is checked when the car is built
 (:class:`~suspension_env.envs.car.CarSimulation`), with the same kind of message.
@@ -23,15 +23,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any, TypedDict
 
-from .._validation import (
+from ..physics.loads import LoadScenario
+from ..physics.road import Profile, RoadInput
+from ..validation import (
     check_bool,
     check_integer,
     check_nonnegative,
     check_optional,
     check_positive,
 )
-from ..physics.loads import LoadScenario
-from ..physics.road import Profile, RoadInput
 from .rewards import RewardWeights
 
 #: smallest speed [m/s] other than standing still: the rear wheels read the road

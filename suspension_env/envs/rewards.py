@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
-from .._validation import replace_checked, validate_fields
+from ..validation import replace_checked, validate_fields
 
 
 @dataclass(frozen=True)

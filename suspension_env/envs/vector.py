@@ -44,7 +44,7 @@ if sys.version_info >= (3, 11):
 else:  # (typing_extensions: a dependency of gymnasium)
     from typing_extensions import Unpack
 
-from .._validation import check_integer
+from ..validation import check_integer
 from ._kernels import (
     OUT_PROJECTED,
     OUT_TERMS,

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_finite, validate_fields
+from ..validation import check_finite, validate_fields
 from . import _linalg
 from .params import _Params
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_finite, check_nonnegative, check_positive
+from ..validation import check_finite, check_nonnegative, check_positive
 
 CHANNELS = ("Fs", "T_pitch", "T_roll")
 

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from scipy import signal
 
-from .._validation import check_positive
+from ..validation import check_positive
 from .iso2631 import (
     COMFORT_BANDS,
     WeightingFilter,

@@ -26,7 +26,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import NamedTuple
 
-from .._validation import check_finite, check_known_keys
+from ..validation import check_finite, check_known_keys
 
 
 class PlausibleRange(NamedTuple):

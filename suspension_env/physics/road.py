@@ -24,7 +24,7 @@ import numpy as np
 from scipy.signal import lfilter
 from scipy.special import k1
 
-from .._validation import check_finite, check_nonnegative, check_positive
+from ..validation import check_finite, check_nonnegative, check_positive
 
 N0 = 0.1  #: ISO 8608 reference spatial frequency [cycles/m]
 ISO8608_GD0 = {c: 16e-6 * 4**i for i, c in enumerate("ABCDEFGH")}  #: geometric means [m^3]

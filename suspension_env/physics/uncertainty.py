@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_finite
+from ..validation import check_finite
 
 DISTRIBUTIONS = ("uniform", "loguniform")
 

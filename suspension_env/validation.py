@@ -20,7 +20,8 @@ import numpy as np
 
 
 def _fmt(owner: str, name: str, value: Any, need: str) -> str:
-    return f"{owner}.{name} must be {need}, got {value!r}"
+    """The one message of every check (``owner`` may be empty: a plain argument)."""
+    return f"{owner + '.' if owner else ''}{name} must be {need}, got {value!r}"
 
 
 def is_real_number(value: Any) -> bool:
