@@ -98,3 +98,55 @@ def test_the_config_is_frozen():
     cfg = EnvConfig()
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.speed = 3.0
+
+
+# ---------------------------------------------------------------- the kernel's layout
+@pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "HalfCarMR-v0", "FullCarSharp-v0"])
+def test_the_kernel_layout_names_every_offset_once(env_id):
+    """The arrays' blocks tile them without gaps or overlaps, and the layout's term and
+    metric slots follow the task's tables (absent ones -1)."""
+    from suspension_env.envs.rewards import METRICS, TERMS
+    car = SuspensionEnv(env_id, observation=["z_acc", "speed", "road_class"]).sim
+    lay = car.layout
+    p = [0, lay.p_ct, lay.p_dt, lay.p_u_lim, lay.p_kt, lay.p_ct_tyre, lay.p_static,
+         lay.p_episode, lay.p_size]
+    assert p == sorted(p) and lay.p_u_lim + 1 == lay.p_kt and lay.p_size == car.packed.size
+    assert lay.p_size - lay.p_episode == 2  # the two episode signals observed
+    assert [lay.o_reward, lay.o_max_defl, lay.o_code, lay.o_refused, lay.o_removed,
+            lay.o_terms] == list(range(6))
+    assert lay.o_obs - lay.o_terms == len(car.reward_term_names)
+    assert lay.o_size - lay.o_obs == lay.n_obs == 3
+    have = [t.name for t in TERMS if getattr(lay, f"t_{t.name}") >= 0]
+    assert tuple(have) == car.reward_term_names
+    assert [getattr(lay, f"t_{t}") for t in have] == list(range(len(have)))
+    slots = sorted((getattr(lay, f"a_{m.name}"), m) for m in METRICS
+                   if getattr(lay, f"a_{m.name}") >= 0)
+    at = 1
+    for start, m in slots:  # contiguous after the step count
+        assert start == at
+        at += lay.n if m.per_corner else 1
+    assert at == lay.a_size == car.acc.size
+    assert lay.k_size == car.constants.size
+    assert np.array_equal(car.constants[lay.k_weights:lay.k_obs_scale],
+                          [getattr(car.reward_weights, t) for t in have])
+
+
+def test_speed_and_road_class_are_observable():
+    env = SuspensionEnv("HalfCarMR-v0", observation=["z_acc", "speed", "road_class"],
+                        speed=15.0, road="iso:D")
+    obs, _ = env.reset(seed=0)
+    assert env.observation_names == ("z_acc", "speed", "road_class")
+    scale = env.observation_scale
+    assert obs[1] * scale[1] == pytest.approx(15.0) and obs[2] * scale[2] == pytest.approx(3)
+    for _ in range(3):
+        obs = env.step(np.zeros(2))[0]
+        assert obs[1] * scale[1] == pytest.approx(15.0)
+        assert obs[2] * scale[2] == pytest.approx(3)  # ISO class D: A = 0
+    # with preview or noise the observation is assembled outside the kernel: the same
+    noisy = SuspensionEnv("HalfCarMR-v0", observation=["speed", "road_class"], speed=15.0,
+                          road="bump", preview=2)
+    obs, _ = noisy.reset(seed=0)
+    assert obs[0] * noisy.observation_scale[0] == pytest.approx(15.0)
+    assert obs[1] == pytest.approx(-1 / noisy.observation_scale[1])  # not an ISO road
+    with pytest.raises(ValueError, match="episode signals"):
+        SuspensionEnv("HalfCarMR-v0", observation=["altitude"])

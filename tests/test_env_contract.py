@@ -191,7 +191,6 @@ def test_observation_beyond_the_bound_ends_the_episode(vector):
     """The kernel's rule, white box: with the observation bound lowered to 0.05 (scaled
     units) an ordinary road drives the observation past it; the episode ends with
     ``"observation_out_of_range"`` and the returned observation is inside the Box."""
-    from suspension_env.envs._kernels import K_OBS_BOUND
     if vector:
         env = gym.make_vec("HalfCarSharp-v0", num_envs=2,
                            vectorization_mode="vector_entry_point")
@@ -200,7 +199,7 @@ def test_observation_beyond_the_bound_ends_the_episode(vector):
         env = gym.make("HalfCarSharp-v0")
         cars = [env.unwrapped.sim]
     env.reset(seed=0)
-    cars[0].constants[K_OBS_BOUND] = 0.05  # (the constants are shared by all cars)
+    cars[0].constants[cars[0].layout.k_obs_bound] = 0.05  # (the constants are shared by all cars)
     a = np.zeros((2, 2)) if vector else np.zeros(2)
     for _ in range(100):
         obs, _, term, _, info = env.step(a)
@@ -344,6 +343,17 @@ def test_episode_metrics_as_the_physics_layer_defines_them(env_id):
             use["exceed_fraction"], abs=1e-12)
         assert m["actuator_force_rms"][i] == pytest.approx(
             metrics.rms([r[f"Fa{i + 1}"] for r in rows]), rel=1e-9)
+        power = [abs(r[f"Fa{i + 1}"] * r[f"defl{i + 1}_vel"]) for r in rows]
+        assert m["actuator_power_mean"][i] == pytest.approx(np.mean(power), rel=1e-9)
+        assert m["actuator_power_mean"][i] > 0
+    # the power term is the per-corner powers summed, over the force scale at 1 m/s
+    assert np.sum(m["actuator_power_mean"]) * len(rows) / uw.force_scale == pytest.approx(
+        sum(r["reward_terms"]["power"] for r in rows), rel=1e-9)
+    assert (m["speed"], m["road"]) == (20.0, "iso:D")
+    # every metric of the table, and nothing else
+    from suspension_env.envs.rewards import METRICS, present
+    names = {x.name for x in present(METRICS, uw.body_dofs)}
+    assert set(m) == names | {"steps", "seconds", "speed", "road"}
     # the per-wheel dynamic tyre load ratios add up to the tire reward term
     assert np.sum(np.square(m["dynamic_tire_load_ratio"])) * len(rows) == pytest.approx(
         sum(r["reward_terms"]["tire"] for r in rows), rel=1e-9)

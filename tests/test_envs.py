@@ -218,7 +218,7 @@ def test_reward_terms_from_the_physical_signals(env_id):
     from suspension_env.physics.metrics import static_tire_loads
     from suspension_env.physics.model import mechanics
     w = RewardWeights(comfort=1.3, pitch=0.7, roll=0.2, travel=50.0, tire=2.0, effort=0.1,
-                      deflection=3.0)
+                      deflection=3.0, power=0.4)
     env = gym.make(env_id, road="iso:F", speed=25.0, reward_weights=w)
     env.reset(seed=5)
     uw = env.unwrapped
@@ -240,7 +240,9 @@ def test_reward_terms_from_the_physical_signals(env_id):
                 "travel": np.sum((np.maximum(np.abs(defl) - ws, 0.0) / ws) ** 2),
                 "tire": np.sum((f_dyn / static) ** 2),
                 "effort": sum((info[f"Fa{i + 1}"] / fa_max) ** 2 for i in range(n)),
-                "deflection": np.sum((defl / ws) ** 2)}
+                "deflection": np.sum((defl / ws) ** 2),
+                "power": sum(abs(info[f"Fa{i + 1}"] * info[f"defl{i + 1}_vel"])
+                             for i in range(n)) / (fa_max * 1.0)}  # (W over Fa_max x 1 m/s)
         for d in ("pitch", "roll"):
             if d in uw.body_dofs:
                 want[d] = info[f"{d}_acc"] ** 2

@@ -35,23 +35,11 @@ from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
 from ..validation import is_real_number
-from ._kernels import (
-    BASE_TERMS,
-    OUT_PROJECTED,
-    OUT_TERMS,
-    TERMINATIONS,
-    car_run_in,
-    car_step,
-    constants,
-    episode_metrics,
-    layout,
-    n_acc,
-    n_out,
-    padded,
-)
+from ._kernels import OBS_EPISODE, OBS_OUTPUT, OBS_STATE, car_run_in, car_step
 from .config import EnvConfig
-from .observations import preset_signals, scale_of
-from .rewards import RewardWeights
+from .layout import TERMINATIONS, build_layout, constants
+from .observations import EPISODE_SIGNALS, preset_signals, scale_of
+from .rewards import METRICS, TERMS, RewardWeights, episode_metrics, present
 from .roads import (
     RoadStream,
     check_covers,
@@ -151,10 +139,11 @@ class CarSimulation:
         #: the actuator force that the effort term and the force observations scale by [N]
         self.force_scale = act_scales["force"]
         self._init_structure(model)
-        self._packed_run_in = np.zeros(self._P_size)  # (the run-in's coarse step)
+        lay = self.layout
+        self._packed_run_in = np.zeros(lay.p_size)  # (the run-in's coarse step)
         # per-episode state: own arrays until bind() hands rows of a batch
-        self.bind(np.zeros(self._nx), np.zeros(self._ny_pad), np.zeros(self._P_size),
-                  np.zeros(n_out(self.layout)), np.zeros(n_acc(n)), np.zeros(3, np.int64),
+        self.bind(np.zeros(self._nx), np.zeros(lay.ny), np.zeros(lay.p_size),
+                  np.zeros(lay.o_size), np.zeros(lay.a_size), np.zeros(3, np.int64),
                   np.zeros(n))
         self.params = None  #: parameter values of the episode (None before the first)
         self.plant = pset.plant
@@ -415,8 +404,9 @@ class CarSimulation:
         S, k = self.substeps, int(self.clock[0])
         road = self.road
         W, V, k0 = road.window(k, k + S + 1)
-        clipped = car_step(self.x, a, W, V, k0, S, self.packed, self.layout, self.constants,
-                           self.y, self.held, self.out, self.acc)
+        lay = self.layout
+        clipped = car_step(self.x, a, W, V, k0, S, self.packed, lay, self.index,
+                           self.constants, self.y, self.held, self.out, self.acc)
         if clipped < 0:  # (the kernel checks before it changes anything)
             raise ValueError(f"action contains NaN or inf: {action!r}")
         k += S
@@ -424,25 +414,25 @@ class CarSimulation:
         self.clock[1] += 1
         self.release_road(k)
         out = self.out
-        ol = out[:OUT_TERMS + self._n_terms].tolist()
-        reward = ol[0]
-        code = int(ol[2])  # (the kernel's: the physical signals decide)
+        ol = out[:lay.o_obs].tolist()
+        reward = ol[lay.o_reward]
+        code = int(ol[lay.o_code])  # (the kernel's: the physical signals decide)
         why = TERMINATIONS[code - 1] if code else None
         if self.preview or self.sensor_noise:
             obs = self.observe()
             np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)  # (noise may reach past it)
         else:
-            obs = out[OUT_TERMS + self._n_terms:].astype(np.float32)
+            obs = out[lay.o_obs:].astype(np.float32)
             if why == "observation_out_of_range":
                 np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         truncated = why is None and int(self.clock[1]) >= self.episode_steps
         info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))
-        info.update(reward_terms=dict(zip(self.reward_term_names, ol[OUT_TERMS:])),
+        info.update(reward_terms=dict(zip(self.reward_term_names, ol[lay.o_terms:])),
                     action_clipped=clipped, t=self.t, params=dict(self.params),
                     actuator_force=self.y[self._fa_slice].copy())
         if self.is_semi_active:
-            info["semi_active_refused"] = float(out[OUT_PROJECTED])
-            info["semi_active_removed"] = float(out[OUT_PROJECTED + 1])
+            info["semi_active_refused"] = ol[lay.o_refused]
+            info["semi_active_removed"] = ol[lay.o_removed]
         if why:
             info["termination"] = why
         if why or truncated:
@@ -451,15 +441,20 @@ class CarSimulation:
 
     def episode_metrics(self) -> dict:
         """The episode's comfort and safety summary so far
-        (:func:`~suspension_env.envs._kernels.episode_metrics`)."""
-        return episode_metrics(self.acc, self.n_actuators, self.control_dt,
-                               self.reward_term_names[4:])
+        (:data:`~suspension_env.envs.rewards.METRICS`, from the kernel's running sums),
+        with the episode's speed [m/s] and road."""
+        return {**episode_metrics(self.acc, self.layout, self.metrics, self.control_dt),
+                "speed": self.speed, "road": self.road_label}
 
     def observe(self) -> np.ndarray:
         """The observation now (scaled, float32), with preview and sensor noise (a step
         without them gets it from the kernel)."""
-        y, x = self.y, self.x
-        vals = np.where(self._obs_from_y, y[self._obs_y], x[self._obs_x])
+        vals = np.empty(len(self._obs_signals))
+        lay = self.layout
+        for kind, source in ((OBS_OUTPUT, self.y), (OBS_STATE, self.x),
+                             (OBS_EPISODE, self.packed[lay.p_episode:lay.p_size])):
+            mask, j = self._obs_by_kind[kind]
+            vals[mask] = source[j]
         if self.preview:
             vals = np.concatenate([vals, self._preview_values()])
         obs = vals / self.observation_scale
@@ -578,29 +573,29 @@ class CarSimulation:
             self._pack(self._discretise(model, self.control_dt), self._packed_run_in, *tail)
 
     def _pack(self, AB, P, u_lim, kt, ct, static):
-        """Write the kernel's data for the step ``[Ad, Bd]`` into ``P`` (see _kernels):
-        ``MT = M.T``, with for MR dampers ``[x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1]``,
-        ``M = [[AB, 0], [Cv AB, Dvr]]`` (``v`` the strut velocities; the damper command
-        has no direct term in them)."""
-        nx, n, nab = self._nx, self.n_actuators, AB.shape[1]
-        P[:] = 0.0  # (zeros: the padding, see _kernels.padded)
-        nz, nm = self._MT_shape
-        MT = P[:nz * nm].reshape(nz, nm)
+        """Write the kernel's data for the step ``[Ad, Bd]`` into ``P`` (the layout's
+        ``p_*`` blocks): ``MT = M.T``, with for MR dampers ``[x_j+1; v_j+1] = M [x_j;
+        u_j; r_j; r_j+1]``, ``M = [[AB, 0], [Cv AB, Dvr]]`` (``v`` the strut velocities;
+        the damper command has no direct term in them); then ``C.T``, ``D.T``, the
+        command bound, the tyre stiffnesses and damping, the static tyre loads and the
+        episode signals."""
+        lay, nx, n, nab = self.layout, self._nx, self.n_actuators, AB.shape[1]
+        P[:] = 0.0  # (zeros: the padding, see layout.padded)
+        MT = P[:lay.nz * lay.nm].reshape(lay.nz, lay.nm)
         MT[:nab, :nx] = AB.T
         if self.is_semi_active:
             Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
             MT[:nab, nx:nx + n] = AB.T @ Cv.T
             MT[nab:, nx:nx + n] = Dv[:, n:].T
-        o = nz * nm
-        ny, nyp = self._C.shape[0], self._ny_pad
-        P[o:o + nx * nyp].reshape(nx, nyp)[:, :ny] = self._C.T
-        o += nx * nyp
-        P[o:o + (nab - nx) * nyp].reshape(nab - nx, nyp)[:, :ny] = self._D.T
-        o += (nab - nx) * nyp
-        P[o] = u_lim
-        P[o + 1:o + 1 + n] = kt
-        P[o + 1 + n:o + 1 + 2 * n] = ct
-        P[o + 1 + 2 * n:] = static
+        ny = self._C.shape[0]
+        P[lay.p_ct:lay.p_dt].reshape(nx, lay.ny)[:, :ny] = self._C.T
+        P[lay.p_dt:lay.p_u_lim].reshape(nab - nx, lay.ny)[:, :ny] = self._D.T
+        P[lay.p_u_lim] = u_lim
+        P[lay.p_kt:lay.p_kt + n] = kt
+        P[lay.p_ct_tyre:lay.p_ct_tyre + n] = ct
+        P[lay.p_static:lay.p_static + n] = static
+        P[lay.p_episode:lay.p_size] = [EPISODE_SIGNALS[e].value(self)
+                                       for e in self._episode_signals]
 
     def _discretise(self, model, dt: float) -> np.ndarray:
         """``[Ad, Bd]`` by exact ZOH over ``dt`` (``physics_dt``, or ``control_dt`` for
@@ -655,42 +650,42 @@ class CarSimulation:
         self._C[-1, nx_p:] = Cw[0]
         self._D = np.empty((ny, nu))
         self._dw = Dw[0, 0]
-        # observation sources: outputs (index >= 0) or states (-(j + 1)), see _kernels
-        src = [idx[s] if kind == "y" else -(j + 1) for s, (kind, j) in
-               zip(self._obs_signals, self._obs_sources)]
-        self._obs_from_y = np.array([s >= 0 for s in src])
-        self._obs_y = np.array([max(s, 0) for s in src], dtype=int)
-        self._obs_x = np.array([max(-s - 1, 0) for s in src], dtype=int)
-        i_defl = [idx[f"defl{i + 1}"] for i in range(n)]
-        self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(n)]
         i_fa = [idx[f"Fa{i + 1}"] for i in range(n)]
         # the delivered forces are consecutive outputs (Fa1..Fan): one slice
         if i_fa != list(range(i_fa[0], i_fa[-1] + 1)):
             raise AssertionError("the model's Fa outputs must be consecutive")
         self._fa_slice = slice(i_fa[0], i_fa[-1] + 1)
-        i_tire = [idx[f"tire{i + 1}"] for i in range(n)]
-        i_zu_vel = [idx[f"zu{i + 1}_vel"] for i in range(n)]
-        rot = [d for d in ("pitch", "roll") if d in self.body_dofs]
+        self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(n)]
         if self.is_semi_active:
             i_F = [model.states.index(f"F{i + 1}") for i in range(n)]
             if model.D[self._i_vel][:, :n].any():
                 raise AssertionError("strut velocities must not depend on the command")
-            self._MT_shape = (nx + n + 2 * nr, padded(nx + n))
         else:
             i_F = []
-            self._MT_shape = (nx + n + nr, padded(nx))
-        self._ny_pad = padded(ny)
-        self._P_size = (self._MT_shape[0] * self._MT_shape[1] + (nx + n + nr) * self._ny_pad
-                        + 1 + 3 * n)
-        #: the compiled kernel's int layout and float constants (shared by all cars)
-        self.layout = layout(nx, n, nr, ny, self.is_semi_active, idx["z_acc_wk"], i_F,
-                             self._i_vel, i_defl, i_tire, i_zu_vel, i_fa,
-                             [idx[f"{d}_acc"] for d in rot], src)
-        #: names of the reward terms, in ``info["reward_terms"]`` order
-        self.reward_term_names = (*BASE_TERMS, *rot)
-        self._rot = rot
+        # the observation's sources (kind, index): outputs, states, episode signals
+        self._episode_signals = tuple(dict.fromkeys(
+            s for s, (kind, _) in zip(self._obs_signals, self._obs_sources)
+            if kind == OBS_EPISODE))
+        src = [(kind, idx[s] if kind == OBS_OUTPUT else
+                self._episode_signals.index(s) if kind == OBS_EPISODE else j)
+               for s, (kind, j) in zip(self._obs_signals, self._obs_sources)]
+        kinds = np.array([kind for kind, _ in src], dtype=np.int64)
+        #: per source kind: which observation entries, and their indices in the source
+        self._obs_by_kind = {kind: (kinds == kind, np.array(
+            [j for k, j in src if k == kind], dtype=np.int64))
+            for kind in (OBS_OUTPUT, OBS_STATE, OBS_EPISODE)}
+        #: the reward terms and episode metrics this car has
+        #: (:data:`~suspension_env.envs.rewards.TERMS`, ``METRICS``)
+        self.terms = present(TERMS, self.body_dofs)
+        self.metrics = present(METRICS, self.body_dofs)
+        #: the names of the reward terms, in ``info["reward_terms"]`` order
+        self.reward_term_names = tuple(t.name for t in self.terms)
+        #: the compiled kernel's layout (named offsets, :mod:`~suspension_env.envs.layout`)
+        #: and its index array (shared by every car of the configuration)
+        self.layout, self.index = build_layout(
+            nx, n, nr, ny, self.is_semi_active, idx, i_F, src, self.terms, self.metrics,
+            len(self._episode_signals))
         self.constants = self._constants(self.reward_weights)
-        self._n_terms = len(self.reward_term_names)
         self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)
         self._kt_ct = (mech.kt.copy(), mech.ct.copy())
@@ -700,8 +695,9 @@ class CarSimulation:
     def _constants(self, weights: RewardWeights) -> np.ndarray:
         """The kernel's float constants ``K`` for the reward ``weights``."""
         n_sig = len(self._obs_signals)
-        return constants(self.working_space, self.force_scale, weights.as_dict(),
-                         self.bump_stop, OBS_BOUND, self._rot, self.observation_scale[:n_sig])
+        return constants(self.layout, self.terms, weights.as_dict(), self.working_space,
+                         self.force_scale, self.bump_stop, OBS_BOUND,
+                         self.observation_scale[:n_sig])
 
     def set_reward_weights(self, weights: RewardWeights | Mapping[str, float]) -> None:
         """Pay the reward with ``weights`` from the next step on (a ``RewardWeights`` or a
@@ -713,27 +709,26 @@ class CarSimulation:
         self.config = dataclasses.replace(self.config, reward_weights=weights)
 
     def _resolve_observation(self, observation, model):
-        """Observation signal names and their sources: ``("y", 0)`` an output (or
-        ``z_acc_wk``), ``("x", j)`` state ``j`` of the linear model."""
+        """Observation signal names and their sources ``(kind, j)``: an output (or
+        ``z_acc_wk``), state ``j`` of the linear model, or an episode signal
+        (:data:`~suspension_env.envs.observations.EPISODE_SIGNALS`)."""
         outputs = set(model.outputs) | {"z_acc_wk"}
         if isinstance(observation, str):
             names = preset_signals(observation, model.outputs, model.states, self.body_dofs,
                                    self.n_actuators)
             if observation == "full_state":  # the states themselves, not outputs
-                return names, [("x", j) for j in range(len(names))]
-            return names, [("y", 0)] * len(names)
-        try:
-            names = list(observation)
-        except TypeError:
-            raise ValueError(f"observation must be a preset name or a list of signal names, "
-                             f"got {observation!r}") from None
+                return names, [(OBS_STATE, j) for j in range(len(names))]
+            return names, [(OBS_OUTPUT, 0)] * len(names)
+        names = list(observation)
         states = {s: j for j, s in enumerate(model.states)}
-        bad = [s for s in names if not isinstance(s, str) or (s not in outputs
-               and s not in states)]
-        if bad or not names:
+        bad = [s for s in names if s not in outputs and s not in states
+               and s not in EPISODE_SIGNALS]
+        if bad:
             raise ValueError(f"unknown observation signal(s) {bad}; available: outputs "
-                             f"{sorted(outputs)} and states {list(model.states)}")
-        return names, [("y", 0) if s in outputs else ("x", states[s]) for s in names]
+                             f"{sorted(outputs)}, states {list(model.states)} and episode "
+                             f"signals {list(EPISODE_SIGNALS)}")
+        return names, [(OBS_OUTPUT, 0) if s in outputs else (OBS_EPISODE, 0)
+                       if s in EPISODE_SIGNALS else (OBS_STATE, states[s]) for s in names]
 
     def _preview_names(self) -> list[str]:
         if not self.preview:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
+from dataclasses import dataclass
 
 #: (pattern, scale, unit) -- first match wins; ``{ws}`` is the working space [m] and the
 #: actuator scales come from the actuator's command bound
@@ -27,6 +29,36 @@ SCALES = (
 )
 
 PRESETS = ("sensors", "full_state")
+ISO_CLASSES = "ABCDEFGH"  #: ISO 8608's road classes, smoothest first
+
+
+@dataclass(frozen=True)
+class EpisodeSignal:
+    """A signal constant over an episode (drawn or set at reset), observable like the
+    model's outputs: its scale and unit, and its value read from the car
+    (:class:`~suspension_env.envs.car.CarSimulation`) when the episode starts."""
+
+    scale: float
+    unit: str
+    definition: str
+    value: Callable[[object], float]
+
+
+def road_class_number(road_label: str) -> float:
+    """ISO 8608 class of a road label as a number: ``"iso:A"`` 0 ... ``"iso:H"`` 7; -1
+    for a road that is not an ISO class."""
+    kind, _, cls = road_label.partition(":")
+    return float(ISO_CLASSES.index(cls)) if kind == "iso" and cls in ISO_CLASSES else -1.0
+
+
+#: the episode signals by name (observation names, like the model's outputs)
+EPISODE_SIGNALS = {
+    "speed": EpisodeSignal(20.0, "m/s", "forward speed of the episode",
+                           lambda car: car.speed),
+    "road_class": EpisodeSignal(4.0, "1", "ISO 8608 class of the episode's road, A = 0 .. "
+                                "H = 7 (-1: not an ISO road)",
+                                lambda car: road_class_number(car.road_label)),
+}
 
 
 def preset_signals(preset: str, outputs: tuple[str, ...], states: tuple[str, ...],
@@ -59,6 +91,9 @@ def preset_signals(preset: str, outputs: tuple[str, ...], states: tuple[str, ...
 
 
 def scale_of(name: str, ws: float, actuator_scales: dict[str, float]) -> float:
+    """The physical scale observation ``name`` is divided by."""
+    if name in EPISODE_SIGNALS:
+        return EPISODE_SIGNALS[name].scale
     for pat, scale, _unit in SCALES:
         if re.match(pat, name):
             if scale == "ws":

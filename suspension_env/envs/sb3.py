@@ -119,9 +119,8 @@ class SB3VecEnv(_vec_env.VecEnv):
                 info["termination"] = vinfo["termination"][i]
             info["episode"] = {"r": float(self._returns[i]), "l": int(self._lengths[i]),
                                "t": round(time.perf_counter() - self._t0, 6)}
-            info["episode_metrics"] = {k: (v[i].copy() if isinstance(v, np.ndarray)
-                                           and v.ndim > 1 else v[i].item())
-                                       for k, v in metrics.items() if not k.startswith("_")}
+            info["episode_metrics"] = {k: _row(v, i) for k, v in metrics.items()
+                                       if not k.startswith("_")}
             obs[i], self.reset_infos[i] = self.venv.reset_car(i)  # SB3 resets in the step
             self._returns[i] = 0.0
             self._lengths[i] = 0
@@ -161,3 +160,11 @@ class SB3VecEnv(_vec_env.VecEnv):
         if isinstance(indices, int | np.integer):
             return [int(indices)]
         return list(indices)
+
+
+def _row(values, i: int):
+    """Car ``i``'s entry of a vector env info array: a row (copied), or a plain scalar."""
+    v = values[i]
+    if isinstance(v, np.ndarray):
+        return v.copy()
+    return v.item() if isinstance(v, np.generic) else v

@@ -45,18 +45,11 @@ else:  # (typing_extensions: a dependency of gymnasium)
     from typing_extensions import Unpack
 
 from ..validation import check_integer
-from ._kernels import (
-    OUT_PROJECTED,
-    OUT_TERMS,
-    TERMINATIONS,
-    cars_step,
-    cars_step_serial,
-    n_acc,
-    n_out,
-)
+from ._kernels import cars_step, cars_step_serial
 from .car import OBS_BOUND, CarSimulation, real_array
 from .config import EnvConfig, EnvOptions
 from .core import spaces_for
+from .layout import TERMINATIONS
 from .rewards import RewardWeights
 
 #: from this many cars on, a step uses numba's thread pool.  Measured on 2 cores
@@ -105,8 +98,8 @@ class SuspensionVectorEnv(VectorEnv):
         self._X = np.zeros((N, c0.x.size))
         self._Y = np.zeros((N, c0.y.size))
         self._P = np.zeros((N, c0.packed.size))
-        self._OUT = np.zeros((N, n_out(c0.layout)))
-        self._ACC = np.zeros((N, n_acc(c0.n_actuators)))
+        self._OUT = np.zeros((N, c0.layout.o_size))
+        self._ACC = np.zeros((N, c0.layout.a_size))
         # [physics step, control steps, physics step of the episode's start]
         self._CLOCK = np.zeros((N, 3), dtype=np.int64)
         self._H = np.zeros((N, c0.n_actuators))
@@ -234,8 +227,8 @@ class SuspensionVectorEnv(VectorEnv):
             for i in act[k + S + 1 > self._base[sel] + self._Wlen]:
                 self._refill(i)
             K0 = self._CLOCK[:, 0] - self._base
-            args = (self._X, a, self._W, self._Wv, K0, S, self._P, c0.layout, c0.constants,
-                    self._Y, self._H, self._OUT, self._ACC, self._CLIP, act)
+            args = (self._X, a, self._W, self._Wv, K0, S, self._P, c0.layout, c0.index,
+                    c0.constants, self._Y, self._H, self._OUT, self._ACC, self._CLIP, act)
             if self.num_threads == 1:
                 cars_step_serial(*args)
             else:
@@ -252,13 +245,13 @@ class SuspensionVectorEnv(VectorEnv):
         c0 = self.cars[0]
         everyone = act.size == self.num_envs
         OUT = self._OUT if everyone else self._OUT[act]
-        nt = len(c0.reward_term_names)
-        rewards[act] = OUT[:, 0]
+        lay = c0.layout
+        rewards[act] = OUT[:, lay.o_reward]
         if c0.preview or c0.sensor_noise:  # per car (its road stream, its noise stream)
             o = np.stack([self.cars[i].observe() for i in act])
         else:
-            o = OUT[:, OUT_TERMS + nt:]
-        code = OUT[:, 2].astype(np.int64)  # the kernel's termination codes
+            o = OUT[:, lay.o_obs:]
+        code = OUT[:, lay.o_code].astype(np.int64)  # the kernel's termination codes
         ended = code > 0
         term[act] = ended
         trunc[act] = ~ended & (self._CLOCK[act, 1] >= c0.episode_steps)
@@ -285,13 +278,13 @@ class SuspensionVectorEnv(VectorEnv):
         Yc = (self._Y if everyone else self._Y[act])[:, :len(c0.signal_names)].copy()
         for j, name in enumerate(c0.signal_names):
             put(name, Yc[:, j])
-        infos["reward_terms"] = {name: _masked(self.num_envs, act, OUT[:, OUT_TERMS + j])
+        infos["reward_terms"] = {name: _masked(self.num_envs, act, OUT[:, lay.o_terms + j])
                                  for j, name in enumerate(c0.reward_term_names)}
         infos["_reward_terms"] = mask.copy()
         put("action_clipped", self._CLIP[act], int)
         if c0.is_semi_active:
-            put("semi_active_refused", OUT[:, OUT_PROJECTED])
-            put("semi_active_removed", OUT[:, OUT_PROJECTED + 1])
+            put("semi_active_refused", OUT[:, lay.o_refused])
+            put("semi_active_removed", OUT[:, lay.o_removed])
         put("t", (self._CLOCK[act, 0] - self._CLOCK[act, 2]) * c0.physics_dt)
         if ended.any():
             arr = np.full(self.num_envs, "", dtype=object)
