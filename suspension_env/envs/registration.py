@@ -6,12 +6,18 @@ four-damper car under the half car's id).  No id registers a time limit: the env
 clock (``episode_seconds`` / ``max_episode_steps``, default 10 s) is the one clock, so
 ``gym.make(id, episode_seconds=30)`` runs 30 s; ``gym.make(id, max_episode_steps=N)``
 adds gymnasium's ``TimeLimit``, which the env adopts (``SuspensionEnv.reset``).
+
+``render_mode="human"``: the single env's makers list it among their render modes and
+build the env in ``"rgb_array"`` mode inside gymnasium's ``HumanRendering``
+(:func:`~suspension_env.envs.render.human_rendering`), so that ``gymnasium.make``
+reports a missing pygame at once, naming the ``render`` extra.
 """
 
 from __future__ import annotations
 
 import gymnasium as gym
 
+from .render import MAKE_RENDER_MODES, human_rendering, require_pygame
 from .specs import ENV_SPECS
 
 
@@ -24,7 +30,12 @@ class EnvMaker:
     @property
     def metadata(self):  # (gymnasium.make reads the render modes from the entry point)
         from .core import SuspensionEnv
-        return SuspensionEnv.metadata
+        if self.vector:
+            return SuspensionEnv.metadata
+        # "human" too: __call__ wraps the rgb_array env (gymnasium.make would otherwise
+        # wrap it itself, and a missing pygame would surface at the first reset, naming
+        # gymnasium's extra rather than ours)
+        return {**SuspensionEnv.metadata, "render_modes": list(MAKE_RENDER_MODES)}
 
     def __call__(self, **kwargs):
         if "env_id" in kwargs:
@@ -35,6 +46,10 @@ class EnvMaker:
             from .vector import SuspensionVectorEnv
             return SuspensionVectorEnv(self.env_id, **kwargs)
         from .core import SuspensionEnv
+        if kwargs.get("render_mode") == "human":
+            require_pygame()  # (before building the env)
+            return human_rendering(SuspensionEnv(self.env_id, **{**kwargs,
+                                                                 "render_mode": "rgb_array"}))
         return SuspensionEnv(self.env_id, **kwargs)
 
     def __repr__(self):
