@@ -150,3 +150,92 @@ def test_speed_and_road_class_are_observable():
     assert obs[1] == pytest.approx(-1 / noisy.observation_scale[1])  # not an ISO road
     with pytest.raises(ValueError, match="episode signals"):
         SuspensionEnv("HalfCarMR-v0", observation=["altitude"])
+
+
+# ---------------------------------------------------------------- roads and speeds per episode
+def test_roads_and_speeds_are_drawn_per_episode_from_the_seed():
+    env = SuspensionEnv("HalfCarMR-v0", road="iso:B-D", speed=(10.0, 30.0),
+                        observation=["z_acc", "speed", "road_class"], episode_seconds=0.05)
+    assert [r.label for r in env.sim.road_set] == ["iso:B", "iso:C", "iso:D"]
+    seen = []
+    env.reset(seed=7)
+    for _ in range(40):
+        _, info = env.reset()
+        seen.append((info["road"], info["speed"]))
+        assert 10.0 <= info["speed"] <= 30.0 and env.speed == info["speed"]
+        obs = env.step(np.zeros(2))[0]
+        scale = env.observation_scale
+        assert obs[1] * scale[1] == pytest.approx(info["speed"], rel=1e-6)
+        assert obs[2] * scale[2] == pytest.approx("ABCDEFGH".index(info["road"][-1]))
+    roads = {r for r, _ in seen}
+    assert roads == {"iso:B", "iso:C", "iso:D"}
+    assert len({v for _, v in seen}) == 40  # a new speed every episode
+    # reproducible from the seed, and the episode summary says what it was
+    again = SuspensionEnv("HalfCarMR-v0", road="iso:B-D", speed=(10.0, 30.0),
+                          observation=["z_acc", "speed", "road_class"], episode_seconds=0.05)
+    again.reset(seed=7)
+    assert [(i["road"], i["speed"]) for i in (again.reset()[1] for _ in range(40))] == seen
+    while True:
+        *_, term, trunc, info = env.step(np.zeros(2))
+        if term or trunc:
+            break
+    assert (info["episode_metrics"]["road"], info["episode_metrics"]["speed"]) == (
+        env.sim.road_label, env.speed)
+
+
+def test_the_draws_leave_the_other_streams_as_they_were():
+    """With one road and one speed the parameters, road and noise streams are those of a
+    car with a set and a range: pinning both gives the same episode."""
+    one = SuspensionEnv("HalfCarMR-v0", road="iso:C", speed=20.0)
+    many = SuspensionEnv("HalfCarMR-v0", road=["iso:B", "iso:C"], speed=(15.0, 25.0))
+    o1, i1 = one.reset(seed=3)
+    o2, i2 = many.reset(seed=3, options={"road": "iso:C", "speed": 20.0})
+    assert i1["params"] == i2["params"]
+    np.testing.assert_array_equal(o1, o2)
+    for _ in range(20):
+        np.testing.assert_array_equal(one.step(np.ones(2))[0], many.step(np.ones(2))[0])
+
+
+def test_pinning_one_leaves_the_others_draw():
+    env = SuspensionEnv("HalfCarMR-v0", road="iso:A-H", speed=(5.0, 35.0))
+    free = [env.reset(seed=s)[1] for s in range(6)]
+    pinned = [env.reset(seed=s, options={"speed": 12.5})[1] for s in range(6)]
+    assert [i["road"] for i in pinned] == [i["road"] for i in free]
+    assert {i["speed"] for i in pinned} == {12.5}
+    roads = [env.reset(seed=s, options={"road": "iso:E"})[1] for s in range(6)]
+    assert [i["speed"] for i in roads] == [i["speed"] for i in free]
+
+
+def test_each_car_of_the_vector_env_draws_its_own():
+    vec = SuspensionVectorEnv("QuarterCarMR-v0", 6, road="iso:A-H", speed=(5.0, 35.0))
+    _, infos = vec.reset(seed=0)
+    for i in range(6):
+        single = SuspensionEnv("QuarterCarMR-v0", road="iso:A-H", speed=(5.0, 35.0))
+        _, info = single.reset(seed=i)
+        assert (infos["road"][i], infos["speed"][i]) == (info["road"], info["speed"])
+    assert len(set(infos["speed"])) == 6
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"road": "iso:D-B"}, "first not after the last"),
+    ({"road": "iso:B-Z"}, "range of ISO 8608 classes"),
+    ({"road": ["iso:B", "gravel"]}, "unknown road 'gravel'"),
+    ({"speed": (30.0, 10.0)}, "low <= high"),
+    ({"speed": (0.0, 10.0)}, "low <= high"),
+    ({"speed": (1.0, 2.0, 3.0)}, "a range"),
+    ({"speed": 0.0, "road": ["iso:C", "bump"]}, "needs speed > 0"),
+])
+def test_bad_sets_and_ranges_are_refused(kw, match):
+    with pytest.raises(ValueError, match=match):
+        SuspensionEnv("HalfCarMR-v0", **kw)
+
+
+def test_bad_pins_are_refused_before_anything_changes():
+    env = SuspensionEnv("HalfCarMR-v0", road="iso:B-D", speed=(10.0, 30.0))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="pins one episode's speed"):
+        env.reset(options={"speed": (10.0, 12.0)})
+    with pytest.raises(ValueError, match="standing still"):
+        env.reset(options={"speed": 0.05})
+    with pytest.raises(ValueError, match="needs speed > 0"):
+        env.reset(options={"speed": 0.0, "road": "bump"})

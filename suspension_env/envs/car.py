@@ -36,7 +36,7 @@ from ..physics.model import build_linear_model, mechanics
 from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
 from ..validation import is_real_number
 from ._kernels import OBS_EPISODE, OBS_OUTPUT, OBS_STATE, car_run_in, car_step
-from .config import EnvConfig
+from .config import EnvConfig, check_speed
 from .layout import TERMINATIONS, build_layout, constants
 from .observations import EPISODE_SIGNALS, preset_signals, scale_of
 from .rewards import METRICS, TERMS, RewardWeights, episode_metrics, present
@@ -45,6 +45,7 @@ from .roads import (
     check_covers,
     make_road,
     parse_road,
+    parse_roads,
 )
 from .specs import ENV_SPECS
 
@@ -65,7 +66,7 @@ RUN_IN_FINE_STEPS = 50
 #: control steps of the run-in's road generated at a time (:meth:`CarSimulation._run_in`):
 #: ~1 MB of road rows at a time for a full car at 1 ms
 RUN_IN_CHUNK_STEPS = 1024
-RESET_OPTIONS = ("params", "road", "load")
+RESET_OPTIONS = ("params", "road", "speed", "load")
 #: the car's state arrays, in :meth:`CarSimulation.bind`'s order
 BOUND_ARRAYS = ("x", "y", "packed", "out", "acc", "clock", "held")
 RELEASE_EVERY = 1024  #: physics steps between releases of the driven road
@@ -103,8 +104,17 @@ class CarSimulation:
         self.actuator = pset.actuator
         self.control_dt, self.physics_dt = config.control_dt, config.physics_dt
         self.substeps = config.substeps
-        self.speed = spec.speed if config.speed is None else config.speed
-        self._road_spec = self.check_road(spec.road if config.road is None else config.road)
+        speed = spec.speed if config.speed is None else config.speed
+        #: the speeds an episode draws from, ``(low, high)`` [m/s] (equal: one speed)
+        self.speed_range = tuple(speed) if isinstance(speed, tuple) else (speed, speed)
+        #: the episode's speed [m/s] (before the first reset: the middle of the range)
+        self.speed = 0.5 * (self.speed_range[0] + self.speed_range[1])
+        #: the roads an episode draws from (:class:`~suspension_env.envs.roads.RoadSpec`)
+        self.road_set = tuple(self.check_road(r) for r in parse_roads(
+            spec.road if config.road is None else config.road))
+        self._road_spec = self.road_set[0]
+        #: physics steps of road behind the car kept for drawing it (``render``)
+        self.render_rows = self._render_rows(self.speed)
         self.randomize = config.randomize
         self.record_road = config.record_road
         self.sensor_noise = config.sensor_noise
@@ -153,7 +163,8 @@ class CarSimulation:
         self._entropy = None
         self._episode = 0
         self._noise_rng = None
-        self.check_road_covers(self._road_spec, self.plant)
+        for road in self.road_set:
+            self.check_road_covers(road, self.plant, self.speed_range[1])
 
     # ------------------------------------------------------------------ arrays
     def bind(self, x, y, packed, out, acc, clock, held):
@@ -185,15 +196,16 @@ class CarSimulation:
         """Episode time [s] (0 at the start of the episode, after the run-in)."""
         return float(self.clock[0] - self.clock[2]) * self.physics_dt
 
-    def run_in_steps(self, road=None) -> int:
-        """Control steps of the run-in before an episode on the current road (or on
-        ``road``, a parsed :class:`~suspension_env.envs.roads.RoadSpec`):
-        ``run_in_seconds`` if given, else on a random (ISO) road at speed
+    def run_in_steps(self, road=None, speed: float | None = None) -> int:
+        """Control steps of the run-in before an episode on the current road and speed
+        (or on ``road``, a parsed :class:`~suspension_env.envs.roads.RoadSpec`, at
+        ``speed``): ``run_in_seconds`` if given, else on a random (ISO) road at speed
         :data:`RUN_IN_TIME_CONSTANTS` time constants of the slowest mode, else 0.  Any
         length works in bounded memory (the run-in is streamed, :meth:`_run_in`)."""
         if self._run_in_given is not None:
             return self._run_in_given
-        if (road or self._road_spec).kind != "iso" or self.speed == 0:
+        speed = self.speed if speed is None else speed
+        if (road or self._road_spec).kind != "iso" or speed == 0:
             return 0
         return math.ceil(RUN_IN_TIME_CONSTANTS * self._slowest_tau / self.control_dt - 1e-9)
 
@@ -243,8 +255,8 @@ class CarSimulation:
         self._episode = 0
 
     def check_reset_options(self, options) -> dict:
-        """Validate ``reset`` options (``params``, ``road``, ``load``) without changing
-        anything; returns what :meth:`start` takes."""
+        """Validate ``reset`` options (``params``, ``road``, ``speed``, ``load``) without
+        changing anything; returns what :meth:`start` takes."""
         if options is None:
             options = {}
         if not isinstance(options, Mapping):
@@ -264,11 +276,20 @@ class CarSimulation:
         plant, _ = self.parameter_set.params(pinned)  # unknown names, non-physical values
         self.parameter_set.check_plausible(pinned)  # outside the model's domain
         plan = {"params": pinned}
+        if "speed" in options:
+            speed = check_speed(options["speed"])
+            if isinstance(speed, tuple):
+                raise ValueError(f"options['speed'] pins one episode's speed, got {speed!r}")
+            plan["speed"] = speed
         if "road" in options:
-            plan["road"] = self.check_road(options["road"])
+            plan["road"] = self.check_road(options["road"], plan.get("speed"))
+        elif "speed" in options:
+            for road in self.road_set:
+                self.check_road(road, plan["speed"])
         if "load" in options:
             plan["load"] = self.check_load(options["load"])
-        self.check_road_covers(plan.get("road", self._road_spec), plant)
+        for road in [plan["road"]] if "road" in plan else self.road_set:
+            self.check_road_covers(road, plant, plan.get("speed", self.speed_range[1]))
         return plan
 
     def last_road_step(self, run_in: int) -> int:
@@ -276,26 +297,26 @@ class CarSimulation:
         control steps reads: its last step's end, plus the preview's reach there."""
         return (run_in + self.episode_steps + self.preview) * self.substeps
 
-    def check_road_covers(self, road, plant):
+    def check_road_covers(self, road, plant, speed: float):
         """Refuse a tabulated road (a ``Tabulated`` track with ``outside="error"``) that
         does not cover every wheel's whole path over an episode of ``plant`` on
-        ``road`` (a parsed road): the run-in, the episode at :attr:`speed` and the
-        preview beyond its end, the rear wheels starting ``wheelbase`` behind the front
-        axle's ``x = 0`` (:func:`~suspension_env.envs.roads.check_covers`; raises a
+        ``road`` (a parsed road) at ``speed``: the run-in, the episode and the preview
+        beyond its end, the rear wheels starting ``wheelbase`` behind the front axle's
+        ``x = 0`` (:func:`~suspension_env.envs.roads.check_covers`; raises a
         ``ValueError`` naming the table's extent and the distance needed)."""
         if road.kind not in ("input", "profile"):
             return  # (the built-in roads are defined everywhere)
-        run_in = self.run_in_steps(road)
-        x_end = self.speed * self.physics_dt * self.last_road_step(run_in)
-        why = f"{self.speed:g} m/s for "
+        run_in = self.run_in_steps(road, speed)
+        x_end = speed * self.physics_dt * self.last_road_step(run_in)
+        why = f"{speed:g} m/s for "
         if run_in:
             why += f"{run_in * self.control_dt:g} s of run-in and "
         why += f"{self.episode_steps * self.control_dt:g} s of episode"
         if self.preview:
-            why += (f", plus a preview of {self.preview * self.control_dt * self.speed:g} m "
+            why += (f", plus a preview of {self.preview * self.control_dt * speed:g} m "
                     f"({self.preview} control step{'s' * (self.preview > 1)}) beyond "
                     f"its end")
-        check_covers(make_road(road, plant, self.speed), x_end, why)
+        check_covers(make_road(road, plant, speed), x_end, why)
 
     def start(self, plan: dict | None = None):
         """Start an episode (``plan`` from :meth:`check_reset_options`): draw the
@@ -311,19 +332,28 @@ class CarSimulation:
         if self._entropy is None:
             raise RuntimeError("reseed() the car before its first episode")
         ss = np.random.SeedSequence(self._entropy, spawn_key=(self._episode,))
-        ss_params, ss_road, ss_noise = ss.spawn(3)
+        # (a fourth child, so that the first three streams are those of a car with one
+        # road and one speed)
+        ss_params, ss_road, ss_noise, ss_draw = ss.spawn(4)
         values = (self.parameter_set.sample(np.random.Generator(np.random.PCG64(ss_params)))
                   if self.randomize else {})
         values.update(plan["params"])
         plant, act = self.parameter_set.params(values)  # (validated: raises before changes)
-        road_spec = plan.get("road", self._road_spec)
-        self.check_road_covers(road_spec, plant)  # (the episode's plant and length)
+        # the episode's road and speed: drawn (both, always, so that pinning one does not
+        # change the other's draw), then the pinned ones
+        draw = np.random.Generator(np.random.PCG64(ss_draw))
+        road_spec = self.road_set[int(draw.integers(len(self.road_set)))]
+        lo, hi = self.speed_range
+        speed = float(draw.uniform(lo, hi)) if hi > lo else lo
+        road_spec, speed = plan.get("road", road_spec), plan.get("speed", speed)
+        self.check_road_covers(road_spec, plant, speed)  # (the episode's plant and length)
         # -- from here on the car changes
         self._episode += 1
         self._noise_rng = (np.random.Generator(np.random.PCG64(ss_noise))
                            if self.sensor_noise else None)
         self.params = {**self.nominal_params, **values}
-        self._road_spec = road_spec
+        self._road_spec, self.speed = road_spec, speed
+        self.render_rows = self._render_rows(speed)
         self._load = plan.get("load", self._load)
         run_in = self.run_in_steps()
         fine = min(run_in, RUN_IN_FINE_STEPS)
@@ -344,7 +374,8 @@ class CarSimulation:
         self.clock[:] = (k0, 0, k0)
         self.acc[:] = 0.0
         self._release_at = 0
-        return self.observe(), {"params": dict(self.params), "t": 0.0}
+        return self.observe(), {"params": dict(self.params), "t": 0.0, "speed": speed,
+                                "road": road_spec.label}
 
     def _run_in(self, coarse: int, fine: int):
         """Drive the run-in at zero action: ``coarse`` control steps of one exact ZOH
@@ -470,12 +501,12 @@ class CarSimulation:
         return np.concatenate([zr[k - k_now, i] for i in fronts])
 
     # ------------------------------------------------------------------ road
-    @functools.cached_property
-    def render_rows(self) -> int:
-        """Physics steps of road behind the car kept for drawing it (``render``)."""
+    def _render_rows(self, speed: float) -> int:
+        """Physics steps of road behind the car kept for drawing it (``render``) at
+        ``speed``."""
         plant = self.parameter_set.plant
         span = 3.0 + (getattr(plant, "lf", 0.0) + getattr(plant, "lr", 0.0))
-        return int(span / (self.speed * self.physics_dt)) + 1 if self.speed > 0 else 1
+        return int(span / (speed * self.physics_dt)) + 1 if speed > 0 else 1
 
     def release_road(self, k: int):
         """Let the road stream drop what lies behind physics step ``k`` (less what
@@ -526,10 +557,12 @@ class CarSimulation:
                                  weighting=weighting)
 
     # ------------------------------------------------------------------ checks
-    def check_road(self, road):
-        """A road argument parsed and checked against this car (speed, physics rate)."""
+    def check_road(self, road, speed: float | None = None):
+        """A road argument parsed and checked against this car (physics rate) at
+        ``speed`` (default: the slowest of :attr:`speed_range`)."""
         spec = parse_road(road)
-        if self.speed == 0 and spec.kind in ("bump", "sine", "chirp", "step", "pothole"):
+        speed = self.speed_range[0] if speed is None else speed
+        if speed == 0 and spec.kind in ("bump", "sine", "chirp", "step", "pothole"):
             raise ValueError(f"road {spec.label!r} needs speed > 0 m/s (at speed 0 only "
                              f"'flat', 'iso:*' (then flat) or a given RoadInput make sense)")
         nyquist = 0.5 / self.physics_dt

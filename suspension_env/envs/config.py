@@ -60,9 +60,13 @@ class EnvConfig:
     - ``road``: ``"iso:A"`` .. ``"iso:H"`` (an ISO 8608 random road of that class),
       ``"bump"``, ``"sine:<Hz>"``, ``"chirp"``, ``"step"``, ``"pothole"``, ``"flat"``, a
       physics-layer ``Profile`` (one track) or ``RoadInput`` (tracks mapped onto the
-      wheels); ``None``: the id's road (``ENV_SPECS[id].road``, ISO class C).
-    - ``speed`` [m/s]: 0 (standing still) or at least :data:`MIN_SPEED`; ``None``: the
-      id's (20 m/s).
+      wheels); or a set of roads, one drawn per episode (uniformly, from the episode's
+      seed): ``"iso:B-D"`` (the classes B, C, D) or a list of road names (``["iso:B",
+      "iso:D"]``); ``None``: the id's road (``ENV_SPECS[id].road``, ISO class C).
+    - ``speed`` [m/s]: 0 (standing still) or at least :data:`MIN_SPEED`; or a range
+      ``(low, high)`` with ``low >= MIN_SPEED``, one speed drawn per episode
+      (uniformly); ``None``: the id's (20 m/s).  Both can be pinned for one episode
+      with ``reset(options={"road": ..., "speed": ...})``.
     - ``load``: body load disturbances (a ``LoadScenario``), or ``None``.
 
     The car:
@@ -199,8 +203,18 @@ class EnvConfig:
         return tuple(f.name for f in fields(cls))
 
 
-def check_speed(speed: Any) -> float:
-    """A speed [m/s]: 0 or at least :data:`MIN_SPEED`."""
+def check_speed(speed: Any) -> float | tuple[float, float]:
+    """A speed [m/s], 0 or at least :data:`MIN_SPEED`; or a range ``(low, high)`` of
+    speeds of at least :data:`MIN_SPEED`, ``low <= high``."""
+    if isinstance(speed, Sequence) and not isinstance(speed, str):
+        if len(speed) != 2:
+            raise ValueError(f"{_OWNER}.speed must be a speed or a range (low, high) [m/s], "
+                             f"got {speed!r}")
+        lo, hi = (check_nonnegative(_OWNER, "speed", v) for v in speed)
+        if not MIN_SPEED <= lo <= hi:
+            raise ValueError(f"{_OWNER}.speed: a range (low, high) needs {MIN_SPEED} m/s <= "
+                             f"low <= high, got {speed!r}")
+        return (lo, hi)
     v = check_nonnegative(_OWNER, "speed", speed)
     if 0 < v < MIN_SPEED:
         raise ValueError(f"{_OWNER}.speed must be 0 (standing still) or >= {MIN_SPEED} m/s, "

@@ -118,8 +118,10 @@ class SuspensionEnv(gym.Env):
     take the same.  An unknown keyword is a ``TypeError``, a bad value a
     ``ValueError`` naming the field.  ``reset(options=...)`` takes ``"params"`` (pin
     parameters by field name, within their plausible ranges,
-    ``suspension_env.physics.plausibility``), ``"road"`` and ``"load"``; a reset that
-    raises leaves the env as it was.
+    ``suspension_env.physics.plausibility``), ``"road"``, ``"speed"`` and ``"load"``
+    (for the episode; a ``road`` set such as ``"iso:B-D"`` and a ``speed`` range
+    ``(low, high)`` are drawn per episode otherwise, reported in the reset's ``info``);
+    a reset that raises leaves the env as it was.
 
     ## For controllers
 
@@ -133,9 +135,18 @@ class SuspensionEnv(gym.Env):
 
     ## Rendering
 
-    ``render_mode="rgb_array"``: a side view of body, struts and wheels over the road just
-    driven (and for full cars a rear view), vertical motion drawn 5x; works with
-    gymnasium's ``RecordVideo``; no display needed.
+    ``render_mode="rgb_array"``: a 640 x 360 frame (960 x 360 for full cars) drawn with
+    numpy alone: the episode time, speed and road as text; per actuator its force
+    (against ``force_scale``) and its strut travel (against the working space and the
+    bump stop) as bars with their values; a side view of body, struts and wheels over
+    the road behind the car and ahead of it (read ahead from the episode's road stream,
+    which leaves the episode unchanged), the previewed stretch marked when
+    ``preview > 0``; for full cars the section at the front axle seen from behind; a 1 m
+    scale bar, vertical motion drawn 5x.  Works with gymnasium's ``RecordVideo``; no
+    display needed.  ``gymnasium.make(id, render_mode="human")`` shows those frames in a
+    pygame window (gymnasium's ``HumanRendering``; ``pip install
+    "suspension_env[render]"``); an env built directly takes ``"rgb_array"`` only: wrap
+    it, ``HumanRendering(SuspensionEnv(..., render_mode="rgb_array"))``.
 
     ## Version History
 
@@ -209,7 +220,8 @@ class SuspensionEnv(gym.Env):
         self._spec = spec
 
     def render(self):
-        """``rgb_array``: side view (and for full cars a rear view), ``(360, W, 3)`` uint8."""
+        """``rgb_array``: the frame described under Rendering, ``(360, 640 or 960, 3)``
+        uint8."""
         if self.render_mode is None:
             gym.logger.warn("render() called without render_mode; pass render_mode="
                             "'rgb_array' to the constructor")

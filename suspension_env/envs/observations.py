@@ -6,6 +6,8 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from .roads import ISO_CLASSES
+
 #: (pattern, scale, unit) -- first match wins; ``{ws}`` is the working space [m] and the
 #: actuator scales come from the actuator's command bound
 SCALES = (
@@ -29,7 +31,6 @@ SCALES = (
 )
 
 PRESETS = ("sensors", "full_state")
-ISO_CLASSES = "ABCDEFGH"  #: ISO 8608's road classes, smoothest first
 
 
 @dataclass(frozen=True)

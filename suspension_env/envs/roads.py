@@ -38,6 +38,7 @@ from ._jit import njit_cached
 SINE_AMPLITUDE = 0.01  #: [m], seed 000 Eq. (30)
 CHIRP_SECONDS = 9.0  #: sweep duration of ``"chirp"`` [s] (0.5 -> 20 Hz, log sweep)
 KINDS = ("iso:<A..H>", "bump", "sine:<Hz>", "chirp", "step", "pothole", "flat")
+ISO_CLASSES = "ABCDEFGH"  #: ISO 8608's road classes, smoothest first
 
 
 @dataclass(frozen=True)
@@ -89,6 +90,30 @@ def parse_road(road) -> RoadSpec:
             raise ValueError(f"road {kind!r} takes no argument, got {road!r}")
         return RoadSpec(kind)
     raise ValueError(f"unknown road {road!r}; valid roads are {KINDS} or a road Profile")
+
+
+def parse_roads(road) -> tuple[RoadSpec, ...]:
+    """A road argument as the set of roads an episode draws from (one road: a set of
+    one): ``"iso:B-D"`` (every ISO 8608 class from B to D), a list of road names
+    (``["iso:B", "iso:D", "bump"]``), or one road (:func:`parse_road`).  Raises
+    ``ValueError`` naming what was wrong; a set lists each road once."""
+    if isinstance(road, str):
+        kind, _, arg = road.strip().partition(":")
+        lo, dash, hi = arg.partition("-")
+        if kind.lower() == "iso" and dash:
+            classes = ISO_CLASSES
+            lo, hi = lo.strip().upper(), hi.strip().upper()
+            if lo not in classes or hi not in classes or classes.index(lo) > classes.index(hi):
+                raise ValueError(f"road {road!r}: a range of ISO 8608 classes is "
+                                 f"'iso:<first>-<last>' with classes {list(classes)}, the "
+                                 "first not after the last")
+            return tuple(RoadSpec("iso", road_class=c)
+                         for c in classes[classes.index(lo):classes.index(hi) + 1])
+        return (parse_road(road),)
+    if (isinstance(road, Sequence) and road and all(isinstance(r, str) for r in road)):
+        specs = tuple(dict.fromkeys(s for r in road for s in parse_roads(r)))
+        return specs
+    return (parse_road(road),)
 
 
 def make_road(spec: RoadSpec, plant, speed: float) -> RoadInput:
