@@ -37,7 +37,7 @@ from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
 from ..validation import is_real_number
 from ._kernels import OBS_EPISODE, OBS_OUTPUT, OBS_STATE, car_run_in, car_step
 from .config import EnvConfig, check_speed
-from .layout import TERMINATIONS, build_layout, constants
+from .layout import TERMINATIONS, build_layout, constants, kernel_layout
 from .observations import EPISODE_SIGNALS, preset_signals, scale_of
 from .rewards import METRICS, TERMS, RewardWeights, episode_metrics, present
 from .roads import (
@@ -167,6 +167,11 @@ class CarSimulation:
             self.check_road_covers(road, self.plant, self.speed_range[1])
 
     # ------------------------------------------------------------------ arrays
+    @property
+    def kernel_layout(self) -> np.ndarray:
+        """:attr:`layout` as the compiled kernels take it (``layout.kernel_layout``)."""
+        return self._kernel_layout
+
     def bind(self, x, y, packed, out, acc, clock, held):
         """Use the given arrays (rows of a vector env's batch) for this car's state."""
         self.x, self.y, self.packed, self.out, self.acc, self.clock, self.held = (
@@ -398,12 +403,12 @@ class CarSimulation:
             k = done * S  # (rows k .. k + m S: each step reads its row and the next)
             W, _, i0 = road.window(k, k + m * S + 1)
             car_run_in(self.x, W[i0:i0 + m * S + 1:S], 0, 1, m, self._packed_run_in,
-                       self.layout)
+                       self._kernel_layout)
             done += m
             road.release(done * S - self.render_rows)  # (render draws what lies behind)
         k = coarse * S
         W, _, i0 = road.window(k, k + fine * S + 1)
-        car_run_in(self.x, W, i0, S, fine, self.packed, self.layout)
+        car_run_in(self.x, W, i0, S, fine, self.packed, self._kernel_layout)
 
     def _equilibrium(self, r0):
         """At rest at the static equilibrium for the inputs ``r0`` (road heights under
@@ -436,7 +441,7 @@ class CarSimulation:
         road = self.road
         W, V, k0 = road.window(k, k + S + 1)
         lay = self.layout
-        clipped = car_step(self.x, a, W, V, k0, S, self.packed, lay, self.index,
+        clipped = car_step(self.x, a, W, V, k0, S, self.packed, self._kernel_layout, self.index,
                            self.constants, self.y, self.held, self.out, self.acc)
         if clipped < 0:  # (the kernel checks before it changes anything)
             raise ValueError(f"action contains NaN or inf: {action!r}")
@@ -718,6 +723,7 @@ class CarSimulation:
         self.layout, self.index = build_layout(
             nx, n, nr, ny, self.is_semi_active, idx, i_F, src, self.terms, self.metrics,
             len(self._episode_signals))
+        self._kernel_layout = kernel_layout(self.layout)  # (what the kernel takes)
         self.constants = self._constants(self.reward_weights)
         self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)

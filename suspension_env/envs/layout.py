@@ -33,8 +33,8 @@ import numpy as np
 from ._kernels import OBS_EPISODE, OBS_OUTPUT, OBS_STATE
 from .rewards import METRICS, TERMS, Metric, Term
 
-__all__ = ["OBS_EPISODE", "OBS_OUTPUT", "OBS_STATE", "TERMINATIONS", "KernelLayout",
-           "build_layout", "constants", "padded"]
+__all__ = ["LAYOUT_DTYPE", "OBS_EPISODE", "OBS_OUTPUT", "OBS_STATE", "TERMINATIONS",
+           "KernelLayout", "build_layout", "constants", "kernel_layout", "padded"]
 
 PAD = 8  #: row lengths of MT, CT, DT are padded (zeros) to a multiple of this
 #: the ways an episode ends early, by the code the kernel writes to ``out[lay.o_code]``
@@ -67,6 +67,16 @@ _FIELDS = (
 #: ``a_<metric>`` (its first running sum in ``acc``) for every term and metric
 KernelLayout = namedtuple("KernelLayout", _FIELDS + tuple(f"t_{t.name}" for t in TERMS)
                           + tuple(f"a_{m.name}" for m in METRICS))
+#: the layout as the kernel takes it: a one-element structured array of these fields.
+#: Why not the named tuple itself: numba types a tuple argument element by element on
+#: every call (4.7 us for ~60 ints, a fifth of a single env's step), an array by its
+#: dtype (0.5 us); the kernel reads ``layout[0].<field>`` by name either way
+LAYOUT_DTYPE = np.dtype([(name, np.int64) for name in KernelLayout._fields])
+
+
+def kernel_layout(lay: KernelLayout) -> np.ndarray:
+    """``lay`` as the kernel's argument (:data:`LAYOUT_DTYPE`, shape ``(1,)``)."""
+    return np.array([tuple(lay)], dtype=LAYOUT_DTYPE)
 
 
 def padded(m: int) -> int:
