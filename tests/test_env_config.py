@@ -239,3 +239,37 @@ def test_bad_pins_are_refused_before_anything_changes():
         env.reset(options={"speed": 0.05})
     with pytest.raises(ValueError, match="needs speed > 0"):
         env.reset(options={"speed": 0.0, "road": "bump"})
+
+
+# ---------------------------------------------------------------- physics and task apart
+def test_the_task_is_an_object_of_its_own():
+    """The task is built from signal lists alone (no car), and the car's observation,
+    reward terms and constants are the task's."""
+    from suspension_env.envs.layout import build_layout
+    from suspension_env.envs.task import OBS_BOUND, Task
+    outputs = ("z", "z_acc", "defl1", "defl1_vel", "tire1", "zu1_vel", "Fa1", "z_acc_wk")
+    task = Task(["z_acc", "defl1", "speed"], outputs, outputs[:-1], ("z", "zu1"), ("z",), 1,
+                preview=2, sensor_noise=0.0, reward_weights=RewardWeights(power=2.0),
+                working_space=0.08, bump_stop=0.12,
+                actuator_scales={"force": 1000.0, "current": 1.0, "extension": 1.0,
+                                 "extension_rate": 1.0})
+    assert task.observation_names == ("z_acc", "defl1", "speed", "preview_1", "preview_2")
+    assert list(task.observation_scale) == [5.0, 0.08, 20.0, 0.05, 0.05]
+    assert task.reward_term_names == ("comfort", "travel", "tire", "effort", "deflection",
+                                      "power")  # no pitch, no roll: a body of heave only
+    assert task.episode_signals == ("speed",)
+    idx = {s: i for i, s in enumerate(outputs)}
+    assert task.sources(idx) == [(0, 1), (0, 2), (2, 0)]
+    lay, index = build_layout(3, 1, 1, len(outputs), False, idx, [], task.sources(idx),
+                              task.terms, task.metrics, 1)
+    K = task.constants(lay)
+    assert K[lay.k_weights + lay.t_power] == 2.0 and K[lay.k_obs_bound] == OBS_BOUND
+    assert Task.termination(2) == "bump_stop" and Task.termination(0) is None
+    # the car's
+    env = SuspensionEnv("QuarterCarMR-v0", observation=["z_acc", "defl1", "speed"],
+                        preview=2)
+    sim = env.sim
+    assert isinstance(sim.task, Task)
+    assert sim.observation_names == sim.task.observation_names == task.observation_names
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(obs, sim.observe())

@@ -35,11 +35,10 @@ from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
 from ..validation import is_real_number
-from ._kernels import OBS_EPISODE, OBS_OUTPUT, OBS_STATE, car_run_in, car_step
+from ._kernels import car_run_in, car_step
 from .config import EnvConfig, check_speed
-from .layout import TERMINATIONS, build_layout, constants, kernel_layout
-from .observations import EPISODE_SIGNALS, preset_signals, scale_of
-from .rewards import METRICS, TERMS, RewardWeights, episode_metrics, present
+from .layout import build_layout, kernel_layout
+from .rewards import RewardWeights
 from .roads import (
     RoadStream,
     check_covers,
@@ -48,11 +47,8 @@ from .roads import (
     parse_roads,
 )
 from .specs import ENV_SPECS
+from .task import OBS_BOUND, Task
 
-#: observation bound in scaled units: signals are divided by physical scales of their
-#: normal range, so only a blow-up or an implausible plant gets near it; an episode whose
-#: observation leaves it ends (``"observation_out_of_range"``)
-OBS_BOUND = 1000.0
 #: default run-in on a random road, in time constants of the slowest mode of the nominal
 #: plant + Wk filter: a mode's variance, starting from rest, then lies within
 #: exp(-2 x 2) = 1.8 % of its stationary value, well inside the statistical noise of any
@@ -119,7 +115,6 @@ class CarSimulation:
         self.record_road = config.record_road
         self.sensor_noise = config.sensor_noise
         self.preview = config.preview
-        self.reward_weights = config.reward_weights
         self.episode_steps = config.episode_steps
         self._run_in_given = None if config.run_in_seconds is None else config.control_steps(
             "run_in_seconds", config.run_in_seconds, allow_zero=True)
@@ -140,14 +135,15 @@ class CarSimulation:
         self._loads_in = tuple(model.inputs[2 * n:])
         self._load = self.check_load(load)
         self._full_tracks = "roll" in self.body_dofs
-        self._obs_signals, self._obs_sources = self._resolve_observation(observation, model)
-        self.observation_names = tuple(self._obs_signals + self._preview_names())
         lim = self.actuator.command_limit(pset.actuator_params)
-        act_scales = self._actuator_scales(lim)
-        self.observation_scale = np.array(
-            [scale_of(s, self.working_space, act_scales) for s in self.observation_names])
-        #: the actuator force that the effort term and the force observations scale by [N]
-        self.force_scale = act_scales["force"]
+        #: the signals in ``info`` (the linear model's outputs, then ``z_acc_wk``)
+        self.signal_names = _wk_names(model.outputs)
+        #: the task: observation, reward terms, termination, episode metrics
+        #: (:class:`~suspension_env.envs.task.Task`)
+        self.task = Task(observation, self.signal_names, model.outputs, model.states,
+                         self.body_dofs, n, self.preview, self.sensor_noise,
+                         config.reward_weights, self.working_space, self.bump_stop,
+                         self._actuator_scales(lim))
         self._init_structure(model)
         lay = self.layout
         self._packed_run_in = np.zeros(lay.p_size)  # (the run-in's coarse step)
@@ -165,6 +161,32 @@ class CarSimulation:
         self._noise_rng = None
         for road in self.road_set:
             self.check_road_covers(road, self.plant, self.speed_range[1])
+
+    # ------------------------------------------------------------------ the task's
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        """The observation's entries (:attr:`task`)."""
+        return self.task.observation_names
+
+    @property
+    def observation_scale(self) -> np.ndarray:
+        """The scale each observation entry is divided by (:attr:`task`)."""
+        return self.task.observation_scale
+
+    @property
+    def force_scale(self) -> float:
+        """The force [N] the effort term and force observations scale by (:attr:`task`)."""
+        return self.task.force_scale
+
+    @property
+    def reward_term_names(self) -> tuple[str, ...]:
+        """The reward terms, in ``info["reward_terms"]`` order (:attr:`task`)."""
+        return self.task.reward_term_names
+
+    @property
+    def reward_weights(self) -> RewardWeights:
+        """The reward's weights (:attr:`task`; :meth:`set_reward_weights` changes them)."""
+        return self.task.reward_weights
 
     # ------------------------------------------------------------------ arrays
     @property
@@ -453,7 +475,7 @@ class CarSimulation:
         ol = out[:lay.o_obs].tolist()
         reward = ol[lay.o_reward]
         code = int(ol[lay.o_code])  # (the kernel's: the physical signals decide)
-        why = TERMINATIONS[code - 1] if code else None
+        why = Task.termination(code)
         if self.preview or self.sensor_noise:
             obs = self.observe()
             np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)  # (noise may reach past it)
@@ -463,7 +485,7 @@ class CarSimulation:
                 np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         truncated = why is None and int(self.clock[1]) >= self.episode_steps
         info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))
-        info.update(reward_terms=dict(zip(self.reward_term_names, ol[lay.o_terms:])),
+        info.update(reward_terms=self.task.reward_terms(ol, lay),
                     action_clipped=clipped, t=self.t, params=dict(self.params),
                     actuator_force=self.y[self._fa_slice].copy())
         if self.is_semi_active:
@@ -479,24 +501,15 @@ class CarSimulation:
         """The episode's comfort and safety summary so far
         (:data:`~suspension_env.envs.rewards.METRICS`, from the kernel's running sums),
         with the episode's speed [m/s] and road."""
-        return {**episode_metrics(self.acc, self.layout, self.metrics, self.control_dt),
+        return {**self.task.episode_metrics(self.acc, self.layout, self.control_dt),
                 "speed": self.speed, "road": self.road_label}
 
     def observe(self) -> np.ndarray:
         """The observation now (scaled, float32), with preview and sensor noise (a step
         without them gets it from the kernel)."""
-        vals = np.empty(len(self._obs_signals))
-        lay = self.layout
-        for kind, source in ((OBS_OUTPUT, self.y), (OBS_STATE, self.x),
-                             (OBS_EPISODE, self.packed[lay.p_episode:lay.p_size])):
-            mask, j = self._obs_by_kind[kind]
-            vals[mask] = source[j]
-        if self.preview:
-            vals = np.concatenate([vals, self._preview_values()])
-        obs = vals / self.observation_scale
-        if self.sensor_noise:
-            obs = obs + self.sensor_noise * self._noise_rng.standard_normal(obs.size)
-        return obs.astype(np.float32)
+        return self._observe(self.y, self.x, self.packed,
+                             self._preview_values() if self.preview else None,
+                             self._noise_rng)
 
     def _preview_values(self):
         k_now = self.k
@@ -632,8 +645,7 @@ class CarSimulation:
         P[lay.p_kt:lay.p_kt + n] = kt
         P[lay.p_ct_tyre:lay.p_ct_tyre + n] = ct
         P[lay.p_static:lay.p_static + n] = static
-        P[lay.p_episode:lay.p_size] = [EPISODE_SIGNALS[e].value(self)
-                                       for e in self._episode_signals]
+        P[lay.p_episode:lay.p_size] = self.task.episode_signal_values(self)
 
     def _discretise(self, model, dt: float) -> np.ndarray:
         """``[Ad, Bd]`` by exact ZOH over ``dt`` (``physics_dt``, or ``control_dt`` for
@@ -665,8 +677,6 @@ class CarSimulation:
         Aw, Bw, Cw, Dw = weighting_statespace("Wk")
         self._wk_order = m = Aw.shape[0]
         nx_p, nu = model.A.shape[0], model.B.shape[1]
-        #: the signals in ``info`` (the linear model's outputs, then ``z_acc_wk``)
-        self.signal_names = _wk_names(model.outputs)
         #: the states of ``linear_model()``, in its order (:attr:`state`)
         self.state_names = tuple(model.states)
         idx = {s: i for i, s in enumerate(self.signal_names)}
@@ -700,82 +710,29 @@ class CarSimulation:
                 raise AssertionError("strut velocities must not depend on the command")
         else:
             i_F = []
-        # the observation's sources (kind, index): outputs, states, episode signals
-        self._episode_signals = tuple(dict.fromkeys(
-            s for s, (kind, _) in zip(self._obs_signals, self._obs_sources)
-            if kind == OBS_EPISODE))
-        src = [(kind, idx[s] if kind == OBS_OUTPUT else
-                self._episode_signals.index(s) if kind == OBS_EPISODE else j)
-               for s, (kind, j) in zip(self._obs_signals, self._obs_sources)]
-        kinds = np.array([kind for kind, _ in src], dtype=np.int64)
-        #: per source kind: which observation entries, and their indices in the source
-        self._obs_by_kind = {kind: (kinds == kind, np.array(
-            [j for k, j in src if k == kind], dtype=np.int64))
-            for kind in (OBS_OUTPUT, OBS_STATE, OBS_EPISODE)}
-        #: the reward terms and episode metrics this car has
-        #: (:data:`~suspension_env.envs.rewards.TERMS`, ``METRICS``)
-        self.terms = present(TERMS, self.body_dofs)
-        self.metrics = present(METRICS, self.body_dofs)
-        #: the names of the reward terms, in ``info["reward_terms"]`` order
-        self.reward_term_names = tuple(t.name for t in self.terms)
+        task = self.task
         #: the compiled kernel's layout (named offsets, :mod:`~suspension_env.envs.layout`)
         #: and its index array (shared by every car of the configuration)
         self.layout, self.index = build_layout(
-            nx, n, nr, ny, self.is_semi_active, idx, i_F, src, self.terms, self.metrics,
-            len(self._episode_signals))
+            nx, n, nr, ny, self.is_semi_active, idx, i_F, task.sources(idx), task.terms,
+            task.metrics, len(task.episode_signals))
         self._kernel_layout = kernel_layout(self.layout)  # (what the kernel takes)
-        self.constants = self._constants(self.reward_weights)
+        self.constants = task.constants(self.layout)
+        self._observe = task.observation_from(self.layout, self.index)
         self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)
         self._kt_ct = (mech.kt.copy(), mech.ct.copy())
         poles = np.concatenate([np.linalg.eigvals(model.A), np.linalg.eigvals(Aw)])
         self._slowest_tau = float(1.0 / np.min(-poles.real))  #: [s]
 
-    def _constants(self, weights: RewardWeights) -> np.ndarray:
-        """The kernel's float constants ``K`` for the reward ``weights``."""
-        n_sig = len(self._obs_signals)
-        return constants(self.layout, self.terms, weights.as_dict(), self.working_space,
-                         self.force_scale, self.bump_stop, OBS_BOUND,
-                         self.observation_scale[:n_sig])
-
     def set_reward_weights(self, weights: RewardWeights | Mapping[str, float]) -> None:
         """Pay the reward with ``weights`` from the next step on (a ``RewardWeights`` or a
         dict of its fields, the rest at their defaults): the kernel's constants are
         rebuilt, and :attr:`config` records the change."""
-        weights = RewardWeights.from_any(weights)
-        self.constants = self._constants(weights)
-        self.reward_weights = weights
-        self.config = dataclasses.replace(self.config, reward_weights=weights)
-
-    def _resolve_observation(self, observation, model):
-        """Observation signal names and their sources ``(kind, j)``: an output (or
-        ``z_acc_wk``), state ``j`` of the linear model, or an episode signal
-        (:data:`~suspension_env.envs.observations.EPISODE_SIGNALS`)."""
-        outputs = set(model.outputs) | {"z_acc_wk"}
-        if isinstance(observation, str):
-            names = preset_signals(observation, model.outputs, model.states, self.body_dofs,
-                                   self.n_actuators)
-            if observation == "full_state":  # the states themselves, not outputs
-                return names, [(OBS_STATE, j) for j in range(len(names))]
-            return names, [(OBS_OUTPUT, 0)] * len(names)
-        names = list(observation)
-        states = {s: j for j, s in enumerate(model.states)}
-        bad = [s for s in names if s not in outputs and s not in states
-               and s not in EPISODE_SIGNALS]
-        if bad:
-            raise ValueError(f"unknown observation signal(s) {bad}; available: outputs "
-                             f"{sorted(outputs)}, states {list(model.states)} and episode "
-                             f"signals {list(EPISODE_SIGNALS)}")
-        return names, [(OBS_OUTPUT, 0) if s in outputs else (OBS_EPISODE, 0)
-                       if s in EPISODE_SIGNALS else (OBS_STATE, states[s]) for s in names]
-
-    def _preview_names(self) -> list[str]:
-        if not self.preview:
-            return []
-        ks = range(1, self.preview + 1)
-        if self._full_tracks:
-            return [f"preview_l{k}" for k in ks] + [f"preview_r{k}" for k in ks]
-        return [f"preview_{k}" for k in ks]
+        self.task.set_reward_weights(weights)
+        self.constants = self.task.constants(self.layout)
+        self.config = dataclasses.replace(self.config,
+                                          reward_weights=self.task.reward_weights)
 
     def _actuator_scales(self, lim: float) -> dict[str, float]:
         p = self.parameter_set.actuator_params
