@@ -260,7 +260,7 @@ def test_the_task_is_an_object_of_its_own():
     assert task.episode_signals == ("speed",)
     idx = {s: i for i, s in enumerate(outputs)}
     assert task.sources(idx) == [(0, 1), (0, 2), (2, 0)]
-    lay, index = build_layout(3, 1, 1, len(outputs), False, idx, [], task.sources(idx),
+    lay, _ = build_layout(3, 1, 1, len(outputs), False, idx, [], task.sources(idx),
                               task.terms, task.metrics, 1)
     K = task.constants(lay)
     assert K[lay.k_weights + lay.t_power] == 2.0 and K[lay.k_obs_bound] == OBS_BOUND
