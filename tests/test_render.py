@@ -139,6 +139,9 @@ def test_road_ahead_is_what_the_car_then_drives():
         env.step(np.zeros(2))
     after = env.render()
     cols = np.arange(380, render.SIDE_W)
+    # (not under the front wheel of the later frame, whose tyre covers the road there)
+    x_front = render.CAR_X + env.unwrapped.sim.plant.lf * render.PX_PER_M
+    cols = cols[np.abs(cols - 220 - x_front) > render.WHEEL_RADIUS * render.PX_PER_M + 2]
     ahead, behind = surface_rows(before, cols), surface_rows(after, cols - 220)
     assert np.ptp(ahead) >= 3  # (not flat)
     assert np.mean(ahead == behind) > 0.95 and np.max(np.abs(ahead - behind)) <= 1

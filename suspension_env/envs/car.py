@@ -392,7 +392,8 @@ class CarSimulation:
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
                                np.random.Generator(np.random.PCG64(ss_road)), self._load,
                                self._loads_in, k_origin=k0,
-                               k_last=self.last_road_step(run_in))
+                               k_last=self.last_road_step(run_in), coarse_steps=coarse * S,
+                               stride=S)
         self.held[:] = 0.0
         self._equilibrium(self.road.rows(0, 1)[0][0])
         if run_in:
@@ -606,10 +607,14 @@ class CarSimulation:
         """The episode's plant: linear model with the Wk filter appended, exact ZOH at
         ``physics_dt`` and the kernel's packed matrices, written into :attr:`packed`;
         with ``run_in_model`` also at ``control_dt`` into ``_packed_run_in`` (the
-        coarse part of the run-in, :meth:`start`)."""
+        coarse part of the run-in, :meth:`start`): the physics step's transition to the
+        power ``substeps`` (exact ZOH over ``control_dt`` with the inputs held, as
+        ``expm`` of the longer step would give, at a few products instead of a second
+        ``expm``)."""
         model = build_linear_model(plant, self.actuator, act, name=self.parameter_set.name)
         self.plant, self.actuator_params = plant, act
-        AB = self._discretise(model, self.physics_dt)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
+        E = self._discretise(model)  # [x_j+1; w] = E [x_j; w], w = [u; r_j] held
+        AB = E[:self._nx]  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
         self._Ad, self._Bd = AB[:, :self._nx], AB[:, self._nx:]
         u_lim = self.actuator.command_limit(act)
         self.command_limit = np.full(self.n_actuators, float(u_lim))
@@ -621,7 +626,8 @@ class CarSimulation:
         tail = (u_lim, kt, ct, static_tire_loads(plant))
         self._pack(AB, self.packed, *tail)
         if run_in_model:
-            self._pack(self._discretise(model, self.control_dt), self._packed_run_in, *tail)
+            coarse = np.linalg.matrix_power(E, self.substeps)[:self._nx]
+            self._pack(coarse, self._packed_run_in, *tail)
 
     def _pack(self, AB, P, u_lim, kt, ct, static):
         """Write the kernel's data for the step ``[Ad, Bd]`` into ``P`` (the layout's
@@ -647,9 +653,9 @@ class CarSimulation:
         P[lay.p_static:lay.p_static + n] = static
         P[lay.p_episode:lay.p_size] = self.task.episode_signal_values(self)
 
-    def _discretise(self, model, dt: float) -> np.ndarray:
-        """``[Ad, Bd]`` by exact ZOH over ``dt`` (``physics_dt``, or ``control_dt`` for
-        the run-in) of the plant with the ISO 2631-1 Wk filter on ``z_acc`` appended
+    def _discretise(self, model) -> np.ndarray:
+        """``[[Ad, Bd], [0, I]]`` by exact ZOH over ``physics_dt`` (Van Loan's
+        ``expm``) of the plant with the ISO 2631-1 Wk filter on ``z_acc`` appended
         (output ``z_acc_wk``, then an exact linear output of the discretised model; the
         filter's states follow the plant's).  The augmented matrices are written into
         buffers kept across episodes (the Wk blocks are constant); sets ``_C``, ``_D``
@@ -658,7 +664,7 @@ class CarSimulation:
         nx = n + m
         i = self._i_zacc
         cz, dz = model.C[i], model.D[i]
-        blk, bw_dt = self._blocks[dt]
+        blk, bw_dt, dt = self._block, self._bw_dt, self.physics_dt
         C, D, dw = self._C, self._D, self._dw
         np.multiply(model.A, dt, out=blk[:n, :n])
         np.multiply.outer(bw_dt, cz, out=blk[n:nx, :n])
@@ -669,7 +675,7 @@ class CarSimulation:
         np.multiply(cz, dw, out=C[ny, :n])
         D[:ny] = model.D
         np.multiply(dz, dw, out=D[ny])
-        return expm(blk)[:nx]
+        return expm(blk)
 
     def _init_structure(self, model):
         """What every episode shares: signal names and indices of the plant + Wk model
@@ -688,12 +694,10 @@ class CarSimulation:
         nr = nu - n
         self._ny = ny = len(self.signal_names)
         # the buffers of _discretise: Van Loan's block (with the Wk filter's constant
-        # part) per time step, and the augmented model's C, D
-        self._blocks = {}
-        for dt in (self.physics_dt, self.control_dt):
-            blk = np.zeros((nx + nu, nx + nu))
-            blk[nx_p:nx, nx_p:nx] = Aw * dt
-            self._blocks[dt] = (blk, Bw[:, 0] * dt)
+        # part), and the augmented model's C, D
+        self._block = np.zeros((nx + nu, nx + nu))
+        self._block[nx_p:nx, nx_p:nx] = Aw * self.physics_dt
+        self._bw_dt = Bw[:, 0] * self.physics_dt
         self._C = np.zeros((ny, nx))
         self._C[-1, nx_p:] = Cw[0]
         self._D = np.empty((ny, nu))
