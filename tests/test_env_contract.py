@@ -40,7 +40,8 @@ def test_no_start_transient_in_the_reward_terms(env_id):
     assert np.all(np.abs(d.mean(0)[active]) <= 4 * se[active] + 1e-12)
     if "MR" in env_id:  # lightly damped: from rest the comfort term starts far too low
         d_rest, _ = differences(run_in_seconds=0)
-        assert d_rest.mean(0)[0] < -4 * se[0]
+        se_rest = d_rest[:, 0].std(ddof=1) / np.sqrt(len(d_rest))  # (its own spread)
+        assert d_rest.mean(0)[0] < -4 * se_rest
 
 
 @pytest.mark.parametrize("env_id", IDS)

@@ -135,7 +135,9 @@ def test_reset_takes_seeds_and_options_once_as_dummy_vec_env_does():
 
 
 def test_set_attr_reward_weights_changes_the_reward():
-    venv = _adapter()
+    from suspension_env.envs.sb3 import SB3VecEnv
+    # (an active actuator: its force, and so the effort term, is never refused)
+    venv = SB3VecEnv("HalfCarSharp-v0", num_envs=3, max_episode_steps=20)
     a = np.full((3, 2), 0.5)
     venv.seed(0)
     venv.reset()

@@ -368,10 +368,12 @@ class CarSimulation:
         plant, act = self.parameter_set.params(values)  # (validated: raises before changes)
         # the episode's road and speed: drawn (both, always, so that pinning one does not
         # change the other's draw), then the pinned ones
-        draw = np.random.Generator(np.random.PCG64(ss_draw))
-        road_spec = self.road_set[int(draw.integers(len(self.road_set)))]
         lo, hi = self.speed_range
-        speed = float(draw.uniform(lo, hi)) if hi > lo else lo
+        road_spec, speed = self.road_set[0], lo
+        if len(self.road_set) > 1 or hi > lo:  # (a generator costs ~20 us: only if drawn)
+            draw = np.random.Generator(np.random.PCG64(ss_draw))
+            road_spec = self.road_set[int(draw.integers(len(self.road_set)))]
+            speed = float(draw.uniform(lo, hi))
         road_spec, speed = plan.get("road", road_spec), plan.get("speed", speed)
         self.check_road_covers(road_spec, plant, speed)  # (the episode's plant and length)
         # -- from here on the car changes
@@ -625,9 +627,11 @@ class CarSimulation:
             kt, ct = self._kt_ct
         tail = (u_lim, kt, ct, static_tire_loads(plant))
         self._pack(AB, self.packed, *tail)
-        if run_in_model:
+        if run_in_model:  # (the run-in reads the state's transition only)
             coarse = np.linalg.matrix_power(E, self.substeps)[:self._nx]
-            self._pack(coarse, self._packed_run_in, *tail)
+            lay, P = self.layout, self._packed_run_in
+            P[:lay.nz * lay.nm] = 0.0
+            P[:lay.nz * lay.nm].reshape(lay.nz, lay.nm)[:coarse.shape[1], :self._nx] = coarse.T
 
     def _pack(self, AB, P, u_lim, kt, ct, static):
         """Write the kernel's data for the step ``[Ad, Bd]`` into ``P`` (the layout's

@@ -219,12 +219,11 @@ class RoadStream:
     ``coarse_steps`` physics steps from the start (the coarse part of a run-in, which
     reads every ``stride``-th row only) may be generated at the coarse rate: the ISO
     tracks there are the shaping filter stepped exactly at ``stride dx`` and
-    interpolated linearly in between, ``stride`` times fewer random draws; from the
-    front wheel's position at ``coarse_steps`` on (a point of the coarse grid at or
-    before it) the tracks are stepped at ``dx`` as everywhere else, continuing the
-    filter's state, so the rows a fine step reads ahead of that are exactly those of a
-    fine track (the rear wheels' first ``wheelbase`` of them read the interpolated
-    stretch).  The coarse samples lie under the front wheel(s) at steps 0, ``stride``,
+    interpolated linearly in between, ``stride`` times fewer random draws; from a
+    wheelbase before the front wheels' position at ``coarse_steps`` on (a point of the
+    coarse grid at or before it) the tracks are stepped at ``dx`` as everywhere else,
+    continuing the filter's state, so every wheel reads a fine track from
+    ``coarse_steps`` on.  The coarse samples lie under the front wheel(s) at steps 0, ``stride``,
     ``2 stride``, ...: the coarse run-in's front wheels read the filter itself.  The rows
     do not depend on the chunks the stream is generated in.
 
@@ -271,10 +270,15 @@ class RoadStream:
             # the coarse stretch: track indices up to _coarse_end, every stride-th one (on
             # the grid of the front wheel's rows at steps 0, stride, ...: index back +
             # k) a sample of the filter stepped at stride dx
+            # and it ends a wheelbase before the front wheels' position at coarse_steps, so
+            # that every wheel reads a fine track from then on
             self._stride = S = int(stride)
             self._grid0 = self._back % S
-            self._coarse_end = (self._grid0 + (self._back + int(coarse_steps) - self._grid0)
-                                // S * S if coarse_steps and S > 1 else 0)
+            # (the rear-most wheel at step k reads track indices >= k + back - shift
+            # - 1 >= k, as shift <= back - 1: the fine track from index coarse_steps on)
+            end = int(coarse_steps)
+            self._coarse_end = (self._grid0 + (end - self._grid0) // S * S
+                                if S > 1 and end > self._grid0 + S else 0)
             self._a_c, self._q_c, _ = shaping_filter_step(gd0, n00, self._dx * self._stride)
         else:
             if spec.kind == "iso":  # standing still on a random road: a flat one
