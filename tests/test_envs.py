@@ -439,28 +439,6 @@ def test_rgb_array_rendering(env_id):
         SuspensionEnv(env_id, render_mode="ansi")
 
 
-def test_record_video_writes_the_episode(tmp_path):
-    """gymnasium's RecordVideo (moviepy) records a whole episode of the rgb_array view."""
-    pytest.importorskip("moviepy")
-    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
-    from gymnasium.wrappers import RecordVideo
-    env = gym.make("FullCarMR-v0", render_mode="rgb_array", episode_seconds=0.5)
-    env = RecordVideo(env, str(tmp_path / "videos"), episode_trigger=lambda e: e == 0,
-                      disable_logger=True)
-    env.reset(seed=0)
-    steps, done = 0, False
-    while not done:
-        _, _, term, trunc, _ = env.step(env.action_space.sample())
-        steps, done = steps + 1, term or trunc
-    env.close()
-    (video,) = (tmp_path / "videos").glob("*.mp4")
-    frames = imageio_ffmpeg.read_frames(str(video))
-    meta = next(frames)
-    assert meta["size"] == (960, 360)  # side and rear view
-    assert meta["fps"] == env.metadata["render_fps"]
-    assert sum(1 for _ in frames) == steps + 1  # the reset frame and one per step
-
-
 def test_docstring_example_runs():
     from suspension_env.envs import SuspensionEnv
     doc = SuspensionEnv.__doc__

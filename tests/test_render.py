@@ -228,23 +228,27 @@ def test_human_mode_without_pygame_names_the_extra(monkeypatch):
         SuspensionEnv("HalfCarMR-v0", render_mode="ansi")
 
 
-def test_record_video_writes_the_frames(tmp_path):
+@pytest.mark.parametrize("env_id,width", [("QuarterCarMR-v0", 640), ("FullCarMR-v0", 960)])
+def test_record_video_writes_the_frames(tmp_path, env_id, width):
+    """gymnasium's RecordVideo (moviepy) records a whole episode of the rgb_array view
+    (full cars: the side and the rear view), at the env's frame rate."""
     pytest.importorskip("moviepy")
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
     from gymnasium.wrappers import RecordVideo
-    env = gym.make("QuarterCarMR-v0", render_mode="rgb_array", episode_seconds=0.5)
+    env = gym.make(env_id, render_mode="rgb_array", episode_seconds=0.5)
     env = RecordVideo(env, str(tmp_path / "videos"), episode_trigger=lambda e: e == 0,
                       disable_logger=True)
     env.reset(seed=0)
     first = env.unwrapped.render()
     steps, done = 0, False
     while not done:
-        steps, done = steps + 1, any(env.step(np.zeros(1))[2:4])
+        steps, done = steps + 1, any(env.step(env.action_space.sample())[2:4])
     env.close()
     (video,) = (tmp_path / "videos").glob("*.mp4")
     frames = imageio_ffmpeg.read_frames(str(video))
     meta = next(frames)
-    assert meta["size"] == (640, 360)
-    decoded = np.frombuffer(next(frames), np.uint8).reshape(360, 640, 3)
+    assert meta["size"] == (width, 360)
+    assert meta["fps"] == env.metadata["render_fps"]
+    decoded = np.frombuffer(next(frames), np.uint8).reshape(360, width, 3)
     assert np.abs(decoded.astype(int) - first).mean() < 8  # (lossy: close, not equal)
     assert 1 + sum(1 for _ in frames) == steps + 1  # the reset frame and one per step

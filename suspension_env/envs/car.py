@@ -1,8 +1,12 @@
 """One simulated car: the plain simulation object behind every env of the family.
 
-:class:`CarSimulation` holds what a car of one configuration (env id and keywords)
-shares across episodes (signal names, the compiled kernel's layout and constants) and,
-per episode, its plant, state, road stream and clock.  It imports no gymnasium: the
+:class:`CarSimulation` is the car's physics: what a car of one configuration (env id
+and :class:`~suspension_env.envs.config.EnvConfig`) shares across episodes (signal
+names, the compiled kernel's layout and constants) and, per episode, its parameter
+draw, discretised plant, state, road stream and clock, with named signal accessors
+(:attr:`outputs`, :attr:`state`).  What the policy sees and is paid (observation,
+reward terms, termination, episode metrics) is its :attr:`task`
+(:class:`~suspension_env.envs.task.Task`).  It imports no gymnasium: the
 single env (:class:`~suspension_env.envs.core.SuspensionEnv`) wraps one, the vector env
 (:class:`~suspension_env.envs.vector.SuspensionVectorEnv`) steps many in one compiled
 call, the SB3 adapter and the renderer read them.  Everything they use is public here
@@ -69,17 +73,21 @@ RELEASE_EVERY = 1024  #: physics steps between releases of the driven road
 
 
 class CarSimulation:
-    """One car of an env id with the env's keywords (see ``SuspensionEnv`` for their
-    meaning); validates them and raises ``ValueError``/``TypeError`` naming what was wrong.
+    """One car of an env id with a configuration (``config``, an
+    :class:`~suspension_env.envs.config.EnvConfig`; default: all defaults); what needs
+    the car to check (the road against the speed and physics rate, ``semi_active`` on
+    an MR car, a tabulated road's extent) raises ``ValueError`` naming what was wrong.
 
-    Fixed by the configuration (available right after construction): ``env_id``,
-    ``parameter_set``, ``actuator``, ``n_actuators``, ``speed``, ``control_dt``,
-    ``physics_dt``, ``substeps``, ``episode_steps``, ``working_space``, ``bump_stop``,
-    ``signal_names``, ``state_names``, ``reward_term_names``, ``observation_names``,
-    ``observation_scale``, ``nominal_params``, ``is_semi_active``, ``force_scale``,
-    ``layout`` and ``constants`` (the kernel's).
+    Fixed by the configuration (available right after construction): ``config``,
+    ``env_id``, ``parameter_set``, ``actuator``, ``n_actuators``, ``speed_range``,
+    ``road_set``, ``control_dt``, ``physics_dt``, ``substeps``, ``episode_steps``,
+    ``working_space``, ``bump_stop``, ``signal_names``, ``state_names``, ``task`` (and
+    through it ``reward_term_names``, ``reward_weights``, ``observation_names``,
+    ``observation_scale``, ``force_scale``), ``nominal_params``, ``is_semi_active``,
+    ``layout``, ``index`` and ``constants`` (the kernel's).
 
-    Per episode (after :meth:`start`): ``params``, ``plant``, ``actuator_params``,
+    Per episode (after :meth:`start`): ``speed`` and ``road_label`` (drawn from the
+    range and the set, or pinned), ``params``, ``plant``, ``actuator_params``,
     ``command_limit``, ``road``, ``x`` (the augmented state: the linear model's states,
     then the Wk filter's), ``y`` (outputs of the last step, in ``signal_names`` order),
     ``packed`` (the kernel's matrices), ``clock = [physics step k, control steps done,
