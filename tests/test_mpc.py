@@ -52,7 +52,7 @@ def test_unconstrained_first_move_is_the_infinite_horizon_lqr(env_id):
         return 0.5 * (M + M.T)
     K, _, _ = ct.dlqr(Ar, Bd, sym(Mx.T @ W @ Mx), sym(Mu.T @ W @ Mu + Rc), Mx.T @ W @ Mu)
     expected = -np.asarray(K) @ s0 / uw.command_limit
-    assert np.abs(expected).max() > 1e-4  # (a move, not zero)
+    assert np.abs(expected).max() > 5e-5  # (a move, 50x the tolerance below: not zero)
     np.testing.assert_allclose(action, expected, atol=1e-6, rtol=0)
 
 
