@@ -470,18 +470,19 @@ class CarSimulation:
         n = self.n_actuators
         if a.shape != (n,):
             raise ValueError(f"action must have shape ({n},), got {a.shape}")
-        S, k = self.substeps, int(self.clock[0])
-        road = self.road
-        W, V, k0 = road.window(k, k + S + 1)
+        S = self.substeps
+        k, steps, k_start = self.clock.tolist()
+        W, V, k0 = self.road.window(k, k + S + 1)
         lay = self.layout
         clipped = car_step(self.x, a, W, V, k0, S, self.packed, self._kernel_layout, self.index,
                            self.constants, self.y, self.held, self.out, self.acc)
         if clipped < 0:  # (the kernel checks before it changes anything)
             raise ValueError(f"action contains NaN or inf: {action!r}")
         k += S
-        self.clock[0] = k
-        self.clock[1] += 1
-        self.release_road(k)
+        steps += 1
+        self.clock[:2] = (k, steps)
+        if k >= self._release_at:  # (release_road's own test, here: it runs every step)
+            self.release_road(k)
         out = self.out
         ol = out[:lay.o_obs].tolist()
         reward = ol[lay.o_reward]
@@ -494,11 +495,11 @@ class CarSimulation:
             obs = out[lay.o_obs:].astype(np.float32)
             if why == "observation_out_of_range":
                 np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
-        truncated = why is None and int(self.clock[1]) >= self.episode_steps
+        truncated = why is None and steps >= self.episode_steps
         info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))
-        info.update(reward_terms=self.task.reward_terms(ol, lay),
-                    action_clipped=clipped, t=self.t, params=dict(self.params),
-                    actuator_force=self.y[self._fa_slice].copy())
+        info.update(reward_terms=dict(zip(self._term_names, ol[lay.o_terms:lay.o_obs])),
+                    action_clipped=clipped, t=(k - k_start) * self.physics_dt,
+                    params=dict(self.params), actuator_force=self.y[self._fa_slice].copy())
         if self.is_semi_active:
             info["semi_active_refused"] = ol[lay.o_refused]
             info["semi_active_removed"] = ol[lay.o_removed]
@@ -735,6 +736,7 @@ class CarSimulation:
         self._kernel_layout = kernel_layout(self.layout)  # (what the kernel takes)
         self.constants = task.constants(self.layout)
         self._observe = task.observation_from(self.layout, self.index)
+        self._term_names = task.reward_term_names  # (the step's: no property on the way)
         self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)
         self._kt_ct = (mech.kt.copy(), mech.ct.copy())

@@ -92,10 +92,6 @@ class Task:
         return [EPISODE_SIGNALS[e].value(car) for e in self.episode_signals]
 
     # ------------------------------------------------------------------ info
-    def reward_terms(self, out: Sequence[float], layout: KernelLayout) -> dict[str, float]:
-        """``info["reward_terms"]`` from the kernel's ``out`` (a list or an array)."""
-        return dict(zip(self.reward_term_names, out[layout.o_terms:layout.o_obs]))
-
     @staticmethod
     def termination(code: int) -> str | None:
         """Why the episode ended, from the kernel's termination code (None: it did not)."""
