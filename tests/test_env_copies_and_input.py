@@ -304,32 +304,3 @@ def test_table_starting_under_the_front_axle_needs_outside_for_the_rear_wheels(e
 def test_quarter_car_table_may_start_under_the_wheel():
     _run_episodes(gym.make("QuarterCarMR-v0", road=_table(0.0, 10.0), speed=10.0,
                            episode_seconds=1.0))
-
-
-def test_the_run_in_road_is_coarse_then_exactly_fine():
-    """The coarse stretch of an ISO stream (the run-in's coarse part) is the shaping
-    filter stepped exactly at ``stride dx`` (its one-step correlation and variance), and
-    from the coarse end on the rows are the filter stepped at ``dx``, continuing it."""
-    from suspension_env.envs.roads import RoadStream, parse_road
-    from suspension_env.physics import get_parameter_set
-    from suspension_env.physics.road import SHAPING_FILTER_N00, iso8608_gd0
-    from suspension_env.physics.road import shaping_filter_variance as variance
-    plant = get_parameter_set("quarter_mr").plant
-    S, coarse, fine = 10, 200_000, 200_000
-    stream = RoadStream(parse_road("iso:C"), plant, 20.0, 0.001, np.random.default_rng(0),
-                        coarse_steps=coarse, stride=S)
-    z = np.concatenate([stream.rows(k, k + 10_000)[0][:, 0]
-                        for k in range(0, coarse + fine, 10_000)])
-    var = variance(iso8608_gd0("C"), SHAPING_FILTER_N00)
-    a = np.exp(-2 * np.pi * SHAPING_FILTER_N00 * 20.0 * 0.001)
-    head, tail = z[:coarse - S], z[coarse + S:]
-    pts = head[::S]
-    assert np.var(pts) == pytest.approx(var, rel=0.1)
-    assert np.corrcoef(pts[:-1], pts[1:])[0, 1] == pytest.approx(a ** S, abs=2e-3)
-    assert np.var(tail) == pytest.approx(var, rel=0.1)
-    assert np.corrcoef(tail[:-1], tail[1:])[0, 1] == pytest.approx(a, abs=2e-4)
-    # between the coarse samples: straight lines
-    seg = head[:S + 1]
-    np.testing.assert_allclose(seg, np.linspace(seg[0], seg[-1], S + 1), atol=1e-15)
-    # fine increments are not: the fine part's second differences are those of the OU
-    assert np.std(np.diff(tail, 2)) > 10 * np.std(np.diff(head[1:S], 2))

@@ -402,8 +402,7 @@ class CarSimulation:
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
                                np.random.Generator(np.random.PCG64(ss_road)), self._load,
                                self._loads_in, k_origin=k0,
-                               k_last=self.last_road_step(run_in), coarse_steps=coarse * S,
-                               stride=S)
+                               k_last=self.last_road_step(run_in))
         self.held[:] = 0.0
         self._equilibrium(self.road.rows(0, 1)[0][0])
         if run_in:

@@ -216,17 +216,6 @@ class RoadStream:
     slopes of that linear interpolation.  Two tracks (a full car) are
     ``left = w1``, ``right = c w1 + sqrt(1 - c^2) w2`` of two independent OU processes.
 
-    ``coarse_steps`` physics steps from the start (the coarse part of a run-in, which
-    reads every ``stride``-th row only) may be generated at the coarse rate: the ISO
-    tracks there are the shaping filter stepped exactly at ``stride dx`` and
-    interpolated linearly in between, ``stride`` times fewer random draws; from a
-    wheelbase before the front wheels' position at ``coarse_steps`` on (a point of the
-    coarse grid at or before it) the tracks are stepped at ``dx`` as everywhere else,
-    continuing the filter's state, so every wheel reads a fine track from
-    ``coarse_steps`` on.  The coarse samples lie under the front wheel(s) at steps 0, ``stride``,
-    ``2 stride``, ...: the coarse run-in's front wheels read the filter itself.  The rows
-    do not depend on the chunks the stream is generated in.
-
     ``k_last``: the last physics step the episode reads (None: no end).  A deterministic
     road is evaluated only up to it: the rows after it, which the stream's chunks and
     the vector env's road window hold beyond the episode's end but no step reads, repeat
@@ -238,8 +227,7 @@ class RoadStream:
 
     def __init__(self, spec: RoadSpec, plant, speed: float, dt: float,
                  rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = (),
-                 k_origin: int = 0, k_last: int | None = None, coarse_steps: int = 0,
-                 stride: int = 1):
+                 k_origin: int = 0, k_last: int | None = None):
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
         self.k_last = None if k_last is None else int(k_last)
         #: physics step at which the episode's clock (and the loads' time) starts: the
@@ -267,47 +255,12 @@ class RoadStream:
             self._last = np.zeros(self.n_tracks)  # last state of each OU process
             self._tracks = _Growing(self.n_tracks)  # left (and right) track
             self._wheel_track_a = np.asarray(self.wheel_track, dtype=np.int64)
-            # the coarse stretch: track indices up to _coarse_end, every stride-th one (on
-            # the grid of the front wheel's rows at steps 0, stride, ...: index back +
-            # k) a sample of the filter stepped at stride dx
-            # and it ends a wheelbase before the front wheels' position at coarse_steps, so
-            # that every wheel reads a fine track from then on
-            self._stride = S = int(stride)
-            self._grid0 = self._back % S
-            # (the rear-most wheel at step k reads track indices >= k + back - shift
-            # - 1 >= k, as shift <= back - 1: the fine track from index coarse_steps on)
-            end = int(coarse_steps)
-            self._coarse_end = (self._grid0 + (end - self._grid0) // S * S
-                                if S > 1 and end > self._grid0 + S else 0)
-            self._a_c, self._q_c, _ = shaping_filter_step(gd0, n00, self._dx * self._stride)
         else:
             if spec.kind == "iso":  # standing still on a random road: a flat one
                 self.spec = spec = RoadSpec("flat")
             self._input = make_road(spec, plant, speed)
 
     def _extend_tracks(self, n_new: int):
-        """Append at least ``n_new`` track samples: on the coarse stretch (constructor)
-        whole coarse intervals, then samples at ``dx``."""
-        tracks, S = self._tracks, self._stride
-        if tracks.end == 0 and self._coarse_end > 0:  # (to the first grid point, fine)
-            self._extend_fine(self._grid0 + 1)
-            n_new -= self._grid0 + 1
-        c = min(-(-n_new // S), (self._coarse_end - (tracks.end - 1)) // S)
-        if tracks.end > 0 and c > 0:
-            xi = self.rng.standard_normal((c, self.n_tracks))
-            coarse = np.empty((c + 1, self.n_tracks))
-            _ou_tracks(xi, self._a_c, self._q_c, self._sigma, ISO_LR_COHERENCE, False,
-                       self._last, coarse[1:])
-            start = tracks.reserve(c * S)
-            coarse[0] = tracks._buf[start - 1]  # (the last coarse sample so far)
-            frac = np.arange(1, S + 1) / S
-            out = tracks._buf[start:start + c * S].reshape(c, S, self.n_tracks)
-            out[:] = coarse[:-1, None] + frac[None, :, None] * np.diff(coarse, axis=0)[:, None]
-            n_new -= c * S
-        if n_new > 0:
-            self._extend_fine(n_new)
-
-    def _extend_fine(self, n_new: int):
         xi = self.rng.standard_normal((n_new, self.n_tracks))
         first = self._tracks.end == 0
         start = self._tracks.reserve(n_new)
