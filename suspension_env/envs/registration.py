@@ -3,9 +3,11 @@
 Each id's entry points are :class:`EnvMaker` objects that fix ``env_id`` (so
 ``gym.make("HalfCarMR-v0", env_id="FullCarMR-v0")`` is refused instead of building a
 four-damper car under the half car's id).  No id registers a time limit: the env's own
-clock (``episode_seconds`` / ``max_episode_steps``, default 10 s) is the one clock, so
-``gym.make(id, episode_seconds=30)`` runs 30 s; ``gym.make(id, max_episode_steps=N)``
-adds gymnasium's ``TimeLimit``, which the env adopts (``SuspensionEnv.reset``).
+clock (``episode_seconds`` / ``max_episode_steps``, default 10 s) is the one clock, and
+the made env's ``spec.max_episode_steps`` reports it (``SuspensionEnv.spec``), so
+``gym.make(id, episode_seconds=30)`` runs 30 s and says so.  A ``max_episode_steps=N``
+given to ``gym.make`` is gymnasium's own ``TimeLimit`` around the env, which gymnasium
+never hands to the env: it can end an episode earlier than the env's length, not later.
 
 ``render_mode="human"``: the single env's makers list it among their render modes and
 build the env in ``"rgb_array"`` mode inside gymnasium's ``HumanRendering``
