@@ -119,6 +119,9 @@ def test_sweep_writes_every_run_and_skips_finished_runs(local_ray, tmp_path):
     assert longer[0]["config_digest"] != runs[0]["config_digest"]
 
 
+# (slow, ~40 s each on 2 cores: run with -m slow; the default suite keeps the
+# sweep, ASHA and address tests of the same code)
+@pytest.mark.slow
 def test_a_killed_trial_is_retried_and_resumes_from_its_checkpoint(local_ray, tmp_path):
     out = str(tmp_path)
     path = cluster.run_dir(out, "QuarterCarMR-v0", "ppo", 3)
@@ -271,6 +274,9 @@ def test_space_file_errors_name_the_key(tmp_path):
         assert "learning_rate" in tuning.load_space(committed, env_id)
 
 
+# (slow, ~40 s each on 2 cores: run with -m slow; the default suite keeps the
+# sweep, ASHA and address tests of the same code)
+@pytest.mark.slow
 def test_a_killed_tune_trial_is_restarted_and_resumes(local_ray, tmp_path):
     from agents import tuning
     space = tmp_path / "space.yml"
