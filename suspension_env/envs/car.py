@@ -124,8 +124,7 @@ class CarSimulation:
         self.sensor_noise = config.sensor_noise
         self.preview = config.preview
         self.episode_steps = config.episode_steps
-        self._run_in_given = None if config.run_in_seconds is None else config.control_steps(
-            "run_in_seconds", config.run_in_seconds, allow_zero=True)
+        self._run_in_given = config.run_in_steps
         self.working_space = pset.working_space or spec.working_space
         self.bump_stop = 1.5 * self.working_space  #: strut travel that ends an episode [m]
         self.nominal_params = pset.values()
@@ -636,10 +635,8 @@ class CarSimulation:
         tail = (u_lim, kt, ct, static_tire_loads(plant))
         self._pack(AB, self.packed, *tail)
         if run_in_model:  # (the run-in reads the state's transition only)
-            coarse = np.linalg.matrix_power(E, self.substeps)[:self._nx]
-            lay, P = self.layout, self._packed_run_in
-            P[:lay.nz * lay.nm] = 0.0
-            P[:lay.nz * lay.nm].reshape(lay.nz, lay.nm)[:coarse.shape[1], :self._nx] = coarse.T
+            self._pack_transition(np.linalg.matrix_power(E, self.substeps)[:self._nx],
+                                  self._packed_run_in)
 
     def _pack(self, AB, P, u_lim, kt, ct, static):
         """Write the kernel's data for the step ``[Ad, Bd]`` into ``P`` (the layout's
@@ -649,9 +646,8 @@ class CarSimulation:
         command bound, the tyre stiffnesses and damping, the static tyre loads and the
         episode signals."""
         lay, nx, n, nab = self.layout, self._nx, self.n_actuators, AB.shape[1]
-        P[:] = 0.0  # (zeros: the padding, see layout.padded)
-        MT = P[:lay.nz * lay.nm].reshape(lay.nz, lay.nm)
-        MT[:nab, :nx] = AB.T
+        MT = self._pack_transition(AB, P)
+        P[lay.p_ct:] = 0.0  # (zeros: the padding, see layout.padded)
         if self.is_semi_active:
             Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
             MT[:nab, nx:nx + n] = AB.T @ Cv.T
@@ -664,6 +660,15 @@ class CarSimulation:
         P[lay.p_ct_tyre:lay.p_ct_tyre + n] = ct
         P[lay.p_static:lay.p_static + n] = static
         P[lay.p_episode:lay.p_size] = self.task.episode_signal_values(self)
+
+    def _pack_transition(self, AB, P) -> np.ndarray:
+        """``MT[:, :nx] = [Ad, Bd].T`` in ``P``'s first block (zeroed first), the state's
+        transition; returns ``MT`` (a view)."""
+        lay = self.layout
+        MT = P[:lay.nz * lay.nm].reshape(lay.nz, lay.nm)
+        MT[:] = 0.0
+        MT[:AB.shape[1], :self._nx] = AB.T
+        return MT
 
     def _discretise(self, model) -> np.ndarray:
         """``[[Ad, Bd], [0, I]]`` by exact ZOH over ``physics_dt`` (Van Loan's

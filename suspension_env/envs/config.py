@@ -134,8 +134,7 @@ class EnvConfig:
         put(self, "reward_weights", RewardWeights.from_any(self.reward_weights))
         self.substeps  # noqa: B018 (checks control_dt against physics_dt)
         self.episode_steps  # noqa: B018 (checks the two lengths)
-        if self.run_in_seconds is not None:
-            self.control_steps("run_in_seconds", self.run_in_seconds, allow_zero=True)
+        self.run_in_steps  # noqa: B018 (checks run_in_seconds against control_dt)
         if self.speed is not None:
             put(self, "speed", check_speed(self.speed))
         if self.load is not None and not isinstance(self.load, LoadScenario):
@@ -172,6 +171,14 @@ class EnvConfig:
                                  "disagree; give one")
             steps = n
         return round(DEFAULT_EPISODE_SECONDS / self.control_dt) if steps is None else steps
+
+    @property
+    def run_in_steps(self) -> int | None:
+        """``run_in_seconds`` in control steps (a whole number), or ``None`` when not
+        given (the car then picks the run-in from its slowest mode)."""
+        if self.run_in_seconds is None:
+            return None
+        return self.control_steps("run_in_seconds", self.run_in_seconds, allow_zero=True)
 
     def control_steps(self, name: str, seconds: float, allow_zero: bool = False) -> int:
         """``seconds`` as a whole number of control steps (a ``ValueError`` naming

@@ -96,20 +96,9 @@ def build_layout(nx: int, n: int, nr: int, ny: int, mr: bool, signals: dict[str,
     off = {"nx": nx, "n": n, "nr": nr, "ny": padded(ny), "mr": int(mr)}
     off["nm"] = nm = padded(nx + n if mr else nx)
     off["nz"] = nz = nx + n + (2 * nr if mr else nr)
-    at = 0
-
-    def block(name, size):
-        nonlocal at
-        off[name] = at
-        at += size
-
-    at = nz * nm  # (MT first, from 0)
-    block("p_ct", nx * off["ny"])
-    block("p_dt", (n + nr) * off["ny"])
-    for name, size in (("p_u_lim", 1), ("p_kt", n), ("p_ct_tyre", n), ("p_static", n),
-                       ("p_episode", n_episode)):
-        block(name, size)
-    off["p_size"] = at
+    _lay_out(off, "p_size", nz * nm, [  # (MT first, from 0)
+        ("p_ct", nx * off["ny"]), ("p_dt", (n + nr) * off["ny"]), ("p_u_lim", 1),
+        ("p_kt", n), ("p_ct_tyre", n), ("p_static", n), ("p_episode", n_episode)])
     for name, sig in (("y_wk", "z_acc_wk"), ("y_pitch_acc", "pitch_acc"),
                       ("y_roll_acc", "roll_acc")):
         off[name] = signals.get(sig, -1)
@@ -125,31 +114,33 @@ def build_layout(nx: int, n: int, nr: int, ny: int, mr: bool, signals: dict[str,
     index += [kind for kind, _ in obs_sources]
     off["l_obs_index"] = len(index)
     index += [j for _, j in obs_sources]
-    at = 0
-    for name in ("k_ws", "k_fa_scale", "k_power_scale", "k_bump_stop", "k_obs_bound"):
-        block(name, 1)
-    block("k_weights", len(terms))
-    block("k_obs_scale", len(obs_sources))
-    off["k_size"] = at
-    at = 0
-    for name in ("o_reward", "o_max_defl", "o_code", "o_refused", "o_removed"):
-        block(name, 1)
-    block("o_terms", len(terms))
-    block("o_obs", len(obs_sources))
-    off["o_size"] = at
+    one = [("k_ws", 1), ("k_fa_scale", 1), ("k_power_scale", 1), ("k_bump_stop", 1),
+           ("k_obs_bound", 1)]
+    _lay_out(off, "k_size", 0, [*one, ("k_weights", len(terms)),
+                                ("k_obs_scale", len(obs_sources))])
+    one = [("o_reward", 1), ("o_max_defl", 1), ("o_code", 1), ("o_refused", 1),
+           ("o_removed", 1)]
+    _lay_out(off, "o_size", 0, [*one, ("o_terms", len(terms)), ("o_obs", len(obs_sources))])
     slot = {t.name: j for j, t in enumerate(terms)}
     for t in TERMS:
         off[f"t_{t.name}"] = slot.get(t.name, -1)
-    at = 0
-    block("a_steps", 1)
     have = {m.name for m in metrics}
+    _lay_out(off, "a_size", 0, [("a_steps", 1)] + [
+        (f"a_{m.name}", n if m.per_corner else 1) for m in METRICS if m.name in have])
     for m in METRICS:
-        if m.name in have:
-            block(f"a_{m.name}", n if m.per_corner else 1)
-        else:
-            off[f"a_{m.name}"] = -1
-    off["a_size"] = at
+        off.setdefault(f"a_{m.name}", -1)
     return KernelLayout(**off), np.array(index, dtype=np.int64)
+
+
+def _lay_out(off: dict[str, int], size_name: str, start: int,
+             blocks: Sequence[tuple[str, int]]) -> None:
+    """Lay ``blocks`` (name, length) out one after the other from ``start``: each name's
+    offset into ``off``, the end into ``off[size_name]``."""
+    at = start
+    for name, size in blocks:
+        off[name] = at
+        at += size
+    off[size_name] = at
 
 
 def constants(lay: KernelLayout, terms: Sequence[Term], weights: dict[str, float],
