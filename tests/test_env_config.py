@@ -248,7 +248,7 @@ def test_the_task_is_an_object_of_its_own():
     from suspension_env.envs.layout import build_layout
     from suspension_env.envs.task import OBS_BOUND, Task
     outputs = ("z", "z_acc", "defl1", "defl1_vel", "tire1", "zu1_vel", "Fa1", "z_acc_wk")
-    task = Task(["z_acc", "defl1", "speed"], outputs, outputs[:-1], ("z", "zu1"), ("z",), 1,
+    task = Task(["z_acc", "defl1", "speed"], outputs, ("z", "zu1"), ("z",), 1,
                 preview=2, sensor_noise=0.0, reward_weights=RewardWeights(power=2.0),
                 working_space=0.08, bump_stop=0.12,
                 actuator_scales={"force": 1000.0, "current": 1.0, "extension": 1.0,

@@ -147,7 +147,7 @@ class CarSimulation:
         self.signal_names = _wk_names(model.outputs)
         #: the task: observation, reward terms, termination, episode metrics
         #: (:class:`~suspension_env.envs.task.Task`)
-        self.task = Task(observation, self.signal_names, model.outputs, model.states,
+        self.task = Task(observation, self.signal_names, model.states,
                          self.body_dofs, n, self.preview, self.sensor_noise,
                          config.reward_weights, self.working_space, self.bump_stop,
                          self._actuator_scales(lim))

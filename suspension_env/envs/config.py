@@ -19,9 +19,15 @@ of ``physics_dt``) is checked when the car is built
 from __future__ import annotations
 
 import dataclasses
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any, TypedDict
+
+if sys.version_info >= (3, 11):
+    from typing import Unpack
+else:  # (typing_extensions: a dependency of gymnasium)
+    from typing_extensions import Unpack
 
 from ..physics.loads import LoadScenario
 from ..physics.road import Profile, RoadInput
@@ -33,6 +39,9 @@ from ..validation import (
     check_positive,
 )
 from .rewards import RewardWeights
+
+# (Unpack for the entry points' ``**options: Unpack[EnvOptions]``, from one place)
+__all__ = ["MIN_SPEED", "EnvConfig", "EnvOptions", "Unpack", "check_speed"]
 
 #: smallest speed [m/s] other than standing still: the rear wheels read the road
 #: ``wheelbase / V`` behind the front ones, and below walking pace that history

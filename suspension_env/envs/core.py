@@ -3,23 +3,17 @@
 from __future__ import annotations
 
 import dataclasses
-import sys
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec
-
-if sys.version_info >= (3, 11):
-    from typing import Unpack
-else:  # (typing_extensions: a dependency of gymnasium)
-    from typing_extensions import Unpack
 from gymnasium.error import ResetNeeded
 
 from ..physics.actuators import Actuator
 from ..physics.parameter_sets import ParameterSet
 from .car import OBS_BOUND, CarSimulation
-from .config import EnvConfig, EnvOptions
+from .config import EnvConfig, EnvOptions, Unpack
 from .render import RENDER_MODES, check_render_mode, render_frame
 from .rewards import RewardWeights
 

@@ -30,7 +30,6 @@ process-wide setting: torch's thread count is the training code's business
 
 from __future__ import annotations
 
-import sys
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -38,13 +37,8 @@ from typing import Any
 import numpy as np
 
 from .._optional import require
-from .config import EnvConfig, EnvOptions
+from .config import EnvConfig, EnvOptions, Unpack
 from .vector import SuspensionVectorEnv
-
-if sys.version_info >= (3, 11):
-    from typing import Unpack
-else:  # (typing_extensions: a dependency of gymnasium)
-    from typing_extensions import Unpack
 
 _vec_env = require("stable_baselines3.common.vec_env")
 _monitor = require("stable_baselines3.common.monitor")

@@ -40,8 +40,7 @@ class Task:
     ``force_scale``, ``preview``, ``sensor_noise``."""
 
     def __init__(self, observation: str | Sequence[str], outputs: Sequence[str],
-                 model_outputs: Sequence[str], states: Sequence[str],
-                 body_dofs: Sequence[str], n_actuators: int, preview: int,
+                 states: Sequence[str], body_dofs: Sequence[str], n_actuators: int, preview: int,
                  sensor_noise: float, reward_weights: RewardWeights, working_space: float,
                  bump_stop: float, actuator_scales: Mapping[str, float]):
         self.body_dofs, self.n_actuators = tuple(body_dofs), n_actuators
@@ -50,8 +49,7 @@ class Task:
         #: the actuator force that the effort term and the force observations scale by [N]
         self.force_scale = float(actuator_scales["force"])
         self.reward_weights = reward_weights
-        signals, sources = _resolve(observation, outputs, model_outputs, states, body_dofs,
-                                    n_actuators)
+        signals, sources = _resolve(observation, outputs, states, body_dofs, n_actuators)
         #: the observation's signals (less the preview) and their ``(kind, name or j)``
         self.observation_signals = tuple(signals)
         self._sources = sources
@@ -146,12 +144,12 @@ class _Observer:
         return obs.astype(np.float32)
 
 
-def _resolve(observation, outputs, model_outputs, states, body_dofs, n):
+def _resolve(observation, outputs, states, body_dofs, n):
     """Observation signal names and their sources ``(kind, j)``: an output (or
     ``z_acc_wk``), state ``j`` of the linear model, or an episode signal
     (:data:`~suspension_env.envs.observations.EPISODE_SIGNALS`)."""
     if isinstance(observation, str):
-        names = preset_signals(observation, tuple(model_outputs), tuple(states),
+        names = preset_signals(observation, tuple(outputs), tuple(states),
                                tuple(body_dofs), n)
         if observation == "full_state":  # the states themselves, not outputs
             return names, [(OBS_STATE, j) for j in range(len(names))]

@@ -29,7 +29,6 @@ steps exactly as the original would, bit for bit, and independently of it.
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Mapping, Sequence
 
 import numba
@@ -39,15 +38,10 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-if sys.version_info >= (3, 11):
-    from typing import Unpack
-else:  # (typing_extensions: a dependency of gymnasium)
-    from typing_extensions import Unpack
-
 from ..validation import check_integer
 from ._kernels import cars_step, cars_step_serial
 from .car import OBS_BOUND, CarSimulation, real_array
-from .config import EnvConfig, EnvOptions
+from .config import EnvConfig, EnvOptions, Unpack
 from .core import spaces_for
 from .layout import TERMINATIONS
 from .rewards import RewardWeights
@@ -77,7 +71,7 @@ class SuspensionVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ValueError(f"the vector env does not render (render_mode={render_mode!r}); "
                              "render a single env")
-        self.num_envs = N = int(num_envs)
+        self.num_envs = N = num_envs
         if num_threads is None:
             num_threads = numba.get_num_threads() if N >= PARALLEL_MIN_CARS else 1
         num_threads = check_integer("SuspensionVectorEnv", "num_threads", num_threads, 1)
