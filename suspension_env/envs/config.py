@@ -9,11 +9,13 @@ valid range.  The entry points take either a config or the same fields as keywor
 :class:`EnvOptions` lists the keywords for type checkers, and a test pins it to the
 dataclass's fields.
 
-What is checked here needs only the value (types, ranges: through
-:mod:`suspension_env.validation`); what needs the car as well (a road that the speed
-or the physics rate rules out, ``semi_active`` on an MR car, ``control_dt`` a multiple
-of ``physics_dt``) is checked when the car is built
-(:class:`~suspension_env.envs.car.CarSimulation`), with the same kind of message.
+What is checked here needs only the values (types and ranges through
+:mod:`suspension_env.validation`; ``control_dt`` a whole multiple of ``physics_dt``;
+the episode and run-in lengths whole numbers of control steps, the two lengths
+agreeing); what needs the car as well (a road that the speed or the physics rate rules
+out, ``semi_active`` on an MR car, a tabulated road's extent) is checked when the car
+is built (:class:`~suspension_env.envs.car.CarSimulation`), with the same kind of
+message.
 """
 
 from __future__ import annotations
