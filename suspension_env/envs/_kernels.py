@@ -57,14 +57,28 @@ OBS_OUTPUT, OBS_STATE, OBS_EPISODE = 0, 1, 2
 
 @njit_cached(inline="always")
 def _matvec_t(MT, z, out):
-    """``out[:m] = MT.T @ z`` (``m = MT.shape[1]``), looping over contiguous rows."""
-    nrow = MT.shape[1]
+    """``out[:m] = MT.T @ z`` (``m = MT.shape[1]``), looping over contiguous rows.
+
+    Four rows of ``MT`` per pass over ``out``: one load and store of ``out[i]`` per four
+    products instead of per product (2-2.5x faster for the env's 20-45 x 16-32
+    matrices; a pass of one row at a time keeps ``out`` in memory because LLVM cannot
+    prove that it does not alias ``MT``).  The sum's order is fixed, so the single and
+    the vector env still agree bit for bit."""
+    nrow, nz = MT.shape[1], z.shape[0]
     for i in range(nrow):
         out[i] = 0.0
-    for j in range(z.shape[0]):
+    j = 0
+    while j + 4 <= nz:
+        z0, z1, z2, z3 = z[j], z[j + 1], z[j + 2], z[j + 3]
+        for i in range(nrow):
+            out[i] += ((MT[j, i] * z0 + MT[j + 1, i] * z1)
+                       + (MT[j + 2, i] * z2 + MT[j + 3, i] * z3))
+        j += 4
+    while j < nz:
         zj = z[j]
         for i in range(nrow):
             out[i] += MT[j, i] * zj
+        j += 1
 
 
 @njit_cached(inline="always")
@@ -84,6 +98,7 @@ def _car_step(x, a, W, Wv, k0, S, P, lay, L, K, y, held, out, acc, z, nxt, u):
     MT = P[:nz * nm].reshape((nz, nm))
     CT = P[lay.p_ct:lay.p_dt].reshape((nx, ny))
     DT = P[lay.p_dt:lay.p_u_lim].reshape((n + nr, ny))
+    CDT = P[lay.p_ct:lay.p_u_lim].reshape((nx + n + nr, ny))
     u_lim = P[lay.p_u_lim]
     # action -> command: clip to [-1, 1] (counted), scale to the physical bound
     clipped = 0
@@ -143,21 +158,15 @@ def _car_step(x, a, W, Wv, k0, S, P, lay, L, K, y, held, out, acc, z, nxt, u):
             f = L[lay.l_force_state + i]
             if not (x[f] * v[i] <= 0.0):
                 x[f] = 0.0
-    # outputs y = C x + D [held; r_S]
-    for i in range(ny):
-        y[i] = 0.0
+    # outputs y = C x + D [held; r_S] = [C; D].T [x; held; r_S] (``CT`` and ``DT`` are
+    # consecutive blocks of ``P``)
     for j in range(nx):
-        xj = x[j]
-        for i in range(ny):
-            y[i] += CT[j, i] * xj
-    for j in range(n):
-        hj = held[j]
-        for i in range(ny):
-            y[i] += DT[j, i] * hj
+        z[j] = x[j]
+    for i in range(n):
+        z[nx + i] = held[i]
     for j in range(nr):
-        rj = W[k0 + S, j]
-        for i in range(ny):
-            y[i] += DT[n + j, i] * rj
+        z[nx + n + j] = W[k0 + S, j]
+    _matvec_t(CDT, z[:nx + n + nr], y)
     out[lay.o_refused] = removed_first
     out[lay.o_removed] = removed
     _task_step(x, y, Wv[k0 + S], P, lay, L, K, out, acc)
