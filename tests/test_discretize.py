@@ -52,3 +52,42 @@ def test_bad_dt_and_inputs():
     u[0, 3] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         simulate(m, u, 1e-3)
+
+
+# ---------------------------------------------------------------- compiled expm, power
+def test_compiled_expm_and_power_match_scipy_and_numpy():
+    """The reset's compiled ``expm`` (Higham 2005) and matrix power agree with
+    ``scipy.linalg.expm`` and ``np.linalg.matrix_power`` to rounding: on every env's
+    Van Loan block (a few parameter draws each, as a reset builds it) and on random
+    matrices over the norms that pick each Pade order and the scaling."""
+    import gymnasium as gym
+
+    import suspension_env  # noqa: F401  (registers the ids)
+    from suspension_env.envs import ENV_SPECS
+    from suspension_env.envs._expm import expm as compiled_expm
+    from suspension_env.envs._expm import power, steady_state
+
+    blocks = []
+    for env_id in ENV_SPECS:
+        env = gym.make(env_id)
+        for seed in range(3):
+            env.reset(seed=seed)
+            blocks.append(env.unwrapped.sim._block.copy())  # (the last draw's block)
+    rng = np.random.default_rng(0)
+    for n in (3, 12, 35):
+        for norm in (1e-3, 0.1, 0.5, 2.0, 5.0, 20.0):  # (the blocks: ~1-10)
+            A = rng.standard_normal((n, n))
+            blocks.append(A * norm / np.abs(A).sum(axis=0).max())
+    for A in blocks:
+        ref = expm(A)
+        assert np.allclose(compiled_expm(A), ref, rtol=1e-12, atol=1e-13 * np.abs(ref).max())
+    E = expm(blocks[0])
+    nx = blocks[0].shape[0] - 3  # (QuarterCarMR: a command, a road height, a load)
+    AB = E[:nx]
+    r = np.array([0.03, 150.0])
+    x = np.linalg.solve(np.eye(nx) - AB[:, :nx], AB[:, nx + 1:] @ r)
+    assert np.allclose(steady_state(np.ascontiguousarray(AB), 1, r), x, rtol=1e-12,
+                       atol=1e-15)
+    for k in (1, 2, 7, 10, 50, 64):
+        ref = np.linalg.matrix_power(E, k)
+        assert np.allclose(power(E, k), ref, rtol=1e-12, atol=1e-14 * np.abs(ref).max())

@@ -45,6 +45,34 @@ def test_no_start_transient_in_the_reward_terms(env_id):
 
 
 @pytest.mark.parametrize("env_id", IDS)
+def test_the_start_has_the_stationary_rms_of_the_passive_car(env_id):
+    """4000 starts of the nominal car (ISO C, 20 m/s, zero action): the r.m.s. over the
+    starts of each body, wheel, strut and tyre output at t = 0 equals the passive car's
+    stationary r.m.s. predicted from the road's spectrum (``road_response_rms``) within
+    4 standard errors (``rms / sqrt(2 N)`` for a Gaussian: 1.1 %).  This is what the
+    run-in is for; with half as long a run-in the MR half and full cars started with
+    their pitch rate ~5 % low, which this test sees (4-5 standard errors)."""
+    env = gym.make(env_id, randomize=False)
+    env.reset(seed=0)
+    sim = env.unwrapped.sim
+    kinds = ("z_vel", "z_acc", "pitch", "pitch_vel", "roll", "roll_vel")
+    names = [s for s in sim.signal_names if s in kinds
+             or (s.startswith(("defl", "tire", "zu")) and not s.startswith("tire_force")
+             and not s.endswith("_acc") and s[-1] != "u")]
+    predicted = sim.road_response_rms(names)
+    n = 4000
+    starts = np.empty((n, len(names)))
+    for seed in range(n):
+        env.reset(seed=seed)
+        outputs = sim.outputs
+        starts[seed] = [outputs[s] for s in names]
+    rms = np.sqrt((starts**2).mean(axis=0))
+    expected = np.array([predicted[s] for s in names])
+    se = rms / np.sqrt(2 * n)
+    assert np.all(np.abs(rms - expected) <= 4 * se), dict(zip(names, rms / expected))
+
+
+@pytest.mark.parametrize("env_id", IDS)
 def test_no_start_jolt_on_class_e(env_id):
     """ISO class E at 20 m/s, zero action, 20 seeds.  From rest at the static equilibrium
     (``run_in_seconds=0``) no car reaches its bump stop in the first 0.2 s (from zero
@@ -81,7 +109,9 @@ def test_start_at_rest_is_the_static_equilibrium_for_the_road_and_loads():
     model = uw.linear_model(uw.params)
     r0 = uw.input_signal()[:, 0]
     x_ss = -np.linalg.solve(model.A, model.B[:, 2:] @ r0)
-    assert uw.state == pytest.approx(x_ss, rel=1e-9, abs=1e-14)
+    # (the env solves the discrete model's (I - Ad) x = Bd r0; I - Ad is ill-conditioned
+    # at a 1 ms step, so its zeros come out at ~1e-13 of rounding)
+    assert uw.state == pytest.approx(x_ss, rel=1e-9, abs=1e-12)
     vel = [i for i, s in enumerate(uw.state_names) if s.endswith("_vel")]
     assert np.all(uw.state[vel] == pytest.approx(0.0, abs=1e-12))
     assert abs(x_ss[uw.state_names.index("pitch")]) > 1e-4  # the load pitched the body

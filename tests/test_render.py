@@ -157,8 +157,12 @@ def test_preview_marked_ahead_of_the_front_wheel():
     x_front = render.CAR_X + car.plant.lf * render.PX_PER_M
     reach = 10 * car.control_dt * car.speed * render.PX_PER_M  # 2 m
     assert marked.min() >= x_front - 1 and marked.max() <= x_front + reach + 2  # (a dot)
-    assert marked.size >= reach - 1
-    assert is_color(scene, render.PREVIEW_DOT).sum() == 10 * 16  # a 4x4 dot per height
+    # (the front wheel is drawn over the band's start where its tyre is compressed into
+    # the road: at most its radius is hidden)
+    assert marked.size >= reach - render.WHEEL_RADIUS * render.PX_PER_M
+    # a 4x4 dot per height; the first, 0.2 m ahead, may lie partly under the front wheel
+    # (radius 0.31 m, drawn after the road) where the road ahead rises
+    assert 9 * 16 <= is_color(scene, render.PREVIEW_DOT).sum() <= 10 * 16
     assert find_text(frame, "preview 0.1 s", color=render.PANEL_TEXT)
     plain = make("HalfCarMR-v0", road="iso:C").render()
     assert not is_color(plain, render.PREVIEW).any()

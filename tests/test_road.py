@@ -282,3 +282,42 @@ def test_road_input_track_count_checked(rng):
     one = RoadInput.for_plant(fc, SumOfSines.iso8608(rng, "B", n_waves=20))
     h = one.heights(np.array([50.0]))
     assert h[0, 0] == h[1, 0] and h[2, 0] == h[3, 0]  # one track on both sides
+
+
+# ---------------------------------------------------------------- the coarse run-in's road
+def test_coarse_run_in_rows_have_the_ou_law_and_join_the_stream():
+    """``RoadStream.coarse_rows`` samples the track only where a coarse run-in reads it
+    (every ``every``-th physics step, front and rear axle).  Over 20 000 coarse steps of
+    a half car (ISO C, 20 m/s, 1 ms, 1 m apart) the front heights have the stationary
+    variance, and the mean squared differences front(c+1) - front(c) and front(c) -
+    rear(c) are the OU process's ``2 sigma^2 (1 - a^d)`` over their distances (within 4
+    standard errors); the rows after the coarse part continue the same track: the last
+    coarse row's front height is the stream's at that step, its rear height the
+    stream's to within the track's roughness between two samples."""
+    from suspension_env.envs.roads import RoadStream, parse_road
+    from suspension_env.physics.road import (
+        SHAPING_FILTER_N00,
+        iso8608_gd0,
+        shaping_filter_step,
+    )
+
+    plant = get_parameter_set("seed000_halfcar_mr").plant
+    speed, dt, every, n_c = 20.0, 1e-3, 50, 20000
+    stream = RoadStream(parse_road("iso:C"), plant, speed, dt, np.random.default_rng(5))
+    rows = [r for r in stream.coarse_rows(n_c * every, every, 777)]
+    rows = np.concatenate([rows[0]] + [r[1:] for r in rows[1:]])
+    assert rows.shape == (n_c + 1, 2)  # front, rear
+    a, _, sigma = shaping_filter_step(iso8608_gd0("C"), SHAPING_FILTER_N00, speed * dt)
+    lag = plant.wheelbase / (speed * dt)  # rear behind front, in track samples
+    front, rear = rows[:, 0], rows[:, 1]
+    # (the track decorrelates over 1 / (2 pi n00) = 16 m: ~1300 independent stretches)
+    var_se = sigma**2 * np.sqrt(2.0 / (n_c * every * speed * dt * 2 * np.pi
+                                       * SHAPING_FILTER_N00 / 2))
+    assert abs(front.var() - sigma**2) < 4 * var_se
+    for d, value in ((every, np.diff(front) ** 2), (lag, (front - rear) ** 2)):
+        expected = 2 * sigma**2 * (1 - a**d)
+        assert abs(value.mean() - expected) < 4 * value.std() / np.sqrt(value.size)
+    r, _ = stream.rows(n_c * every, n_c * every + 1)
+    assert r[0, 0] == front[-1]
+    step = sigma * np.sqrt(2 * (1 - a))  # r.m.s. change over one track sample
+    assert abs(r[0, 1] - rear[-1]) < 3 * step

@@ -30,7 +30,6 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-from scipy.linalg import expm
 
 from ..physics.actuators import MRDamper
 from ..physics.iso2631 import weighting_statespace
@@ -39,6 +38,7 @@ from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
 from ..validation import is_real_number
+from ._expm import expm, power, steady_state
 from ._kernels import car_run_in, car_step
 from .config import EnvConfig, check_speed
 from .layout import build_layout, kernel_layout
@@ -54,18 +54,29 @@ from .specs import ENV_SPECS
 from .task import OBS_BOUND, Task
 
 #: default run-in on a random road, in time constants of the slowest mode of the nominal
-#: plant + Wk filter: a mode's variance, starting from rest, then lies within
-#: exp(-2 x 2) = 1.8 % of its stationary value, well inside the statistical noise of any
-#: estimate from a few seconds (lightly damped MR cars: ~4 s; Sharp and motor cars: ~1 s)
-RUN_IN_TIME_CONSTANTS = 2.0
-#: the run-in's last control steps are simulated at ``physics_dt`` like the episode; the
-#: ones before them take one exact ZOH step per control step on the road sampled at the
-#: control rate (10x cheaper): that settles the slow body modes, and the last 0.5 s at
-#: the physics rate settle the fast ones (wheel hop, tyre) on the full-rate road
-RUN_IN_FINE_STEPS = 50
-#: control steps of the run-in's road generated at a time (:meth:`CarSimulation._run_in`):
-#: ~1 MB of road rows at a time for a full car at 1 ms
+#: plant + Wk filter (lightly damped MR cars: ~8 s; Sharp and motor cars: ~2 s).  Two
+#: were thought enough (a first-order mode's variance from rest within exp(-4) = 1.8 %
+#: of its stationary value), but the MR half and full cars then started with their
+#: pitch rate ~5 % r.m.s. low over 4000 starts (4-5 standard errors); after four the
+#: start's r.m.s. of every output agrees with the spectral prediction (tested)
+RUN_IN_TIME_CONSTANTS = 4.0
+#: the run-in's last control steps are simulated at ``physics_dt`` like the episode
+#: (and the remainder of the coarse part's division by :data:`RUN_IN_COARSE_STEPS`);
+#: the ones before them take one exact ZOH step of :data:`RUN_IN_COARSE_STEPS` control
+#: steps each, on the road sampled exactly where those steps read it
+#: (``RoadStream.coarse_rows``).  That settles the slow body modes at a few products per
+#: coarse step, and the last steps at the physics rate settle the fast ones (wheel hop,
+#: tyre, actuator lag, the Wk filter) on the full-rate road
+RUN_IN_FINE_STEPS = 30
+#: control steps per step of the run-in's coarse part (:data:`RUN_IN_FINE_STEPS`)
+RUN_IN_COARSE_STEPS = 5
+#: coarse steps of the run-in's road generated at a time (``RoadStream.coarse_rows``):
+#: the memory a reset needs stays bounded whatever ``run_in_seconds``
 RUN_IN_CHUNK_STEPS = 1024
+#: the children of an episode's seed (:meth:`CarSimulation.reseed`): the parameter draw,
+#: the road, the sensor noise, and the draw of the episode's road and speed (a fourth
+#: child, so that the first three streams are those of a car with one road and speed)
+PARAMS_STREAM, ROAD_STREAM, NOISE_STREAM, DRAW_STREAM = range(4)
 RESET_OPTIONS = ("params", "road", "speed", "load")
 #: the car's state arrays, in :meth:`CarSimulation.bind`'s order
 BOUND_ARRAYS = ("x", "y", "packed", "out", "acc", "clock", "held")
@@ -288,11 +299,19 @@ class CarSimulation:
         self._entropy = int(entropy)
         self._episode = 0
 
+    def _stream(self, episode: int, child: int) -> np.random.Generator:
+        """The generator of stream ``child`` of episode ``j = episode``: child ``child`` of
+        ``SeedSequence(entropy, spawn_key=(j,))``, made directly as
+        ``SeedSequence(entropy, spawn_key=(j, child))`` (what ``spawn`` gives it, without
+        making the children a reset does not use: ~8 us each)."""
+        return np.random.Generator(np.random.PCG64(np.random.SeedSequence(
+            self._entropy, spawn_key=(episode, child))))
+
     def check_reset_options(self, options) -> dict:
         """Validate ``reset`` options (``params``, ``road``, ``speed``, ``load``) without
         changing anything; returns what :meth:`start` takes."""
-        if options is None:
-            options = {}
+        if options is None or (isinstance(options, Mapping) and not options):
+            return {"params": {}}  # (nothing to check: the constructor checked the rest)
         if not isinstance(options, Mapping):
             raise TypeError(f"reset options must be a dict, got {options!r}")
         unknown = set(options) - set(RESET_OPTIONS)
@@ -365,11 +384,8 @@ class CarSimulation:
         plan = self.check_reset_options(None) if plan is None else plan
         if self._entropy is None:
             raise RuntimeError("reseed() the car before its first episode")
-        ss = np.random.SeedSequence(self._entropy, spawn_key=(self._episode,))
-        # (a fourth child, so that the first three streams are those of a car with one
-        # road and one speed)
-        ss_params, ss_road, ss_noise, ss_draw = ss.spawn(4)
-        values = (self.parameter_set.sample(np.random.Generator(np.random.PCG64(ss_params)))
+        episode = self._episode  # (counted on once the start can no longer fail)
+        values = (self.parameter_set.sample(self._stream(episode, PARAMS_STREAM))
                   if self.randomize else {})
         values.update(plan["params"])
         plant, act = self.parameter_set.params(values)  # (validated: raises before changes)
@@ -378,34 +394,39 @@ class CarSimulation:
         lo, hi = self.speed_range
         road_spec, speed = self.road_set[0], lo
         if len(self.road_set) > 1 or hi > lo:  # (a generator costs ~20 us: only if drawn)
-            draw = np.random.Generator(np.random.PCG64(ss_draw))
+            draw = self._stream(episode, DRAW_STREAM)
             road_spec = self.road_set[int(draw.integers(len(self.road_set)))]
             speed = float(draw.uniform(lo, hi))
         road_spec, speed = plan.get("road", road_spec), plan.get("speed", speed)
         self.check_road_covers(road_spec, plant, speed)  # (the episode's plant and length)
         # -- from here on the car changes
         self._episode += 1
-        self._noise_rng = (np.random.Generator(np.random.PCG64(ss_noise))
+        self._noise_rng = (self._stream(episode, NOISE_STREAM)
                            if self.sensor_noise else None)
         self.params = {**self.nominal_params, **values}
         self._road_spec, self.speed = road_spec, speed
         self.render_rows = self._render_rows(speed)
         self._load = plan.get("load", self._load)
         run_in = self.run_in_steps()
-        fine = min(run_in, RUN_IN_FINE_STEPS)
-        coarse = run_in - fine
-        with _OneBlasThread():
-            self._build(values, plant, act, run_in_model=coarse > 0)
         S = self.substeps
+        coarse = (run_in - min(run_in, RUN_IN_FINE_STEPS)) // RUN_IN_COARSE_STEPS
+        every = RUN_IN_COARSE_STEPS * S  # physics steps per coarse step
+        k_fine = coarse * every  # where the run-in's fine part starts
+        with _OneBlasThread():
+            self._build(values, plant, act, every if coarse else 0)
         k0 = run_in * S  # the episode's first physics step
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
-                               np.random.Generator(np.random.PCG64(ss_road)), self._load,
+                               self._stream(episode, ROAD_STREAM), self._load,
                                self._loads_in, k_origin=k0,
                                k_last=self.last_road_step(run_in))
         self.held[:] = 0.0
-        self._equilibrium(self.road.rows(0, 1)[0][0])
+        if coarse:
+            self._run_in_coarse(k_fine, every, k0)
+        else:
+            self._equilibrium(self.road.rows(0, 1)[0][0])
         if run_in:
-            self._run_in(coarse, fine)
+            W, _, i0 = self.road.window(k_fine, k0 + 1)
+            car_run_in(self.x, W, i0, S, (k0 - k_fine) // S, self.packed, self._kernel_layout)
             self._outputs_now(self.road.rows(k0, k0 + 1)[0][0])
         self.clock[:] = (k0, 0, k0)
         self.acc[:] = 0.0
@@ -413,41 +434,38 @@ class CarSimulation:
         return self.observe(), {"params": dict(self.params), "t": 0.0, "speed": speed,
                                 "road": road_spec.label}
 
-    def _run_in(self, coarse: int, fine: int):
-        """Drive the run-in at zero action: ``coarse`` control steps of one exact ZOH
-        step each on every ``S``-th road row, then ``fine`` control steps at the physics
-        rate.
+    def _run_in_coarse(self, k_fine: int, every: int, k0: int):
+        """The run-in's coarse part at zero action from the static equilibrium for the
+        road under the wheels at step 0: one exact ZOH step per ``every`` physics steps
+        up to step ``k_fine``, on the road rows of ``RoadStream.coarse_rows`` (the
+        episode starts at step ``k0``).
 
-        Streamed: the road is generated :data:`RUN_IN_CHUNK_STEPS` control steps at a
-        time and released behind the car, so the memory a reset needs is bounded
-        whatever ``run_in_seconds`` (a few MB; in one piece the road of a 10^6 s run-in
-        at 1 ms was ~30 GB).  Streaming was chosen over an upper bound on the keyword
-        because no length is wrong in itself (a long run-in settles a slow mode or a
-        slow load) and streaming costs nothing: only the reset's time grows with the
-        run-in, ~0.05-0.15 ms per second of run-in (1-3 min for 10^6 s), mostly
-        generating the road.  Each step reads only its own road rows, so the state
-        after the run-in does not depend on the chunk size (tested)."""
-        S, road = self.substeps, self.road
-        done = 0
-        while done < coarse:
-            m = min(coarse - done, RUN_IN_CHUNK_STEPS)
-            k = done * S  # (rows k .. k + m S: each step reads its row and the next)
-            W, _, i0 = road.window(k, k + m * S + 1)
-            car_run_in(self.x, W[i0:i0 + m * S + 1:S], 0, 1, m, self._packed_run_in,
+        Streamed: the rows come :data:`RUN_IN_CHUNK_STEPS` coarse steps at a time, so
+        the memory a reset needs is bounded whatever ``run_in_seconds`` (in one piece
+        the road of a 10^6 s run-in at 1 ms was ~30 GB).  Streaming was chosen over an
+        upper bound on the keyword because no length is wrong in itself (a long run-in
+        settles a slow mode or a slow load) and streaming costs nothing: only the
+        reset's time grows with the run-in.  Each step reads only its own rows, so the
+        state after the run-in does not depend on the chunk size (tested)."""
+        # (the stream keeps the rows from where ``render`` draws the road behind the
+        # car at the episode's start)
+        k_keep = max(0, min(k_fine, k0 - self.render_rows))
+        pieces = self.road.coarse_rows(k_fine, every, RUN_IN_CHUNK_STEPS, k_keep)
+        rows = next(pieces)
+        self._equilibrium(rows[0])
+        while True:
+            car_run_in(self.x, rows, 0, 1, rows.shape[0] - 1, self._packed_run_in,
                        self._kernel_layout)
-            done += m
-            road.release(done * S - self.render_rows)  # (render draws what lies behind)
-        k = coarse * S
-        W, _, i0 = road.window(k, k + fine * S + 1)
-        car_run_in(self.x, W, i0, S, fine, self.packed, self._kernel_layout)
+            rows = next(pieces, None)
+            if rows is None:
+                break
 
     def _equilibrium(self, r0):
         """At rest at the static equilibrium for the inputs ``r0`` (road heights under
         the wheels, loads) and no command: the discrete model's steady state
         ``x = Ad x + Br r0`` (velocities zero, tyres and springs deflected by the road and
         the loads; the Wk filter at rest), and its outputs ``y = C x + Dr r0``."""
-        n = self.n_actuators
-        self.x[:] = np.linalg.solve(self._I_nx - self._Ad, self._Bd[:, n:] @ r0)
+        self.x[:] = steady_state(self._AB, self.n_actuators, np.ascontiguousarray(r0))
         self._outputs_now(r0)
 
     def _outputs_now(self, r):
@@ -612,19 +630,19 @@ class CarSimulation:
         return load
 
     # ------------------------------------------------------------------ structure
-    def _build(self, values, plant, act, run_in_model: bool):
+    def _build(self, values, plant, act, coarse_every: int):
         """The episode's plant: linear model with the Wk filter appended, exact ZOH at
         ``physics_dt`` and the kernel's packed matrices, written into :attr:`packed`;
-        with ``run_in_model`` also at ``control_dt`` into ``_packed_run_in`` (the
-        coarse part of the run-in, :meth:`start`): the physics step's transition to the
-        power ``substeps`` (exact ZOH over ``control_dt`` with the inputs held, as
-        ``expm`` of the longer step would give, at a few products instead of a second
-        ``expm``)."""
+        with ``coarse_every > 0`` also the transition over ``coarse_every`` physics
+        steps into ``_packed_run_in`` (the run-in's coarse part, :meth:`start`): the
+        physics step's transition to that power (exact ZOH over the longer step with
+        the inputs held, as ``expm`` of it would give, at a few products instead of a
+        second ``expm``)."""
         model = build_linear_model(plant, self.actuator, act, name=self.parameter_set.name)
         self.plant, self.actuator_params = plant, act
         E = self._discretise(model)  # [x_j+1; w] = E [x_j; w], w = [u; r_j] held
         AB = E[:self._nx]  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
-        self._Ad, self._Bd = AB[:, :self._nx], AB[:, self._nx:]
+        self._AB = AB
         u_lim = self.actuator.command_limit(act)
         self.command_limit = np.full(self.n_actuators, float(u_lim))
         if values.keys() & self._tyre_fields:
@@ -634,8 +652,8 @@ class CarSimulation:
             kt, ct = self._kt_ct
         tail = (u_lim, kt, ct, static_tire_loads(plant))
         self._pack(AB, self.packed, *tail)
-        if run_in_model:  # (the run-in reads the state's transition only)
-            self._pack_transition(np.linalg.matrix_power(E, self.substeps)[:self._nx],
+        if coarse_every:  # (the run-in reads the state's transition only)
+            self._pack_transition(power(E, coarse_every)[:self._nx],
                                   self._packed_run_in)
 
     def _pack(self, AB, P, u_lim, kt, ct, static):
@@ -707,7 +725,6 @@ class CarSimulation:
         self._i_zacc = idx["z_acc"]
         self._nx_plant = nx_p
         self._nx = nx = nx_p + m
-        self._I_nx = np.eye(nx)
         nr = nu - n
         self._ny = ny = len(self.signal_names)
         # the buffers of _discretise: Van Loan's block (with the Wk filter's constant

@@ -12,7 +12,7 @@ coherence (``ISO_LR_COHERENCE``).  For an isotropic coherence pass tracks from
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -296,6 +296,90 @@ class RoadStream:
                               if self.load is not None else 0.0)
         self._k_end = k1
 
+    def coarse_rows(self, k_fine: int, every: int, chunk: int,
+                    k_keep: int | None = None) -> Iterator[np.ndarray]:
+        """The input rows a coarse run-in reads (``CarSimulation``'s start): the rows of
+        physics steps ``0, every, 2 every, ..., k_fine`` (``k_fine`` a multiple of
+        ``every``), yielded ``chunk + 1`` rows at a time at most (consecutive pieces
+        share their boundary row, so a piece of ``m + 1`` rows drives ``m`` steps);
+        afterwards the stream serves the rows from ``k_keep`` (default ``k_fine``; at
+        most it) on as usual (the rows before it are not kept).  Only on a fresh
+        stream (nothing generated yet).
+
+        On an ISO road the track is sampled exactly where those rows read it (each
+        coarse step's front-axle and rear-axle positions) and at every track sample the
+        rows from ``k_fine`` on read, all in one pass of the Ornstein-Uhlenbeck process
+        over the positions in increasing order (its transition over any spacing is
+        exact), so the coarse rows have the law of every ``every``-th row of a stream
+        started at step 0 (up to the linear interpolation of the rear wheels' rows
+        between track samples ``V dt`` apart), jointly with the rows after them, at a
+        few draws per coarse step instead of ``every``.  The normals are drawn in
+        blocks of :data:`COARSE_NORMALS_BLOCK` per track, so the road does not depend
+        on ``chunk``.  The loads hold their value of the episode's start (as in
+        :meth:`rows` before ``k_origin``)."""
+        if self._k_end or self._R.end:
+            raise RuntimeError("coarse_rows() needs a fresh road stream")
+        if k_fine % every:
+            raise ValueError(f"k_fine = {k_fine} is not a multiple of every = {every}")
+        n_c = k_fine // every  # coarse steps: rows 0 .. n_c
+        k_keep = k_fine if k_keep is None else int(k_keep)
+        if not 0 <= k_keep <= k_fine:
+            raise ValueError(f"k_keep = {k_keep} is not in [0, k_fine = {k_fine}]")
+        loads = (self.load.evaluate(np.zeros(1), self.load_channels)[:, 0]
+                 if self.load is not None and self.load_channels else None)
+        width = self.nw + len(self.load_channels)
+        if self.iso:
+            yield from self._coarse_iso(k_fine, k_keep, every, chunk, n_c, width, loads)
+        else:
+            prev = None
+            for c0 in range(0, n_c + 1, chunk):
+                k = every * np.arange(c0, min(c0 + chunk, n_c + 1))
+                if self.k_last is not None:
+                    np.minimum(k, self.k_last, out=k)
+                R = np.zeros((k.size + (prev is not None), width))
+                R[-k.size:, :self.nw] = self._input.heights(self.speed * self.dt * k).T
+                if loads is not None:
+                    R[:, self.nw:] = loads
+                if prev is not None:
+                    R[0] = prev
+                prev = R[-1].copy()
+                yield R
+        for buf in (self._R, self._vel):  # the stream goes on from k_keep
+            buf.offset = buf._drop = k_keep
+        self._k_end = k_keep
+
+    def _coarse_iso(self, k_fine, k_keep, every, chunk, n_c, width, loads):
+        nt = self.n_tracks
+        lag = float(max(self.offsets)) / self._dx  # the rear axle, in track samples
+        j0 = self._back + k_keep - int(self._shift.max()) - 1  # first sample kept
+        j_end = self._back + k_fine  # under the front axle at k_fine
+        grid = np.empty((max(1024, 2 * (j_end - j0 + 1)), nt))
+        ring = np.empty((int(lag // every) + 3, nt))  # rear values ahead of the front
+        rear = np.asarray(self.offsets) > 0
+        st = np.zeros(1 + nt)  # [position of the last sample, its OU states]
+        ist = np.array([0, 0, 0, j0, 0])  # [started, next front, rear, sample, normal]
+        xi = self.rng.standard_normal(COARSE_NORMALS_BLOCK * nt)
+        prev = None
+        for c0 in range(0, n_c + 1, chunk):
+            c1 = min(c0 + chunk, n_c + 1)
+            R = np.zeros((c1 - c0 + (prev is not None), width))
+            rows = R[-(c1 - c0):]
+            while _ou_pass(st, ist, xi, c0, c1, c1 > n_c, self._back, every, lag, n_c, j0,
+                           j_end, self._a, self._sigma, ISO_LR_COHERENCE,
+                           self._wheel_track_a, rear, rows, ring, grid):
+                xi = self.rng.standard_normal(COARSE_NORMALS_BLOCK * nt)
+                ist[4] = 0
+            if loads is not None:
+                R[:, self.nw:] = loads
+            if prev is not None:
+                R[0] = prev
+            prev = R[-1].copy()
+            yield R
+        tracks = self._tracks
+        tracks._buf, tracks._n = grid, j_end - j0 + 1
+        tracks.offset = tracks._drop = j0
+        self._last[:] = st[1:]
+
     def rows(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
         """Input rows ``[zr_1..zr_n, loads]`` and road velocities for steps ``k0..k1-1``
         (views of the buffers)."""
@@ -308,7 +392,7 @@ class RoadStream:
         step reads rows ``i0 ..`` in place)."""
         if k1 > self._k_end:
             self._generate(k1)
-        off = self.offset
+        off = self._R.offset  # (self.offset, without the property: once per step)
         if k0 < off:
             raise ValueError(f"road rows before physics step {off} were released "
                              f"(asked for {k0}..{k1 - 1})")
@@ -328,6 +412,10 @@ class RoadStream:
         assert self._R.offset == self._vel.offset
         if self.iso:  # the wheels at step k read track indices >= back + k - shift - 1
             self._tracks.release(self._back + k - int(self._shift.max()) - 1)
+
+
+#: normals per track drawn at a time by :meth:`RoadStream.coarse_rows`
+COARSE_NORMALS_BLOCK = 256
 
 
 class _Growing:
@@ -416,3 +504,67 @@ def _wheel_rows(tracks, k0, back, wheel_track, shift, frac, dt, R, V):
             z0 = tracks[j - 1, wheel_track[w]]
             R[i, w] = z1 - frac[w] * (z1 - z0)
             V[i, w] = (z1 - z0) / dt
+
+
+@njit_cached()
+def _ou_pass(st, ist, xi, c0, c1, last, back, every, lag, n_c, j0, j_end, a, sigma, coh,
+             wheel_track, rear, rows, ring, grid):
+    """:meth:`RoadStream.coarse_rows`' pass over the track positions (in track samples)
+    in increasing order: the coarse steps' front-axle positions ``back + c every``, rear
+    ones ``back + c every - lag`` and the kept samples ``j0 .. j_end``, up to the front
+    position of coarse step ``c1`` (all that remain if ``last``).  Each position's
+    value is the OU transition over its distance from the previous one (``a`` per
+    sample; ``sigma`` stationary, the first position drawn from it); two tracks are
+    mixed as :func:`_ou_tracks` mixes them.  A rear value waits in ``ring`` until its
+    step's front value completes the step's row in ``rows`` (row ``c - c0``); kept
+    samples go to ``grid``.  ``st`` = [position, OU states], ``ist`` = [started, next
+    front, next rear, next kept sample, next normal in ``xi``] carry the pass across
+    calls.  Returns 1 when ``xi`` runs out (the caller draws more and calls again), 0
+    when the positions up to the bound are done."""
+    nt = grid.shape[1]
+    s_mix = np.sqrt(1.0 - coh * coh)
+    n_ring = ring.shape[0]
+    bound = np.inf if last else back + c1 * every
+    v = np.empty(nt)
+    while True:
+        cf, cr, g = ist[1], ist[2], ist[3]
+        pf = back + cf * every if cf < c1 else np.inf
+        pr = back + cr * every - lag if lag > 0.0 and cr <= n_c else np.inf
+        pg = float(g) if g <= j_end else np.inf
+        if pr >= bound:
+            pr = np.inf
+        if pg >= bound:
+            pg = np.inf
+        p = min(pf, pr, pg)
+        if p == np.inf:
+            return 0
+        if ist[4] + nt > xi.shape[0]:
+            return 1
+        i = ist[4]
+        if ist[0] == 0:
+            for t in range(nt):
+                st[1 + t] = sigma * xi[i + t]
+            ist[0] = 1
+        else:
+            ad = a ** (p - st[0])
+            qd = sigma * np.sqrt(max(0.0, 1.0 - ad * ad))
+            for t in range(nt):
+                st[1 + t] = ad * st[1 + t] + qd * xi[i + t]
+        ist[4] += nt
+        st[0] = p
+        v[0] = st[1]
+        if nt == 2:
+            v[1] = coh * st[1] + s_mix * st[2]
+        if p == pr:  # (ties: the rear first, then the front, then the kept sample)
+            for t in range(nt):
+                ring[cr % n_ring, t] = v[t]
+            ist[2] += 1
+        elif p == pf:
+            for w in range(wheel_track.shape[0]):
+                t = wheel_track[w]
+                rows[cf - c0, w] = ring[cf % n_ring, t] if rear[w] else v[t]
+            ist[1] += 1
+        else:
+            for t in range(nt):
+                grid[g - j0, t] = v[t]
+            ist[3] += 1
