@@ -55,39 +55,46 @@ def test_bad_dt_and_inputs():
 
 
 # ---------------------------------------------------------------- compiled expm, power
-def test_compiled_expm_and_power_match_scipy_and_numpy():
-    """The reset's compiled ``expm`` (Higham 2005) and matrix power agree with
-    ``scipy.linalg.expm`` and ``np.linalg.matrix_power`` to rounding: on every env's
-    Van Loan block (a few parameter draws each, as a reset builds it) and on random
-    matrices over the norms that pick each Pade order and the scaling."""
+def test_compiled_zoh_transition_power_and_steady_state_match_scipy_and_numpy():
+    """The reset's compiled held-input step (``_expm.zoh_transition``: Higham 2005 on
+    the top rows of Van Loan's block), its powers and the steady state agree with
+    ``scipy.linalg.expm`` of the full block, ``np.linalg.matrix_power`` and
+    ``np.linalg.solve`` to rounding: on every env's block (a few parameter draws each,
+    as a reset builds it) and on random blocks over the norms that pick each Pade
+    order and the scaling."""
     import gymnasium as gym
 
     import suspension_env  # noqa: F401  (registers the ids)
     from suspension_env.envs import ENV_SPECS
-    from suspension_env.envs._expm import expm as compiled_expm
-    from suspension_env.envs._expm import power, steady_state
+    from suspension_env.envs._expm import steady_state, transition_power, zoh_transition
 
-    blocks = []
+    tops = []  # [A dt, B dt]
     for env_id in ENV_SPECS:
         env = gym.make(env_id)
         for seed in range(3):
             env.reset(seed=seed)
-            blocks.append(env.unwrapped.sim._block.copy())  # (the last draw's block)
+            tops.append(env.unwrapped.sim._block.copy())  # (the last draw's block)
     rng = np.random.default_rng(0)
-    for n in (3, 12, 35):
-        for norm in (1e-3, 0.1, 0.5, 2.0, 5.0, 20.0):  # (the blocks: ~1-10)
-            A = rng.standard_normal((n, n))
-            blocks.append(A * norm / np.abs(A).sum(axis=0).max())
-    for A in blocks:
-        ref = expm(A)
-        assert np.allclose(compiled_expm(A), ref, rtol=1e-12, atol=1e-13 * np.abs(ref).max())
-    E = expm(blocks[0])
-    nx = blocks[0].shape[0] - 3  # (QuarterCarMR: a command, a road height, a load)
-    AB = E[:nx]
+    for nx, nu in ((3, 1), (12, 5), (30, 9)):
+        for norm in (1e-3, 0.1, 0.5, 2.0, 5.0, 20.0):  # (the env's blocks: ~1-10)
+            T = rng.standard_normal((nx, nx + nu))
+            tops.append(T * norm / np.abs(T).sum(axis=0).max())
+    for T in tops:
+        nx, nc = T.shape
+        full = np.zeros((nc, nc))
+        full[:nx] = T
+        E = expm(full)
+        assert np.allclose(E[nx:], np.eye(nc)[nx:], rtol=0, atol=1e-14)  # (left out)
+        scale = np.abs(E[:nx]).max()
+        AB = zoh_transition(T)
+        assert np.allclose(AB, E[:nx], rtol=1e-12, atol=1e-13 * scale)
+        for k in (1, 2, 7, 50, 64):
+            ref = np.linalg.matrix_power(E, k)[:nx]
+            # (the steps' rounding, ~1e-15, compounds over k products: ~1e-12 at 50)
+            assert np.allclose(transition_power(AB, k), ref, rtol=1e-10,
+                               atol=1e-11 * np.abs(ref).max())
+    T = tops[0]  # QuarterCarMR: one command, a road height and a load
+    AB, nx = zoh_transition(T), T.shape[0]
     r = np.array([0.03, 150.0])
     x = np.linalg.solve(np.eye(nx) - AB[:, :nx], AB[:, nx + 1:] @ r)
-    assert np.allclose(steady_state(np.ascontiguousarray(AB), 1, r), x, rtol=1e-12,
-                       atol=1e-15)
-    for k in (1, 2, 7, 10, 50, 64):
-        ref = np.linalg.matrix_power(E, k)
-        assert np.allclose(power(E, k), ref, rtol=1e-12, atol=1e-14 * np.abs(ref).max())
+    assert np.allclose(steady_state(AB, 1, r), x, rtol=1e-10, atol=1e-14)

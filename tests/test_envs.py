@@ -314,6 +314,8 @@ def test_mr_stepping_equals_physics_step_by_step_reference(env_id):
     n, S = car.n_actuators, car.substeps
     x = car.x.copy()
     Cv, Dv = car._C[car._i_vel], car._D[car._i_vel]
+    nx = car._AB.shape[0]
+    Ad, Bd = car._AB[:, :nx], car._AB[:, nx:]
     i_F = [car.state_names.index(f"F{i + 1}") for i in range(n)]
     rng = np.random.default_rng(1)
     for _ in range(120):
@@ -326,7 +328,7 @@ def test_mr_stepping_equals_physics_step_by_step_reference(env_id):
             v = Cv @ x + Dv @ uin
             x[i_F] = MRDamper.delivered_force(x[i_F], v)
             uin[:n] = MRDamper.project_command(u, v, car.actuator_params)
-            x = car._Ad @ x + car._Bd @ uin
+            x = Ad @ x + Bd @ uin
         env.step(a)
         uin = np.concatenate([uin[:n], r[S]])
         v = Cv @ x + Dv @ uin

@@ -1,18 +1,22 @@
-"""Compiled matrix exponential and matrix power for a reset's discretisation.
+"""Compiled exact ZOH transition, its powers and the steady state, for a reset.
 
-A reset with a new parameter draw discretises the plant (Van Loan's block exponential
-of ~20-40 x 20-40, ``CarSimulation._discretise``) and raises the physics step's
-transition to the run-in's coarse step.  ``scipy.linalg.expm`` and
-``np.linalg.matrix_power`` spend most of their ~80-150 us and ~30-55 us on a 2-core
-machine on Python-level dispatch around a dozen small BLAS products; the same
-arithmetic compiled costs ~15-25 us and ~5-10 us.
+A reset with a new parameter draw discretises the plant with the inputs held: the
+exponential of Van Loan's block ``[[A dt, B dt], [0, 0]]`` (~30-40 square,
+``CarSimulation._discretise``), raised to the run-in's coarse step, and solves for the
+static equilibrium.  ``scipy.linalg.expm`` and ``np.linalg.matrix_power`` spend much
+of their ~80-150 us and ~30-55 us (2 cores, 24 GiB) on Python-level dispatch around a
+dozen small BLAS products of the full block; compiled, and on the block's top rows
+only (its zero bottom rows stay zero under products), the same method costs about a
+third.
 
-:func:`expm` is the scaling-and-squaring Pade algorithm of Higham (2005), "The scaling
-and squaring method for the matrix exponential revisited", SIAM J. Matrix Anal. Appl.
-26(4), Algorithm 2.3 (orders 3, 5, 7, 9, 13 chosen by the 1-norm, Table 2.3's
-thresholds).  The plain reference is ``scipy.linalg.expm`` (Al-Mohy and Higham's 2009
-refinement of the same method); ``tests/test_discretize.py`` pins the two together on
-every env's matrices and on random ones, and :func:`power` to ``np.linalg.matrix_power``.
+:func:`zoh_transition` is the scaling-and-squaring Pade algorithm of Higham (2005),
+"The scaling and squaring method for the matrix exponential revisited", SIAM J.
+Matrix Anal. Appl. 26(4), Algorithm 2.3 (orders 3, 5, 7, 9, 13 chosen by the 1-norm,
+Table 2.3's thresholds), applied to the block.  The plain references are
+``scipy.linalg.expm`` of the full block (Al-Mohy and Higham's 2009 refinement of the
+same method), ``np.linalg.matrix_power`` and ``np.linalg.solve``;
+``tests/test_discretize.py`` pins them together on every env's matrices and on random
+ones.
 """
 
 from __future__ import annotations
@@ -37,75 +41,107 @@ _THETA = np.array([1.495585217958292e-2, 2.539398330063230e-1, 9.504178996162932
 
 
 @njit_cached()
-def _norm1(A) -> float:
-    best = 0.0
-    for j in range(A.shape[1]):
-        s = 0.0
-        for i in range(A.shape[0]):
-            s += abs(A[i, j])
-        if s > best:
-            best = s
-    return best
+def _mul(X, Y):
+    """The top rows of ``[[X1, X2], [0, 0]] @ [[Y1, Y2], [0, 0]]``: ``X1 @ Y`` (a block
+    of the held-input form keeps its zero bottom rows under products)."""
+    return np.dot(np.ascontiguousarray(X[:, :X.shape[0]]), Y)
 
 
 @njit_cached()
-def _pade_low(A, b):
-    """``(U, V)`` of the order ``len(b) - 1`` (3, 5, 7 or 9) Pade approximant."""
-    n = A.shape[0]
-    eye = np.eye(n)
-    A2 = np.dot(A, A)
-    P = eye.copy()  # A^(2k)
-    U = b[1] * eye
-    V = b[0] * eye
-    for k in range(1, (b.shape[0] - 1) // 2 + 1):
-        P = np.dot(P, A2)
-        U += b[2 * k + 1] * P
-        V += b[2 * k] * P
-    return np.dot(A, U), V
+def zoh_transition(T):
+    """``e^M`` of the Van Loan block ``M = [[A dt, B dt], [0, 0]]`` given by its top rows
+    ``T = [A dt, B dt]`` (``nx x (nx + nu)``), as the top rows ``[Ad, Bd]`` of
+    ``e^M = [[Ad, Bd], [0, I]]``: the exact ZOH step ``x_j+1 = Ad x_j + Bd w`` with the
+    inputs ``w`` held (Higham 2005, Algorithm 2.3, on ``M``).
 
-
-@njit_cached()
-def expm(A):
-    """``e^A`` of a square float array (Higham 2005, Algorithm 2.3)."""
-    norm = _norm1(A)
-    n = A.shape[0]
+    Every power of ``M`` keeps the zero bottom rows, so each product is the top rows'
+    ``nx x nx`` by ``nx x (nx + nu)`` one (about half of the full square product), and
+    the Pade solve ``(V - U) R = V + U`` is, with ``V = V' + b0 I`` and ``U``, ``V'``
+    zero below, ``R = [L^-1 (V'1 + U1 + b0 I), L^-1 2 U2]`` over ``L = V'1 - U1 + b0 I``
+    (the bottom rows of ``R`` are ``[0, I]``); a squaring of ``[[P, Q], [0, I]]`` is
+    ``[P P, P Q + Q]``."""
+    nx, nc = T.shape
+    norm = 0.0  # the 1-norm of M: its columns are T's
+    for j in range(nc):
+        col = 0.0
+        for i in range(nx):
+            col += abs(T[i, j])
+        if col > norm:
+            norm = col
+    s = 0
     if norm <= _THETA[3]:
         for m in range(4):
             if norm <= _THETA[m]:
                 break
         b = _B3 if m == 0 else _B5 if m == 1 else _B7 if m == 2 else _B9
-        U, V = _pade_low(A, b)
-        return np.ascontiguousarray(np.linalg.solve(V - U, V + U))
-    s = max(0, int(np.ceil(np.log2(norm / _THETA[4]))))
-    A = A * (0.5 ** s)
-    b = _B13
-    eye = np.eye(n)
-    A2 = np.dot(A, A)
-    A4 = np.dot(A2, A2)
-    A6 = np.dot(A2, A4)
-    U = np.dot(A, np.dot(A6, b[13] * A6 + b[11] * A4 + b[9] * A2)
-               + b[7] * A6 + b[5] * A4 + b[3] * A2 + b[1] * eye)
-    V = np.dot(A6, b[12] * A6 + b[10] * A4 + b[8] * A2) + b[6] * A6 + b[4] * A4 \
-        + b[2] * A2 + b[0] * eye
-    R = np.ascontiguousarray(np.linalg.solve(V - U, V + U))  # (LAPACK's: Fortran order)
+        A = T
+        A2 = _mul(A, A)
+        P = A2.copy()  # M^(2k), top rows
+        Ue = b[3] * A2  # sum of b_(2k+1) M^(2k), k >= 1 (top rows; b_1 I apart)
+        Ve = b[2] * A2  # sum of b_(2k) M^(2k), k >= 1
+        for k in range(2, (b.shape[0] - 1) // 2 + 1):
+            P = _mul(P, A2)
+            Ue += b[2 * k + 1] * P
+            Ve += b[2 * k] * P
+        U = _mul(A, Ue) + b[1] * A  # M (Ue + b1 I)
+        V = Ve
+        b0 = b[0]
+    else:
+        s = max(0, int(np.ceil(np.log2(norm / _THETA[4]))))
+        A = T * (0.5 ** s)
+        b = _B13
+        A2 = _mul(A, A)
+        A4 = _mul(A2, A2)
+        A6 = _mul(A2, A4)
+        W = _mul(A6, b[13] * A6 + b[11] * A4 + b[9] * A2) + b[7] * A6 + b[5] * A4 \
+            + b[3] * A2
+        U = _mul(A, W) + b[1] * A
+        V = _mul(A6, b[12] * A6 + b[10] * A4 + b[8] * A2) + b[6] * A6 + b[4] * A4 \
+            + b[2] * A2
+        b0 = b[0]
+    L = V[:, :nx] - U[:, :nx]
+    rhs = np.empty((nx, nc))
+    rhs[:, :nx] = V[:, :nx] + U[:, :nx]
+    rhs[:, nx:] = 2.0 * U[:, nx:]
+    for i in range(nx):
+        L[i, i] += b0
+        rhs[i, i] += b0
+    R = np.ascontiguousarray(np.linalg.solve(L, rhs))  # (LAPACK's: Fortran order)
     for _ in range(s):
-        R = np.dot(R, R)
+        R = square(R)
     return R
 
 
 @njit_cached()
-def power(A, k: int):
-    """``A^k`` (``k >= 1``) by repeated squaring, as ``np.linalg.matrix_power``."""
-    result = A.copy()
+def square(R):
+    """The top rows of ``[[P, Q], [0, I]]^2`` from those of ``[[P, Q], [0, I]]``."""
+    nx = R.shape[0]
+    out = _mul(R, R)
+    out[:, nx:] += R[:, nx:]
+    return out
+
+
+@njit_cached()
+def transition_power(R, k: int):
+    """The top rows of ``[[P, Q], [0, I]]^k`` (``k >= 1``) from those of ``[[P, Q],
+    [0, I]]`` (the held-input step over ``k`` steps), by repeated squaring as
+    ``np.linalg.matrix_power`` does with the full matrix."""
+    nx = R.shape[0]
+    result = R.copy()
     first = True
-    z = A.copy()
+    z = R.copy()
     while k > 0:
         if k & 1:
-            result = z.copy() if first else np.dot(result, z)
-            first = False
+            if first:
+                result = z.copy()
+                first = False
+            else:  # [[P1, Q1], [0, I]] [[P2, Q2], [0, I]] = [[P1 P2, P1 Q2 + Q1], [0, I]]
+                prod = _mul(result, z)
+                prod[:, nx:] += result[:, nx:]
+                result = prod
         k >>= 1
         if k:
-            z = np.dot(z, z)
+            z = square(z)
     return result
 
 

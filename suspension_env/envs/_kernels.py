@@ -337,3 +337,56 @@ def cars_step_serial(X, A, W, Wv, K0, S, P, layout, L, K, Y, H, OUT, ACC, CLIP, 
     """:func:`cars_step` on the calling thread (small batches: no thread pool woken, so
     nothing competes with a learner's threads; see ``SuspensionVectorEnv``)."""
     _cars_block(0, 1, X, A, W, Wv, K0, S, P, layout, L, K, Y, H, OUT, ACC, CLIP, active)
+
+
+@njit_cached()
+def pack_transition(AB, P, layout):
+    """``MT[:, :nx] = [Ad, Bd].T`` in ``P``'s first block (the rest of the block zeroed):
+    the state's transition, all that :func:`car_run_in` reads."""
+    lay = layout[0]
+    nm = lay.nm
+    for i in range(lay.nz * nm):
+        P[i] = 0.0
+    for k in range(AB.shape[0]):
+        for j in range(AB.shape[1]):
+            P[j * nm + k] = AB[k, j]
+
+
+@njit_cached()
+def pack_step(AB, C, D, vel_rows, semi_active, u_lim, kt, ct, static, episode, P, layout):
+    """The kernel's data of a car's episode in ``P`` (the layout's ``p_*`` blocks):
+    ``MT = M.T`` (:func:`pack_transition`; for MR dampers ``[x_j+1; v_j+1] = M [x_j;
+    u_j; r_j; r_j+1]``, ``M = [[AB, 0], [Cv AB, Dvr]]``, ``v`` the strut velocities,
+    outputs ``vel_rows`` of ``C``, ``D``: the damper command has no direct term in
+    them), then ``C.T`` and ``D.T`` (rows padded to ``lay.ny``), the command bound,
+    the tyre stiffnesses and damping, the static tyre loads and the episode signals;
+    the padding is zero (``layout.padded``)."""
+    lay = layout[0]
+    nx, n, nm = lay.nx, lay.n, lay.nm
+    nab = AB.shape[1]
+    pack_transition(AB, P, layout)
+    for i in range(lay.p_ct, P.shape[0]):
+        P[i] = 0.0
+    if semi_active:
+        for i in range(n):
+            r = vel_rows[i]
+            for j in range(nab):
+                s = 0.0
+                for k in range(nx):
+                    s += AB[k, j] * C[r, k]
+                P[j * nm + nx + i] = s
+            for j in range(D.shape[1] - n):
+                P[(nab + j) * nm + nx + i] = D[r, n + j]
+    ny = lay.ny
+    for i in range(C.shape[0]):
+        for j in range(nx):
+            P[lay.p_ct + j * ny + i] = C[i, j]
+        for j in range(D.shape[1]):
+            P[lay.p_dt + j * ny + i] = D[i, j]
+    P[lay.p_u_lim] = u_lim
+    for i in range(n):
+        P[lay.p_kt + i] = kt[i]
+        P[lay.p_ct_tyre + i] = ct[i]
+        P[lay.p_static + i] = static[i]
+    for j in range(episode.shape[0]):
+        P[lay.p_episode + j] = episode[j]

@@ -38,8 +38,8 @@ from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
 from ..validation import is_real_number
-from ._expm import expm, power, steady_state
-from ._kernels import car_run_in, car_step
+from ._expm import steady_state, transition_power, zoh_transition
+from ._kernels import car_run_in, car_step, pack_step, pack_transition
 from .config import EnvConfig, check_speed
 from .layout import build_layout, kernel_layout
 from .rewards import RewardWeights
@@ -640,9 +640,7 @@ class CarSimulation:
         second ``expm``)."""
         model = build_linear_model(plant, self.actuator, act, name=self.parameter_set.name)
         self.plant, self.actuator_params = plant, act
-        E = self._discretise(model)  # [x_j+1; w] = E [x_j; w], w = [u; r_j] held
-        AB = E[:self._nx]  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
-        self._AB = AB
+        self._AB = AB = self._discretise(model)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
         u_lim = self.actuator.command_limit(act)
         self.command_limit = np.full(self.n_actuators, float(u_lim))
         if values.keys() & self._tyre_fields:
@@ -650,51 +648,23 @@ class CarSimulation:
             kt, ct = mech.kt, mech.ct
         else:
             kt, ct = self._kt_ct
-        tail = (u_lim, kt, ct, static_tire_loads(plant))
-        self._pack(AB, self.packed, *tail)
+        pack_step(AB, self._C, self._D, self._vel_rows, self.is_semi_active, u_lim,
+                  np.asarray(kt, dtype=float), np.asarray(ct, dtype=float),
+                  static_tire_loads(plant),
+                  np.asarray(self.task.episode_signal_values(self), dtype=float),
+                  self.packed, self._kernel_layout)
         if coarse_every:  # (the run-in reads the state's transition only)
-            self._pack_transition(power(E, coarse_every)[:self._nx],
-                                  self._packed_run_in)
-
-    def _pack(self, AB, P, u_lim, kt, ct, static):
-        """Write the kernel's data for the step ``[Ad, Bd]`` into ``P`` (the layout's
-        ``p_*`` blocks): ``MT = M.T``, with for MR dampers ``[x_j+1; v_j+1] = M [x_j;
-        u_j; r_j; r_j+1]``, ``M = [[AB, 0], [Cv AB, Dvr]]`` (``v`` the strut velocities;
-        the damper command has no direct term in them); then ``C.T``, ``D.T``, the
-        command bound, the tyre stiffnesses and damping, the static tyre loads and the
-        episode signals."""
-        lay, nx, n, nab = self.layout, self._nx, self.n_actuators, AB.shape[1]
-        MT = self._pack_transition(AB, P)
-        P[lay.p_ct:] = 0.0  # (zeros: the padding, see layout.padded)
-        if self.is_semi_active:
-            Cv, Dv = self._C[self._i_vel], self._D[self._i_vel]
-            MT[:nab, nx:nx + n] = AB.T @ Cv.T
-            MT[nab:, nx:nx + n] = Dv[:, n:].T
-        ny = self._C.shape[0]
-        P[lay.p_ct:lay.p_dt].reshape(nx, lay.ny)[:, :ny] = self._C.T
-        P[lay.p_dt:lay.p_u_lim].reshape(nab - nx, lay.ny)[:, :ny] = self._D.T
-        P[lay.p_u_lim] = u_lim
-        P[lay.p_kt:lay.p_kt + n] = kt
-        P[lay.p_ct_tyre:lay.p_ct_tyre + n] = ct
-        P[lay.p_static:lay.p_static + n] = static
-        P[lay.p_episode:lay.p_size] = self.task.episode_signal_values(self)
-
-    def _pack_transition(self, AB, P) -> np.ndarray:
-        """``MT[:, :nx] = [Ad, Bd].T`` in ``P``'s first block (zeroed first), the state's
-        transition; returns ``MT`` (a view)."""
-        lay = self.layout
-        MT = P[:lay.nz * lay.nm].reshape(lay.nz, lay.nm)
-        MT[:] = 0.0
-        MT[:AB.shape[1], :self._nx] = AB.T
-        return MT
+            pack_transition(transition_power(AB, coarse_every), self._packed_run_in,
+                            self._kernel_layout)
 
     def _discretise(self, model) -> np.ndarray:
-        """``[[Ad, Bd], [0, I]]`` by exact ZOH over ``physics_dt`` (Van Loan's
-        ``expm``) of the plant with the ISO 2631-1 Wk filter on ``z_acc`` appended
+        """``[Ad, Bd]`` by exact ZOH over ``physics_dt`` (the top rows of Van Loan's
+        ``expm([[A dt, B dt], [0, 0]])``, ``_expm.zoh_transition``) of the plant with
+        the ISO 2631-1 Wk filter on ``z_acc`` appended
         (output ``z_acc_wk``, then an exact linear output of the discretised model; the
         filter's states follow the plant's).  The augmented matrices are written into
-        buffers kept across episodes (the Wk blocks are constant); sets ``_C``, ``_D``
-        of the augmented model."""
+        buffers kept across episodes (the Wk blocks are constant): ``_block`` holds the
+        block's top rows ``[A dt, B dt]``; sets ``_C``, ``_D`` of the augmented model."""
         n, m = model.A.shape[0], self._wk_order
         nx = n + m
         i = self._i_zacc
@@ -710,7 +680,7 @@ class CarSimulation:
         np.multiply(cz, dw, out=C[ny, :n])
         D[:ny] = model.D
         np.multiply(dz, dw, out=D[ny])
-        return expm(blk)
+        return zoh_transition(blk)
 
     def _init_structure(self, model):
         """What every episode shares: signal names and indices of the plant + Wk model
@@ -729,7 +699,7 @@ class CarSimulation:
         self._ny = ny = len(self.signal_names)
         # the buffers of _discretise: Van Loan's block (with the Wk filter's constant
         # part), and the augmented model's C, D
-        self._block = np.zeros((nx + nu, nx + nu))
+        self._block = np.zeros((nx, nx + nu))
         self._block[nx_p:nx, nx_p:nx] = Aw * self.physics_dt
         self._bw_dt = Bw[:, 0] * self.physics_dt
         self._C = np.zeros((ny, nx))
@@ -742,6 +712,7 @@ class CarSimulation:
             raise AssertionError("the model's Fa outputs must be consecutive")
         self._fa_slice = slice(i_fa[0], i_fa[-1] + 1)
         self._i_vel = [idx[f"defl{i + 1}_vel"] for i in range(n)]
+        self._vel_rows = np.array(self._i_vel, dtype=np.int64)  # (for pack_step)
         if self.is_semi_active:
             i_F = [model.states.index(f"F{i + 1}") for i in range(n)]
             if model.D[self._i_vel][:, :n].any():
