@@ -170,7 +170,7 @@ def test_preview_marked_ahead_of_the_front_wheel():
 
 @pytest.mark.parametrize("env_id,kw,released", [
     ("FullCarMR-v0", {"road": "iso:C", "preview": 5}, True),
-    ("HalfCarMR-v0", {"road": "bump", "speed": 5.0}, False),
+    ("HalfCarMR-v0", {"road": "bump", "speed": 5.0}, True),
     # the slowest car: 90 rows a pixel, 35 000 rows read ahead
     ("QuarterCarMR-v0", {"road": "iso:B", "speed": 0.1}, False),
 ])

@@ -427,7 +427,7 @@ class CarSimulation:
         if run_in:
             W, _, i0 = self.road.window(k_fine, k0 + 1)
             car_run_in(self.x, W, i0, S, (k0 - k_fine) // S, self.packed, self._kernel_layout)
-            self._outputs_now(self.road.rows(k0, k0 + 1)[0][0])
+        self._outputs_now(self.road.rows(k0, k0 + 1)[0][0])
         self.clock[:] = (k0, 0, k0)
         self.acc[:] = 0.0
         self._release_at = 0
@@ -464,9 +464,9 @@ class CarSimulation:
         """At rest at the static equilibrium for the inputs ``r0`` (road heights under
         the wheels, loads) and no command: the discrete model's steady state
         ``x = Ad x + Br r0`` (velocities zero, tyres and springs deflected by the road and
-        the loads; the Wk filter at rest), and its outputs ``y = C x + Dr r0``."""
+        the loads; the Wk filter at rest); :meth:`start` sets the outputs once the
+        car is where the episode starts."""
         self.x[:] = steady_state(self._AB, self.n_actuators, np.ascontiguousarray(r0))
-        self._outputs_now(r0)
 
     def _outputs_now(self, r):
         """``y = C x + Dr r`` at zero command (at rest, or after the run-in)."""

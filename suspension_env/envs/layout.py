@@ -25,17 +25,21 @@ any), the terms, the observation.
 
 from __future__ import annotations
 
+import zlib
 from collections import namedtuple
 from collections.abc import Sequence
 
 import numpy as np
 
-from ._kernels import OBS_EPISODE, OBS_OUTPUT, OBS_STATE
 from .rewards import METRICS, TERMS, Metric, Term
 
-__all__ = ["LAYOUT_DTYPE", "OBS_EPISODE", "OBS_OUTPUT", "OBS_STATE", "TERMINATIONS",
+__all__ = ["LAYOUT_CHECK", "LAYOUT_DTYPE", "OBS_EPISODE", "OBS_OUTPUT", "OBS_STATE", "TERMINATIONS",
            "KernelLayout", "build_layout", "constants", "kernel_layout", "padded"]
 
+#: kinds of an observation entry's source (the layout's ``l_obs_kind`` block): an
+#: output ``y[j]``, a state ``x[j]`` (the ``"full_state"`` preset), an episode signal
+#: ``P[p_episode + j]`` (``speed``, ``road_class``)
+OBS_OUTPUT, OBS_STATE, OBS_EPISODE = 0, 1, 2
 PAD = 8  #: row lengths of MT, CT, DT are padded (zeros) to a multiple of this
 #: the ways an episode ends early, by the code the kernel writes to ``out[lay.o_code]``
 #: (0: none), checked in this order: an output not finite; a strut past the bump stop;
@@ -67,16 +71,22 @@ _FIELDS = (
 #: ``a_<metric>`` (its first running sum in ``acc``) for every term and metric
 KernelLayout = namedtuple("KernelLayout", _FIELDS + tuple(f"t_{t.name}" for t in TERMS)
                           + tuple(f"a_{m.name}" for m in METRICS))
-#: the layout as the kernel takes it: a one-element structured array of these fields.
-#: Why not the named tuple itself: numba types a tuple argument element by element on
-#: every call (4.7 us for ~60 ints, a fifth of a single env's step), an array by its
-#: dtype (0.5 us); the kernel reads ``layout[0].<field>`` by name either way
+#: the layout's fields as a record: the kernel reads ``lay.<field>`` by name from it
 LAYOUT_DTYPE = np.dtype([(name, np.int64) for name in KernelLayout._fields])
+#: a fingerprint of the field names in order, the last entry of :func:`kernel_layout`'s
+#: array: a kernel compiled and cached for another field list (numba's cache tracks the
+#: kernel's own source file only) raises instead of reading the wrong offsets
+LAYOUT_CHECK = zlib.crc32(",".join(KernelLayout._fields).encode())
 
 
 def kernel_layout(lay: KernelLayout) -> np.ndarray:
-    """``lay`` as the kernel's argument (:data:`LAYOUT_DTYPE`, shape ``(1,)``)."""
-    return np.array([tuple(lay)], dtype=LAYOUT_DTYPE)
+    """``lay`` as the kernels take it: its fields as an int64 array, then
+    :data:`LAYOUT_CHECK` (the kernel views the fields as a :data:`LAYOUT_DTYPE` record,
+    ``_kernels._record``).  Why not the named tuple or the record itself: numba types a
+    tuple argument element by element on every call (4.7 us for ~60 ints, a fifth of a
+    single env's step) and a structured array by its dtype's ~60 fields (1.1 us); an
+    int64 array costs ~0.1 us."""
+    return np.array([*lay, LAYOUT_CHECK], dtype=np.int64)
 
 
 def padded(m: int) -> int:

@@ -11,6 +11,7 @@ coherence (``ISO_LR_COHERENCE``).  For an isotropic coherence pass tracks from
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -243,18 +244,11 @@ class RoadStream:
         self._vel = _Growing(self.nw)
         self.iso = spec.kind == "iso" and self.speed > 0
         if self.iso:
-            gd0 = iso8608_gd0(spec.road_class)
-            n00 = SHAPING_FILTER_N00
-            self._dx = self.speed * self.dt
-            self._a, self._q, self._sigma = shaping_filter_step(gd0, n00, self._dx)
-            self.n_tracks = 2 if max(self.wheel_track) > 0 else 1
-            lag = np.asarray(self.offsets) / self._dx
-            self._back = int(math.ceil(lag.max())) + 1  # track samples behind the car
-            self._shift = np.floor(lag).astype(int)
-            self._frac = lag - self._shift
+            (self._dx, self._a, self._q, self._sigma, self.n_tracks, self._back,
+             self._shift, self._frac, self._wheel_track_a) = _iso_geometry(
+                spec.road_class, self.speed, self.dt, self.wheel_track, self.offsets)
             self._last = np.zeros(self.n_tracks)  # last state of each OU process
             self._tracks = _Growing(self.n_tracks)  # left (and right) track
-            self._wheel_track_a = np.asarray(self.wheel_track, dtype=np.int64)
         else:
             if spec.kind == "iso":  # standing still on a random road: a flat one
                 self.spec = spec = RoadSpec("flat")
@@ -269,7 +263,9 @@ class RoadStream:
 
     def _generate(self, k_end: int):
         k0, k1 = self._k_end, max(k_end, self._k_end + self._chunk)
-        self._chunk = min(2 * self._chunk, self.MAX_CHUNK)
+        # (the next chunk twice this one: a caller asking for long windows, the vector
+        # env's refills, gets them in a few calls from the start)
+        self._chunk = min(2 * (k1 - k0), self.MAX_CHUNK)
         m = k1 - k0
         i0, j0 = self._R.reserve(m), self._vel.reserve(m)
         assert i0 == j0  # (the two buffers grow and drop in step: one offset serves both)
@@ -291,9 +287,11 @@ class RoadStream:
         if self.load_channels:
             # (during a run-in the loads hold their value at the episode's start, so
             # the car arrives at t = 0 settled under them, as a start at rest would be)
-            t = np.maximum(np.arange(k0, k1) - self.k_origin, 0) * self.dt
-            R[:, self.nw:] = (self.load.evaluate(t, self.load_channels).T
-                              if self.load is not None else 0.0)
+            if self.load is None:
+                R[:, self.nw:] = 0.0
+            else:
+                t = np.maximum(np.arange(k0, k1) - self.k_origin, 0) * self.dt
+                R[:, self.nw:] = self.load.evaluate(t, self.load_channels).T
         self._k_end = k1
 
     def coarse_rows(self, k_fine: int, every: int, chunk: int,
@@ -412,6 +410,27 @@ class RoadStream:
         assert self._R.offset == self._vel.offset
         if self.iso:  # the wheels at step k read track indices >= back + k - shift - 1
             self._tracks.release(self._back + k - int(self._shift.max()) - 1)
+
+
+@functools.lru_cache(maxsize=256)
+def _iso_geometry(road_class: str, speed: float, dt: float, wheel_track: tuple,
+                  offsets: tuple) -> tuple:
+    """What an ISO road stream derives from its class, speed, physics step and wheels
+    (the same for every episode of a car at one speed: cached, ~20 us a reset): the
+    track's sample spacing ``dx = V dt`` [m], the shaping filter's exact step ``(a, q,
+    sigma)`` over it, the number of tracks, the track samples kept behind the front
+    axle, and each wheel's lag behind it in samples (whole ``shift``, fraction
+    ``frac``) and track (the arrays read-only: shared by the streams)."""
+    dx = speed * dt
+    a, q, sigma = shaping_filter_step(iso8608_gd0(road_class), SHAPING_FILTER_N00, dx)
+    lag = np.asarray(offsets) / dx
+    back = int(math.ceil(lag.max())) + 1  # track samples behind the car
+    shift = np.floor(lag).astype(np.int64)
+    frac = lag - shift
+    track = np.asarray(wheel_track, dtype=np.int64)
+    for arr in (shift, frac, track):
+        arr.flags.writeable = False
+    return dx, a, q, sigma, 2 if max(wheel_track) > 0 else 1, back, shift, frac, track
 
 
 #: normals per track drawn at a time by :meth:`RoadStream.coarse_rows`

@@ -20,8 +20,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ._kernels import OBS_EPISODE, OBS_OUTPUT, OBS_STATE
-from .layout import TERMINATIONS, KernelLayout, constants
+from .layout import OBS_EPISODE, OBS_OUTPUT, OBS_STATE, TERMINATIONS, KernelLayout, constants
 from .observations import EPISODE_SIGNALS, preset_signals, scale_of
 from .rewards import METRICS, TERMS, RewardWeights, episode_metrics, present
 

@@ -25,6 +25,7 @@ from .iso2631 import (
     weighting_response,
 )
 from .model import G_ACC, frequency_response
+from .params import FullCarParams, HalfCarParams, QuarterCarParams
 
 
 def rms(x, axis: int = -1) -> np.ndarray:
@@ -90,7 +91,6 @@ def static_tire_loads(plant_params, g: float = G_ACC) -> np.ndarray:
     load equally: its parameters are left-right symmetric).  Equals
     ``static_equilibrium(...)["tire_load"]`` (tested); written out because a parameter
     draw needs it."""
-    from .params import FullCarParams, HalfCarParams, QuarterCarParams
     p = plant_params
     if isinstance(p, QuarterCarParams):
         return np.array([(p.ms + p.mu) * g])

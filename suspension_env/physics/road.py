@@ -25,6 +25,7 @@ from scipy.signal import lfilter
 from scipy.special import k1
 
 from ..validation import check_finite, check_nonnegative, check_positive
+from .params import FullCarParams, HalfCarParams, QuarterCarParams
 
 N0 = 0.1  #: ISO 8608 reference spatial frequency [cycles/m]
 ISO8608_GD0 = {c: 16e-6 * 4**i for i, c in enumerate("ABCDEFGH")}  #: geometric means [m^3]
@@ -121,7 +122,6 @@ def wheel_layout(plant_params, wheelbase_delay: bool = True):
     on one track) or full car (FL, FR, RL, RR; track 0 left, 1 right); ``wheel_offset``
     is the distance behind the front axle [m] (0 for all with ``wheelbase_delay=False``).
     """
-    from .params import FullCarParams, HalfCarParams, QuarterCarParams
     if isinstance(plant_params, QuarterCarParams):
         return (0,), (0.0,)
     if not isinstance(plant_params, HalfCarParams | FullCarParams):
