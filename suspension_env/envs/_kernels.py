@@ -55,13 +55,23 @@ _N_FIELDS = LAYOUT_DTYPE.itemsize // 8  # (the layout's fields in its int array)
 
 
 @njit_cached(inline="always")
-def _record(layout):
-    """The layout record (named offsets) from its int array (``layout.kernel_layout``:
-    the fields, then ``LAYOUT_CHECK``)."""
+def _check_layout(layout):
+    """Refuse a layout int array (``layout.kernel_layout``: the fields, then
+    ``LAYOUT_CHECK``) made for other fields than this kernel was compiled for."""
     if layout[_N_FIELDS] != LAYOUT_CHECK:
         raise RuntimeError("suspension_env: the compiled kernel's layout fields differ from "
                            "envs.layout's (a stale numba cache): delete the __pycache__ "
                            "*.nbi / *.nbc files of suspension_env/envs")
+
+
+@njit_cached(inline="always")
+def _record(layout):
+    """The layout record (named offsets) from its int array, checked
+    (:func:`_check_layout`).  (The vector env's parallel step takes the record itself,
+    ``layout.kernel_record``: read through this view inside a ``prange`` body it ran
+    ~1.5-3x slower on 2 threads, and one call per step does not feel the ~1 us numba
+    takes to type the record array.)"""
+    _check_layout(layout)
     return layout[:_N_FIELDS].view(LAYOUT_DTYPE)[0]
 
 
@@ -323,7 +333,7 @@ def _cars_block(b, blocks, X, A, W, Wv, K0, S, P, layout, L, K, Y, H, OUT, ACC, 
     scratch arrays; car ``c`` uses row ``c`` of every batched argument and the rows of
     its own road window ``W[c]``, ``Wv[c]`` from ``K0[c]``.  (The layout record is read
     here, inside the parallel loop: numba cannot hand a record into a ``prange`` body.)"""
-    lay = _record(layout)
+    lay = layout[0]
     m = active.shape[0]
     z, nxt, u = _scratch(lay)
     for q in range(b * m // blocks, (b + 1) * m // blocks):
@@ -335,7 +345,8 @@ def _cars_block(b, blocks, X, A, W, Wv, K0, S, P, layout, L, K, Y, H, OUT, ACC, 
 @njit_cached(parallel=True)
 def cars_step(X, A, W, Wv, K0, S, P, layout, L, K, Y, H, OUT, ACC, CLIP, active, blocks):
     """:func:`_car_step` for the cars ``active`` of a batch (the vector env), in
-    parallel over ``blocks`` blocks of cars (a few per thread; :func:`_cars_block`)."""
+    parallel over ``blocks`` blocks of cars (a few per thread; :func:`_cars_block`);
+    ``layout`` the layout record as an array (``layout.kernel_record``)."""
     blocks = max(1, min(active.shape[0], blocks))
     for b in prange(blocks):
         _cars_block(b, blocks, X, A, W, Wv, K0, S, P, layout, L, K, Y, H, OUT, ACC, CLIP,

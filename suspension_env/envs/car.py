@@ -41,7 +41,7 @@ from ..validation import is_real_number
 from ._expm import steady_state, transition_power, zoh_transition
 from ._kernels import car_run_in, car_step, pack_step, pack_transition
 from .config import EnvConfig, check_speed
-from .layout import build_layout, kernel_layout
+from .layout import build_layout, kernel_layout, kernel_record
 from .rewards import RewardWeights
 from .roads import (
     RoadStream,
@@ -211,6 +211,12 @@ class CarSimulation:
     def kernel_layout(self) -> np.ndarray:
         """:attr:`layout` as the compiled kernels take it (``layout.kernel_layout``)."""
         return self._kernel_layout
+
+    @property
+    def kernel_record(self) -> np.ndarray:
+        """:attr:`layout` as the vector env's parallel step takes it
+        (``layout.kernel_record``)."""
+        return self._kernel_record
 
     def bind(self, x, y, packed, out, acc, clock, held):
         """Use the given arrays (rows of a vector env's batch) for this car's state."""
@@ -725,7 +731,8 @@ class CarSimulation:
         self.layout, self.index = build_layout(
             nx, n, nr, ny, self.is_semi_active, idx, i_F, task.sources(idx), task.terms,
             task.metrics, len(task.episode_signals))
-        self._kernel_layout = kernel_layout(self.layout)  # (what the kernel takes)
+        self._kernel_layout = kernel_layout(self.layout)  # (what the kernels take)
+        self._kernel_record = kernel_record(self.layout)  # (the vector env's)
         self.constants = task.constants(self.layout)
         self._observe = task.observation_from(self.layout, self.index)
         self._term_names = task.reward_term_names  # (the step's: no property on the way)

@@ -33,8 +33,9 @@ import numpy as np
 
 from .rewards import METRICS, TERMS, Metric, Term
 
-__all__ = ["LAYOUT_CHECK", "LAYOUT_DTYPE", "OBS_EPISODE", "OBS_OUTPUT", "OBS_STATE", "TERMINATIONS",
-           "KernelLayout", "build_layout", "constants", "kernel_layout", "padded"]
+__all__ = ["LAYOUT_CHECK", "LAYOUT_DTYPE", "OBS_EPISODE", "OBS_OUTPUT", "OBS_STATE",
+           "TERMINATIONS", "KernelLayout", "build_layout", "constants", "kernel_layout",
+           "kernel_record", "padded"]
 
 #: kinds of an observation entry's source (the layout's ``l_obs_kind`` block): an
 #: output ``y[j]``, a state ``x[j]`` (the ``"full_state"`` preset), an episode signal
@@ -87,6 +88,13 @@ def kernel_layout(lay: KernelLayout) -> np.ndarray:
     single env's step) and a structured array by its dtype's ~60 fields (1.1 us); an
     int64 array costs ~0.1 us."""
     return np.array([*lay, LAYOUT_CHECK], dtype=np.int64)
+
+
+def kernel_record(lay: KernelLayout) -> np.ndarray:
+    """``lay`` as the vector env's parallel step takes it: a one-element
+    :data:`LAYOUT_DTYPE` array (read inside the ``prange`` body; its ~1 us of typing is
+    paid once per step of all the cars)."""
+    return np.array([tuple(lay)], dtype=LAYOUT_DTYPE)
 
 
 def padded(m: int) -> int:

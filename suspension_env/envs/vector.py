@@ -221,7 +221,7 @@ class SuspensionVectorEnv(VectorEnv):
             for i in act[k + S + 1 > self._base[sel] + self._Wlen]:
                 self._refill(i)
             K0 = self._CLOCK[:, 0] - self._base
-            args = (self._X, a, self._W, self._Wv, K0, S, self._P, c0.kernel_layout, c0.index,
+            args = (self._X, a, self._W, self._Wv, K0, S, self._P, c0.kernel_record, c0.index,
                     c0.constants, self._Y, self._H, self._OUT, self._ACC, self._CLIP, act)
             if self.num_threads == 1:
                 cars_step_serial(*args)
