@@ -299,29 +299,25 @@ def car_step(x, a, W, Wv, k0, S, P, layout, L, K, y, held, out, acc):
 
 
 @njit_cached()
-def car_run_in(x, W, k0, S, steps, P, layout):
+def car_run_in(x, W, k0, S, steps, RT, layout):
     """Advance one car's state ``x`` over ``steps`` control steps of ``S`` physics steps
     at zero command from input row ``k0`` (the run-in before an episode on a random
     road, ``CarSimulation.start``).  At zero command from the static equilibrium an MR
     damper's lag force stays zero and no semi-active rule acts, so the step is the
-    plain ZOH recursion ``x_j+1 = Ad x_j + Br r_j``; no outputs or rewards are computed."""
+    plain ZOH recursion ``x_j+1 = Ad x_j + Br r_j`` on ``RT = [Ad, Br].T``
+    (:func:`pack_run_in`: no command columns, no strut-velocity rows); no outputs or
+    rewards are computed."""
     lay = _record(layout)
-    nx, n, nr = lay.nx, lay.n, lay.nr
-    mr = lay.mr != 0
-    MT = P[:lay.nz * lay.nm].reshape((lay.nz, lay.nm))
-    z, nxt, _ = _scratch(lay)
-    for i in range(n):
-        z[nx + i] = 0.0
+    nx, nr = lay.nx, lay.nr
+    z = np.empty(nx + nr)
+    nxt = np.empty(RT.shape[1])
     for j in range(steps * S):
         r = k0 + j
         for i in range(nx):
             z[i] = x[i]
         for i in range(nr):
-            z[nx + n + i] = W[r, i]
-        if mr:  # (the strut-velocity rows of M read the next row; unused here)
-            for i in range(nr):
-                z[nx + n + nr + i] = W[r + 1, i]
-        _matvec_t(MT, z, nxt)
+            z[nx + i] = W[r, i]
+        _matvec_t(RT, z, nxt)
         for i in range(nx):
             x[i] = nxt[i]
 
@@ -363,7 +359,7 @@ def cars_step_serial(X, A, W, Wv, K0, S, P, layout, L, K, Y, H, OUT, ACC, CLIP, 
 @njit_cached()
 def pack_transition(AB, P, layout):
     """``MT[:, :nx] = [Ad, Bd].T`` in ``P``'s first block (the rest of the block zeroed):
-    the state's transition, all that :func:`car_run_in` reads."""
+    the state's transition, the first block of :func:`pack_step`."""
     lay = _record(layout)
     nm = lay.nm
     for i in range(lay.nz * nm):
@@ -371,6 +367,22 @@ def pack_transition(AB, P, layout):
     for k in range(AB.shape[0]):
         for j in range(AB.shape[1]):
             P[j * nm + k] = AB[k, j]
+
+
+@njit_cached()
+def pack_run_in(AB, n, RT):
+    """``RT = [Ad, Br].T`` (rows ``nx + nr``, columns ``nx``, zero padding after them)
+    from ``AB = [Ad, Bu, Br]`` with ``n`` command columns: what :func:`car_run_in`
+    multiplies by ``[x; r]``."""
+    nx = AB.shape[0]
+    for i in range(RT.shape[0]):
+        for k in range(RT.shape[1]):
+            RT[i, k] = 0.0
+    for k in range(nx):
+        for j in range(nx):
+            RT[j, k] = AB[k, j]
+        for j in range(AB.shape[1] - nx - n):
+            RT[nx + j, k] = AB[k, nx + n + j]
 
 
 @njit_cached()

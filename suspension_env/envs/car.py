@@ -39,9 +39,9 @@ from ..physics.model import build_linear_model, mechanics
 from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
 from ..validation import is_real_number
 from ._expm import steady_state, transition_power, zoh_transition
-from ._kernels import car_run_in, car_step, pack_step, pack_transition
+from ._kernels import car_run_in, car_step, pack_run_in, pack_step
 from .config import EnvConfig, check_speed
-from .layout import build_layout, kernel_layout, kernel_record
+from .layout import build_layout, kernel_layout, kernel_record, padded
 from .rewards import RewardWeights
 from .roads import (
     RoadStream,
@@ -164,7 +164,9 @@ class CarSimulation:
                          self._actuator_scales(lim))
         self._init_structure(model)
         lay = self.layout
-        self._packed_run_in = np.zeros(lay.p_size)  # (the run-in's coarse step)
+        # the run-in's transitions [Ad, Br].T (pack_run_in): its coarse and its fine step
+        self._run_in_coarse_T = np.zeros((lay.nx + lay.nr, padded(lay.nx)))
+        self._run_in_fine_T = np.zeros((lay.nx + lay.nr, padded(lay.nx)))
         # per-episode state: own arrays until bind() hands rows of a batch
         self.bind(np.zeros(self._nx), np.zeros(lay.ny), np.zeros(lay.p_size),
                   np.zeros(lay.o_size), np.zeros(lay.a_size), np.zeros(3, np.int64),
@@ -432,7 +434,9 @@ class CarSimulation:
             self._equilibrium(self.road.rows(0, 1)[0][0])
         if run_in:
             W, _, i0 = self.road.window(k_fine, k0 + 1)
-            car_run_in(self.x, W, i0, S, (k0 - k_fine) // S, self.packed, self._kernel_layout)
+            pack_run_in(self._AB, self.n_actuators, self._run_in_fine_T)
+            car_run_in(self.x, W, i0, S, (k0 - k_fine) // S, self._run_in_fine_T,
+                       self._kernel_layout)
         self._outputs_now(self.road.rows(k0, k0 + 1)[0][0])
         self.clock[:] = (k0, 0, k0)
         self.acc[:] = 0.0
@@ -460,7 +464,7 @@ class CarSimulation:
         rows = next(pieces)
         self._equilibrium(rows[0])
         while True:
-            car_run_in(self.x, rows, 0, 1, rows.shape[0] - 1, self._packed_run_in,
+            car_run_in(self.x, rows, 0, 1, rows.shape[0] - 1, self._run_in_coarse_T,
                        self._kernel_layout)
             rows = next(pieces, None)
             if rows is None:
@@ -640,7 +644,7 @@ class CarSimulation:
         """The episode's plant: linear model with the Wk filter appended, exact ZOH at
         ``physics_dt`` and the kernel's packed matrices, written into :attr:`packed`;
         with ``coarse_every > 0`` also the transition over ``coarse_every`` physics
-        steps into ``_packed_run_in`` (the run-in's coarse part, :meth:`start`): the
+        steps into ``_run_in_coarse_T`` (the run-in's coarse part, :meth:`start`): the
         physics step's transition to that power (exact ZOH over the longer step with
         the inputs held, as ``expm`` of it would give, at a few products instead of a
         second ``expm``)."""
@@ -660,8 +664,8 @@ class CarSimulation:
                   np.asarray(self.task.episode_signal_values(self), dtype=float),
                   self.packed, self._kernel_layout)
         if coarse_every:  # (the run-in reads the state's transition only)
-            pack_transition(transition_power(AB, coarse_every), self._packed_run_in,
-                            self._kernel_layout)
+            pack_run_in(transition_power(AB, coarse_every), self.n_actuators,
+                        self._run_in_coarse_T)
 
     def _discretise(self, model) -> np.ndarray:
         """``[Ad, Bd]`` by exact ZOH over ``physics_dt`` (the top rows of Van Loan's
