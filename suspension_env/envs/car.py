@@ -420,8 +420,7 @@ class CarSimulation:
         coarse = (run_in - min(run_in, RUN_IN_FINE_STEPS)) // RUN_IN_COARSE_STEPS
         every = RUN_IN_COARSE_STEPS * S  # physics steps per coarse step
         k_fine = coarse * every  # where the run-in's fine part starts
-        with _OneBlasThread():
-            self._build(values, plant, act, every if coarse else 0)
+        self._build(values, plant, act, every if coarse else 0)
         k0 = run_in * S  # the episode's first physics step
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
                                self._stream(episode, ROAD_STREAM), self._load,
@@ -774,33 +773,6 @@ class CarSimulation:
 def _wk_names(names: tuple[str, ...]) -> tuple[str, ...]:
     """The model's outputs with the Wk-weighted heave acceleration appended."""
     return (*names, "z_acc_wk")
-
-
-class _OneBlasThread:
-    """Context: BLAS/LAPACK on one thread.  A parameter draw is a few dozen products and
-    one ``expm`` of ~25 x 25 matrices; with numpy's and scipy's OpenBLAS pools starting
-    worker threads on a 2-core machine, ``reset()`` took ~1.5x as long (measured with
-    ``benchmarks/bench_envs.py``).  The libraries are found once by threadpoolctl; the
-    context then costs two ctypes calls per library, and restores what it found."""
-
-    _libs = None
-
-    def __enter__(self):
-        if _OneBlasThread._libs is None:
-            from threadpoolctl import ThreadpoolController
-            _OneBlasThread._libs = [c for c in ThreadpoolController().lib_controllers
-                                    if c.user_api == "blas"]
-        self._saved = [(c, c.get_num_threads()) for c in self._libs]
-        for c, k in self._saved:
-            if k != 1:
-                c.set_num_threads(1)
-        return self
-
-    def __exit__(self, *exc):
-        for c, k in self._saved:
-            if k != 1:
-                c.set_num_threads(k)
-        return False
 
 
 def real_array(values, what: str) -> np.ndarray:

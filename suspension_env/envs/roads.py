@@ -542,6 +542,7 @@ def _ou_pass(st, ist, xi, c0, c1, last, back, every, lag, n_c, j0, j_end, a, sig
     when the positions up to the bound are done."""
     nt = grid.shape[1]
     s_mix = np.sqrt(1.0 - coh * coh)
+    q1 = sigma * np.sqrt(1.0 - a * a)
     n_ring = ring.shape[0]
     bound = np.inf if last else back + c1 * every
     v = np.empty(nt)
@@ -565,8 +566,12 @@ def _ou_pass(st, ist, xi, c0, c1, last, back, every, lag, n_c, j0, j_end, a, sig
                 st[1 + t] = sigma * xi[i + t]
             ist[0] = 1
         else:
-            ad = a ** (p - st[0])
-            qd = sigma * np.sqrt(max(0.0, 1.0 - ad * ad))
+            d = p - st[0]
+            if d == 1.0:  # (the kept samples, one apart: the stream's own step)
+                ad, qd = a, q1
+            else:
+                ad = a ** d
+                qd = sigma * np.sqrt(max(0.0, 1.0 - ad * ad))
             for t in range(nt):
                 st[1 + t] = ad * st[1 + t] + qd * xi[i + t]
         ist[4] += nt
