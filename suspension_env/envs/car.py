@@ -505,7 +505,9 @@ class CarSimulation:
             raise ValueError(f"action contains NaN or inf: {action!r}")
         k += S
         steps += 1
-        self.clock[:2] = (k, steps)
+        clock = self.clock
+        clock[0] = k  # (two item writes: a quarter of a slice assignment's cost)
+        clock[1] = steps
         if k >= self._release_at:  # (release_road's own test, here: it runs every step)
             self.release_road(k)
         out = self.out

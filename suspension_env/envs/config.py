@@ -94,7 +94,7 @@ class EnvConfig:
     - ``episode_seconds`` [s] or ``max_episode_steps`` [control steps]: the episode
       length (a whole number of control steps; both given must agree); default 10 s.
     - ``run_in_seconds`` [s] >= 0: the zero-action drive before an episode on an ISO
-      road (``None``: two time constants of the slowest mode; 0: start at rest).
+      road (``None``: four time constants of the slowest mode; 0: start at rest).
 
     What the policy sees and is paid:
 

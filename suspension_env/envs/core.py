@@ -78,7 +78,7 @@ class SuspensionEnv(gym.Env):
     velocities zero, springs and tyres deflected as the discrete model's steady state
     for those constant inputs (no jolt when the road starts off zero).  On a random
     (ISO) road the car then drives a run-in at zero action (``run_in_seconds``, default
-    two time constants of the slowest mode, ~3.9 s for the MR cars) before the episode's
+    four time constants of the slowest mode, ~7.8 s for the MR cars) before the episode's
     clock starts, so the episode begins in the passive car's stationary state and its
     first steps carry no start transient; ``run_in_seconds=0`` starts at rest.
 

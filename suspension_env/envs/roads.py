@@ -326,27 +326,39 @@ class RoadStream:
         loads = (self.load.evaluate(np.zeros(1), self.load_channels)[:, 0]
                  if self.load is not None and self.load_channels else None)
         width = self.nw + len(self.load_channels)
-        if self.iso:
-            yield from self._coarse_iso(k_fine, k_keep, every, chunk, n_c, width, loads)
-        else:
-            prev = None
-            for c0 in range(0, n_c + 1, chunk):
-                k = every * np.arange(c0, min(c0 + chunk, n_c + 1))
-                if self.k_last is not None:
-                    np.minimum(k, self.k_last, out=k)
-                R = np.zeros((k.size + (prev is not None), width))
-                R[-k.size:, :self.nw] = self._input.heights(self.speed * self.dt * k).T
-                if loads is not None:
-                    R[:, self.nw:] = loads
-                if prev is not None:
-                    R[0] = prev
-                prev = R[-1].copy()
-                yield R
+        fill, finish = (self._coarse_iso(k_fine, k_keep, every, n_c) if self.iso
+                        else (self._coarse_profile(every), None))
+        prev = None  # (the last row of the previous piece starts the next)
+        for c0 in range(0, n_c + 1, chunk):
+            c1 = min(c0 + chunk, n_c + 1)
+            R = np.zeros((c1 - c0 + (prev is not None), width))
+            fill(c0, c1, R[-(c1 - c0):])
+            if loads is not None:
+                R[:, self.nw:] = loads
+            if prev is not None:
+                R[0] = prev
+            prev = R[-1].copy()
+            yield R
+        if finish is not None:
+            finish()
         for buf in (self._R, self._vel):  # the stream goes on from k_keep
             buf.offset = buf._drop = k_keep
         self._k_end = k_keep
 
-    def _coarse_iso(self, k_fine, k_keep, every, chunk, n_c, width, loads):
+    def _coarse_profile(self, every):
+        """:meth:`coarse_rows`' rows of a deterministic road: its heights where the
+        wheels are at the coarse steps ``c0 .. c1 - 1``."""
+        def fill(c0, c1, rows):
+            k = every * np.arange(c0, c1)
+            if self.k_last is not None:
+                np.minimum(k, self.k_last, out=k)
+            rows[:, :self.nw] = self._input.heights(self.speed * self.dt * k).T
+        return fill
+
+    def _coarse_iso(self, k_fine, k_keep, every, n_c):
+        """:meth:`coarse_rows`' pass on an ISO road (:func:`_ou_pass`): ``fill`` writes
+        the wheels' heights at the coarse steps ``c0 .. c1 - 1``, ``finish`` hands the
+        kept track samples and the processes' states to the stream."""
         nt = self.n_tracks
         lag = float(max(self.offsets)) / self._dx  # the rear axle, in track samples
         j0 = self._back + k_keep - int(self._shift.max()) - 1  # first sample kept
@@ -356,27 +368,21 @@ class RoadStream:
         rear = np.asarray(self.offsets) > 0
         st = np.zeros(1 + nt)  # [position of the last sample, its OU states]
         ist = np.array([0, 0, 0, j0, 0])  # [started, next front, rear, sample, normal]
-        xi = self.rng.standard_normal(COARSE_NORMALS_BLOCK * nt)
-        prev = None
-        for c0 in range(0, n_c + 1, chunk):
-            c1 = min(c0 + chunk, n_c + 1)
-            R = np.zeros((c1 - c0 + (prev is not None), width))
-            rows = R[-(c1 - c0):]
-            while _ou_pass(st, ist, xi, c0, c1, c1 > n_c, self._back, every, lag, n_c, j0,
-                           j_end, self._a, self._sigma, ISO_LR_COHERENCE,
+        xi = [self.rng.standard_normal(COARSE_NORMALS_BLOCK * nt)]
+
+        def fill(c0, c1, rows):
+            while _ou_pass(st, ist, xi[0], c0, c1, c1 > n_c, self._back, every, lag, n_c,
+                           j0, j_end, self._a, self._sigma, ISO_LR_COHERENCE,
                            self._wheel_track_a, rear, rows, ring, grid):
-                xi = self.rng.standard_normal(COARSE_NORMALS_BLOCK * nt)
+                xi[0] = self.rng.standard_normal(COARSE_NORMALS_BLOCK * nt)
                 ist[4] = 0
-            if loads is not None:
-                R[:, self.nw:] = loads
-            if prev is not None:
-                R[0] = prev
-            prev = R[-1].copy()
-            yield R
-        tracks = self._tracks
-        tracks._buf, tracks._n = grid, j_end - j0 + 1
-        tracks.offset = tracks._drop = j0
-        self._last[:] = st[1:]
+
+        def finish():
+            tracks = self._tracks
+            tracks._buf, tracks._n = grid, j_end - j0 + 1
+            tracks.offset = tracks._drop = j0
+            self._last[:] = st[1:]
+        return fill, finish
 
     def rows(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
         """Input rows ``[zr_1..zr_n, loads]`` and road velocities for steps ``k0..k1-1``
