@@ -66,7 +66,9 @@ RUN_IN_TIME_CONSTANTS = 4.0
 #: steps each, on the road sampled exactly where those steps read it
 #: (``RoadStream.coarse_rows``).  That settles the slow body modes at a few products per
 #: coarse step, and the last steps at the physics rate settle the fast ones (wheel hop,
-#: tyre, actuator lag, the Wk filter) on the full-rate road
+#: tyre, actuator lag, the Wk filter) on the full-rate road (0.3 s: with 0.15 s the Sharp
+#: and motor cars started with body velocity and strut travel ~4 % r.m.s. high over 6000
+#: starts, 4-5 standard errors)
 RUN_IN_FINE_STEPS = 30
 #: control steps per step of the run-in's coarse part (:data:`RUN_IN_FINE_STEPS`)
 RUN_IN_COARSE_STEPS = 5
