@@ -178,6 +178,8 @@ class CarSimulation:
         self.actuator_params = pset.actuator_params
         self.command_limit = np.full(n, float(lim))  #: per actuator, physical units
         self.road = None  #: the episode's :class:`~suspension_env.envs.roads.RoadStream`
+        #: the rows the road stream's buffers start with (``RoadStream``'s ``capacity``)
+        self.road_capacity = 1024
         self._entropy = None
         self._episode = 0
         self._noise_rng = None
@@ -427,7 +429,8 @@ class CarSimulation:
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
                                self._stream(episode, ROAD_STREAM), self._load,
                                self._loads_in, k_origin=k0,
-                               k_last=self.last_road_step(run_in))
+                               k_last=self.last_road_step(run_in),
+                               capacity=self.road_capacity)
         self.held[:] = 0.0
         if coarse:
             self._run_in_coarse(k_fine, every, k0)

@@ -221,14 +221,16 @@ class RoadStream:
     road is evaluated only up to it: the rows after it, which the stream's chunks and
     the vector env's road window hold beyond the episode's end but no step reads, repeat
     the row of ``k_last``, so a table that covers the episode (:func:`check_covers`) is
-    never read past its end.
+    never read past its end.  ``capacity``: the rows its buffers start with (they
+    double when full; the vector env, whose refills read long windows, starts them at
+    what they grow to anyway, which saves its first episodes ~20 % of the refills' time).
     """
 
     FIRST_CHUNK, MAX_CHUNK = 32, 2048  #: chunks grow geometrically from the first one
 
     def __init__(self, spec: RoadSpec, plant, speed: float, dt: float,
                  rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = (),
-                 k_origin: int = 0, k_last: int | None = None):
+                 k_origin: int = 0, k_last: int | None = None, capacity: int = 1024):
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
         self.k_last = None if k_last is None else int(k_last)
         #: physics step at which the episode's clock (and the loads' time) starts: the
@@ -240,15 +242,15 @@ class RoadStream:
         self.nw = len(self.wheel_track)
         self._k_end = 0
         self._chunk = self.FIRST_CHUNK
-        self._R = _Growing(self.nw + len(self.load_channels))
-        self._vel = _Growing(self.nw)
+        self._R = _Growing(self.nw + len(self.load_channels), capacity)
+        self._vel = _Growing(self.nw, capacity)
         self.iso = spec.kind == "iso" and self.speed > 0
         if self.iso:
             (self._dx, self._a, self._q, self._sigma, self.n_tracks, self._back,
              self._shift, self._frac, self._wheel_track_a) = _iso_geometry(
                 spec.road_class, self.speed, self.dt, self.wheel_track, self.offsets)
             self._last = np.zeros(self.n_tracks)  # last state of each OU process
-            self._tracks = _Growing(self.n_tracks)  # left (and right) track
+            self._tracks = _Growing(self.n_tracks, capacity)  # left (and right) track
         else:
             if spec.kind == "iso":  # standing still on a random road: a flat one
                 self.spec = spec = RoadSpec("flat")
@@ -449,8 +451,8 @@ class _Growing:
     Rows are numbered from the start of the stream; ``_buf`` holds rows ``offset ..
     end - 1`` (``offset`` grows when :meth:`release` drops old rows)."""
 
-    def __init__(self, width: int):
-        self._buf = np.empty((1024, width))
+    def __init__(self, width: int, capacity: int = 1024):
+        self._buf = np.empty((capacity, width))
         self._n = 0
         self.offset = 0
         self._drop = 0  # rows before this one may be dropped

@@ -52,6 +52,11 @@ from .rewards import RewardWeights
 #: a second job) it runs 2-10x slower up to ~1000 cars; at 8 cars the env is ~10 % of a
 #: PPO step.  The threshold keeps the small batches that training uses on one thread.
 PARALLEL_MIN_CARS = 256
+#: rows a car's road buffers start with here (``CarSimulation.road_capacity``): under the
+#: refills' reads (32 control steps at a time, the driven road released behind) they
+#: grow to ~4000 rows anyway, and growing them in every episode cost ~20 % of the
+#: refills' time at N = 4096 (2 cores, 24 GiB)
+ROAD_CAPACITY = 4096
 
 
 class SuspensionVectorEnv(VectorEnv):
@@ -83,6 +88,8 @@ class SuspensionVectorEnv(VectorEnv):
         self.config = config = EnvConfig.resolve(config, options)
         self.cars = [CarSimulation(env_id, config) for _ in range(N)]
         c0 = self.cars[0]
+        for car in self.cars:  # (what a car's road buffers grow to under the refills)
+            car.road_capacity = ROAD_CAPACITY
         self.env_id = env_id
         self.single_action_space, self.single_observation_space = spaces_for(c0)
         self.action_space = batch_space(self.single_action_space, N)
