@@ -528,10 +528,15 @@ class CarSimulation:
             if why == "observation_out_of_range":
                 np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)
         truncated = why is None and steps >= self.episode_steps
-        info = dict(zip(self.signal_names, self.y[:self._ny].tolist()))
-        info.update(reward_terms=dict(zip(self._term_names, ol[lay.o_terms:lay.o_obs])),
-                    action_clipped=clipped, t=(k - k_start) * self.physics_dt,
-                    params=dict(self.params), actuator_force=self.y[self._fa_slice].copy())
+        # (a copy of a template with every key, then the values: ~1 us less than
+        # building the ~60-key dict, which resizes it several times)
+        info = self._info_template.copy()
+        info.update(zip(self.signal_names, self.y[:self._ny].tolist()))
+        info["reward_terms"] = dict(zip(self._term_names, ol[lay.o_terms:lay.o_obs]))
+        info["action_clipped"] = clipped
+        info["t"] = (k - k_start) * self.physics_dt
+        info["params"] = dict(self.params)
+        info["actuator_force"] = self.y[self._fa_slice].copy()
         if self.is_semi_active:
             info["semi_active_refused"] = ol[lay.o_refused]
             info["semi_active_removed"] = ol[lay.o_removed]
@@ -746,6 +751,12 @@ class CarSimulation:
         self.constants = task.constants(self.layout)
         self._observe = task.observation_from(self.layout, self.index)
         self._term_names = task.reward_term_names  # (the step's: no property on the way)
+        #: the keys of a step's ``info`` before its optional ones, in order (:meth:`step`)
+        self._info_template = dict.fromkeys(
+            (*self.signal_names, "reward_terms", "action_clipped", "t", "params",
+             "actuator_force")
+            + (("semi_active_refused", "semi_active_removed") if self.is_semi_active
+               else ()))
         self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)
         self._kt_ct = (mech.kt.copy(), mech.ct.copy())
