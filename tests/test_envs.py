@@ -180,10 +180,18 @@ def test_bad_arguments_give_clear_errors():
     with pytest.raises(ValueError, match="unknown parameter name"):
         env.reset(options={"params": {"mass": 700}})
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="NaN or inf"):
-        env.unwrapped.step(np.array([0.0, np.nan]))
-    with pytest.raises(ValueError, match="shape"):
-        env.unwrapped.step(np.zeros(3))
+    for dtype in (np.float64, np.float32):  # (float32, SB3's, goes in unconverted)
+        with pytest.raises(ValueError, match="NaN or inf"):
+            env.unwrapped.step(np.array([0.0, np.nan], dtype))
+        with pytest.raises(ValueError, match="shape"):
+            env.unwrapped.step(np.zeros(3, dtype))
+    # float32 and float64 actions give the same step, bit for bit
+    a32 = np.array([0.37, -0.81], np.float32)
+    envs = [gym.make("HalfCarMR-v0") for _ in range(2)]
+    for e in envs:
+        e.reset(seed=4)
+    steps = [e.step(a)[:4] for e, a in zip(envs, (a32, a32.astype(np.float64)))]
+    assert np.array_equal(steps[0][0], steps[1][0]) and steps[0][1:] == steps[1][1:]
 
 
 def test_standing_still_with_a_braking_load():

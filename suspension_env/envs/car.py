@@ -496,7 +496,12 @@ class CarSimulation:
     # ------------------------------------------------------------------ step
     def step(self, action):
         """One control step: ``(observation, reward, terminated, truncated, info)``."""
-        a = real_array(action, "action")
+        if (type(action) is np.ndarray and action.dtype == np.float32 and action.ndim == 1
+                and action.flags.c_contiguous):
+            a = action  # (SB3's float32 actions go in as they are: the kernel widens each
+            # entry exactly, as the conversion would, and 0.4 us of it is saved)
+        else:
+            a = real_array(action, "action")
         n = self.n_actuators
         if a.shape != (n,):
             raise ValueError(f"action must have shape ({n},), got {a.shape}")
