@@ -15,7 +15,9 @@ Run: ``python benchmarks/bench_envs.py [--steps 3000] [--blocks 5] [--num-envs 4
 
 Each measurement alternates blocks of the env under test and of Pendulum-v1 (both made
 with ``gymnasium.make``, so both carry the standard wrappers) and reports medians over
-the blocks, which keeps a busy machine from favouring either side.
+the blocks, which keeps a busy machine from favouring either side; the resets are
+timed in a block of 20 after each pair, and the figure is the median of the blocks'
+medians.
 """
 
 from __future__ import annotations
@@ -79,20 +81,23 @@ def main(argv=None):
         for label, acts in (("zero", [np.zeros(shape, np.float32)] * args.steps),
                             ("random", list(rng.uniform(-1, 1, (args.steps,) + shape)
                                             .astype(np.float32)))):
-            e_rates, p_rates = [], []
+            e_rates, p_rates, resets = [], [], []
             for _ in range(args.blocks):
                 e_rates.append(steps_per_second(env, acts))
                 p_rates.append(steps_per_second(pend, pa))
-            resets = []
-            for _ in range(args.blocks * 20):
-                t0 = time.perf_counter()
-                env.reset()
-                resets.append(time.perf_counter() - t0)
-            e, p = np.median(e_rates), np.median(p_rates)
+                # 20 resets after each pair of step blocks, their median per block: a
+                # slow spell of the machine then moves one block's figure, not all
+                block = []
+                for _ in range(20):
+                    t0 = time.perf_counter()
+                    env.reset()
+                    block.append(time.perf_counter() - t0)
+                resets.append(np.median(block))
+            e, p, reset = np.median(e_rates), np.median(p_rates), np.median(resets)
             out(f"| {env_id} | {label} | {e:,.0f} | {p:,.0f} | {e / p:.2f} | "
-                f"{np.median(resets) * 1e6:.0f} |")
+                f"{reset * 1e6:.0f} |")
             ratios[env_id] = min(ratios.get(env_id, np.inf), e / p)
-            resets_ms[env_id] = max(resets_ms.get(env_id, 0.0), np.median(resets) * 1e3)
+            resets_ms[env_id] = max(resets_ms.get(env_id, 0.0), reset * 1e3)
     N = args.num_envs
     out()
     out(f"| vector env, N = {N} | actions | car-steps/s (no autoresets) | per-car reset [us] | "
