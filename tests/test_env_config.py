@@ -101,6 +101,25 @@ def test_the_config_is_frozen():
 
 
 # ---------------------------------------------------------------- the kernel's layout
+def test_a_kernel_refuses_a_layout_made_for_other_fields():
+    """The layout reaches the kernels as an int array of its fields with a fingerprint of
+    their names last (``layout.LAYOUT_CHECK``); a kernel whose cached code was compiled
+    for another field list sees a different fingerprint and raises, instead of reading
+    offsets by the wrong names."""
+    from suspension_env.envs._kernels import car_run_in
+    from suspension_env.envs.layout import LAYOUT_CHECK
+    car = SuspensionEnv("HalfCarMR-v0").sim
+    assert car.kernel_layout[-1] == LAYOUT_CHECK
+    assert tuple(car.kernel_layout[:-1]) == tuple(car.layout)
+    stale = car.kernel_layout.copy()
+    stale[-1] += 1
+    rows = np.zeros((2, car.layout.nr))
+    rt = np.zeros((car.layout.nx + car.layout.nr, car.layout.nx))
+    car_run_in(car.x.copy(), rows, 0, 1, 1, rt, car.kernel_layout)  # (the right one runs)
+    with pytest.raises(RuntimeError, match="stale numba cache"):
+        car_run_in(car.x.copy(), rows, 0, 1, 1, rt, stale)
+
+
 @pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "HalfCarMR-v0", "FullCarSharp-v0"])
 def test_the_kernel_layout_names_every_offset_once(env_id):
     """The arrays' blocks tile them without gaps or overlaps, and the layout's term and
