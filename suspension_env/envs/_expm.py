@@ -76,7 +76,7 @@ def zoh_transition(T):
         b = _B3 if m == 0 else _B5 if m == 1 else _B7 if m == 2 else _B9
         A = T
         A2 = _mul(A, A)
-        P = A2.copy()  # M^(2k), top rows
+        P = A2  # M^(2k), top rows (each power a new array)
         Ue = b[3] * A2  # sum of b_(2k+1) M^(2k), k >= 1 (top rows; b_1 I apart)
         Ve = b[2] * A2  # sum of b_(2k) M^(2k), k >= 1
         for k in range(2, (b.shape[0] - 1) // 2 + 1):
@@ -85,7 +85,6 @@ def zoh_transition(T):
             Ve += b[2 * k] * P
         U = _mul(A, Ue) + b[1] * A  # M (Ue + b1 I)
         V = Ve
-        b0 = b[0]
     else:
         s = max(0, int(np.ceil(np.log2(norm / _THETA[4]))))
         A = T * (0.5 ** s)
@@ -98,7 +97,7 @@ def zoh_transition(T):
         U = _mul(A, W) + b[1] * A
         V = _mul(A6, b[12] * A6 + b[10] * A4 + b[8] * A2) + b[6] * A6 + b[4] * A4 \
             + b[2] * A2
-        b0 = b[0]
+    b0 = b[0]
     L = V[:, :nx] - U[:, :nx]
     rhs = np.empty((nx, nc))
     rhs[:, :nx] = V[:, :nx] + U[:, :nx]
@@ -127,13 +126,14 @@ def transition_power(R, k: int):
     [0, I]]`` (the held-input step over ``k`` steps), by repeated squaring as
     ``np.linalg.matrix_power`` does with the full matrix."""
     nx = R.shape[0]
-    result = R.copy()
+    # (no array is changed in place: every product and squaring is a new one)
+    result = R  # (a placeholder until the first set bit)
     first = True
-    z = R.copy()
+    z = R
     while k > 0:
         if k & 1:
             if first:
-                result = z.copy()
+                result = z
                 first = False
             else:  # [[P1, Q1], [0, I]] [[P2, Q2], [0, I]] = [[P1 P2, P1 Q2 + Q1], [0, I]]
                 prod = _mul(result, z)

@@ -55,23 +55,18 @@ _N_FIELDS = LAYOUT_DTYPE.itemsize // 8  # (the layout's fields in its int array)
 
 
 @njit_cached(inline="always")
-def _check_layout(layout):
-    """Refuse a layout int array (``layout.kernel_layout``: the fields, then
-    ``LAYOUT_CHECK``) made for other fields than this kernel was compiled for."""
+def _record(layout):
+    """The layout record (named offsets) from its int array (``layout.kernel_layout``:
+    the fields, then ``LAYOUT_CHECK``).  (The vector env's parallel step takes the record itself,
+    ``layout.kernel_record``: read through this view inside a ``prange`` body it ran
+    ~1.5-3x slower on 2 threads, and one call per step does not feel the ~1 us numba
+    takes to type the record array.)  A layout made for other fields than this kernel
+    was compiled for (a stale numba cache) is refused: its last entry is not
+    ``LAYOUT_CHECK``."""
     if layout[_N_FIELDS] != LAYOUT_CHECK:
         raise RuntimeError("suspension_env: the compiled kernel's layout fields differ from "
                            "envs.layout's (a stale numba cache): delete the __pycache__ "
                            "*.nbi / *.nbc files of suspension_env/envs")
-
-
-@njit_cached(inline="always")
-def _record(layout):
-    """The layout record (named offsets) from its int array, checked
-    (:func:`_check_layout`).  (The vector env's parallel step takes the record itself,
-    ``layout.kernel_record``: read through this view inside a ``prange`` body it ran
-    ~1.5-3x slower on 2 threads, and one call per step does not feel the ~1 us numba
-    takes to type the record array.)"""
-    _check_layout(layout)
     return layout[:_N_FIELDS].view(LAYOUT_DTYPE)[0]
 
 
@@ -357,19 +352,6 @@ def cars_step_serial(X, A, W, Wv, K0, S, P, layout, L, K, Y, H, OUT, ACC, CLIP, 
 
 
 @njit_cached()
-def pack_transition(AB, P, layout):
-    """``MT[:, :nx] = [Ad, Bd].T`` in ``P``'s first block (the rest of the block zeroed):
-    the state's transition, the first block of :func:`pack_step`."""
-    lay = _record(layout)
-    nm = lay.nm
-    for i in range(lay.nz * nm):
-        P[i] = 0.0
-    for k in range(AB.shape[0]):
-        for j in range(AB.shape[1]):
-            P[j * nm + k] = AB[k, j]
-
-
-@njit_cached()
 def pack_run_in(AB, n, RT):
     """``RT = [Ad, Br].T`` (rows ``nx + nr``, columns ``nx``, zero padding after them)
     from ``AB = [Ad, Bu, Br]`` with ``n`` command columns: what :func:`car_run_in`
@@ -388,18 +370,21 @@ def pack_run_in(AB, n, RT):
 @njit_cached()
 def pack_step(AB, C, D, vel_rows, semi_active, u_lim, kt, ct, static, episode, P, layout):
     """The kernel's data of a car's episode in ``P`` (the layout's ``p_*`` blocks):
-    ``MT = M.T`` (:func:`pack_transition`; for MR dampers ``[x_j+1; v_j+1] = M [x_j;
-    u_j; r_j; r_j+1]``, ``M = [[AB, 0], [Cv AB, Dvr]]``, ``v`` the strut velocities,
-    outputs ``vel_rows`` of ``C``, ``D``: the damper command has no direct term in
-    them), then ``C.T`` and ``D.T`` (rows padded to ``lay.ny``), the command bound,
-    the tyre stiffnesses and damping, the static tyre loads and the episode signals;
+    ``MT = M.T`` (the state's transition ``MT[:, :nx] = [Ad, Bd].T``; for MR dampers
+    ``[x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1]``, ``M = [[AB, 0], [Cv AB, Dvr]]``,
+    ``v`` the strut velocities, outputs ``vel_rows`` of ``C``, ``D``: the damper
+    command has no direct term in them), then ``C.T`` and ``D.T`` (rows padded to
+    ``lay.ny``), the command bound, the tyre stiffnesses and damping, the static tyre
+    loads and the episode signals;
     the padding is zero (``layout.padded``)."""
     lay = _record(layout)
     nx, n, nm = lay.nx, lay.n, lay.nm
     nab = AB.shape[1]
-    pack_transition(AB, P, layout)
-    for i in range(lay.p_ct, P.shape[0]):
+    for i in range(P.shape[0]):
         P[i] = 0.0
+    for k in range(nx):
+        for j in range(nab):
+            P[j * nm + k] = AB[k, j]
     if semi_active:
         for i in range(n):
             r = vel_rows[i]

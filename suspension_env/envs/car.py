@@ -464,15 +464,12 @@ class CarSimulation:
         # (the stream keeps the rows from where ``render`` draws the road behind the
         # car at the episode's start)
         k_keep = max(0, min(k_fine, k0 - self.render_rows))
-        pieces = self.road.coarse_rows(k_fine, every, RUN_IN_CHUNK_STEPS, k_keep)
-        rows = next(pieces)
-        self._equilibrium(rows[0])
-        while True:
+        for i, rows in enumerate(self.road.coarse_rows(k_fine, every, RUN_IN_CHUNK_STEPS,
+                                                       k_keep)):
+            if i == 0:  # (the equilibrium for the road under the wheels at step 0)
+                self._equilibrium(rows[0])
             car_run_in(self.x, rows, 0, 1, rows.shape[0] - 1, self._run_in_coarse_T,
                        self._kernel_layout)
-            rows = next(pieces, None)
-            if rows is None:
-                break
 
     def _equilibrium(self, r0):
         """At rest at the static equilibrium for the inputs ``r0`` (road heights under
