@@ -115,8 +115,8 @@ def main(argv=None):
         shape = venv.action_space.shape
         for label, act in (("zero", np.zeros(shape)), ("random", rng.uniform(-1, 1, shape))):
             venv.step(act)
-            # one long run: it includes the cars' road-window refills (every 32 steps)
-            # and road chunk generation (every ~200 steps), which a short one misses
+            # one long run: it includes the cars' road-window refills (every
+            # SuspensionVectorEnv.ROAD_CHUNK_STEPS steps), which a short one misses
             t0 = time.perf_counter()
             for _ in range(args.vector_steps):
                 venv.step(act)

@@ -286,7 +286,7 @@ def child_vector(sizes, rounds: int, block_s: float) -> dict:
         for _ in range(32):
             venv.step(a)
         per_step = (time.perf_counter() - t) / 32
-        period = inner.WINDOW_STEPS
+        period = inner.ROAD_CHUNK_STEPS
         steps = max(1, round(block_s / per_step / period)) * period
         rates = {f"{w}/{m}": [] for w in ("adapter", "vector") for m in modes}
         others = {k: [] for k in rates}  # per block: cores busy with other processes

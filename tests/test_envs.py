@@ -11,6 +11,9 @@ from hypothesis import strategies as st
 
 import suspension_env  # registers the ids
 from suspension_env.envs import ENV_SPECS
+from suspension_env.envs.car import CarSimulation
+from suspension_env.envs.config import EnvConfig
+from suspension_env.envs.roads import RoadStream, parse_road
 from suspension_env.physics import get_parameter_set, simulate
 from suspension_env.physics.loads import braking
 
@@ -369,7 +372,10 @@ def test_env_iso_road_statistics_across_chunks():
 @pytest.mark.parametrize("env_id,extra", [(i, {}) for i in IDS] + [
     ("HalfCarMR-v0", {"preview": 3, "sensor_noise": 0.05}),
     ("FullCarSharp-v0", {"preview": 2, "road": "bump", "speed": 5.0}),
-    ("QuarterCarMR-v0", {"max_episode_steps": 140, "steps": 150})])  # past a road window
+    # (slow on an ISO road: a single env keeps the road behind the car for drawing it,
+    # more rows than the run-in's last 0.3 s, which a vector env's window does not)
+    ("HalfCarSharp-v0", {"speed": 4.0}),
+    ("QuarterCarMR-v0", {"max_episode_steps": 700, "steps": 720})])  # past a road chunk
 def test_vector_env_equals_single_envs(env_id, extra):
     N = 3
     extra = dict(extra)
@@ -404,8 +410,9 @@ def test_vector_env_equals_single_envs(env_id, extra):
 
 def test_vector_env_road_memory_bounded_over_a_long_episode():
     """The vector env's cars release the road they have driven: after a 40 s episode a
-    car's road buffers hold a few chunks (and the run-in's rows), not the episode; the
-    trajectory still equals a single env's, which releases its road too."""
+    car's road stream still writes into its fixed window of the batch (what the compiled
+    step reads), not into buffers that grew with the episode; the trajectory still
+    equals a single env's, which releases its road too."""
     kw = {"road": "iso:D", "episode_seconds": 40.0, "max_episode_steps": 4000}
     venv = gym.make_vec("FullCarMR-v0", num_envs=2, vectorization_mode="vector_entry_point",
                         **kw)
@@ -420,13 +427,46 @@ def test_vector_env_road_memory_bounded_over_a_long_episode():
     assert np.array_equal(vo[1], so)
     car = venv.unwrapped.cars[1]
     road = car.road
-    # (the buffers held the run-in's rows at once; after that a few chunks)
-    cap = 2 * (car.run_in_steps() * car.substeps + 2 * road.MAX_CHUNK)
-    assert road._R._buf.shape[0] <= cap and road._tracks._buf.shape[0] <= 2 * cap
+    W = venv.unwrapped._W
+    assert road._R._buf.base is W and road._R._buf.shape == W.shape[1:]
+    # (the track samples: the rear wheels' lag and a few chunks)
+    assert road._tracks._buf.shape[0] <= 8 * W.shape[1]
     assert road.offset > 30000  # released most of the 40 000 rows driven
     with pytest.raises(ValueError, match="released"):
         road.rows(0, 10)
     assert single.unwrapped.sim.road.offset > 30000  # a single env releases it too
+
+
+def test_vector_env_refuses_to_record_the_road():
+    """A vector env's car keeps only its road window: ``record_road`` is refused with
+    the reason, not ignored."""
+    with pytest.raises(ValueError, match="record_road=True keeps the whole episode's road"):
+        gym.make_vec("HalfCarMR-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                     record_road=True)
+
+
+def test_a_road_stream_on_given_buffers_writes_there_and_never_grows():
+    """``RoadStream(buffers=...)`` writes its rows into the given arrays, serves the same
+    road as a stream with its own buffers, and refuses (naming the rows) a read that
+    does not fit once the driven rows are released."""
+    car = CarSimulation("HalfCarMR-v0", EnvConfig(road="iso:C"))
+    R, V = np.zeros((400, car.n_actuators)), np.zeros((400, car.n_actuators))  # (no loads)
+    plant = car.parameter_set.plant
+
+    def stream(**kw):
+        return RoadStream(parse_road("iso:C"), plant, 20.0, 1e-3,
+                          np.random.default_rng(3), **kw)
+
+    own, bound = stream(), stream(buffers=(R, V), max_chunk=100)
+    for k in range(0, 3000, 50):
+        bound.release(k)
+        r, v = bound.rows(k, k + 60)
+        assert np.shares_memory(r, R) and np.shares_memory(v, V)
+        ro, vo = own.rows(k, k + 60)
+        np.testing.assert_array_equal(r, ro)
+        np.testing.assert_array_equal(v, vo)
+    with pytest.raises(RuntimeError, match="road buffer of 400 rows cannot take"):
+        bound.rows(3000, 3500)
 
 
 @pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "HalfCarMR-v0", "FullCarSharp-v0"])

@@ -178,8 +178,8 @@ class CarSimulation:
         self.actuator_params = pset.actuator_params
         self.command_limit = np.full(n, float(lim))  #: per actuator, physical units
         self.road = None  #: the episode's :class:`~suspension_env.envs.roads.RoadStream`
-        #: the rows the road stream's buffers start with (``RoadStream``'s ``capacity``)
-        self.road_capacity = 1024
+        #: ``(R, V, max_chunk)`` of :meth:`bind_road` (None: the road stream's own buffers)
+        self.road_buffers = None
         self._entropy = None
         self._episode = 0
         self._noise_rng = None
@@ -228,6 +228,32 @@ class CarSimulation:
         """Use the given arrays (rows of a vector env's batch) for this car's state."""
         self.x, self.y, self.packed, self.out, self.acc, self.clock, self.held = (
             x, y, packed, out, acc, clock, held)
+
+    def bind_road(self, R: np.ndarray, V: np.ndarray, max_chunk: int):
+        """Have the road streams of this car's episodes write their rows into ``R``
+        (input rows) and ``V`` (road velocities), ``max_chunk`` rows at most at a time
+        (``RoadStream``'s ``buffers``): a vector env's road window of the car, which its
+        compiled step reads in place.  The rows must hold :meth:`bound_road_rows`; the
+        caller releases the driven road (``road.release``) before it asks for more.  A
+        bound car keeps no road behind it for drawing (the road is still the one a
+        single env draws: ``RoadStream.coarse_rows``' ``k_serve``) and cannot record the
+        whole road (``record_road``: a ``ValueError``).  Binding an episode's car again
+        (a copy's rows, equal to these) moves its stream to the new rows."""
+        if self.record_road:
+            raise ValueError("record_road=True keeps the whole episode's road, which a "
+                             "vector env's road window cannot: record a single env")
+        self.road_buffers = (R, V, int(max_chunk))
+        if self.road is not None:
+            self.road.rebind(R, V)
+
+    def bound_road_rows(self, max_chunk: int) -> int:
+        """Rows of a road window (:meth:`bind_road`) that serves every read of an
+        episode: the run-in's fine part in one read (at most ``RUN_IN_FINE_STEPS +
+        RUN_IN_COARSE_STEPS`` control steps), or a chunk after the control step and the
+        preview's reach it keeps."""
+        S = self.substeps
+        return (max_chunk + (RUN_IN_FINE_STEPS + RUN_IN_COARSE_STEPS + self.preview + 1) * S
+                + 1)
 
     def unbound_state(self) -> dict:
         """The car's attributes less the arrays :meth:`bind` sets: what a vector env's
@@ -426,11 +452,13 @@ class CarSimulation:
         k_fine = coarse * every  # where the run-in's fine part starts
         self._build(values, plant, act, every if coarse else 0)
         k0 = run_in * S  # the episode's first physics step
+        buffers, max_chunk = ((None, None) if self.road_buffers is None
+                              else (self.road_buffers[:2], self.road_buffers[2]))
         self.road = RoadStream(self._road_spec, plant, self.speed, self.physics_dt,
                                self._stream(episode, ROAD_STREAM), self._load,
                                self._loads_in, k_origin=k0,
                                k_last=self.last_road_step(run_in),
-                               capacity=self.road_capacity)
+                               buffers=buffers, max_chunk=max_chunk)
         self.held[:] = 0.0
         if coarse:
             self._run_in_coarse(k_fine, every, k0)
@@ -464,8 +492,11 @@ class CarSimulation:
         # (the stream keeps the rows from where ``render`` draws the road behind the
         # car at the episode's start)
         k_keep = max(0, min(k_fine, k0 - self.render_rows))
+        # (a car on a vector env's road window draws nothing: its stream serves the rows
+        # from where the run-in's fine part reads them, on the same road)
+        k_serve = k_keep if self.road_buffers is None else k_fine
         for i, rows in enumerate(self.road.coarse_rows(k_fine, every, RUN_IN_CHUNK_STEPS,
-                                                       k_keep)):
+                                                       k_keep, k_serve)):
             if i == 0:  # (the equilibrium for the road under the wheels at step 0)
                 self._equilibrium(rows[0])
             car_run_in(self.x, rows, 0, 1, rows.shape[0] - 1, self._run_in_coarse_T,

@@ -222,15 +222,23 @@ class RoadStream:
     the vector env's road window hold beyond the episode's end but no step reads, repeat
     the row of ``k_last``, so a table that covers the episode (:func:`check_covers`) is
     never read past its end.  ``capacity``: the rows its buffers start with (they
-    double when full; the vector env, whose refills read long windows, starts them at
-    what they grow to anyway, which saves its first episodes ~20 % of the refills' time).
+    double when full).
+
+    ``buffers``: two arrays ``(R, V)`` of rows (input rows, road velocities) for the
+    stream to write its rows into instead of buffers of its own (the vector env's road
+    window of a car: its compiled step reads them in place, no copy).  They never grow:
+    the caller releases the driven rows (:meth:`release`) before it asks for more, and
+    ``max_chunk`` bounds what one generation appends; a request that does not fit is a
+    ``RuntimeError`` naming the rows.
     """
 
     FIRST_CHUNK, MAX_CHUNK = 32, 2048  #: chunks grow geometrically from the first one
 
     def __init__(self, spec: RoadSpec, plant, speed: float, dt: float,
                  rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = (),
-                 k_origin: int = 0, k_last: int | None = None, capacity: int = 1024):
+                 k_origin: int = 0, k_last: int | None = None, capacity: int = 1024,
+                 buffers: tuple[np.ndarray, np.ndarray] | None = None,
+                 max_chunk: int | None = None):
         self.spec, self.speed, self.dt = spec, float(speed), float(dt)
         self.k_last = None if k_last is None else int(k_last)
         #: physics step at which the episode's clock (and the loads' time) starts: the
@@ -242,13 +250,16 @@ class RoadStream:
         self.nw = len(self.wheel_track)
         self._k_end = 0
         self._chunk = self.FIRST_CHUNK
-        self._R = _Growing(self.nw + len(self.load_channels), capacity)
-        self._vel = _Growing(self.nw, capacity)
+        self._max_chunk = self.MAX_CHUNK if max_chunk is None else int(max_chunk)
+        R, V = (None, None) if buffers is None else buffers
+        self._R = _Growing(self.nw + len(self.load_channels), capacity, R)
+        self._vel = _Growing(self.nw, capacity, V)
         self.iso = spec.kind == "iso" and self.speed > 0
         if self.iso:
             (self._dx, self._a, self._q, self._sigma, self.n_tracks, self._back,
              self._shift, self._frac, self._wheel_track_a) = _iso_geometry(
                 spec.road_class, self.speed, self.dt, self.wheel_track, self.offsets)
+            self._shift_max = int(self._shift.max())  # (the rearmost wheel's lag)
             self._last = np.zeros(self.n_tracks)  # last state of each OU process
             self._tracks = _Growing(self.n_tracks, capacity)  # left (and right) track
         else:
@@ -267,7 +278,7 @@ class RoadStream:
         k0, k1 = self._k_end, max(k_end, self._k_end + self._chunk)
         # (the next chunk twice this one: a caller asking for long windows, the vector
         # env's refills, gets them in a few calls from the start)
-        self._chunk = min(2 * (k1 - k0), self.MAX_CHUNK)
+        self._chunk = min(2 * (k1 - k0), self._max_chunk)
         m = k1 - k0
         i0, j0 = self._R.reserve(m), self._vel.reserve(m)
         assert i0 == j0  # (the two buffers grow and drop in step: one offset serves both)
@@ -296,15 +307,18 @@ class RoadStream:
                 R[:, self.nw:] = self.load.evaluate(t, self.load_channels).T
         self._k_end = k1
 
-    def coarse_rows(self, k_fine: int, every: int, chunk: int,
-                    k_keep: int | None = None) -> Iterator[np.ndarray]:
+    def coarse_rows(self, k_fine: int, every: int, chunk: int, k_keep: int | None = None,
+                    k_serve: int | None = None) -> Iterator[np.ndarray]:
         """The input rows a coarse run-in reads (``CarSimulation``'s start): the rows of
         physics steps ``0, every, 2 every, ..., k_fine`` (``k_fine`` a multiple of
         ``every``), yielded ``chunk + 1`` rows at a time at most (consecutive pieces
         share their boundary row, so a piece of ``m + 1`` rows drives ``m`` steps);
         afterwards the stream serves the rows from ``k_keep`` (default ``k_fine``; at
-        most it) on as usual (the rows before it are not kept).  Only on a fresh
-        stream (nothing generated yet).
+        most it) on as usual (the rows before it are not kept), or from ``k_serve``
+        (``k_keep .. k_fine``) if given: the road is the one of ``k_keep`` (which track
+        samples the pass keeps decides its draws), without the rows before ``k_serve``
+        (a vector env's car, which draws nothing, keeps no rows behind its window).
+        Only on a fresh stream (nothing generated yet).
 
         On an ISO road the track is sampled exactly where those rows read it (each
         coarse step's front-axle and rear-axle positions) and at every track sample the
@@ -325,6 +339,10 @@ class RoadStream:
         k_keep = k_fine if k_keep is None else int(k_keep)
         if not 0 <= k_keep <= k_fine:
             raise ValueError(f"k_keep = {k_keep} is not in [0, k_fine = {k_fine}]")
+        k_serve = k_keep if k_serve is None else int(k_serve)
+        if not k_keep <= k_serve <= k_fine:
+            raise ValueError(f"k_serve = {k_serve} is not in [k_keep = {k_keep}, k_fine = "
+                             f"{k_fine}]")
         loads = (self.load.evaluate(np.zeros(1), self.load_channels)[:, 0]
                  if self.load is not None and self.load_channels else None)
         width = self.nw + len(self.load_channels)
@@ -343,9 +361,9 @@ class RoadStream:
             yield R
         if finish is not None:
             finish()
-        for buf in (self._R, self._vel):  # the stream goes on from k_keep
-            buf.offset = buf._drop = k_keep
-        self._k_end = k_keep
+        for buf in (self._R, self._vel):  # the stream goes on from k_serve
+            buf.offset = buf._drop = k_serve
+        self._k_end = k_serve
 
     def _coarse_profile(self, every):
         """:meth:`coarse_rows`' rows of a deterministic road: its heights where the
@@ -363,7 +381,7 @@ class RoadStream:
         kept track samples and the processes' states to the stream."""
         nt = self.n_tracks
         lag = float(max(self.offsets)) / self._dx  # the rear axle, in track samples
-        j0 = self._back + k_keep - int(self._shift.max()) - 1  # first sample kept
+        j0 = self._back + k_keep - self._shift_max - 1  # first sample kept
         j_end = self._back + k_fine  # under the front axle at k_fine
         grid = np.empty((max(1024, 2 * (j_end - j0 + 1)), nt))
         ring = np.empty((int(lag // every) + 3, nt))  # rear values ahead of the front
@@ -409,6 +427,19 @@ class RoadStream:
         """Physics step of the first row kept in the buffers (0 unless released)."""
         return self._R.offset
 
+    @property
+    def generated_end(self) -> int:
+        """One past the last physics step whose row is generated (what :meth:`rows`
+        serves without generating more)."""
+        return self._k_end
+
+    def rebind(self, R: np.ndarray, V: np.ndarray):
+        """Write into (and read from) ``R``, ``V`` from now on, given ``buffers``
+        holding the same rows (a vector env's copy: its own road windows, equal to the
+        original's)."""
+        self._R.rebind(R)
+        self._vel.rebind(V)
+
     def release(self, k: int):
         """Allow the rows before physics step ``k`` to be dropped (the vector env, which
         copies what it needs, keeps a long episode's memory bounded this way)."""
@@ -417,7 +448,7 @@ class RoadStream:
         # (the two buffers grow and drop in step: same lengths, same rule)
         assert self._R.offset == self._vel.offset
         if self.iso:  # the wheels at step k read track indices >= back + k - shift - 1
-            self._tracks.release(self._back + k - int(self._shift.max()) - 1)
+            self._tracks.release(self._back + k - self._shift_max - 1)
 
 
 @functools.lru_cache(maxsize=256)
@@ -449,13 +480,26 @@ class _Growing:
     """Rows appended in place with capacity doubling (amortised O(1) per row).
 
     Rows are numbered from the start of the stream; ``_buf`` holds rows ``offset ..
-    end - 1`` (``offset`` grows when :meth:`release` drops old rows)."""
+    end - 1`` (``offset`` grows when :meth:`release` drops old rows).  Given ``buffer``
+    (rows of the right width), it writes there and never grows: an append that does not
+    fit once the released rows are dropped is a ``RuntimeError``."""
 
-    def __init__(self, width: int, capacity: int = 1024):
-        self._buf = np.empty((capacity, width))
+    def __init__(self, width: int, capacity: int = 1024, buffer: np.ndarray | None = None):
+        if buffer is not None and (buffer.ndim != 2 or buffer.shape[1] != width):
+            raise ValueError(f"a road buffer must have {width} columns, got shape "
+                             f"{buffer.shape}")
+        self._buf = np.empty((capacity, width)) if buffer is None else buffer
+        self._fixed = buffer is not None
         self._n = 0
         self.offset = 0
         self._drop = 0  # rows before this one may be dropped
+
+    def rebind(self, buffer: np.ndarray):
+        """Use ``buffer`` (holding the same rows) in place of the given one."""
+        if not self._fixed or buffer.shape != self._buf.shape:
+            raise ValueError(f"rebind() takes a buffer of shape {self._buf.shape} in place "
+                             "of the one the rows were given in")
+        self._buf = buffer
 
     def __len__(self):
         return self._n
@@ -490,6 +534,11 @@ class _Growing:
         in ``_buf``."""
         if self._n + m > self._buf.shape[0]:
             self._compact()
+        if self._n + m > self._buf.shape[0] and self._fixed:
+            raise RuntimeError(f"the road buffer of {self._buf.shape[0]} rows cannot take "
+                               f"{m} more rows after the {self._n} it keeps (rows "
+                               f"{self.offset}..{self.end - 1}); release the driven rows "
+                               "first, or give the stream a larger buffer")
         if self._n + m > self._buf.shape[0]:
             new = np.empty((max(2 * self._buf.shape[0], self._n + m), self._buf.shape[1]))
             new[:self._n] = self._buf[:self._n]

@@ -52,11 +52,6 @@ from .rewards import RewardWeights
 #: a second job) it runs 2-10x slower up to ~1000 cars; at 8 cars the env is ~10 % of a
 #: PPO step.  The threshold keeps the small batches that training uses on one thread.
 PARALLEL_MIN_CARS = 256
-#: rows a car's road buffers start with here (``CarSimulation.road_capacity``): under the
-#: refills' reads (32 control steps at a time, the driven road released behind) they
-#: grow to ~4000 rows anyway, and growing them in every episode cost ~20 % of the
-#: refills' time at N = 4096 (2 cores, 24 GiB)
-ROAD_CAPACITY = 4096
 
 
 class SuspensionVectorEnv(VectorEnv):
@@ -67,7 +62,12 @@ class SuspensionVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP,  # noqa: RUF012 (gymnasium API)
                 "render_modes": []}
-    WINDOW_STEPS = 32  #: control steps of road rows held per car between refills
+    #: control steps of road a car's window is refilled with at a time.  The window is
+    #: the car's road stream's own buffer (``CarSimulation.bind_road``): the stream
+    #: writes its rows there and the compiled step reads them in place, so a refill
+    #: copies nothing and a car's road memory is its window (N = 4096 cars held ~0.8 GB
+    #: of road buffers before, and the refills cost as much as the kernel; 2 cores)
+    ROAD_CHUNK_STEPS = 64
 
     def __init__(self, env_id: str = "HalfCarMR-v0", num_envs: int = 1,
                  config: EnvConfig | None = None, *, num_threads: int | None = None,
@@ -88,8 +88,6 @@ class SuspensionVectorEnv(VectorEnv):
         self.config = config = EnvConfig.resolve(config, options)
         self.cars = [CarSimulation(env_id, config) for _ in range(N)]
         c0 = self.cars[0]
-        for car in self.cars:  # (what a car's road buffers grow to under the refills)
-            car.road_capacity = ROAD_CAPACITY
         self.env_id = env_id
         self.single_action_space, self.single_observation_space = spaces_for(c0)
         self.action_space = batch_space(self.single_action_space, N)
@@ -105,19 +103,27 @@ class SuspensionVectorEnv(VectorEnv):
         self._CLOCK = np.zeros((N, 3), dtype=np.int64)
         self._H = np.zeros((N, c0.n_actuators))
         self._CLIP = np.zeros(N, dtype=np.int64)
-        self._bind_cars()
-        # road windows: rows [base, base + Wlen) of every car's input stream, refilled from
-        # the car's own stream when a step would run past them
-        self._Wlen = self.WINDOW_STEPS * c0.substeps + 1
-        self._W = self._Wv = None
+        # road windows: car i's road stream writes its input rows and road velocities
+        # into W[i], Wv[i] (physics steps base[i] .. end[i] - 1 there); a step whose
+        # rows, or the preview's after it, would reach past end[i] refills first (so the
+        # preview's reads never generate rows between refills)
+        self._chunk = self.ROAD_CHUNK_STEPS * c0.substeps
+        self._reach = (1 + c0.preview) * c0.substeps + 1
+        rows = c0.bound_road_rows(self._chunk)
+        self._W = np.zeros((N, rows, c0.layout.nr))
+        self._Wv = np.zeros((N, rows, c0.n_actuators))
         self._base = np.zeros(N, dtype=np.int64)
+        self._end = np.zeros(N, dtype=np.int64)
+        self._bind_cars()
         self._autoreset = np.zeros(N, dtype=bool)
 
     def _bind_cars(self):
-        """Make each car's state arrays views of its rows of the batch arrays."""
+        """Make each car's state arrays and road window views of its rows of the batch
+        arrays."""
         for i, car in enumerate(self.cars):
             car.bind(self._X[i], self._Y[i], self._P[i], self._OUT[i], self._ACC[i],
                      self._CLOCK[i], self._H[i])
+            car.bind_road(self._W[i], self._Wv[i], self._chunk)
 
     # ---------------------------------------------------------------- copies
     def __getstate__(self):
@@ -188,14 +194,13 @@ class SuspensionVectorEnv(VectorEnv):
         return o, info
 
     def _refill(self, i: int):
-        car = self.cars[i]
-        k = car.k
-        r, v = car.road.rows(k, k + self._Wlen)
-        if self._W is None:
-            self._W = np.zeros((self.num_envs, self._Wlen, r.shape[1]))
-            self._Wv = np.zeros((self.num_envs, self._Wlen, v.shape[1]))
-        self._W[i], self._Wv[i], self._base[i] = r, v, k
-        car.release_road(k)  # the window holds what the steps need: memory stays bounded
+        """Car ``i``'s road stream drops the rows before its physics step and writes the
+        next chunk into its window (in place: the kernel reads it there)."""
+        road = self.cars[i].road
+        k = int(self._CLOCK[i, 0])
+        road.release(k)
+        road.window(k, k + self._reach)
+        self._base[i], self._end[i] = road.offset, road.generated_end
 
     # ---------------------------------------------------------------- step
     def step(self, actions):
@@ -225,7 +230,7 @@ class SuspensionVectorEnv(VectorEnv):
             everyone = act.size == N
             sel = slice(None) if everyone else act
             k = self._CLOCK[sel, 0]
-            for i in act[k + S + 1 > self._base[sel] + self._Wlen]:
+            for i in act[k + self._reach > self._end[sel]]:
                 self._refill(i)
             K0 = self._CLOCK[:, 0] - self._base
             args = (self._X, a, self._W, self._Wv, K0, S, self._P, c0.kernel_record, c0.index,
