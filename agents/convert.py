@@ -91,7 +91,7 @@ def convert(path: str, trust: bool = False, keep_sb3: bool = False) -> dict:
     import pickle
 
     from .policy import load_policy
-    from .training import RunPlan
+    from .runs import RunPlan
     old = runs.read_json(run_file)
     cls = algo_class(old["algo"])
     models = {"final": ("model.zip", "vecnormalize.pkl"),

@@ -27,8 +27,8 @@ import numpy as np
 
 import suspension_env  # noqa: F401  (registers the env ids)
 
-from .benchmark import resolve_policy
-from .training import TEST_SEED_BASE
+from .protocol import resolve_policy
+from .seeds import TEST_SEED_BASE
 
 
 def _episode(spec, env_id, road, speed, seconds, record, record_road=False, load=None):

@@ -34,15 +34,21 @@ import hashlib
 import io
 import json
 import os
+import shlex
 import shutil
 import socket
 import tempfile
 import time
 import zipfile
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 
 import numpy as np
+
+from suspension_env.validation import check_integer
+
+from .config import ALGOS, count, load_hyperparams, sb3_keywords
+from .seeds import MAX_TRAINING_SEED, SEED_SPACING
 
 #: the run directory format (1: Stable-Baselines3's pickles, refused; 2: this module's)
 FORMAT = 2
@@ -458,13 +464,180 @@ def state(path: str, digest: str) -> RunState:
     return RunState(kind, None, ckpt, tuple(skipped))
 
 
+# ---------------------------------------------------------------- the run's configuration
+#: what ``run_or_resume`` does with a run directory holding another configuration's run
+ON_MISMATCH = ("retrain", "refuse")
+
+
+def run_dir(out: str, env_id: str, algo: str, seed: int) -> str:
+    """A run's directory by name: ``<out>/<env id>-<algo>-s<seed>`` (a sweep's runs, and
+    ``train.py``'s default under ``runs/``)."""
+    return os.path.join(out, f"{env_id}-{algo}-s{seed}")
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """A run's configuration, resolved and checked before anything is created: the
+    hyperparameter block as it will train (``n_envs`` and ``n_timesteps`` set to the
+    run's), and the digest that says two runs are the same run."""
+
+    env_id: str
+    algo: str
+    seed: int
+    timesteps: int  #: the steps asked for (SB3 trains whole rollouts: at least these)
+    n_envs: int
+    hyperparams: dict
+    env_kwargs: dict
+
+    @property
+    def config(self) -> dict:
+        """What determines the training (``run.json``'s ``config``)."""
+        return {"env_id": self.env_id, "env_kwargs": self.env_kwargs, "algo": self.algo,
+                "hyperparams": self.hyperparams, "seed": self.seed}
+
+    @property
+    def digest(self) -> str:
+        return config_digest(self.config)
+
+
+def plan_run(env_id: str, algo: str, timesteps: int | None = None, seed: int = 0,
+             n_envs: int | None = None, hyperparams: str | None = None,
+             env_kwargs: dict | None = None, overrides: dict | None = None) -> RunPlan:
+    """Resolve and check a run's configuration (the YAML block, the overrides, the
+    counts, the env id and its keywords): every error here comes before any file or
+    directory is made."""
+    import gymnasium as gym
+
+    import suspension_env  # noqa: F401  (registers the env ids)
+    seed = check_integer("", "seed", seed, 0)
+    if seed >= MAX_TRAINING_SEED:
+        raise ValueError(f"seed must be below {MAX_TRAINING_SEED} (agents.seeds: the "
+                         f"evaluation cars of larger seeds would reach the validation "
+                         f"seeds), got {seed}")
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r}; available: {list(ALGOS)}")
+    if env_id not in gym.registry:
+        ours = sorted(k for k in gym.registry if k.startswith(("Quarter", "Half", "Full")))
+        raise ValueError(f"unknown env id {env_id!r}; the suspension envs are {ours}")
+    hp = load_hyperparams(algo, env_id, hyperparams)
+    if overrides:
+        if not isinstance(overrides, dict):
+            raise ValueError(f"overrides must be a dict of hyperparameters, got {overrides!r}")
+        hp.update(overrides)
+    _, settings = sb3_keywords(hp)  # (checks every value it reads)
+    n_envs = settings["n_envs"] if n_envs is None else count("n_envs", n_envs)
+    if n_envs > SEED_SPACING:
+        raise ValueError(f"n_envs must be at most {SEED_SPACING} (agents.seeds: the cars "
+                         f"of one training seed), got {n_envs}")
+    if timesteps is None:
+        timesteps = settings["n_timesteps"]
+    else:
+        timesteps = check_integer("", "timesteps", timesteps, 1)
+    hp = {**hp, "n_envs": n_envs, "n_timesteps": int(timesteps)}
+    try:
+        json.dumps(hp, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"hyperparameters must be plain literals (JSON): {e}") from None
+    env_kwargs = dict(env_kwargs or {})
+    try:  # (unknown or bad env keywords raise here, before any file is made)
+        gym.make(env_id, **env_kwargs).close()
+    except TypeError as e:
+        raise ValueError(f"env_kwargs {env_kwargs}: {e}") from None
+    return RunPlan(env_id, algo, seed, int(timesteps), n_envs, hp, env_kwargs)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run to make, as ``agents.training.train`` takes it (its fields are ``train``'s
+    keywords of the same names): what is trained, how it is evaluated and checkpointed,
+    and where (``out``).  Every entry point builds one (``train.py``, the Ray sweep, the
+    searches) and hands it to ``agents.training.run_or_resume``; :meth:`argv` is the
+    ``train.py`` command line that makes the same run (the run record's ``command``
+    when a Ray worker or a search trained it; ``agents.cli.spec_from_args`` reads it
+    back, and a test pins the two together)."""
+
+    env_id: str
+    algo: str
+    out: str  #: the run directory
+    seed: int = 0
+    timesteps: int | None = None  #: None: the YAML block's ``n_timesteps``
+    n_envs: int | None = None  #: None: the YAML block's ``n_envs``
+    hyperparams: str | None = None  #: the YAML file (None: ``agents/hyperparams/<algo>.yml``)
+    overrides: dict = field(default_factory=dict)  #: keys replacing the YAML block's
+    env_kwargs: dict = field(default_factory=dict)  #: every car's env keywords
+    eval_freq: int = 50_000  #: steps between evaluations
+    eval_episodes: int = 8
+    checkpoint_freq: int = 100_000  #: steps between checkpoints
+    tensorboard: bool = True  #: TensorBoard logs in ``tb/``
+    name: str | None = None  #: the agent's label in tables (None: the directory's path)
+    export_sb3: bool = False  #: also write SB3's own pickle-based files to ``sb3/``
+
+    def __post_init__(self):
+        for key in ("eval_freq", "eval_episodes", "checkpoint_freq"):
+            object.__setattr__(self, key, count(key, getattr(self, key)))
+        for key in ("overrides", "env_kwargs"):
+            value = getattr(self, key)
+            if value is None:
+                value = {}
+            if not isinstance(value, dict):
+                raise ValueError(f"{key} must be a dict, got {value!r}")
+            object.__setattr__(self, key, dict(value))
+
+    def keywords(self) -> dict:
+        """The fields as ``train``'s keywords."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def plan(self) -> RunPlan:
+        """The resolved, checked configuration (:func:`plan_run`)."""
+        return plan_run(self.env_id, self.algo, self.timesteps, self.seed, self.n_envs,
+                        self.hyperparams, self.env_kwargs, self.overrides)
+
+    def argv(self) -> list[str]:
+        """``train.py``'s arguments for this run."""
+        args = ["--env", self.env_id, "--algo", self.algo, "--seed", str(self.seed),
+                "--out", self.out]
+        if self.timesteps is not None:
+            args += ["--timesteps", str(self.timesteps)]
+        if self.n_envs is not None:
+            args += ["--n-envs", str(self.n_envs)]
+        if self.hyperparams is not None:
+            args += ["--conf-file", self.hyperparams]
+        if self.overrides:
+            args += ["--hyperparams", *[f"{k}:{v!r}" for k, v in self.overrides.items()]]
+        if self.env_kwargs:
+            args += ["--env-kwargs", *[f"{k}:{v!r}" for k, v in self.env_kwargs.items()]]
+        args += ["--eval-freq", str(self.eval_freq), "--eval-episodes",
+                 str(self.eval_episodes), "--checkpoint-freq", str(self.checkpoint_freq)]
+        if not self.tensorboard:
+            args.append("--no-tensorboard")
+        if self.name is not None:
+            args += ["--name", self.name]
+        if self.export_sb3:
+            args.append("--export-sb3")
+        return args
+
+    def command(self) -> str:
+        """:meth:`argv` as one shell command line."""
+        return " ".join(shlex.quote(a) for a in ["train.py", *self.argv()])
+
+
+def final_evaluation(path: str) -> float:
+    """The mean return of the run's last evaluation (``eval/evaluations.npz``); nan for a
+    run that made none (a budget below its evaluation interval)."""
+    file = os.path.join(path, EVAL_DIR, EVAL_FILE)
+    if not os.path.exists(file):
+        return float("nan")
+    with np.load(file, allow_pickle=False) as data:
+        return float(np.mean(data["results"][-1])) if len(data["results"]) else float("nan")
+
+
 __all__ = ["BEST_DIR", "BEST_FILE", "CHECKPOINT_DIR", "CONVERSION_FILE", "EVAL_DIR", "EVAL_FILE",
-           "FORMAT", "LEGACY_FILES", "LOCK_FILE", "NORMALIZE_FILE", "RUN_ENTRIES", "RUN_FILE",
-           "SB3_EXPORT_DIR", "TENSORBOARD_DIR", "TRIAL_FILE", "WEIGHTS_FILE", "Checkpoint",
-           "LegacyRunError", "ObsNormalizer", "RunDirectoryError", "RunState", "atomic_json",
-           "atomic_write",
-           "check_writable", "checkpoint_files", "checkpoint_path", "clear", "config_digest",
+           "FORMAT", "LEGACY_FILES", "LOCK_FILE", "NORMALIZE_FILE", "ON_MISMATCH", "RUN_ENTRIES",
+           "RUN_FILE", "SB3_EXPORT_DIR", "TENSORBOARD_DIR", "TRIAL_FILE", "WEIGHTS_FILE",
+           "Checkpoint", "LegacyRunError", "ObsNormalizer", "RunDirectoryError", "RunPlan",
+           "RunSpec", "RunState", "atomic_json", "atomic_write", "check_writable",
+           "checkpoint_files", "checkpoint_path", "clear", "config_digest", "final_evaluation",
            "latest_checkpoint", "legacy_files", "load_weights", "normalizer_from_state",
-           "read_checkpoint", "read_json", "refuse_legacy", "replace_dir", "restore_vecnormalize",
-           "run_lock", "save_weights", "state", "used_entries", "vecnormalize_state",
-           "write_checkpoint"]
+           "plan_run", "read_checkpoint", "read_json", "refuse_legacy", "replace_dir",
+           "restore_vecnormalize", "run_dir", "run_lock", "save_weights", "state", "used_entries",
+           "vecnormalize_state", "write_checkpoint"]

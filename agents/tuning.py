@@ -13,7 +13,7 @@ agents/hyperparams/tune/ppo.yml --samples 16 --timesteps 1000000 --out runs/tune
   ``{choice: [...]}``, ``{uniform: [low, high]}``, ``{loguniform: [low, high]}``,
   ``{randint: [low, high]}`` (``high`` excluded), or ``{grid: [...]}`` (every value,
   ``--samples`` times).  The other keys of the block stay as they are.
-* Each trial is ``agents.training.train`` with the sampled values as overrides, one
+* Each trial is ``agents.training.run_or_resume`` with the sampled values as overrides, one
   run directory per trial under ``--out`` (the files of a local run). It reports the
   evaluation callback's mean return after every evaluation (``eval_return``, at
   ``timesteps``), and ASHA (``--grace`` steps at least, reduction factor 3) stops the
@@ -25,7 +25,7 @@ agents/hyperparams/tune/ppo.yml --samples 16 --timesteps 1000000 --out runs/tune
   ``eval_return`` of the trials that ran the whole budget), as ``{env id: {...}}``,
   which ``train.py -conf FILE`` and ``rl_zoo3.train -conf FILE`` read.
 
-Needs the ``cluster`` extra.  Tune runs on the Ray of ``agents.cluster.start`` (local on
+Needs the ``cluster`` extra.  Tune runs on the Ray of ``agents.ray_tasks.start`` (local on
 127.0.0.1 by default, or ``--address``).
 """
 
@@ -33,6 +33,12 @@ from __future__ import annotations
 
 import argparse
 import os
+from dataclasses import replace
+
+from .config import load_hyperparams
+from .ray_tasks import hold_threads, record_attempt, start
+from .runs import RunSpec, latest_checkpoint
+from .training import run_or_resume
 
 #: the distributions a space file may name, and how many bounds or values each takes
 DISTRIBUTIONS = ("choice", "uniform", "loguniform", "randint", "grid")
@@ -75,50 +81,40 @@ def param_space(space: dict) -> dict:
     return {key: make[dist](values) for key, (dist, values) in space.items()}
 
 
-def _trial(config: dict, job: dict):
-    """One trial in a Tune worker: train with the sampled overrides, report after each
-    evaluation; resumes from the trial's checkpoint when an attempt died."""
+def _trial(config: dict, spec: RunSpec, cpus: int) -> None:
+    """One trial in a Tune worker: ``spec`` with the sampled overrides, in the trial's
+    own directory under ``spec.out``, reporting after each evaluation; a killed
+    attempt's run is resumed from its checkpoint (``agents.training.run_or_resume``)."""
     from ray import tune
-
-    from .cluster import hold_threads, record_attempt
-    from .runs import latest_checkpoint
-    from .training import run_or_resume
-    out = os.path.join(job["out"], tune.get_context().get_trial_id())
+    out = os.path.join(spec.out, tune.get_context().get_trial_id())
     last, _ = latest_checkpoint(out)
     done = last.steps if last is not None else 0
 
-    def report(steps, mean_return):
+    def report(steps: int, mean_return: float) -> None:
         if steps > done:  # (a resumed attempt does not report its checkpoint's steps again)
             tune.report({METRIC: mean_return, TIME_ATTR: steps})
-    hold_threads(job["cpus"])
-    # (the trial's own directory: a killed attempt's run is resumed, or restarted when
-    # it died before its first checkpoint)
-    run_or_resume({"env_id": job["env_id"], "algo": job["algo"],
-                   "timesteps": job["timesteps"], "seed": job["seed"], "out": out,
-                   "hyperparams": job["conf"], "overrides": dict(config),
-                   "env_kwargs": job["env_kwargs"], "progress_bar": False,
-                   "tensorboard": False, "after_eval": report, **job["train_kwargs"]},
-                  on_start=record_attempt)
+    hold_threads(cpus)
+    run_or_resume(replace(spec, out=out, overrides=dict(config)), on_start=record_attempt,
+                  after_eval=report)
 
 
-def search(env_id: str, algo: str, space_file: str, samples: int, timesteps: int, out: str,
-           name: str | None = None, conf: str | None = None, env_kwargs: dict | None = None,
-           seed: int = 0, cpus_per_trial: int = 1, grace: int | None = None,
-           max_failures: int = 2, address: str | None = None, num_cpus: int | None = None,
-           train_kwargs: dict | None = None):
-    """Run the search; returns Tune's ``ResultGrid``."""
+def search(spec: RunSpec, space_file: str, samples: int, name: str | None = None,
+           cpus_per_trial: int = 1, grace: int | None = None, max_failures: int = 2,
+           address: str | None = None, num_cpus: int | None = None):
+    """Run the search; returns Tune's ``ResultGrid``.  ``spec``: the run every trial
+    makes (env id, algorithm, seed, budget, hyperparameter file, env keywords,
+    evaluation interval), each with its sampled overrides, in its own directory under
+    ``<spec.out>/<name>/`` (``name`` default ``<env>-<algo>``)."""
     from ray import tune
     from ray.tune.schedulers import ASHAScheduler
 
-    from .cluster import start
+    timesteps = spec.plan().timesteps  # (checks the configuration before Ray starts)
     start(address, num_cpus)
-    out = os.path.abspath(out)
-    name = name or f"{env_id}-{algo}"
-    job = {"env_id": env_id, "algo": algo, "timesteps": int(timesteps), "seed": seed,
-           "out": os.path.join(out, name), "conf": conf,
-           "env_kwargs": dict(env_kwargs or {}), "cpus": cpus_per_trial,
-           "train_kwargs": dict(train_kwargs or {})}
-    trainable = tune.with_resources(tune.with_parameters(_trial, job=job),
+    out = os.path.abspath(spec.out)
+    name = name or f"{spec.env_id}-{spec.algo}"
+    template = replace(spec, out=os.path.join(out, name), tensorboard=False)
+    trainable = tune.with_resources(tune.with_parameters(_trial, spec=template,
+                                                         cpus=cpus_per_trial),
                                     {"cpu": cpus_per_trial})
     path = os.path.join(out, name)
     if tune.Tuner.can_restore(path):
@@ -130,7 +126,7 @@ def search(env_id: str, algo: str, space_file: str, samples: int, timesteps: int
                               grace_period=int(grace or max(timesteps // 8, 1)),
                               reduction_factor=3)
     tuner = tune.Tuner(
-        trainable, param_space=param_space(load_space(space_file, env_id)),
+        trainable, param_space=param_space(load_space(space_file, spec.env_id)),
         tune_config=tune.TuneConfig(metric=METRIC, mode="max", scheduler=scheduler,
                                     num_samples=samples),
         run_config=tune.RunConfig(name=name, storage_path=out, verbose=0,
@@ -152,7 +148,6 @@ def best_result(results):
 
 def best_block(results, env_id: str, algo: str, conf: str | None = None) -> dict:
     """The YAML block with the best trial's values (``{env id: {...}}``)."""
-    from .config import load_hyperparams
     best = best_result(results)
     block = dict(load_hyperparams(algo, env_id, conf))
     block.update(best.config)
@@ -168,34 +163,47 @@ def write_best(path: str, block: dict, note: str) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m agents.tuning",
-                                 description=__doc__.splitlines()[0])
-    ap.add_argument("--env", default="HalfCarMR-v0")
-    ap.add_argument("--algo", default="ppo")
+    ap = argparse.ArgumentParser(
+        prog="python -m agents.tuning", description="Hyperparameter search with Ray Tune "
+        "and ASHA on the evaluation return, writing the best configuration in rl-zoo's "
+        "YAML format (the space file's format: the module's docstring).")
+    ap.add_argument("--env", default="HalfCarMR-v0", help="env id (default HalfCarMR-v0)")
+    ap.add_argument("--algo", default="ppo", help="algorithm (default ppo)")
     ap.add_argument("--space", required=True, help="the search space file (YAML)")
-    ap.add_argument("--samples", type=int, default=8)
+    ap.add_argument("--samples", type=int, default=8,
+                    help="trials sampled from the space (default 8)")
     ap.add_argument("--timesteps", type=int, required=True, help="steps per trial")
     ap.add_argument("--grace", type=int, default=None, help="ASHA's grace period in steps "
                     "(default timesteps / 8)")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", default="runs/tune")
-    ap.add_argument("--name", default=None, help="default <env>-<algo>")
-    ap.add_argument("-conf", "--conf-file", default=None)
-    ap.add_argument("--cpus-per-trial", type=int, default=1)
-    ap.add_argument("--max-failures", type=int, default=2)
-    ap.add_argument("--address", default=None)
-    ap.add_argument("--eval-freq", type=int, default=50_000)
-    ap.add_argument("--write-best", default=None, metavar="FILE")
+    ap.add_argument("--seed", type=int, default=0, help="every trial's training seed "
+                    "(default 0)")
+    ap.add_argument("--out", default="runs/tune", help="the search's directory (default "
+                    "runs/tune): trials under <out>/<name>/")
+    ap.add_argument("--name", default=None, help="the search's name (default <env>-<algo>)")
+    ap.add_argument("-conf", "--conf-file", default=None, help="the hyperparameter YAML "
+                    "the space modifies (default agents/hyperparams/<algo>.yml)")
+    ap.add_argument("--cpus-per-trial", type=int, default=1,
+                    help="CPUs (and torch threads) per trial (default 1)")
+    ap.add_argument("--max-failures", type=int, default=2,
+                    help="retries of a trial that dies (default 2)")
+    ap.add_argument("--address", default=None, help="the Ray cluster's address (default "
+                    "$RAY_ADDRESS, else a local Ray on 127.0.0.1)")
+    ap.add_argument("--eval-freq", type=int, default=50_000,
+                    help="training steps between evaluations, the reports ASHA acts on "
+                    "(default 50000)")
+    ap.add_argument("--write-best", default=None, metavar="FILE",
+                    help="write the best trial's block to FILE (rl-zoo's YAML format)")
     return ap
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None):
+    """``python -m agents.tuning``: returns Tune's ``ResultGrid``."""
     args = parser().parse_args(argv)
-    results = search(args.env, args.algo, args.space, args.samples, args.timesteps,
-                     args.out, args.name, args.conf_file, seed=args.seed,
+    spec = RunSpec(args.env, args.algo, args.out, args.seed, args.timesteps,
+                   hyperparams=args.conf_file, eval_freq=args.eval_freq)
+    results = search(spec, args.space, args.samples, args.name,
                      cpus_per_trial=args.cpus_per_trial, grace=args.grace,
-                     max_failures=args.max_failures, address=args.address,
-                     train_kwargs={"eval_freq": args.eval_freq})
+                     max_failures=args.max_failures, address=args.address)
     block = best_block(results, args.env, args.algo, args.conf_file)
     best = best_result(results)
     print(f"best of {len(results)} trials ({METRIC} at {best.metrics[TIME_ATTR]} steps): "

@@ -4,7 +4,7 @@ validation episodes only.
 
 Every candidate runs the same episodes: ``--seeds`` plants drawn from the env's
 uncertainty set and ``--corners`` of its corner plants (both with a generator seeded
-``agents.evaluation.VALIDATION_SEED_BASE``), each with its own road seed
+``agents.seeds.VALIDATION_SEED_BASE``), each with its own road seed
 ``VALIDATION_SEED_BASE + k`` (the agents' validation seeds, never the benchmark's test
 seeds), ISO class C at 20 m/s, ``--seconds`` episodes, all cars of
 a candidate in one vector env with one batched ``predict`` per step.  The score is the
@@ -38,7 +38,7 @@ import numpy as np
 
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
-from agents.evaluation import VALIDATION_SEED_BASE
+from agents.seeds import VALIDATION_SEED_BASE
 from baselines.markdown import invocation, write_between_markers
 from suspension_env.envs import ENV_SPECS
 from suspension_env.envs.vector import SuspensionVectorEnv

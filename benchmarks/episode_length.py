@@ -18,19 +18,20 @@ import pathlib
 
 import numpy as np
 
-from agents import benchmark as bm
+from agents import protocol
+from agents.seeds import TEST_SEED_BASE
 from baselines.markdown import write_between_markers
 
 MARK = "<!-- episode_length -->"
 
 
 def ratios(seconds: float, seeds: int, env_id: str = "HalfCarMR-v0") -> np.ndarray:
-    plants = bm.plant_set(env_id, ["nominal"])
-    episodes = [(plants[0][0], plants[0][1], bm.TEST_SEED_BASE + k) for k in range(seeds)]
+    plants = protocol.plant_set(env_id, ["nominal"])
+    episodes = [(plants[0][0], plants[0][1], TEST_SEED_BASE + k) for k in range(seeds)]
     aw = {}
     for name in ("passive", "skyhook"):
-        _, make, kw = bm.resolve_policy(name, env_id)
-        rows = bm.run_block(make, kw, env_id, "iso:C", 20.0, episodes, seconds)
+        _, make, kw = protocol.resolve_policy(name, env_id)
+        rows = protocol.run_block(make, kw, env_id, "iso:C", 20.0, episodes, seconds)
         aw[name] = np.array([r["a_w"] for r in rows])
     return aw["skyhook"] / aw["passive"]
 

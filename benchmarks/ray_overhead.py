@@ -31,24 +31,29 @@ def _seconds(code: str) -> float:
     """Run ``code`` in a fresh Python (so each path starts from nothing, Ray included, as
     a user's command does); it prints its own wall seconds last."""
     res = subprocess.run([sys.executable, "-c", "import time; t = time.perf_counter(); "
-                          "from agents import cluster; " + code +
+                          "from agents import cluster, ray_tasks; "
+                          "from agents.runs import RunSpec, run_dir; " + code +
                           "; print(time.perf_counter() - t)"],
                          capture_output=True, text=True, check=True)
     return float(res.stdout.strip().splitlines()[-1])
 
 
+def _specs(args, out: str) -> str:
+    """The runs, as the code that makes their ``RunSpec`` list."""
+    return (f"[RunSpec(e, a, run_dir({out!r}, e, a, s), s, {args.timesteps}, "
+            f"tensorboard=False) for e in {args.envs!r} for a in {args.algos!r} "
+            f"for s in {args.seeds!r}]")
+
+
 def _on_ray(args, out: str, cpus: int) -> float:
     """The sweep on a new local Ray with ``cpus`` CPUs."""
-    return _seconds(f"cluster.sweep({args.envs!r}, {args.algos!r}, {args.seeds!r}, {out!r}, "
-                    f"timesteps={args.timesteps}, num_cpus={cpus}, tensorboard=False)")
+    return _seconds(f"cluster.sweep({_specs(args, out)}, num_cpus={cpus})")
 
 
 def _local(args, out: str) -> float:
     """The same runs one after another in one process, torch on one thread."""
-    return _seconds("cluster.hold_threads(1); "
-                    f"[cluster.trial(dict(env_id=e, algo=a, seed=s, out=cluster.run_dir("
-                    f"{out!r}, e, a, s), timesteps={args.timesteps}, tensorboard=False)) "
-                    f"for e in {args.envs!r} for a in {args.algos!r} for s in {args.seeds!r}]")
+    return _seconds(f"ray_tasks.hold_threads(1); [cluster.trial(spec) for spec in "
+                    f"{_specs(args, out)}]")
 
 
 def main(argv=None):

@@ -9,8 +9,8 @@ For each env id with agents under ``agents/pretrained/<env id>/``, runs
 builds one table: per policy the mean ``a_w`` change against passive (agents of one
 configuration: rliable's IQM over training seeds and corners with its 95 % interval),
 pitch, tyre load and working-space violations, and whether the agent meets the bar
-(``agents.benchmark.bar_check``) at every corner; then each agent configuration against
-the MPC baselines (``agents.benchmark.change_against``).  The preview baselines run
+(``agents.stats.bar_check``) at every corner; then each agent configuration against
+the MPC baselines (``agents.stats.change_against``).  The preview baselines run
 only where an agent reads the road ahead, and count in the bar of those agents only.
 
 Run: ``python benchmarks/results_table.py [--envs HalfCarMR-v0 ...] [--seeds 5]
@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from agents import benchmark as bm
+from agents import benchmark, protocol, stats
 from agents.policy import read_run, run_name
 from baselines.markdown import invocation, write_between_markers
 
@@ -101,17 +101,17 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
     semi_active = gym.make(env_id).unwrapped.is_semi_active
     seeds = seeds_for(env_id, seeds)
     t0 = time.perf_counter()
-    rows = bm.benchmark(env_id, bases + agents, plants=["corners"], roads=["iso:C"],
+    rows = protocol.benchmark(env_id, bases + agents, plants=["corners"], roads=["iso:C"],
                         speeds=[20.0], seeds=seeds, seconds=seconds, ray=ray,
                         address=address)
     wall = time.perf_counter() - t0
-    summary = bm.summarize(rows)
+    summary = stats.summarize(rows)
     labels = [run_name(a) for a in agents]
-    agg = {a["policy"]: a for a in bm.aggregate(rows)}
+    agg = {a["policy"]: a for a in stats.aggregate(rows)}
     # (an agent without preview against the baselines without it; one with, against all)
-    checks = (bm.bar_check(rows, [x for x in labels if x not in preview_agents], plain_bases)
-              + bm.bar_check(rows, [x for x in labels if x in preview_agents], bases))
-    bm.write(rows, summary, os.path.join(out, env_id), list(agg.values()))
+    checks = (stats.bar_check(rows, [x for x in labels if x not in preview_agents], plain_bases)
+              + stats.bar_check(rows, [x for x in labels if x in preview_agents], bases))
+    benchmark.write(rows, summary, os.path.join(out, env_id), list(agg.values()))
     by = {r["policy"]: r for r in summary}
     n_plants = len({r["plant"] for r in rows})
     privileged = {b for b in bases if baselines.is_privileged(b, env_id)}
@@ -130,7 +130,7 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
         r = by[b]
         label = f"{b} (privileged)" if b in privileged else b
         lines.append(f"| {label} | {r['a_w_vs_passive_pct']:+.1f} % | {cells(r)} | |")
-    groups = bm.seed_groups(labels)
+    groups = stats.seed_groups(labels)
     shown = set()
     for label in labels:
         config = next((g for g, members in groups.items() if label in members), None)
@@ -199,7 +199,7 @@ def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> st
              f"{agent_change(name, members):+.1f} %"]
     road, speed = rows[0]["road"], rows[0]["speed"]
     for b in (privileged, sensors):
-        c = bm.change_against(rows, members, b, road, speed)
+        c = stats.change_against(rows, members, b, road, speed)
         cells.append(f"{c['a_w_change_pct']:+.1f} % ({c['ci95_low']:+.1f} to "
                      f"{c['ci95_high']:+.1f})")
     return "| " + " | ".join(cells) + " |"
@@ -207,7 +207,7 @@ def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> st
 
 def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
     """Each agent configuration's a_w change against the MPC baselines on identical
-    episodes (``agents.benchmark.change_against``: IQM over training seeds x corners
+    episodes (``agents.stats.change_against``: IQM over training seeds x corners
     with a 95 % stratified-bootstrap interval, or, for a single run, the mean over
     corners with a t-interval); negative: the agent is better."""
     configs = configurations(labels, groups)
@@ -221,7 +221,7 @@ def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
             if b in MPC_PREVIEW_REFERENCES and members[0] not in preview_agents:
                 cells.append("(reads no preview)")
                 continue
-            c = bm.change_against(rows, members, b, road, speed)
+            c = stats.change_against(rows, members, b, road, speed)
             cells.append(f"{c['a_w_change_pct']:+.1f} % ({c['statistic']}, "
                          f"{c['ci95_low']:+.1f} to {c['ci95_high']:+.1f})")
         label = f"{name}-s*" if len(members) > 1 else name

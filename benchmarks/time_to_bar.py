@@ -19,8 +19,8 @@ import argparse
 import os
 
 import numpy as np
+from agents.protocol import corner_scores
 
-from agents.evaluation import corner_scores
 from agents.policy import policy_from_checkpoint, read_run
 from agents.runs import checkpoint_files, read_checkpoint
 from baselines.markdown import invocation, write_between_markers

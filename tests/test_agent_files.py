@@ -55,9 +55,9 @@ def test_a_pickled_vecnormalize_payload_is_never_unpickled(tmp_path):
     (d / "vecnormalize.pkl").write_bytes(pickle.dumps(_Payload(marker)))
     with pytest.raises(LegacyRunError, match="agents.convert"):
         load_policy(str(d))
-    from agents import benchmark as bm
+    from agents import benchmark
     with pytest.raises(LegacyRunError):
-        bm.main(["--env", "QuarterCarMR-v0", "--policies", "passive", str(d), "--seeds",
+        benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", str(d), "--seeds",
                  "1", "--seconds", "1", "--plants", "nominal", "--out",
                  str(tmp_path / "res")])
     assert not marker.exists()
@@ -236,51 +236,52 @@ def test_an_unwritable_output_is_refused_before_training(tmp_path):
 
 def test_an_output_under_a_file_is_refused_before_training(tmp_path):
     """(Also for root, who may write anywhere: a path under a regular file.)"""
-    from agents import benchmark as bm
+    from agents import benchmark
     from agents.training import train
     blocker = tmp_path / "file"
     blocker.write_text("x")
     with pytest.raises(RunDirectoryError, match="is not a directory"):
         train("QuarterCarMR-v0", "ppo", 128, out=str(blocker / "run"))
     with pytest.raises(RunDirectoryError, match="is not a directory"):
-        bm.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "--out",
+        benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "--out",
                  str(blocker / "res")])
 
 
 def test_benchmark_counts_and_labels():
-    from agents import benchmark as bm
+    from agents import protocol
     with pytest.raises(ValueError, match="--seeds must be a whole number >= 1, got 0"):
-        bm.benchmark("QuarterCarMR-v0", ["passive"], seeds=0)
+        protocol.benchmark("QuarterCarMR-v0", ["passive"], seeds=0)
     with pytest.raises(ValueError, match="--batch must be a whole number >= 1, got 0"):
-        bm.benchmark("QuarterCarMR-v0", ["passive"], batch=0)
+        protocol.benchmark("QuarterCarMR-v0", ["passive"], batch=0)
     with pytest.raises(ValueError, match=r"\['passive'\] named more than once"):
-        bm.benchmark("QuarterCarMR-v0", ["passive", "passive"], seeds=1, seconds=1.0)
+        protocol.benchmark("QuarterCarMR-v0", ["passive", "passive"], seeds=1, seconds=1.0)
 
 
 def test_two_runs_with_the_same_directory_name_get_distinct_labels(tmp_path):
     """Directories of the same base name are labelled by path (no ``name`` in their
     records) and stay two rows; two runs with one ``name`` are refused."""
-    from agents import benchmark as bm
+    from agents import protocol
     a, b = tmp_path / "x" / "agent", tmp_path / "y" / "agent"
     for d in (a, b):
         shutil.copytree(QUICKCAR, d)
         run = json.loads((d / "run.json").read_text())
         run.pop("name")
         (d / "run.json").write_text(json.dumps(run))
-    rows = bm.benchmark("QuarterCarMR-v0", [str(a), str(b)], seeds=1, seconds=1.0)
+    rows = protocol.benchmark("QuarterCarMR-v0", [str(a), str(b)], seeds=1, seconds=1.0)
     assert {r["policy"] for r in rows} == {str(a), str(b)}
     with pytest.raises(ValueError, match="named more than once"):
-        bm.benchmark("QuarterCarMR-v0", [QUICKCAR, str(tmp_path / "x" / "agent"),
-                                         os.path.join(PRETRAINED, "QuarterCarMR-v0",
-                                                      "ppo-s0")], seeds=1)
+        protocol.benchmark("QuarterCarMR-v0", [QUICKCAR, str(tmp_path / "x" / "agent"),
+                                               os.path.join(PRETRAINED, "QuarterCarMR-v0",
+                                                            "ppo-s0")], seeds=1)
 
 
 def test_a_sweep_budget_below_the_evaluation_interval_is_refused_before_training(tmp_path):
     pytest.importorskip("ray")
-    from agents.cluster import final_evaluation, sweep
+    from agents.cluster import sweep
+    from agents.runs import RunSpec, final_evaluation
     with pytest.raises(ValueError, match="below the evaluation interval"):
-        sweep(["QuarterCarMR-v0"], ["ppo"], [0], str(tmp_path / "s"), timesteps=128,
-              train_kwargs={"eval_freq": 50_000})
+        sweep([RunSpec("QuarterCarMR-v0", "ppo", str(tmp_path / "s"), 0, 128,
+                       eval_freq=50_000)])
     assert not (tmp_path / "s").exists()
     assert np.isnan(final_evaluation(str(tmp_path)))  # (a run with no evaluation file)
 

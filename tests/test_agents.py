@@ -15,7 +15,8 @@ gym = pytest.importorskip("gymnasium")
 import suspension_env  # noqa: E402,F401
 from agents import load_hyperparams, load_policy  # noqa: E402
 from agents.config import sb3_keywords  # noqa: E402
-from agents.training import SEED_SPACING, train  # noqa: E402
+from agents.seeds import SEED_SPACING  # noqa: E402
+from agents.training import train  # noqa: E402
 
 #: tiny settings for smoke runs: updates start at once, small batches
 SMOKE = {"ppo": "n_envs: 2\n  n_steps: 64\n  batch_size: 64\n  n_epochs: 1\n",
@@ -286,7 +287,7 @@ def test_train_py_help_and_bad_seed(tmp_path):
 
 
 def test_corner_table_runs(tmp_path):
-    from agents.evaluation import corner_table
+    from agents.tables import corner_table
     out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
     text = corner_table(out, seeds=1)
     assert "| corner | passive a_w | skyhook a_w | agent a_w |" in text
@@ -295,17 +296,17 @@ def test_corner_table_runs(tmp_path):
 
 # ----------------------------------------------------------------------- the benchmark
 def test_benchmark_tiny_grid_writes_its_files(tmp_path):
-    from agents import benchmark as bm
+    from agents import benchmark, protocol
     out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
     res = str(tmp_path / "results")
-    bm.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", out,
+    benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", out,
              "--plants", "nominal", "corners", "--seeds", "1", "--seconds", "1",
              "--out", res])
     with open(os.path.join(res, "episodes.csv")) as f:
         header = f.readline().strip().split(",")
         lines = f.readlines()
     assert header[:5] == ["policy", "plant", "seed", "road", "speed"]
-    assert set(bm.METRICS) <= set(header)
+    assert set(protocol.METRICS) <= set(header)
     assert len(lines) == 3 * 5  # 3 policies x (nominal + 4 corners) x 1 seed
     with open(os.path.join(res, "summary.json")) as f:
         summary = json.load(f)
@@ -318,13 +319,13 @@ def test_benchmark_episodes_equal_single_env_rollouts():
     """The batched run gives each policy the same episode as a single env with the same
     seed and plant (so every policy sees identical episodes)."""
     import baselines
-    from agents import benchmark as bm
+    from agents import protocol
     env_id = "QuarterCarMR-v0"
-    plants = bm.plant_set(env_id, ["corners"])[:2]
+    plants = protocol.plant_set(env_id, ["corners"])[:2]
     episodes = [(label, p, 7 + k) for k, (label, p) in enumerate(plants)]
     for name in ("passive", "skyhook", "lqg"):
-        _, make, kw = bm.resolve_policy(name, env_id)
-        rows = bm.run_block(make, kw, env_id, "iso:C", 20.0, episodes, 2.0)
+        _, make, kw = protocol.resolve_policy(name, env_id)
+        rows = protocol.run_block(make, kw, env_id, "iso:C", 20.0, episodes, 2.0)
         env = gym.make(env_id, road="iso:C", speed=20.0, episode_seconds=2.0,
                        randomize=False, **kw)
         pol = baselines.make(name, env)
@@ -334,13 +335,13 @@ def test_benchmark_episodes_equal_single_env_rollouts():
 
 
 def test_benchmark_bad_input():
-    from agents import benchmark as bm
+    from agents import protocol
     with pytest.raises(ValueError, match="random:N"):
-        bm.plant_set("HalfCarMR-v0", ["random:x"])
+        protocol.plant_set("HalfCarMR-v0", ["random:x"])
     with pytest.raises(ValueError, match="unknown plant set"):
-        bm.plant_set("HalfCarMR-v0", ["edges"])
+        protocol.plant_set("HalfCarMR-v0", ["edges"])
     with pytest.raises(ValueError, match="neither a run directory nor a baseline"):
-        bm.resolve_policy("qft", "QuarterCarMR-v0")
+        protocol.resolve_policy("qft", "QuarterCarMR-v0")
 
 
 def test_figures_render_headless(tmp_path):
@@ -384,7 +385,7 @@ def test_pretrained_agent_loads_and_runs(path):
 
 # ------------------------------------------------- command-line overrides and the search
 def test_key_values_parse_literals_and_refuse_bad_items():
-    from agents.training import key_values
+    from agents.cli import key_values
     kv = key_values(["n_envs:4", "learning_rate:1e-4", "reward_weights:{'pitch': 1.0}",
                      "policy_kwargs:dict(log_std_init=-2)", "name:x"], "--hyperparams")
     assert kv == {"n_envs": 4, "learning_rate": 1e-4, "reward_weights": {"pitch": 1.0},
@@ -394,7 +395,7 @@ def test_key_values_parse_literals_and_refuse_bad_items():
 
 
 def test_train_cli_refuses_sweep_options_without_ray():
-    from agents.training import main
+    from agents.cli import main
     for argv in (["--env", "QuarterCarMR-v0", "FullCarMR-v0"], ["--algo", "ppo", "sac"],
                  ["--seeds", "0", "1"], ["--address", "10.0.0.1:6379"]):
         with pytest.raises(SystemExit, match="need --ray"):
@@ -402,7 +403,7 @@ def test_train_cli_refuses_sweep_options_without_ray():
 
 
 def test_train_cli_overrides_and_env_kwargs_reach_the_agent(tmp_path):
-    from agents.training import main
+    from agents.cli import main
     out = str(tmp_path / "run")
     main(["--env", "QuarterCarMR-v0", "--timesteps", "128", "--out", out, "--conf-file",
           _yaml(tmp_path, "ppo"), "--hyperparams", "n_steps:32", "batch_size:32",
@@ -441,7 +442,8 @@ def test_search_trains_validates_records_and_resumes(tmp_path):
     assert run["selected"] in ("final", "best")
     assert load_policy(os.path.join(out, "smaller_lr-s3")).which == run["selected"]
     assert set(record["references"]) == {"passive", "lqr", "lqg"}
-    table = search.markdown(record)
+    from agents.tables import search_markdown
+    table = search_markdown(record)
     assert "| smaller_lr | learning_rate=1e-05, reward_weights={'tire': 0.5} |" in table
     model = os.path.join(out, "base-s3", "policy.safetensors")
     mtime = os.path.getmtime(model)
@@ -467,31 +469,31 @@ def _rows(values, policy, plants="ABCD", seeds=(0, 1), **extra):
 
 
 def test_aggregate_is_the_interquartile_mean_over_seeds_and_plants():
-    from scipy import stats
+    from scipy.stats import trim_mean
 
-    from agents import benchmark as bm
+    from agents import stats, tables
     rows = _rows([1.0] * 4, "passive") + _rows([0.8, 0.9, 0.7, 1.1], "ppo-s0") + \
         _rows([0.85, 0.75, 0.95, 0.6], "ppo-s1") + _rows([0.5] * 4, "skyhook")
-    assert bm.seed_groups([r["policy"] for r in rows]) == {"ppo": ["ppo-s0", "ppo-s1"]}
-    (agg,) = bm.aggregate(rows, reps=200)
+    assert stats.seed_groups([r["policy"] for r in rows]) == {"ppo": ["ppo-s0", "ppo-s1"]}
+    (agg,) = stats.aggregate(rows, reps=200)
     changes = 100 * (np.array([0.8, 0.9, 0.7, 1.1, 0.85, 0.75, 0.95, 0.6]) - 1)
-    assert agg["a_w_change_pct"] == pytest.approx(stats.trim_mean(changes, 0.25))
+    assert agg["a_w_change_pct"] == pytest.approx(trim_mean(changes, 0.25))
     assert agg["ci95_low"] <= agg["a_w_change_pct"] <= agg["ci95_high"]
     assert agg["per_seed_pct"] == pytest.approx([-12.5, -21.25])
-    assert "| ppo | iso:C | 20 | 2 x 4 |" in bm.aggregate_markdown([agg])
+    assert "| ppo | iso:C | 20 | 2 x 4 |" in tables.aggregate_markdown([agg])
 
 
 def test_bar_check_needs_a_win_at_every_plant_and_side_metrics_within_ten_percent():
-    from agents import benchmark as bm
+    from agents import stats, tables
     rows = (_rows([1.0, 1.0, 1.0, 1.0], "passive") + _rows([0.8, 0.8, 0.8, 0.8], "lqr")
             + _rows([0.7, 0.9, 0.7, 0.7], "agent", pitch=[1.0, 1.0, 1.2, 1.09]))
-    checks = {c["plant"]: c for c in bm.bar_check(rows, ["agent"], ["passive", "lqr"])}
+    checks = {c["plant"]: c for c in stats.bar_check(rows, ["agent"], ["passive", "lqr"])}
     assert checks["A"]["beats_all"] and not checks["A"]["side_metrics_worse"]
     assert not checks["B"]["beats_all"] and checks["B"]["best_baseline"] == "lqr"
     assert checks["C"]["side_metrics_worse"] == ["pitch_acc_rms"]
     assert checks["D"]["beats_all"] and not checks["D"]["side_metrics_worse"]
     assert "| agent | iso:C | 20 | lqr | -12.5 to +12.5 % | 3 of 4 | 3 of 4 (pitch_acc_rms) " \
-        "| 2 of 4 |" in bm.bar_markdown(list(checks.values()))
+        "| 2 of 4 |" in tables.bar_markdown(list(checks.values()))
 
 
 def test_load_steps_settle_where_the_linear_model_says():
@@ -532,13 +534,13 @@ def test_recurrent_agent_keeps_its_state_in_batched_and_single_episodes(tmp_path
     batched episodes and by ``baselines.rollout`` alike (equal results), and it matters
     (an agent whose state is reset every step acts differently)."""
     import baselines
-    from agents import benchmark as bm
+    from agents import protocol
     env_id = "QuarterCarMR-v0"
     out, _ = _train(tmp_path, "ppo_lstm", env_id, steps=128)
     agent = load_policy(out)
-    plants = bm.plant_set(env_id, ["corners"])[:2]
+    plants = protocol.plant_set(env_id, ["corners"])[:2]
     episodes = [(label, p, 11 + k) for k, (label, p) in enumerate(plants)]
-    rows = bm.run_block(lambda env: agent, {}, env_id, "iso:C", 20.0, episodes, 1.0)
+    rows = protocol.run_block(lambda env: agent, {}, env_id, "iso:C", 20.0, episodes, 1.0)
     env = gym.make(env_id, road="iso:C", speed=20.0, episode_seconds=1.0, randomize=False)
     for (label, p, seed), row in zip(episodes, rows):
         ref = baselines.rollout(agent, env, seed=seed, options={"params": p})

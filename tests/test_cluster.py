@@ -1,6 +1,6 @@
 """agents.cluster on a local Ray (2 CPUs, started and stopped here): the sweep writes
 every run's files, skips finished runs, retries a killed trial from its checkpoint, and
-the local Ray listens on the loopback interface only (issue 12)."""
+the local Ray listens on the loopback interface only."""
 
 import glob
 import json
@@ -14,14 +14,21 @@ import pytest
 ray = pytest.importorskip("ray")
 pytest.importorskip("stable_baselines3")
 
-from agents import cluster  # noqa: E402
+from agents import cluster, ray_tasks, tables  # noqa: E402
+from agents.runs import TRIAL_FILE, RunSpec, run_dir  # noqa: E402
 
 TINY = {"n_envs": 2, "eval_freq": 256, "eval_episodes": 2, "checkpoint_freq": 256}
 
 
+def _specs(envs, algos, seeds, out, timesteps, **kw) -> list[RunSpec]:
+    """The sweep of ``train.py --ray``: one run per (env, algo, seed) under ``out``."""
+    return [RunSpec(e, a, run_dir(out, e, a, s), s, timesteps, tensorboard=False,
+                    **{**TINY, **kw}) for e in envs for a in algos for s in seeds]
+
+
 @pytest.fixture(scope="module")
 def local_ray():
-    cluster.start(num_cpus=2)
+    ray_tasks.start(num_cpus=2)
     yield
     ray.shutdown()
 
@@ -85,36 +92,34 @@ def test_local_ray_listens_on_loopback_only(local_ray):
 def test_sweep_writes_every_run_and_skips_finished_runs(local_ray, tmp_path):
     out = str(tmp_path)
     envs, algos = ["QuarterCarMR-v0", "FullCarMR-v0"], ["ppo", "sac"]
-    runs = cluster.sweep(envs, algos, [0], out, timesteps=256, train_kwargs=TINY,
-                         tensorboard=False)
+    specs = _specs(envs, algos, [0], out, 256)
+    runs = cluster.sweep(specs)
     assert [(r["env_id"], r["algo"]) for r in runs] == [(e, a) for e in envs for a in algos]
     for r in runs:
-        path = cluster.run_dir(out, r["env_id"], r["algo"], 0)
+        path = run_dir(out, r["env_id"], r["algo"], 0)
         for name in ("policy.safetensors", "run.json", "eval/evaluations.npz",
-                     cluster.TRIAL_FILE):
+                     TRIAL_FILE):
             assert os.path.exists(os.path.join(path, name)), (path, name)
         # the record names the local command that makes the same run
         assert r["command"].startswith(f"train.py --env {r['env_id']} --algo {r['algo']} ")
         assert f"--out {path}" in r["command"]
-    rows = cluster.summary(runs, out)
+    rows = cluster.sweep_summary(specs)
     assert len(rows) == 4 and all(r["seeds"] == 1 for r in rows)
-    assert "| QuarterCarMR-v0 | sac | 1 |" in cluster.summary_markdown(rows)
+    assert "| QuarterCarMR-v0 | sac | 1 |" in tables.sweep_markdown(rows)
     # started again: nothing is trained (no new attempt), the same records come back
-    again = cluster.sweep(envs, algos, [0], out, timesteps=256, train_kwargs=TINY,
-                          tensorboard=False)
+    again = cluster.sweep(specs)
     assert again == runs
     for r in runs:
-        with open(os.path.join(cluster.run_dir(out, r["env_id"], r["algo"], 0),
-                               cluster.TRIAL_FILE)) as f:
+        with open(os.path.join(run_dir(out, r["env_id"], r["algo"], 0),
+                               TRIAL_FILE)) as f:
             assert len(json.load(f)["attempts"]) == 1
     # another budget is another configuration: retrained, not reported from the old run
     # (or refused, on request); the other runs are left as they are
     from agents.runs import RunDirectoryError
     with pytest.raises(RunDirectoryError, match="another configuration"):
-        cluster.sweep(["QuarterCarMR-v0"], ["ppo"], [0], out, timesteps=512,
-                      train_kwargs=TINY, tensorboard=False, on_mismatch="refuse")
-    longer = cluster.sweep(["QuarterCarMR-v0"], ["ppo"], [0], out, timesteps=512,
-                           train_kwargs=TINY, tensorboard=False)
+        cluster.sweep(_specs(["QuarterCarMR-v0"], ["ppo"], [0], out, 512),
+                      on_mismatch="refuse")
+    longer = cluster.sweep(_specs(["QuarterCarMR-v0"], ["ppo"], [0], out, 512))
     assert longer[0]["timesteps_requested"] == 512 and longer[0] != runs[0]
     assert longer[0]["config_digest"] != runs[0]["config_digest"]
 
@@ -124,17 +129,16 @@ def test_sweep_writes_every_run_and_skips_finished_runs(local_ray, tmp_path):
 @pytest.mark.slow
 def test_a_killed_trial_is_retried_and_resumes_from_its_checkpoint(local_ray, tmp_path):
     out = str(tmp_path)
-    path = cluster.run_dir(out, "QuarterCarMR-v0", "ppo", 3)
+    path = run_dir(out, "QuarterCarMR-v0", "ppo", 3)
     result = {}
 
     def go():
-        result["runs"] = cluster.sweep(["QuarterCarMR-v0"], ["ppo"], [3], out,
-                                       timesteps=12_000, train_kwargs=TINY,
-                                       tensorboard=False, max_retries=2)
+        result["runs"] = cluster.sweep(_specs(["QuarterCarMR-v0"], ["ppo"], [3], out,
+                                              12_000), max_retries=2)
     thread = threading.Thread(target=go)
     thread.start()
     deadline = time.time() + 120
-    trial_file = os.path.join(path, cluster.TRIAL_FILE)
+    trial_file = os.path.join(path, TRIAL_FILE)
     while time.time() < deadline and not (
             os.path.exists(trial_file) and glob.glob(os.path.join(path, "checkpoints",
                                                                   "ckpt_*.zip"))):
@@ -164,12 +168,12 @@ def test_without_ray_the_hint_names_the_extra(monkeypatch):
         return real(name, *args, **kwargs)
     monkeypatch.setattr(builtins, "__import__", no_ray)
     with pytest.raises(ImportError, match=r"cluster' extra"):
-        cluster.require_ray()
+        ray_tasks.require_ray()
 
 
 def test_train_cli_ray_sweep_prints_the_summary_over_seeds(local_ray, tmp_path, capsys,
                                                            monkeypatch):
-    from agents.training import main
+    from agents.cli import main
     monkeypatch.chdir(tmp_path)  # --out relative to here, not to the workers' directory
     runs = main(["--ray", "--env", "QuarterCarMR-v0", "--algo", "ppo", "--seeds", "0", "1",
                  "--timesteps", "256", "--n-envs", "2", "--eval-freq", "256",
@@ -183,7 +187,7 @@ def test_train_cli_ray_sweep_prints_the_summary_over_seeds(local_ray, tmp_path, 
 def test_benchmark_on_ray_equals_the_local_benchmark(local_ray, tmp_path):
     """Same rows, same order, same numbers: baselines and a pretrained agent, two roads
     and two speeds, so that the work splits into 12 (policy, road, speed) tasks."""
-    from agents import benchmark as bm
+    from agents import benchmark, protocol
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     agent = os.path.join(root, "agents", "pretrained", "QuarterCarMR-v0", "ppo-s0")
     if not os.path.isdir(agent):
@@ -192,15 +196,15 @@ def test_benchmark_on_ray_equals_the_local_benchmark(local_ray, tmp_path):
     grid = dict(env_id="QuarterCarMR-v0", policies=["passive", "skyhook", agent],
                 plants=["nominal", "random:2"], roads=["iso:C", "bump"], speeds=[10, 20],
                 seeds=2, seconds=3.0)
-    local = bm.benchmark(**grid)
-    on_ray = bm.benchmark(**grid, ray=True)
+    local = protocol.benchmark(**grid)
+    on_ray = protocol.benchmark(**grid, ray=True)
     assert len(local) == 3 * 2 * 2 * 3 * 2
     # (as JSON, where NaN, the quarter car's pitch, equals itself)
     assert json.dumps(on_ray) == json.dumps(local)
     # and the CLI writes the same files
-    bm.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
+    benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
              "nominal", "--seeds", "2", "--seconds", "3", "--out", str(tmp_path / "a")])
-    bm.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
+    benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
              "nominal", "--seeds", "2", "--seconds", "3", "--out", str(tmp_path / "b"),
              "--ray"])
     for name in ("episodes.csv", "summary.csv", "summary.json", "summary.md"):
@@ -219,10 +223,9 @@ def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
                      "QuarterCarMR-v0:\n"
                      "  learning_rate: {loguniform: [1.0e-4, 1.0e-3]}\n"
                      "  n_epochs: {choice: [1, 2]}\n")
-    results = tuning.search("QuarterCarMR-v0", "ppo", str(space), samples=4,
-                            timesteps=1024, out=str(tmp_path / "tune"), grace=256,
-                            train_kwargs={"n_envs": 2, "eval_freq": 256,
-                                          "eval_episodes": 2})
+    spec = RunSpec("QuarterCarMR-v0", "ppo", str(tmp_path / "tune"), timesteps=1024,
+                   n_envs=2, eval_freq=256, eval_episodes=2)
+    results = tuning.search(spec, str(space), samples=4, grace=256)
     assert len(results) == 4 and not results.errors
     # the trials ASHA let run to the budget saved their runs whole
     for r in results:
@@ -249,9 +252,7 @@ def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
                 hyperparams=str(path), progress_bar=False, tensorboard=False)
     assert run["hyperparams"]["n_epochs"] == best.config["n_epochs"]
     # run again: Tune restores the finished search, nothing is trained again
-    again = tuning.search("QuarterCarMR-v0", "ppo", str(space), samples=4,
-                          timesteps=1024, out=str(tmp_path / "tune"), grace=256,
-                          train_kwargs={"n_envs": 2, "eval_freq": 256, "eval_episodes": 2})
+    again = tuning.search(spec, str(space), samples=4, grace=256)
     assert sorted(r.path for r in again) == sorted(r.path for r in results)
 
 
@@ -285,18 +286,18 @@ def test_a_killed_tune_trial_is_restarted_and_resumes(local_ray, tmp_path):
     result = {}
 
     def go():
-        result["grid"] = tuning.search("QuarterCarMR-v0", "ppo", str(space), samples=1,
-                                       timesteps=12_000, out=str(out), max_failures=2,
-                                       train_kwargs={**TINY, "eval_freq": 1024})
+        spec = RunSpec("QuarterCarMR-v0", "ppo", str(out), timesteps=12_000,
+                       **{**TINY, "eval_freq": 1024})
+        result["grid"] = tuning.search(spec, str(space), samples=1, max_failures=2)
     thread = threading.Thread(target=go)
     thread.start()
     deadline = time.time() + 120
-    while time.time() < deadline and not (glob.glob(str(out / "*" / "*" / cluster.TRIAL_FILE))
+    while time.time() < deadline and not (glob.glob(str(out / "*" / "*" / TRIAL_FILE))
                                           and glob.glob(str(out / "*" / "*" / "checkpoints"
                                                             / "ckpt_*.zip"))):
         time.sleep(0.2)
     time.sleep(0.5)
-    trial_file = glob.glob(str(out / "*" / "*" / cluster.TRIAL_FILE))[0]
+    trial_file = glob.glob(str(out / "*" / "*" / TRIAL_FILE))[0]
     with open(trial_file) as f:
         pid = json.load(f)["attempts"][0]["pid"]
     os.kill(pid, signal.SIGKILL)
@@ -319,7 +320,7 @@ def test_sweep_on_a_running_cluster_named_by_ray_address(tmp_path):
     RAY_ADDRESS alone."""
     import subprocess
     import sys
-    env = {**os.environ, cluster.LOCAL_ONLY_ENV: "0"}
+    env = {**os.environ, ray_tasks.LOCAL_ONLY_ENV: "0"}
     head = subprocess.Popen(
         [sys.executable, "-c", "import sys, ray; ray.init(num_cpus=1, include_dashboard="
          "False); print(ray.get_runtime_context().gcs_address, flush=True); "
@@ -328,10 +329,10 @@ def test_sweep_on_a_running_cluster_named_by_ray_address(tmp_path):
     try:
         address = head.stdout.readline().strip()
         assert address.startswith("127.0.0.1:")
-        code = ("from agents import cluster; import ray; "
-                "runs = cluster.sweep(['QuarterCarMR-v0'], ['ppo'], [0], "
-                f"{str(tmp_path / 'out')!r}, timesteps=256, train_kwargs={TINY!r}, "
-                "tensorboard=False); "
+        out = str(tmp_path / "out" / "QuarterCarMR-v0-ppo-s0")
+        code = ("from agents import cluster; from agents.runs import RunSpec; import ray; "
+                f"runs = cluster.sweep([RunSpec('QuarterCarMR-v0', 'ppo', {out!r}, 0, 256, "
+                f"tensorboard=False, **{TINY!r})]); "
                 "print('cpus', ray.cluster_resources()['CPU'])")
         res = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                              text=True, timeout=300, env={**env, "RAY_ADDRESS": address})

@@ -1,7 +1,10 @@
-"""Data flows down: no import circle among the modules of ``suspension_env`` and
-``baselines``, and no import that runs up a floor (physics -> envs -> baselines ->
-agents; the physics layer never imports gymnasium).  Read from the source with ``ast``
-(every import, module level or inside a function), so a lazy import counts too."""
+"""Data flows down: no import circle among the modules of ``suspension_env``,
+``baselines`` and ``agents``, and no import that runs up a floor (physics -> envs ->
+baselines -> agents; the physics layer never imports gymnasium; inside ``agents``, seeds
+and config -> runs -> policy -> training and the Ray task pool -> the evaluation
+protocol -> statistics -> tables -> the command lines).  Read from the source with
+``ast`` (every import, module level or inside a function), so a lazy import counts
+too."""
 
 from __future__ import annotations
 
@@ -11,9 +14,14 @@ import pathlib
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-PACKAGES = ("suspension_env", "baselines")
+PACKAGES = ("suspension_env", "baselines", "agents")
 #: floors, lowest first: a module may import only from its own floor or below
 FLOORS = ("suspension_env.physics", "suspension_env.envs", "baselines", "agents")
+#: the floors inside ``agents``, lowest first (modules, or the package itself, which
+#: re-exports ``load_policy``); every other module of ``agents`` is a command line, on top
+AGENT_FLOORS = (("agents.seeds", "agents.config"), ("agents.runs",),
+                ("agents.policy", "agents"), ("agents.training", "agents.ray_tasks"),
+                ("agents.protocol",), ("agents.stats",), ("agents.tables",))
 
 
 def _module_name(path: pathlib.Path) -> str:
@@ -102,3 +110,23 @@ def test_no_import_runs_up_a_floor(package):
             if me.startswith("suspension_env.physics") and imp.split(".")[0] == "gymnasium":
                 bad.append((me, imp))
     assert not bad, f"imports that run up a floor: {bad}"
+
+
+def _agent_floor(module: str) -> int:
+    for k, members in enumerate(AGENT_FLOORS):
+        if module in members:
+            return k
+    return len(AGENT_FLOORS)  # a command line
+
+
+def test_agents_floors():
+    """Inside ``agents``: the library floors import only from below, and the command
+    lines (benchmark, search, tuning, cluster, cli, figures, convert) sit on top."""
+    graph = _graph()
+    bad = [(me, imp) for me, imps in graph.items() if me.split(".")[0] == "agents"
+           for imp in imps if imp.split(".")[0] == "agents"
+           and _agent_floor(imp) > _agent_floor(me)]
+    assert not bad, f"imports that run up a floor of agents/: {bad}"
+    # every named floor module exists (a renamed module must be renamed here too)
+    named = {m for members in AGENT_FLOORS for m in members}
+    assert named <= set(graph), sorted(named - set(graph))

@@ -1,0 +1,288 @@
+"""The evaluation protocol: identical episodes for baselines and agents on the batched
+vector env, one ``predict`` interface, and the episodes' metrics.
+
+* :func:`benchmark`: every policy on the same (road, speed, plant, seed) grid, one row
+  of metrics per episode (``agents.benchmark`` is its command line).  The test episodes'
+  road seeds and random plants come from ``agents.seeds.TEST_SEED_BASE``.
+* :func:`corner_scores`: a policy at the corner plants of its env (the closing table of
+  ``train.py``), on the test seeds or on the validation seeds.
+* :func:`validate`: model selection, the final or the best model of a run, whichever
+  has the lower mean ``a_w`` on the validation episodes.
+
+Metrics per episode (from the env's ``episode_metrics`` and its per-step signals):
+``a_w`` (ISO 2631-1 Wk r.m.s. heave acceleration), ``vdv``, ``pitch_acc_rms``,
+``roll_acc_rms``, ``travel_rms`` and ``travel_peak`` (worst corner), ``ws_violations``
+(excursions beyond the working space, counted per corner and summed),
+``tyre_load_ratio`` (worst wheel), ``force_rms`` and ``force_peak`` (worst actuator),
+``power`` (mean mechanical power the actuators deliver, ``sum_i Fa_i defl_i'``; negative
+is dissipated), and ``ended`` (the bump stop or the observation bound ended it).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+
+import gymnasium as gym
+import numpy as np
+
+import suspension_env  # noqa: F401  (registers the env ids)
+
+from . import runs
+from .config import count
+from .policy import AgentPolicy, load_policy, read_run, run_name
+from .seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
+
+METRICS = ("a_w", "vdv", "pitch_acc_rms", "roll_acc_rms", "travel_rms", "travel_peak",
+           "ws_violations", "tyre_load_ratio", "force_rms", "force_peak", "power", "ended")
+
+
+
+#: the closing table's episodes: class C at 20 m/s, 20 s after the run-in, 2 road seeds
+ROAD, SPEED, SECONDS, SEEDS = "iso:C", 20.0, 20.0, 2
+
+
+#: the per-corner means ``corner_scores`` reports (benchmark metric names)
+CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations",
+                  "travel_rms")
+
+
+
+#: the validation episodes of model selection: road seeds per corner and their length [s]
+VAL_SEEDS, VAL_SECONDS = 3, 30.0
+
+
+def resolve_policy(spec: str, env_id: str):
+    """``(label, make(env), env_kwargs)`` for a baseline name, a run directory or a
+    loaded ``AgentPolicy``."""
+    import baselines
+
+    if isinstance(spec, AgentPolicy) or (isinstance(spec, str) and os.path.isdir(spec)):
+        agent = spec if isinstance(spec, AgentPolicy) else load_policy(spec)
+        if agent.env_id != env_id:
+            raise ValueError(f"{spec} was trained on {agent.env_id}, not {env_id}")
+        return agent.name, (lambda env: agent), agent.env_kwargs
+    if spec not in baselines.available(env_id):
+        raise ValueError(f"{spec!r} is neither a run directory nor a baseline for {env_id} "
+                         f"(baselines there: {baselines.available(env_id)})")
+    return spec, (lambda env: baselines.make(spec, env)), baselines.env_kwargs(spec, env_id)
+
+
+def policy_label(spec) -> str:
+    """The row label of a ``--policies`` entry: a baseline's name, a run's name
+    (``run.json``'s ``name``, else its path: ``agents.policy.run_name``)."""
+    if isinstance(spec, AgentPolicy):
+        return spec.name
+    if isinstance(spec, str) and os.path.isdir(spec):
+        return run_name(spec)
+    return spec
+
+
+def unique_labels(policies) -> list[str]:
+    """The policies' labels, refusing duplicates: two entries with one label would be
+    merged into one row, with a falsely narrow interval."""
+    labels = [policy_label(p) for p in policies]
+    repeated = sorted({x for x in labels if labels.count(x) > 1})
+    if repeated:
+        raise ValueError(f"--policies: {repeated} named more than once (a run's label is "
+                         "its run.json 'name', else its path); give each policy once")
+    return labels
+
+
+def plant_set(env_id: str, plants) -> list[tuple[str, dict]]:
+    """``[(label, params)]`` for the ``--plants`` entries."""
+    uw = gym.make(env_id).unwrapped
+    out = []
+    for p in plants:
+        if p == "nominal":
+            out.append(("nominal", dict(uw.nominal_params)))
+        elif p == "corners":
+            out += [(f"corner{k}", c) for k, c in enumerate(uw.corner_params())]
+        elif p.startswith("random:"):
+            n = p.split(":", 1)[1]
+            if not n.isdigit() or int(n) < 1:
+                raise ValueError(f"random:N needs a positive integer N, got {p!r}")
+            rng = np.random.default_rng(TEST_SEED_BASE)
+            out += [(f"random{k}", uw.parameter_set.sample(rng)) for k in range(int(n))]
+        else:
+            raise ValueError(f"unknown plant set {p!r}; use nominal, corners or random:N")
+    return out
+
+
+def run_block(make_policy, env_kwargs, env_id, road, speed, episodes, seconds, batch=64):
+    """Run ``episodes`` (``[(plant label, params, seed)]``) on one road and speed; one
+    row of metrics per episode."""
+    from suspension_env.envs.vector import SuspensionVectorEnv
+    rows = []
+    for start in range(0, len(episodes), batch):
+        chunk = episodes[start:start + batch]
+        kw = {"road": road, "speed": speed, "episode_seconds": seconds, "randomize": False,
+              **{k: v for k, v in env_kwargs.items() if k not in ("road", "speed")}}
+        venv = SuspensionVectorEnv(env_id, len(chunk), **kw)
+        car = venv.cars[0]
+        n = car.n_actuators
+        obs = np.stack([venv.reset_car(i, seed=s, options={"params": p})[0]
+                        for i, (_, p, s) in enumerate(chunk)])
+        policy = make_policy(gym_single(env_id, kw))
+        policy.reset()
+        alive = np.ones(len(chunk), dtype=bool)
+        ws = np.asarray(car.working_space, dtype=float)
+        outside = np.zeros((len(chunk), n), dtype=bool)
+        stats = {"viol": np.zeros(len(chunk)), "fpeak": np.zeros(len(chunk)),
+                 "power": np.zeros(len(chunk)), "steps": np.zeros(len(chunk))}
+        metrics, ended = [None] * len(chunk), np.zeros(len(chunk), dtype=bool)
+        state = None
+        episode_start = np.ones(len(chunk), dtype=bool)
+        while alive.any():
+            action, state = policy.predict(obs, state=state, episode_start=episode_start,
+                                           deterministic=True)
+            episode_start[:] = False
+            obs, _, term, trunc, info = venv.step(np.asarray(action).reshape(len(chunk), -1))
+            defl = np.stack([info[f"defl{i + 1}"] for i in range(n)], axis=1)
+            vel = np.stack([info[f"defl{i + 1}_vel"] for i in range(n)], axis=1)
+            force = np.stack([info[f"Fa{i + 1}"] for i in range(n)], axis=1)
+            now = np.abs(defl) > ws
+            a = alive[:, None]
+            stats["viol"] += np.sum(now & ~outside & a, axis=1)
+            outside = now
+            stats["fpeak"] = np.where(alive, np.maximum(stats["fpeak"],
+                                                        np.abs(force).max(axis=1)),
+                                      stats["fpeak"])
+            stats["power"] += np.where(alive, np.sum(force * vel, axis=1), 0.0)
+            stats["steps"] += alive
+            for i in np.flatnonzero((term | trunc) & alive):
+                em = info["episode_metrics"]
+                metrics[i] = {k: v[i] for k, v in em.items() if not k.startswith("_")}
+                ended[i] = bool(term[i])
+                alive[i] = False
+        venv.close()
+        for i, (label, _, s) in enumerate(chunk):
+            m = metrics[i]
+            rows.append({"plant": label, "seed": s, "road": road, "speed": speed,
+                         "a_w": float(m["a_w"]), "vdv": float(m["vdv"]),
+                         "pitch_acc_rms": float(m.get("pitch_acc_rms", np.nan)),
+                         "roll_acc_rms": float(m.get("roll_acc_rms", np.nan)),
+                         "travel_rms": float(np.max(m["travel_rms"])),
+                         "travel_peak": float(np.max(m["travel_peak"])),
+                         "ws_violations": int(stats["viol"][i]),
+                         "tyre_load_ratio": float(np.max(m["dynamic_tire_load_ratio"])),
+                         "force_rms": float(np.max(m["actuator_force_rms"])),
+                         "force_peak": float(stats["fpeak"][i]),
+                         "power": float(stats["power"][i] / max(stats["steps"][i], 1)),
+                         "ended": bool(ended[i])})
+    return rows
+
+
+def gym_single(env_id, kw):
+    """A single env with the block's keywords, for a baseline's design."""
+    return gym.make(env_id, **kw)
+
+
+def policy_block(spec, env_id: str, road, speed: float, episodes, seconds: float,
+                 batch: int = 64) -> list[dict]:
+    """The rows of one policy on one road and speed: the unit of work the benchmark
+    splits into (a Ray task each with ``--ray``)."""
+    label, make_policy, kw = resolve_policy(spec, env_id)
+    with _one_torch_thread():
+        return [{"policy": label, **r}
+                for r in run_block(make_policy, kw, env_id, road, float(speed), episodes,
+                                   seconds, batch)]
+
+
+@contextlib.contextmanager
+def _one_torch_thread():
+    """A block's policy network on one torch thread (restored after): a batched matmul's
+    rounding depends on how it is split over threads, and a Ray task runs on one
+    (``agents.ray_tasks.hold_threads``), so the local and the Ray benchmark give the same
+    numbers to the last digit."""
+    try:
+        import torch
+    except ImportError:
+        yield
+        return
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+def benchmark(env_id: str, policies, plants=("nominal",), roads=("iso:C",), speeds=(20.0,),
+              seeds: int = 5, seconds: float = 60.0, batch: int = 64, ray: bool = False,
+              address: str | None = None) -> list[dict]:
+    """All episode rows: every policy on the same (road, speed, plant, seed) grid.  With
+    ``ray``, each (policy, road, speed) block is a Ray task (``agents.ray_tasks``), on the
+    cluster at ``address`` or a local Ray; the rows are the same, in the same order."""
+    seeds, batch = count("--seeds", seeds), count("--batch", batch)
+    if not float(seconds) > 0:
+        raise ValueError(f"--seconds must be > 0, got {seconds!r}")
+    unique_labels(policies)
+    plist = plant_set(env_id, plants)
+    episodes = [(label, params, TEST_SEED_BASE + k)
+                for label, params in plist for k in range(seeds)]
+    if ray:  # (a run directory as an absolute path: a worker's working directory is its own)
+        policies = [os.path.abspath(p) if isinstance(p, str) and os.path.isdir(p) else p
+                    for p in policies]
+    jobs = [(spec, env_id, road, float(speed), episodes, seconds, batch)
+            for spec in policies for road in roads for speed in speeds]
+    if ray:
+        from .ray_tasks import map_tasks
+        blocks = map_tasks(policy_block, jobs, address=address)
+    else:
+        blocks = [policy_block(*job) for job in jobs]
+    return [r for rows in blocks for r in rows]
+
+
+
+def corner_scores(spec, env_id: str, seeds: int = SEEDS, seed_base: int = TEST_SEED_BASE,
+                  seconds: float = SECONDS) -> list[dict]:
+    """The means of ``CORNER_METRICS`` over ``seeds`` road seeds at each corner plant for
+    a baseline name, a run directory or a loaded policy (the same seeds and plants for
+    every policy), run by the benchmark's batched episodes.  ``seed_base``: the test
+    seeds by default, ``VALIDATION_SEED_BASE`` for model selection."""
+    _, make, kw = resolve_policy(spec, env_id)
+    corners = gym.make(env_id).unwrapped.corner_params()
+    episodes = [(f"corner{k}", c, seed_base + 1000 * k + s)
+                for k, c in enumerate(corners) for s in range(seeds)]
+    rows = run_block(make, kw, env_id, ROAD, SPEED, episodes, seconds)
+    return [{"corner": c, **{m: float(np.mean([r[m] for r in rows[k * seeds:(k + 1) * seeds]]))
+                             for m in CORNER_METRICS}}
+            for k, c in enumerate(corners)]
+
+
+
+def validation_means(spec, env_id: str, seeds: int = VAL_SEEDS,
+                     seconds: float = VAL_SECONDS) -> dict[str, float]:
+    """A policy's (baseline name, run directory or loaded agent) means of
+    ``CORNER_METRICS`` over the validation episodes: every corner, ``seeds`` road seeds
+    each from ``VALIDATION_SEED_BASE``."""
+    rows = corner_scores(spec, env_id, seeds, VALIDATION_SEED_BASE, seconds)
+    return {m: float(np.mean([r[m] for r in rows])) for m in CORNER_METRICS}
+
+
+def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS) -> dict:
+    """Score the final and the best model of a run on the validation episodes, record the
+    better one (lower mean ``a_w``) as ``selected`` in its ``run.json``; returns the
+    selected model's means over corners and seeds."""
+    scores = {}
+    for which in ("final", "best"):
+        if which == "best" and not os.path.exists(os.path.join(run_dir, runs.BEST_DIR,
+                                                               runs.WEIGHTS_FILE)):
+            continue
+        agent = load_policy(run_dir, which=which)
+        scores[which] = validation_means(agent, agent.env_id, seeds, seconds)
+    selected = min(scores, key=lambda w: scores[w]["a_w"])
+    run = read_run(run_dir)
+    run["selected"] = selected
+    run["validation"] = {"seed_base": VALIDATION_SEED_BASE, "seeds_per_corner": seeds,
+                         "seconds": seconds, "scores": scores}
+    runs.atomic_json(os.path.join(run_dir, runs.RUN_FILE), run)
+    return {"selected": selected, **scores[selected]}
+
+
+
+__all__ = ["CORNER_METRICS", "METRICS", "ROAD", "SECONDS", "SEEDS", "SPEED", "VAL_SECONDS",
+           "VAL_SEEDS", "benchmark", "corner_scores", "gym_single", "plant_set",
+           "policy_block", "policy_label", "resolve_policy", "run_block", "unique_labels",
+           "validate", "validation_means"]

@@ -1,0 +1,172 @@
+"""Statistics over episode rows and over training seeds: 95 % confidence intervals
+(Student t over episodes or seeds; rliable's stratified bootstrap of the interquartile
+mean over training seeds x plants, Agarwal et al. 2021), paired changes against a
+reference policy on identical episodes, and the bar a learned policy is held to.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+from scipy import stats
+
+from .protocol import METRICS
+
+
+def t_half_width(values) -> float:
+    """The half-width of the 95 % Student-t confidence interval of the mean of
+    ``values``; nan for fewer than two."""
+    x = np.asarray(values, dtype=float)
+    if len(x) < 2:
+        return float("nan")
+    return float(stats.t.ppf(0.975, len(x) - 1) * np.std(x, ddof=1) / np.sqrt(len(x)))
+
+
+def summarize(rows: list[dict], reference: str = "passive") -> list[dict]:
+    """Per policy, road, speed and plant group (nominal / corners / random): mean and 95 %
+    half-width of each metric over its episodes, and the mean paired change against
+    ``reference`` in percent (``nan`` when the reference was not run)."""
+
+    def group(label):
+        return label.rstrip("0123456789")
+
+    keyed = {}
+    for r in rows:
+        keyed.setdefault((r["policy"], r["road"], r["speed"], group(r["plant"])), []).append(r)
+    ref = {(r["road"], r["speed"], r["plant"], r["seed"]): r for r in rows
+           if r["policy"] == reference}
+    out = []
+    for (pol, road, speed, grp), rs in keyed.items():
+        row = {"policy": pol, "road": road, "speed": speed, "plants": grp, "episodes": len(rs)}
+        for m in METRICS:
+            x = np.array([float(r[m]) for r in rs])
+            row[m], row[f"{m}_ci95"] = float(np.mean(x)), t_half_width(x)
+            pairs = [(float(r[m]), float(ref[(r["road"], r["speed"], r["plant"], r["seed"])][m]))
+                     for r in rs if (r["road"], r["speed"], r["plant"], r["seed"]) in ref]
+            ch = [100 * (a / b - 1) for a, b in pairs if b not in (0.0,) and np.isfinite(b)]
+            row[f"{m}_vs_{reference}_pct"] = float(np.mean(ch)) if ch else float("nan")
+        out.append(row)
+    return out
+
+
+def seed_groups(policies) -> dict[str, list[str]]:
+    """Policy labels that differ only in a trailing ``-s<training seed>`` (the runs of one
+    configuration), as ``{configuration: [labels]}``; groups of two or more only."""
+    groups = {}
+    for p in dict.fromkeys(policies):
+        m = re.fullmatch(r"(.+)-s\d+", p)
+        if m:
+            groups.setdefault(m.group(1), []).append(p)
+    return {k: v for k, v in groups.items() if len(v) > 1}
+
+
+def aggregate(rows: list[dict], reference: str = "passive", reps: int = 2000,
+              seed: int = 0) -> list[dict]:
+    """The field's summary of a learned configuration over its training seeds (rliable,
+    Agarwal et al. 2021): per configuration (``seed_groups``), road and speed, the
+    interquartile mean over (training seed x plant) of the ``a_w`` change against
+    ``reference`` in percent (each plant's change averaged over its road seeds) and its
+    95 % stratified-bootstrap interval (plants are the strata); the per-seed means
+    beside it (:func:`change_against`)."""
+    groups = seed_groups([r["policy"] for r in rows])
+    out = []
+    for config, members in groups.items():
+        for road, speed in dict.fromkeys((r["road"], r["speed"]) for r in rows):
+            res = change_against(rows, members, reference, road, speed, reps, seed)
+            if res is not None:
+                out.append({"policy": config, **res})
+    return out
+
+
+def change_against(rows: list[dict], members, reference: str, road, speed,
+                   reps: int = 2000, seed: int = 0) -> dict | None:
+    """The ``a_w`` change of the policies ``members`` (one configuration's training
+    seeds, or a single policy) against ``reference`` on identical episodes, in percent:
+    each plant's paired change averaged over its road seeds; with two or more members
+    the interquartile mean over (member x plant) and its 95 % stratified-bootstrap
+    interval (rliable; plants the strata), with one the mean over plants and its 95 %
+    t-interval.  ``None`` when ``reference`` or a member was not run on every plant."""
+    ref = {(r["road"], r["speed"], r["plant"], r["seed"]): r["a_w"] for r in rows
+           if r["policy"] == reference}
+    plants = list(dict.fromkeys(r["plant"] for r in rows if r["policy"] == members[0]
+                                and r["road"] == road and r["speed"] == speed))
+    scores = np.full((len(members), len(plants)), np.nan)
+    for i, pol in enumerate(members):
+        for j, plant in enumerate(plants):
+            ch = [100 * (r["a_w"] / ref[(road, speed, plant, r["seed"])] - 1)
+                  for r in rows if r["policy"] == pol and r["road"] == road
+                  and r["speed"] == speed and r["plant"] == plant
+                  and (road, speed, plant, r["seed"]) in ref]
+            scores[i, j] = np.mean(ch) if ch else np.nan
+    if not plants or not np.isfinite(scores).all():
+        return None
+    if len(members) > 1:
+        from rliable import library as rly
+        from rliable import metrics
+        point, interval = rly.get_interval_estimates(
+            {"x": scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+            random_state=np.random.RandomState(seed))
+        est, lo, hi = float(point["x"][0]), float(interval["x"][0, 0]), \
+            float(interval["x"][1, 0])
+    else:
+        x = scores[0]
+        est, half = float(np.mean(x)), t_half_width(x)
+        lo, hi = est - half, est + half
+    return {"road": road, "speed": speed, "reference": reference,
+            "training_seeds": len(members), "plants": len(plants),
+            "a_w_change_pct": est, "ci95_low": lo, "ci95_high": hi,
+            "statistic": "IQM" if len(members) > 1 else "mean",
+            "per_seed_pct": [float(v) for v in scores.mean(axis=1)]}
+
+
+#: the bar a learned policy is held to: its side metrics may be at most this factor worse
+#: than those of the baseline with the lowest a_w at the same plant
+BAR_SIDE_FACTOR = 1.10
+
+
+BAR_SIDE_METRICS = ("pitch_acc_rms", "roll_acc_rms", "ws_violations", "tyre_load_ratio")
+
+
+def bar_check(rows: list[dict], agents, baselines_) -> list[dict]:
+    """Per agent, road, speed and plant: does it beat every baseline on mean ``a_w``
+    (over the road seeds), with each of ``BAR_SIDE_METRICS`` no more than
+    ``BAR_SIDE_FACTOR`` times the best (lowest-``a_w``) baseline's?"""
+    mean = {}
+    for r in rows:
+        mean.setdefault((r["policy"], r["road"], r["speed"], r["plant"]), []).append(r)
+    out = []
+    for agent in agents:
+        for (pol, road, speed, plant), rs in mean.items():
+            if pol != agent:
+                continue
+            m = {k: np.mean([float(r[k]) for r in rs]) for k in ("a_w",) + BAR_SIDE_METRICS}
+            base = {b: {k: np.mean([float(r[k]) for r in mean[(b, road, speed, plant)]])
+                        for k in ("a_w",) + BAR_SIDE_METRICS}
+                    for b in baselines_ if (b, road, speed, plant) in mean}
+            best = min(base, key=lambda b: base[b]["a_w"])
+            worse = [k for k in BAR_SIDE_METRICS if np.isfinite(m[k])
+                     and m[k] > BAR_SIDE_FACTOR * base[best][k] + (1e-9 if k ==
+                                                                  "ws_violations" else 0)]
+            out.append({"policy": agent, "road": road, "speed": speed, "plant": plant,
+                        "a_w": m["a_w"], "best_baseline": best,
+                        "best_baseline_a_w": base[best]["a_w"],
+                        "vs_best_pct": 100 * (m["a_w"] / base[best]["a_w"] - 1),
+                        "beats_all": bool(m["a_w"] < base[best]["a_w"]),
+                        "side_metrics_worse": worse})
+    return out
+
+
+
+def seed_summary(final_returns: dict[tuple[str, str], list[float]]) -> list[dict]:
+    """Per (env id, algorithm): the final evaluation returns of its training seeds, their
+    mean and 95 % t-interval half-width (nan for a single seed)."""
+    return [{"env_id": env_id, "algo": algo, "seeds": len(values),
+             "final_eval_mean": float(np.mean(values)),
+             "ci95_half_width": t_half_width(values),
+             "per_seed": [float(x) for x in values]}
+            for (env_id, algo), values in final_returns.items()]
+
+
+__all__ = ["BAR_SIDE_FACTOR", "BAR_SIDE_METRICS", "aggregate", "bar_check", "change_against",
+           "seed_groups", "seed_summary", "summarize", "t_half_width"]
