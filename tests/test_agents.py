@@ -609,3 +609,32 @@ def test_linear_schedules_as_rl_zoo_writes_them(tmp_path):
     assert run["hyperparams"]["learning_rate"] == "lin_1e-3"  # (recorded as a literal)
     assert sb3_keywords(load_policy(out).run["hyperparams"])[0]["learning_rate"](0.5) == \
         pytest.approx(5e-4)
+
+
+def test_a_run_spec_is_its_train_py_command_line():
+    """``RunSpec.argv`` and ``train.py``'s parser are one definition read two ways: every
+    field survives the round trip, so a run record's command remakes the same run."""
+    from agents.cli import parser, spec_from_args
+    from agents.runs import RunSpec
+    specs = [RunSpec("QuarterCarMR-v0", "ppo", "runs/a"),
+             RunSpec("HalfCarMR-v0", "sac", "runs/b c", 7, 12_345, 4, "my conf.yml",
+                     {"learning_rate": 1e-4, "policy_kwargs": "dict(log_std_init=-2)"},
+                     {"preview": 10, "reward_weights": {"pitch": 0.25}}, 1000, 3, 2000,
+                     False, "label", True)]
+    for spec in specs:
+        args = parser().parse_args(spec.argv())
+        assert spec_from_args(args, args.env[0], args.algo[0], args.seed, args.out) == spec
+    assert specs[1].command().startswith("train.py --env HalfCarMR-v0 --algo sac --seed 7 "
+                                         "--out 'runs/b c'")
+    with pytest.raises(ValueError, match="eval_freq must be a whole number"):
+        RunSpec("QuarterCarMR-v0", "ppo", "x", eval_freq=0)
+    with pytest.raises(ValueError, match="seed must be below 500"):
+        RunSpec("QuarterCarMR-v0", "ppo", "x", seed=500).plan()
+
+
+def test_the_seed_streams_are_disjoint():
+    from agents import seeds
+    last_eval = seeds.eval_seed(seeds.MAX_TRAINING_SEED - 1, seeds.SEED_SPACING - 1)
+    assert seeds.train_seed(seeds.MAX_TRAINING_SEED - 1, seeds.SEED_SPACING - 1) \
+        < seeds.EVAL_SEED_BASE
+    assert last_eval < seeds.VALIDATION_SEED_BASE < seeds.TEST_SEED_BASE
