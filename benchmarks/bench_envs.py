@@ -9,7 +9,7 @@ measured rate with one car reset per 1000 car-steps added at the measured per-ca
 reset time).
 
 Run: ``python benchmarks/bench_envs.py [--steps 3000] [--blocks 5] [--num-envs 4096]
-[--vector-steps 300] [--skip-single] [--write README.md] [--details docs/envs.md]``
+[--vector-steps 300] [--skip-single] [--write docs/envs.md] [--details docs/envs.md]``
 (``--write`` replaces the summary between the ``<!-- bench envs -->`` markers,
 ``--details`` the full tables between the ``<!-- bench envs details -->`` markers).
 

@@ -10,8 +10,8 @@ policies interleaved, the median over ``--blocks`` blocks.  BLAS and numba on on
 thread (``threadpoolctl``), as a benchmark worker runs.
 
 Run: ``python benchmarks/bench_mpc.py [--envs HalfCarMR-v0 ...] [--steps 1000]
-[--blocks 5] [--batch 16] [--write README.md]`` (``--write`` replaces the text between
-the ``<!-- bench mpc -->`` markers).
+[--blocks 5] [--batch 16] [--write docs/baselines.md]`` (``--write`` replaces the text
+between the ``<!-- bench mpc -->`` markers).
 """
 
 from __future__ import annotations
