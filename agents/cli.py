@@ -11,6 +11,7 @@ import sys
 
 from .cluster import sweep, sweep_summary
 from .config import ALGOS
+from .episode_logging import write_text
 from .protocol import validate
 from .runs import ON_MISMATCH, RunSpec, run_dir
 from .tables import corner_table, sweep_markdown
@@ -178,7 +179,10 @@ def main(argv: list[str] | None = None) -> dict | list[dict]:
         print(f"selected the {chosen['selected']} model on validation seeds "
               f"(a_w {chosen['a_w']:.3f} m/s^2 over the corners)")
     if not args.no_eval_table:
-        print(corner_table(out, TABLE_BASELINES))
+        table = corner_table(out, TABLE_BASELINES)
+        print(table)
+        if spec.tensorboard:  # (beside the run's scalars: TensorBoard's text tab)
+            write_text(out, "closing_table", table, run["timesteps"])
     return run
 
 

@@ -51,6 +51,46 @@ def algo_class(algo: str):
     return {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
 
 
+#: the algorithm keywords a run does not take from its hyperparameters as such (the
+#: training sets them: the env, the seed, the device, the logs, the action noise from
+#: ``noise_type``; ``policy_kwargs`` is a zoo key, checked by ``policy_keywords``)
+SET_BY_TRAINING = ("self", "policy", "env", "seed", "device", "verbose", "tensorboard_log",
+                   "_init_setup_model", "action_noise", "policy_kwargs",
+                   # (classes: code, which a run's record cannot carry)
+                   "rollout_buffer_class", "replay_buffer_class")
+#: rl-zoo keys a run refuses, and why (the rest of the zoo's keys are algorithm keywords)
+UNSUPPORTED_ZOO_KEYS = {
+    "env_wrapper": "a wrapper class to import is code, and a run's record must rebuild its "
+                   "agent from literals; the env's own keywords (env_kwargs) cover "
+                   "observation, preview and reward",
+    "vec_env_wrapper": "a wrapper class to import is code",
+    "callback": "a callback class to import is code",
+    "frame_stack": "not implemented; the env's preview and its sensors' history are "
+                   "keywords of the env instead",
+}
+
+
+def algorithm_keywords(algo: str) -> tuple[str, ...]:
+    """The keywords of ``algo``'s class that a hyperparameter block may set."""
+    import inspect
+    params = inspect.signature(algo_class(algo).__init__).parameters
+    return tuple(k for k in params if k not in SET_BY_TRAINING)
+
+
+def check_keywords(algo: str, kw: dict) -> None:
+    """Refuse the algorithm keywords of ``kw`` (``sb3_keywords``'s first result) that
+    ``algo`` does not take, naming each and listing the keys that are supported."""
+    known = algorithm_keywords(algo)
+    unknown = [k for k in kw if k not in known and k != "policy_kwargs"]
+    if not unknown:
+        return
+    why = "; ".join(f"{k}: {UNSUPPORTED_ZOO_KEYS[k]}" for k in unknown
+                    if k in UNSUPPORTED_ZOO_KEYS)
+    raise ValueError(f"hyperparameters {unknown} are not supported for {algo}"
+                     + (f" ({why})" if why else "") + f"; supported: the zoo keys "
+                     f"{list(ZOO_KEYS)} and {algo}'s keywords {list(known)}")
+
+
 def count(name: str, value, minimum: int = 1) -> int:
     """``value`` as an int when it is a whole number >= ``minimum`` (an integral float
     such as YAML's ``1e6`` included); otherwise ``ValueError`` naming it."""
@@ -188,6 +228,23 @@ def check_policy(algo: str, policy) -> str:
     return policy
 
 
-__all__ = ["ACTIVATIONS", "ALGOS", "HYPERPARAMS", "POLICIES", "POLICY_KWARGS", "SCHEDULED",
-           "ZOO_KEYS", "LinearSchedule", "algo_class", "check_policy", "count",
-           "load_hyperparams", "policy_keywords", "sb3_keywords"]
+__all__ = [
+    "ACTIVATIONS",
+    "ALGOS",
+    "HYPERPARAMS",
+    "POLICIES",
+    "POLICY_KWARGS",
+    "SCHEDULED",
+    "SET_BY_TRAINING",
+    "UNSUPPORTED_ZOO_KEYS",
+    "ZOO_KEYS",
+    "LinearSchedule",
+    "algo_class",
+    "algorithm_keywords",
+    "check_keywords",
+    "check_policy",
+    "count",
+    "load_hyperparams",
+    "policy_keywords",
+    "sb3_keywords",
+]

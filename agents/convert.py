@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import warnings
 
 import numpy as np
 
@@ -167,30 +168,46 @@ def convert(path: str, trust: bool = False, keep_sb3: bool = False) -> dict:
     return checks
 
 
-def export_sb3(path: str, folder: str | None = None) -> str:
-    """A safe run's final model in Stable-Baselines3's own format (``model.zip``, and
-    ``vecnormalize.pkl`` when it normalised), in ``folder`` (default ``path/sb3``)."""
+def sb3_model(path: str, which: str = "final"):
+    """``(model, vecnormalize or None, venv)``: the run's ``which`` model ("final" or
+    "best") as a Stable-Baselines3 model on a one-car env, built from the safe files
+    (the record's literal hyperparameters, safetensors weights, JSON statistics)."""
     from stable_baselines3.common.vec_env import VecNormalize
 
     from suspension_env.envs.sb3 import SB3VecEnv
 
     from .policy import read_run
-    from .training import export_sb3_files
+    if which not in ("final", "best"):
+        raise ValueError(f"which must be 'final' or 'best', got {which!r}")
     run = read_run(path)
+    folder = path if which == "final" else os.path.join(path, runs.BEST_DIR)
+    weights = os.path.join(folder, runs.WEIGHTS_FILE)
+    if not os.path.exists(weights):
+        raise FileNotFoundError(f"{path}: no {which} model ({weights} is missing)")
     kw, settings = sb3_keywords(run["hyperparams"])
     if run["algo"] in ("sac", "td3"):
         kw["buffer_size"] = 1  # (the replay buffer is not exported; do not allocate it)
     venv = SB3VecEnv(run["env_id"], 1, **run.get("env_kwargs", {}))
-    norm_file = os.path.join(path, runs.NORMALIZE_FILE)
+    norm_file = os.path.join(folder, runs.NORMALIZE_FILE)
     vn = None
     if os.path.exists(norm_file):
         state = runs.read_json(norm_file)
         vn = VecNormalize(venv, gamma=state["gamma"])
         runs.restore_vecnormalize(vn, state)
         venv = vn
-    model = algo_class(run["algo"])(settings["policy"], venv, device="cpu", **kw)
-    model.policy.load_state_dict(runs.load_weights(os.path.join(path, runs.WEIGHTS_FILE)))
+    with warnings.catch_warnings():  # (PPO's batch size against one car's rollout: moot)
+        warnings.filterwarnings("ignore", "You have specified a mini-batch size")
+        model = algo_class(run["algo"])(settings["policy"], venv, device="cpu", **kw)
+    model.policy.load_state_dict(runs.load_weights(weights))
     model.num_timesteps = int(run["timesteps"])
+    return model, vn, venv
+
+
+def export_sb3(path: str, folder: str | None = None) -> str:
+    """A safe run's final model in Stable-Baselines3's own format (``model.zip``, and
+    ``vecnormalize.pkl`` when it normalised), in ``folder`` (default ``path/sb3``)."""
+    from .training import export_sb3_files
+    model, vn, venv = sb3_model(path)
     folder = folder or os.path.join(path, runs.SB3_EXPORT_DIR)
     export_sb3_files(model, vn, folder)
     venv.close()
@@ -228,4 +245,4 @@ if __name__ == "__main__":
 
 
 __all__ = ["ACTION_TOLERANCE", "PROBE_STEPS", "agent_actor", "convert", "export_sb3",
-           "main", "probe", "replay"]
+           "main", "probe", "replay", "sb3_model"]

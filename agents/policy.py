@@ -14,7 +14,8 @@ What loading trusts: the network is built from the record's literal hyperparamet
 spaces of the env the record names, then the weights are copied in from safetensors
 (tensors only) and must fit it exactly; the normalisation is numbers from JSON.  No
 file is unpickled: a directory in Stable-Baselines3's pickle format is refused
-(``agents.runs.LegacyRunError``, with the command that converts it).
+(``agents.runs.LegacyRunError``, with the command that converts it), and an rl-zoo
+experiment directory is read by ``agents.zoo``, which builds no object its pickle names.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import os
 
 import numpy as np
 
-from . import runs
+from . import runs, zoo
 from .config import algo_class, check_policy, sb3_keywords
 
 # (the run directory's names, here for the callers that import them from this module)
@@ -127,8 +128,17 @@ def load_network(run: dict, weights: dict):
 def load_policy(path: str, which: str | None = None) -> AgentPolicy:
     """The agent of a run directory: ``which="final"`` (``policy.safetensors``) or
     ``"best"`` (``best/``, chosen by the evaluation callback on held-out seeds); by
-    default the one ``run.json`` names as ``"selected"`` (``agents.search`` picks it on
-    validation seeds), else the final model."""
+    default the one ``run.json`` names as ``"selected"`` (model selection picks it on
+    validation seeds, ``agents.protocol.validate``), else the final model.
+
+    An rl-baselines3-zoo experiment directory (``<folder>/<algo>/<env id>_<k>``, as
+    ``rl_zoo3.train`` or ``python -m agents.export --zoo`` write it) loads too, read
+    without running its files' code (``agents.zoo``)."""
+    if not finished(path) and zoo.find_env_id(path) is not None:
+        record, weights, normalizer = zoo.read_experiment(path, which or "final")
+        return AgentPolicy(load_network(record, weights), normalizer, record["env_id"],
+                           record["env_kwargs"], os.path.normpath(path), record,
+                           which or "final")
     run = read_run(path)
     which = which or run.get("selected", "final")
     if which not in ("final", "best"):

@@ -9,13 +9,8 @@ vector env, one ``predict`` interface, and the episodes' metrics.
 * :func:`validate`: model selection, the final or the best model of a run, whichever
   has the lower mean ``a_w`` on the validation episodes.
 
-Metrics per episode (from the env's ``episode_metrics`` and its per-step signals):
-``a_w`` (ISO 2631-1 Wk r.m.s. heave acceleration), ``vdv``, ``pitch_acc_rms``,
-``roll_acc_rms``, ``travel_rms`` and ``travel_peak`` (worst corner), ``ws_violations``
-(excursions beyond the working space, counted per corner and summed),
-``tyre_load_ratio`` (worst wheel), ``force_rms`` and ``force_peak`` (worst actuator),
-``power`` (mean mechanical power the actuators deliver, ``sum_i Fa_i defl_i'``; negative
-is dissipated), and ``ended`` (the bump stop or the observation bound ended it).
+Metrics per episode: the env's own ``info["episode_metrics"]`` under the env's names,
+one number each (``agents.metrics``), and ``terminated``.
 """
 
 from __future__ import annotations
@@ -30,21 +25,17 @@ import suspension_env  # noqa: F401  (registers the env ids)
 
 from . import runs
 from .config import count
+from .metrics import OUTCOME, episode_row
 from .policy import AgentPolicy, load_policy, read_run, run_name
 from .seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
-
-METRICS = ("a_w", "vdv", "pitch_acc_rms", "roll_acc_rms", "travel_rms", "travel_peak",
-           "ws_violations", "tyre_load_ratio", "force_rms", "force_peak", "power", "ended")
-
-
 
 #: the closing table's episodes: class C at 20 m/s, 20 s after the run-in, 2 road seeds
 ROAD, SPEED, SECONDS, SEEDS = "iso:C", 20.0, 20.0, 2
 
 
 #: the per-corner means ``corner_scores`` reports (benchmark metric names)
-CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations",
-                  "travel_rms")
+CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "dynamic_tire_load_ratio",
+                  "working_space_exceed_fraction", "travel_rms")
 
 
 
@@ -119,18 +110,12 @@ def run_block(make_policy, env_kwargs, env_id, road, speed, episodes, seconds, b
         kw = {"road": road, "speed": speed, "episode_seconds": seconds, "randomize": False,
               **{k: v for k, v in env_kwargs.items() if k not in ("road", "speed")}}
         venv = SuspensionVectorEnv(env_id, len(chunk), **kw)
-        car = venv.cars[0]
-        n = car.n_actuators
         obs = np.stack([venv.reset_car(i, seed=s, options={"params": p})[0]
                         for i, (_, p, s) in enumerate(chunk)])
         policy = make_policy(gym_single(env_id, kw))
         policy.reset()
         alive = np.ones(len(chunk), dtype=bool)
-        ws = np.asarray(car.working_space, dtype=float)
-        outside = np.zeros((len(chunk), n), dtype=bool)
-        stats = {"viol": np.zeros(len(chunk)), "fpeak": np.zeros(len(chunk)),
-                 "power": np.zeros(len(chunk)), "steps": np.zeros(len(chunk))}
-        metrics, ended = [None] * len(chunk), np.zeros(len(chunk), dtype=bool)
+        metrics, terminated = [None] * len(chunk), np.zeros(len(chunk), dtype=bool)
         state = None
         episode_start = np.ones(len(chunk), dtype=bool)
         while alive.any():
@@ -138,38 +123,16 @@ def run_block(make_policy, env_kwargs, env_id, road, speed, episodes, seconds, b
                                            deterministic=True)
             episode_start[:] = False
             obs, _, term, trunc, info = venv.step(np.asarray(action).reshape(len(chunk), -1))
-            defl = np.stack([info[f"defl{i + 1}"] for i in range(n)], axis=1)
-            vel = np.stack([info[f"defl{i + 1}_vel"] for i in range(n)], axis=1)
-            force = np.stack([info[f"Fa{i + 1}"] for i in range(n)], axis=1)
-            now = np.abs(defl) > ws
-            a = alive[:, None]
-            stats["viol"] += np.sum(now & ~outside & a, axis=1)
-            outside = now
-            stats["fpeak"] = np.where(alive, np.maximum(stats["fpeak"],
-                                                        np.abs(force).max(axis=1)),
-                                      stats["fpeak"])
-            stats["power"] += np.where(alive, np.sum(force * vel, axis=1), 0.0)
-            stats["steps"] += alive
             for i in np.flatnonzero((term | trunc) & alive):
-                em = info["episode_metrics"]
-                metrics[i] = {k: v[i] for k, v in em.items() if not k.startswith("_")}
-                ended[i] = bool(term[i])
+                metrics[i] = {k: v[i] for k, v in info["episode_metrics"].items()
+                              if not k.startswith("_")}
+                terminated[i] = bool(term[i])
                 alive[i] = False
         venv.close()
         for i, (label, _, s) in enumerate(chunk):
             m = metrics[i]
             rows.append({"plant": label, "seed": s, "road": road, "speed": speed,
-                         "a_w": float(m["a_w"]), "vdv": float(m["vdv"]),
-                         "pitch_acc_rms": float(m.get("pitch_acc_rms", np.nan)),
-                         "roll_acc_rms": float(m.get("roll_acc_rms", np.nan)),
-                         "travel_rms": float(np.max(m["travel_rms"])),
-                         "travel_peak": float(np.max(m["travel_peak"])),
-                         "ws_violations": int(stats["viol"][i]),
-                         "tyre_load_ratio": float(np.max(m["dynamic_tire_load_ratio"])),
-                         "force_rms": float(np.max(m["actuator_force_rms"])),
-                         "force_peak": float(stats["fpeak"][i]),
-                         "power": float(stats["power"][i] / max(stats["steps"][i], 1)),
-                         "ended": bool(ended[i])})
+                         **episode_row(m), OUTCOME: bool(terminated[i])})
     return rows
 
 
@@ -282,7 +245,7 @@ def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS)
 
 
 
-__all__ = ["CORNER_METRICS", "METRICS", "ROAD", "SECONDS", "SEEDS", "SPEED", "VAL_SECONDS",
-           "VAL_SEEDS", "benchmark", "corner_scores", "gym_single", "plant_set",
+__all__ = ["CORNER_METRICS", "ROAD", "SECONDS", "SEEDS", "SPEED",
+           "VAL_SECONDS", "VAL_SEEDS", "benchmark", "corner_scores", "gym_single", "plant_set",
            "policy_block", "policy_label", "resolve_policy", "run_block", "unique_labels",
            "validate", "validation_means"]

@@ -47,7 +47,7 @@ import numpy as np
 
 from suspension_env.validation import check_integer
 
-from .config import ALGOS, count, load_hyperparams, sb3_keywords
+from .config import ALGOS, check_keywords, count, load_hyperparams, sb3_keywords
 from .seeds import MAX_TRAINING_SEED, SEED_SPACING
 
 #: the run directory format (1: Stable-Baselines3's pickles, refused; 2: this module's)
@@ -524,7 +524,8 @@ def plan_run(env_id: str, algo: str, timesteps: int | None = None, seed: int = 0
         if not isinstance(overrides, dict):
             raise ValueError(f"overrides must be a dict of hyperparameters, got {overrides!r}")
         hp.update(overrides)
-    _, settings = sb3_keywords(hp)  # (checks every value it reads)
+    kw, settings = sb3_keywords(hp)  # (checks every value it reads)
+    check_keywords(algo, kw)  # (and every key it passes on)
     n_envs = settings["n_envs"] if n_envs is None else count("n_envs", n_envs)
     if n_envs > SEED_SPACING:
         raise ValueError(f"n_envs must be at most {SEED_SPACING} (agents.seeds: the cars "

@@ -21,7 +21,7 @@ agents/hyperparams/search/HalfCarMR-v0-ppo.yml --timesteps 1000000 --seeds 0 1
 * The record: ``<out>/<name>.json`` (``--name``, by default the candidates file's name
   without ``.yml``) and a Markdown table (``--write`` puts it between the ``<!--
   search:<name> -->`` markers of a file).  The score
-  is the mean ``a_w`` over the corners and seeds; pitch, tyre load and working-space
+  is the mean ``a_w`` over the corners and seeds; pitch, tire load and working-space
   violations are listed so that a candidate that buys comfort with them shows it.
 """
 

@@ -11,7 +11,7 @@ import re
 import numpy as np
 from scipy import stats
 
-from .protocol import METRICS
+from .metrics import METRICS, OUTCOME
 
 
 def t_half_width(values) -> float:
@@ -39,7 +39,7 @@ def summarize(rows: list[dict], reference: str = "passive") -> list[dict]:
     out = []
     for (pol, road, speed, grp), rs in keyed.items():
         row = {"policy": pol, "road": road, "speed": speed, "plants": grp, "episodes": len(rs)}
-        for m in METRICS:
+        for m in (*METRICS, OUTCOME):
             x = np.array([float(r[m]) for r in rs])
             row[m], row[f"{m}_ci95"] = float(np.mean(x)), t_half_width(x)
             pairs = [(float(r[m]), float(ref[(r["road"], r["speed"], r["plant"], r["seed"])][m]))
@@ -125,7 +125,8 @@ def change_against(rows: list[dict], members, reference: str, road, speed,
 BAR_SIDE_FACTOR = 1.10
 
 
-BAR_SIDE_METRICS = ("pitch_acc_rms", "roll_acc_rms", "ws_violations", "tyre_load_ratio")
+BAR_SIDE_METRICS = ("pitch_acc_rms", "roll_acc_rms", "working_space_exceed_fraction",
+                    "dynamic_tire_load_ratio")
 
 
 def bar_check(rows: list[dict], agents, baselines_) -> list[dict]:
@@ -145,9 +146,9 @@ def bar_check(rows: list[dict], agents, baselines_) -> list[dict]:
                         for k in ("a_w",) + BAR_SIDE_METRICS}
                     for b in baselines_ if (b, road, speed, plant) in mean}
             best = min(base, key=lambda b: base[b]["a_w"])
+            # (a small absolute slack: the working-space share is often 0 for both)
             worse = [k for k in BAR_SIDE_METRICS if np.isfinite(m[k])
-                     and m[k] > BAR_SIDE_FACTOR * base[best][k] + (1e-9 if k ==
-                                                                  "ws_violations" else 0)]
+                     and m[k] > BAR_SIDE_FACTOR * base[best][k] + 1e-9]
             out.append({"policy": agent, "road": road, "speed": speed, "plant": plant,
                         "a_w": m["a_w"], "best_baseline": best,
                         "best_baseline_a_w": base[best]["a_w"],

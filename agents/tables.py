@@ -52,15 +52,17 @@ def benchmark_markdown(summary: list[dict], reference: str = "passive") -> str:
     """The benchmark's ``summary.md``: a_w and the side metrics per policy, road, speed
     and plant group."""
     lines = ["| policy | road | speed [m/s] | plants | episodes | a_w [m/s^2] | vs passive | "
-             "pitch acc [rad/s^2] | travel peak [mm] | ws violations | tyre load ratio | "
-             "ended |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "pitch acc [rad/s^2] | travel peak [mm] | working space exceeded [% of steps] | "
+             "dynamic tire load ratio | terminated [share] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in summary:
         lines.append(
             f"| {r['policy']} | {r['road']} | {r['speed']:g} | {r['plants']} | "
             f"{r['episodes']} | {r['a_w']:.3f} +- {r['a_w_ci95']:.3f} | "
             f"{r[f'a_w_vs_{reference}_pct']:+.1f} % | {r['pitch_acc_rms']:.3f} | "
-            f"{1e3 * r['travel_peak']:.1f} | {r['ws_violations']:.2f} | "
-            f"{r['tyre_load_ratio']:.3f} | {r['ended']:.2f} |")
+            f"{1e3 * r['travel_peak']:.1f} | "
+            f"{100 * r['working_space_exceed_fraction']:.2f} | "
+            f"{r['dynamic_tire_load_ratio']:.3f} | {r['terminated']:.2f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -86,9 +88,16 @@ def search_markdown(record: dict) -> str:
     def vs(a_w):
         return f"{100 * (a_w / passive - 1):+.1f} %" if passive else ""
 
-    def travel(scores):  # [mm]; runs validated before travel_rms was recorded have none
-        values = [s["travel_rms"] for s in scores if "travel_rms" in s]
-        return f"{1e3 * np.mean(values):.1f}" if len(values) == len(scores) else "-"
+    def mean(scores, key: str, scale: float = 1.0, digits: int = 3) -> str:
+        """The mean of a metric over ``scores``; "-" where a record lacks it (validated
+        before the metric was recorded under this name)."""
+        values = [s[key] for s in scores if key in s]
+        return f"{scale * np.mean(values):.{digits}f}" if len(values) == len(scores) else "-"
+
+    def side(scores) -> str:
+        return (f"{mean(scores, 'pitch_acc_rms')} | {mean(scores, 'dynamic_tire_load_ratio')} "
+                f"| {mean(scores, 'working_space_exceed_fraction', 100, 2)} | "
+                f"{mean(scores, 'travel_rms', 1e3, 1)}")
     lines = [f"{record['algo'].upper()} on {record['env_id']}, {record['timesteps']} steps "
              f"per run, training seeds {record['seeds']}, validation: "
              f"{record['validation']['corners']} corners x "
@@ -96,13 +105,12 @@ def search_markdown(record: dict) -> str:
              f"{record['validation']['seconds']:g} s, class C at 20 m/s; "
              f"{record['wall_seconds'] / 60:.0f} min of training in all.", "",
              "| candidate | changes | a_w [m/s^2] | vs passive | spread over seeds | "
-             "pitch acc [rad/s^2] | tyre load ratio | ws violations | travel r.m.s. [mm] | "
-             "wall per run [s] |",
+             "pitch acc [rad/s^2] | dynamic tire load ratio | working space exceeded [% of "
+             "steps] | travel r.m.s. [mm] | wall per run [s] |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for name, s in refs.items():
         lines.append(f"| *{name}* | baseline | {s['a_w']:.3f} | {vs(s['a_w'])} | | "
-                     f"{s['pitch_acc_rms']:.3f} | {s['tyre_load_ratio']:.3f} | "
-                     f"{s['ws_violations']:.2f} | {travel([s])} | |")
+                     f"{side([s])} | |")
     for name, cand in record["space"].items():
         runs = [r for r in record["runs"] if r["candidate"] == name]
         a_w = [r["a_w"] for r in runs]
@@ -110,9 +118,7 @@ def search_markdown(record: dict) -> str:
                             + [f"{k}={v}" for k, v in cand["env_kwargs"].items()]) or "-"
         spread = f"{min(a_w):.3f}-{max(a_w):.3f}" if len(a_w) > 1 else ""
         lines.append(f"| {name} | {changes} | {np.mean(a_w):.3f} | {vs(np.mean(a_w))} | "
-                     f"{spread} | {np.mean([r['pitch_acc_rms'] for r in runs]):.3f} | "
-                     f"{np.mean([r['tyre_load_ratio'] for r in runs]):.3f} | "
-                     f"{np.mean([r['ws_violations'] for r in runs]):.2f} | {travel(runs)} | "
+                     f"{spread} | {side(runs)} | "
                      f"{np.mean([r['wall_seconds'] for r in runs]):.0f} |")
     return "\n".join(lines) + "\n"
 

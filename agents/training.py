@@ -7,7 +7,8 @@ The agent collects on the batched vector env (``SB3VecEnv``, ``n_envs`` cars), w
 in ``VecNormalize`` when the hyperparameters say ``normalize`` (its statistics are saved
 with the model), evaluated every ``eval_freq`` steps on held-out seeds
 (``EvalCallback``; the best model and its statistics go to ``best/``), checkpointed
-every ``checkpoint_freq`` steps, with TensorBoard logs and a progress bar, on the CPU.
+every ``checkpoint_freq`` steps, with TensorBoard logs (SB3's scalars, and the
+episodes' physical metrics: ``agents.episode_logging``) and a progress bar, on the CPU.
 Its cars' seeds are ``agents.seeds.train_seed`` and ``eval_seed``.
 """
 
@@ -191,12 +192,14 @@ def _train(plan: RunPlan, spec: RunSpec, checkpoint: runs.Checkpoint | None,
     out, eval_freq, eval_episodes = spec.out, spec.eval_freq, spec.eval_episodes
     checkpoint_freq, name = spec.checkpoint_freq, spec.name
     import numpy as np
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList
     from stable_baselines3.common.noise import NormalActionNoise
     from stable_baselines3.common.save_util import recursive_getattr
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from suspension_env.envs.sb3 import SB3VecEnv
+
+    from .episode_logging import EpisodeMetricsCallback, MetricsEvalCallback
 
     kw, settings = sb3_keywords(plan.hyperparams)
     n_envs, seed = plan.n_envs, plan.seed
@@ -251,9 +254,11 @@ def _train(plan: RunPlan, spec: RunSpec, checkpoint: runs.Checkpoint | None,
     eval_file = os.path.join(eval_dir, runs.EVAL_FILE)
     eval_tmp = os.path.join(eval_dir, ".evaluations.tmp")  # (np.savez adds ".npz")
     best_dir = os.path.join(out, runs.BEST_DIR)
-    evaluator = EvalCallback(eval_env, n_eval_episodes=eval_episodes,
-                             eval_freq=max(eval_freq // n_envs, 1), log_path=eval_dir,
-                             deterministic=True, verbose=0)
+    # (the evaluations' and the training episodes' physical metrics go to TensorBoard
+    # beside SB3's scalars: agents.episode_logging)
+    evaluator = MetricsEvalCallback(eval_env, n_eval_episodes=eval_episodes,
+                                    eval_freq=max(eval_freq // n_envs, 1),
+                                    log_path=eval_dir, deterministic=True, verbose=0)
     evaluator.log_path = eval_tmp  # written whole, then moved into place (AfterEval)
     if checkpoint is not None:
         _restore_evaluations(evaluator, eval_file, checkpoint, best_dir)
@@ -307,7 +312,8 @@ def _train(plan: RunPlan, spec: RunSpec, checkpoint: runs.Checkpoint | None,
     evaluator.callback_on_new_best.parent = evaluator
     evaluator.callback = AfterEval()
     evaluator.callback.parent = evaluator
-    callbacks = [evaluator, SaveCheckpoint(max(checkpoint_freq // n_envs, 1))]
+    callbacks = [evaluator, SaveCheckpoint(max(checkpoint_freq // n_envs, 1)),
+                 EpisodeMetricsCallback()]
     remaining = max(plan.timesteps - done_steps, 0)
     model.learn(remaining, callback=CallbackList(callbacks), progress_bar=progress_bar,
                 reset_num_timesteps=checkpoint is None, tb_log_name=plan.algo)

@@ -38,16 +38,16 @@ _REGISTRY = {
     "hybrid": (Hybrid, lambda spec: spec.pset.actuator.kind == "mr", None),
     "add": (ADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
     "sh_add": (SHADD, lambda spec: spec.pset.actuator.kind == "mr", "with_corner_acc"),
-    "lqr": (lqr_policy, lambda spec: True, "full_state_and_tyres"),
+    "lqr": (lqr_policy, lambda spec: True, "full_state_and_tires"),
     "lqg": (LQG, lambda spec: True, None),
-    "mpc": (MPC, lambda spec: True, "full_state_and_tyres"),
+    "mpc": (MPC, lambda spec: True, "full_state_and_tires"),
     "mpc_clipped": (functools.partial(MPC, semi_active="clipped"),
-                    lambda spec: spec.pset.actuator.kind == "mr", "full_state_and_tyres"),
+                    lambda spec: spec.pset.actuator.kind == "mr", "full_state_and_tires"),
     "mpc_kalman": (functools.partial(MPC, estimator="kalman"), lambda spec: True, None),
     "lqr_preview": (functools.partial(lqr_policy, preview=PREVIEW), lambda spec: True,
-                    "full_state_and_tyres"),
+                    "full_state_and_tires"),
     "mpc_preview": (functools.partial(MPC, preview=PREVIEW), lambda spec: True,
-                    "full_state_and_tyres"),
+                    "full_state_and_tires"),
     "mpc_kalman_preview": (functools.partial(MPC, estimator="kalman", preview=PREVIEW),
                            lambda spec: True, None),
     "qft": (QFT, lambda spec: spec.env_id == "HalfCarMR-v0", "with_heave_pitch"),
@@ -111,7 +111,7 @@ def _observation(name, env_id):
     if name not in _REGISTRY:
         raise ValueError(f"unknown baseline {name!r}; available: {list(NAMES)}")
     obs = _REGISTRY[name][2]
-    if obs in ("with_corner_acc", "full_state_and_tyres", "with_heave_pitch"):
+    if obs in ("with_corner_acc", "full_state_and_tires", "with_heave_pitch"):
         uw = gym.make(env_id).unwrapped
         n = uw.n_actuators
         if obs == "with_corner_acc":

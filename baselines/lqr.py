@@ -2,7 +2,7 @@
 weighted by the env's own reward terms: the optimal-control reference for the agents.
 
 The quadratic cost integrates, with the env's reward weights (``RewardWeights``):
-heave, pitch and roll acceleration (``comfort``, ``pitch``, ``roll``), the dynamic tyre
+heave, pitch and roll acceleration (``comfort``, ``pitch``, ``roll``), the dynamic tire
 load over the static load per wheel (``tire``), the strut deflection over the working
 space per corner (``travel_weight``, default 1: the reward only charges travel beyond
 the working space, which a quadratic cannot express), the actuator force over the env's
@@ -246,7 +246,7 @@ def _plant_and_road(model: DesignModel, signals, n: int):
 class LQR(LinearPolicy):
     name = "lqr"
     description = ("full-state LQR on the reward's terms (privileged: reads every state of "
-                   "the linear model and the tyre deflections, from which the road height "
+                   "the linear model and the tire deflections, from which the road height "
                    "under each wheel follows, zr_i = zu_i - tire_i)")
     privileged = True
 

@@ -11,7 +11,7 @@ step, ``s_{k+1} = Ad s_k + Bd u_k + Ed r_k`` with ``r_k = (zr_{k+1} - zr_k) / dt
 **The cost** is the reward's own physical terms at the end of every control step of the
 horizon (the sampled outputs ``z_k = Cy s_k + Dy u_{k-1}`` of
 :func:`baselines.lqr.reward_cost`: Wk-weighted heave acceleration, pitch and roll
-acceleration, dynamic tyre load, actuator force and command, strut travel with
+acceleration, dynamic tire load, actuator force and command, strut travel with
 ``travel_weight``), with the infinite-horizon LQR's cost-to-go ``s_N' P s_N`` as terminal
 cost (the discrete Riccati solution of the same stage cost with the road model
 ``zr_{k+1} = rho zr_k``, ``rho = exp(-a dt)``).  So with no constraint active the first
@@ -50,7 +50,7 @@ cost per step that the real-time target does not allow; docs/baselines.md).
 optimal control), the comparison.
 
 **State.**  ``estimator="state"`` (default, privileged like ``lqr``) reads the plant's
-states and the tyre deflections (``zr_i = zu_i - tire_i``) and runs the Wk filter's
+states and the tire deflections (``zr_i = zu_i - tire_i``) and runs the Wk filter's
 states on the model; ``estimator="kalman"`` reads the ``"sensors"`` observation
 through a steady-state Kalman filter with :class:`~baselines.lqr.LQG`'s noise model
 (the road model's white noise, the sensors' noise of :func:`baselines.lqr.sensor_noise`),

@@ -131,7 +131,7 @@ def corner_stability(env, policy) -> dict:
 
 #: the project weights' targets (docs/baselines.md): the smallest BA cuts against the
 #: paper's passive car (nominal; mu's at the worst corner against the passive car with
-#: that corner's body, spring and tyre), the largest DTD ratio to it, and the largest
+#: that corner's body, spring and tire), the largest DTD ratio to it, and the largest
 #: relative difference of simulated and spectral r.m.s.; the SWS limit is the paper's
 #: (``car.extras["sws_rms_limit"]``, 17.7 mm)
 TARGETS = {"hinf_ba_cut": 0.40, "mu_ba_cut": 0.33, "mu_corner_ba_cut": 0.25,
@@ -143,7 +143,7 @@ def corner_rms(env, K) -> list[dict]:
     stationary r.m.s. of the loop closed with the controller ``K`` (a policy's
     ``linear_controller()``) on the paper's road (``None`` where the loop is unstable)
     and the r.m.s. of the paper's passive car with the corner's body mass, spring and
-    tyre (:func:`~baselines.robust.paper_passive_rms` with ``params``)."""
+    tire (:func:`~baselines.robust.paper_passive_rms` with ``params``)."""
     car = MotorQuarterCar.from_env(env)
     rows = []
     for c in env.unwrapped.corner_params():
@@ -185,7 +185,7 @@ def corner_figures(env, K) -> dict:
 
 def dtd_tradeoff(env, gains=(0.5, 0.75, 1.0, 1.5, 2.0, 3.0)) -> list[dict]:
     """The trade-off the project weights sit on: the nominal H-infinity design with the
-    project's tyre-deflection weight ``W_z3`` times each gain (the other weights as
+    project's tire-deflection weight ``W_z3`` times each gain (the other weights as
     they are), its nominal figures (:func:`nominal_figures`) and gamma."""
     from .robust import design_hinf, runtime_controller
     car = MotorQuarterCar.from_env(env)
@@ -502,7 +502,7 @@ def markdown(env, simulate_seconds: float = 0.0, variants: bool = False) -> tupl
               "spectral radius of the loop the env runs, the model held over each control "
               "period and the controller discretised by Tustin; above 1 is unstable)"]
     lines += ["", "**The trade-off the project weights sit on**: the nominal H-infinity "
-              "design with the project's tyre-deflection weight `W_z3` times a gain (the "
+              "design with the project's tire-deflection weight `W_z3` times a gain (the "
               "other weights as they are), against the paper's passive car", "",
               "| W_z3 gain | W_z3 [1/m] | gamma | BA cut | SWS [mm] | DTD / DTD_Cp |",
               "|---|---|---|---|---|---|"]

@@ -328,7 +328,7 @@ def paper_passive_model(car: MotorQuarterCar, params: dict | None = None) -> Lin
     in place of the motor (no inertance, no actuator), as a :class:`LinearModel` with the
     env's signal names (its input ``u1`` is an ideal force, left at zero).  ``params``
     (an uncertain plant's, e.g. a corner from ``corner_params()``) sets the body mass,
-    spring and tyre (:data:`PASSIVE_SHARED`): the passive car the same as that plant."""
+    spring and tire (:data:`PASSIVE_SHARED`): the passive car the same as that plant."""
     import dataclasses
     plant = car.extras["passive_plant"]
     if params:

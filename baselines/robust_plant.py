@@ -4,7 +4,7 @@ mu-synthesis designs (seed 001, Sections 2-3).
 
 Signals and units (the env's ``QuarterCarMotor-v0`` conventions, ``docs/conventions.md``):
 heights up, ``x_b`` body, ``x_w`` wheel, ``x_g`` road [m]; suspension working space
-``SWS = x_b - x_w`` (the env's ``defl1``), dynamic tyre deflection ``DTD = x_w - x_g``
+``SWS = x_b - x_w`` (the env's ``defl1``), dynamic tire deflection ``DTD = x_w - x_g``
 (``tire1``), body acceleration ``BA = x_b''`` (``z_acc``) [m/s^2]; motor current ``i``
 [A]; voltages [V].
 
@@ -141,7 +141,7 @@ def _project_weights() -> Weights:
     hz = 2 * np.pi  # rad/s per Hz
     # BA: ~k over 4-8 Hz (ISO 2631-1's most sensitive band, the paper's Section 3 and
     # 4.1), 0.4 k below 1.6 Hz (the ratio of ISO 2631-1's Wk at 1-2 Hz to its plateau),
-    # and a second-order fall above 8 Hz: at the tyre-hop invariant frequency
+    # and a second-order fall above 8 Hz: at the tire-hop invariant frequency
     # sqrt(K_t/m_w) = 14.6 Hz no strut force changes BA, and a weight there would set
     # the H-infinity norm by a response no controller can change
     k_ba, w1, w2, wl, zeta = 4.0, 1.6 * hz, 4.0 * hz, 8.0 * hz, 0.7

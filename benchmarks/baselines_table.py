@@ -4,7 +4,7 @@ ISO class C at 20 m/s, the nominal plant, ``--seeds`` episodes of 10 s (after th
 run-in), the same road draws for every baseline: from each episode's
 ``info["episode_metrics"]`` the Wk-weighted r.m.s. heave acceleration ``a_w``, the
 r.m.s. pitch acceleration, the r.m.s. strut travel (worst corner) and the r.m.s. dynamic
-tyre load ratio (worst wheel), means over the seeds, and each relative to passive.
+tire load ratio (worst wheel), means over the seeds, and each relative to passive.
 
 Run: ``python benchmarks/baselines_table.py [--seeds 3] [--write docs/baselines.md]``
 (``--write`` replaces the table between the ``<!-- baselines_table -->`` markers).
@@ -43,7 +43,7 @@ def evaluate(name: str, env_id: str, seeds: int) -> dict[str, float]:
 
 def table(seeds: int) -> str:
     lines = ["| env | baseline | a_w [m/s^2] | vs passive | pitch acc [rad/s^2] | "
-             "vs passive | travel [mm] | vs passive | tyre load ratio | vs passive |",
+             "vs passive | travel [mm] | vs passive | tire load ratio | vs passive |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for env_id in ENV_SPECS:
         res = {name: evaluate(name, env_id, seeds) for name in baselines.available(env_id)}

@@ -3,7 +3,7 @@
 For each episode length, runs passive and skyhook on ``HalfCarMR-v0`` (class C, 20 m/s,
 the nominal plant) over ``--seeds`` road seeds on the batched benchmark, and reports the
 spread of the skyhook/passive ratio of ``a_w`` between single episodes and between the
-means of pairs of episodes (the issue measured 0.84 and 0.93 for two pairs of 10-s
+means of pairs of episodes (0.84 and 0.93 were measured for two pairs of 10-s
 episodes).
 
 Run: ``python benchmarks/episode_length.py [--lengths 10 30 60] [--seeds 16]

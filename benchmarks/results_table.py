@@ -8,7 +8,7 @@ For each env id with agents under ``agents/pretrained/<env id>/``, runs
 ``EXCLUDED``) and the agents, writes the benchmark's files to ``--out/<env id>/``, and
 builds one table: per policy the mean ``a_w`` change against passive (agents of one
 configuration: rliable's IQM over training seeds and corners with its 95 % interval),
-pitch, tyre load and working-space violations, and whether the agent meets the bar
+pitch, tire load and working-space violations, and whether the agent meets the bar
 (``agents.stats.bar_check``) at every corner; then each agent configuration against
 the MPC baselines (``agents.stats.change_against``).  The preview baselines run
 only where an agent reads the road ahead, and count in the bar of those agents only.
@@ -64,7 +64,7 @@ def agent_dirs(env_id: str) -> list[str]:
 #: episodes per policy the table aims at (corners x seeds); an env with many corners
 #: (QuarterCarMotor-v0: 128) gets fewer seeds per corner, at least one
 EPISODES = 64
-#: the issue's bar on the active cars: beat lqg, come within this of full-state lqr
+#: the bar on the active cars: beat lqg, come within this of full-state lqr
 ACTIVE_LQR_MARGIN = 0.05
 
 
@@ -119,13 +119,15 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
              f"{len(rows) // (len(bases) + len(agents))} episodes per policy, {wall:.0f} s)",
              "",
              "| policy | a_w vs passive | pitch acc [rad/s^2] | roll acc [rad/s^2] | "
-             "tyre load ratio | ws violations | meets the bar at |",
+             "dynamic tire load ratio | working space exceeded [% of steps] | meets the bar "
+             "at |",
              "|---|---|---|---|---|---|---|"]
 
     def cells(r):
         pitch, roll = (f"{r[k]:.3f}" if np.isfinite(r[k]) else "-"
                        for k in ("pitch_acc_rms", "roll_acc_rms"))
-        return f"{pitch} | {roll} | {r['tyre_load_ratio']:.3f} | {r['ws_violations']:.2f}"
+        return (f"{pitch} | {roll} | {r['dynamic_tire_load_ratio']:.3f} | "
+                f"{100 * r['working_space_exceed_fraction']:.2f}")
     for b in bases:
         r = by[b]
         label = f"{b} (privileged)" if b in privileged else b
@@ -149,7 +151,8 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
             note += "; the active-car bar: " + active_bar(rows, members)
         rs = [by[m] for m in members]
         mean = {k: float(np.mean([r[k] for r in rs])) for k in
-                ("pitch_acc_rms", "roll_acc_rms", "tyre_load_ratio", "ws_violations")}
+                ("pitch_acc_rms", "roll_acc_rms", "dynamic_tire_load_ratio",
+                 "working_space_exceed_fraction")}
         if config:
             a = agg[config]
             aw = (f"{a['a_w_change_pct']:+.1f} % (IQM of {len(members)} seeds, "
@@ -304,9 +307,9 @@ def main(argv=None):
         print(text, flush=True)
     text = ("Corner plants, ISO class C at 20 m/s, test seeds, "
             f"{args.seconds:g}-s episodes; a_w: Wk-weighted r.m.s. body acceleration.  The "
-            "bar: beat every baseline on a_w at each corner, with pitch, roll, tyre load and "
+            "bar: beat every baseline on a_w at each corner, with pitch, roll, tire load and "
             "violations within 10 % of the best baseline's there; on the active cars "
-            "(motor, Sharp) the issue asks for less: beat lqg, come within 5 % of the "
+            "(motor, Sharp) the bar asks for less: beat lqg, come within 5 % of the "
             "full-state lqr.  Left out: " + "; ".join(
                 f"`{k}` ({v})" for k, v in EXCLUDED.items()) + ".\n\n" + "\n".join(parts))
     print(f"{total:.0f} s of benchmark episodes in all")

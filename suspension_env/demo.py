@@ -40,7 +40,7 @@ def passive_half_car_aw(road_class: str = "C", speed: float = 20.0, seed: int = 
     acc = y[model.output_index("z_acc")[0]]
     skip = int(5 * fs)  # drop the start-up transient
     aw = a_w_rms(weighted_acceleration(acc, fs, "Wk")[skip:])
-    # dynamic tyre force kt (zr - zu) + ct (zr' - zu'): the model has no tire_force
+    # dynamic tire force kt (zr - zu) + ct (zr' - zu'): the model has no tire_force
     # output where ct > 0 (it needs the road velocity), so form it here
     p = pset.plant
     kt, ct = np.array([[p.kt_f], [p.kt_r]]), np.array([[p.ct_f], [p.ct_r]])
@@ -72,7 +72,7 @@ def main(argv=None) -> None:
     print(f"  Wk-weighted rms body acceleration a_w = {r['a_w']:.3f} m/s^2 "
           f"(time simulation; frequency-domain integral {r['a_w_frequency_domain']:.3f})")
     print(f"  ISO 2631-1 Annex C: {' / '.join(r['comfort'])}")
-    print("  dynamic tyre load ratio front/rear = "
+    print("  dynamic tire load ratio front/rear = "
           + " / ".join(f"{v:.3f}" for v in r["dynamic_tire_load_ratio"]))
     print("  peak strut travel / working space front/rear = "
           + " / ".join(f"{v:.2f}" for v in r["travel_peak_ratio"]))

@@ -15,7 +15,7 @@ def rng():
 
 @pytest.fixture
 def asym_full_car():
-    """A full car with unequal front/rear geometry, tyre damping and anti-roll bars."""
+    """A full car with unequal front/rear geometry, tire damping and anti-roll bars."""
     return FullCarParams(M=1400.0, I_pitch=2100.0, I_roll=520.0, lf=1.1, lr=1.6, tf=0.78,
                          tr=0.74, mu_f=42.0, mu_r=38.0, k_f=28000.0, k_r=22000.0, c_f=2500.0,
                          c_r=2100.0, kt_f=230000.0, kt_r=210000.0, ct_f=150.0, ct_r=120.0,

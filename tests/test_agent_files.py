@@ -286,5 +286,82 @@ def test_a_sweep_budget_below_the_evaluation_interval_is_refused_before_training
     assert np.isnan(final_evaluation(str(tmp_path)))  # (a run with no evaluation file)
 
 
+# ------------------------------------------------------------------ rl-zoo interoperability
+def test_zoo_export_loads_back_with_rl_zoo3_and_gives_the_same_actions(tmp_path):
+    """``agents.export --zoo`` writes the zoo's layout: rl_zoo3's own loaders (model path,
+    saved hyperparameters, the test env with its VecNormalize) give the run's actions;
+    ``load_policy`` reads the zoo directory back without unpickling, with the same
+    actions; ``rl_zoo3.enjoy`` runs it."""
+    import subprocess
+
+    pytest.importorskip("rl_zoo3")
+    from rl_zoo3.utils import ALGOS, create_test_env, get_model_path, get_saved_hyperparams
+
+    from agents.export import main
+    folder = str(tmp_path / "zoo")
+    exp = main([QUICKCAR, "--zoo", folder])
+    assert exp.endswith(os.path.join("ppo", "QuarterCarMR-v0_1"))
+    assert main([QUICKCAR, "--zoo", folder, "--which", "best"]).endswith("QuarterCarMR-v0_2")
+    _, model_path, log_path = get_model_path(1, folder, "ppo", "QuarterCarMR-v0")
+    stats = os.path.join(log_path, "QuarterCarMR-v0")
+    hyperparams, stats_path = get_saved_hyperparams(stats, test_mode=True)
+    env = create_test_env("QuarterCarMR-v0", stats_path=stats_path, hyperparams=hyperparams,
+                          should_render=False, seed=3)
+    model = ALGOS["ppo"].load(model_path, device="cpu")
+    ours, from_zoo = load_policy(QUICKCAR), load_policy(exp)
+    assert from_zoo.env_id == "QuarterCarMR-v0" and from_zoo.normalizer is not None
+    obs = env.reset()
+    for _ in range(50):
+        raw = env.get_original_obs()
+        action, _ = model.predict(obs, deterministic=True)
+        np.testing.assert_allclose(ours.predict(raw)[0], action, atol=1e-6)
+        np.testing.assert_allclose(from_zoo.predict(raw)[0], action, atol=1e-6)
+        obs, *_ = env.step(action)
+    env.close()
+    r = subprocess.run([sys.executable, "-m", "rl_zoo3.enjoy", "--algo", "ppo", "--env",
+                        "QuarterCarMR-v0", "-f", folder, "--exp-id", "1", "--gym-packages",
+                        "suspension_env", "--no-render", "-n", "1100"],
+                       capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "Episode Length 1000" in r.stdout
+
+
+def test_a_zoo_experiment_is_read_without_running_its_pickles(tmp_path):
+    """The vecnormalize.pkl reader builds numpy arrays and records state, nothing else: a
+    pickle naming another callable is refused, and nothing it names runs."""
+    from agents import zoo
+    from agents.export import export_zoo
+    exp = export_zoo(QUICKCAR, str(tmp_path / "zoo"))
+    marker = tmp_path / "ran"
+
+    class Payload:
+        def __reduce__(self):
+            return (os.system, (f"touch {marker}",))
+    bad = os.path.join(exp, "QuarterCarMR-v0", zoo.VECNORMALIZE_FILE)
+    with open(bad, "wb") as f:
+        pickle.dump(Payload(), f)
+    with pytest.raises(pickle.UnpicklingError, match="is not among the classes"):
+        load_policy(exp)
+    assert not marker.exists()
+    # a YAML file with another Python tag is refused by the zoo loader
+    config = os.path.join(exp, "QuarterCarMR-v0", zoo.CONFIG_FILE)
+    with open(config, "w") as f:
+        f.write("normalize: !!python/object/apply:os.system ['true']\n")
+    import yaml
+    with pytest.raises(yaml.constructor.ConstructorError, match="refused"):
+        zoo.read_yaml(config)
+
+
+def test_unsupported_zoo_keys_fail_with_the_supported_ones(tmp_path):
+    from agents.training import train
+    for key, value in (("env_wrapper", "gymnasium.wrappers.TimeAwareObservation"),
+                       ("frame_stack", 4), ("callback", "x.Y"), ("learning_rat", 1e-3)):
+        with pytest.raises(ValueError, match=rf"\['{key}'\] are not supported for ppo.*"
+                                             r"supported: the zoo keys"):
+            train("QuarterCarMR-v0", "ppo", 64, out=str(tmp_path / key),
+                  overrides={key: value})
+        assert not (tmp_path / key).exists()
+
+
 if __name__ == "__main__":
     sys.exit(pytest.main([__file__, "-q"]))

@@ -296,7 +296,7 @@ def test_corner_table_runs(tmp_path):
 
 # ----------------------------------------------------------------------- the benchmark
 def test_benchmark_tiny_grid_writes_its_files(tmp_path):
-    from agents import benchmark, protocol
+    from agents import benchmark
     out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
     res = str(tmp_path / "results")
     benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", out,
@@ -306,7 +306,17 @@ def test_benchmark_tiny_grid_writes_its_files(tmp_path):
         header = f.readline().strip().split(",")
         lines = f.readlines()
     assert header[:5] == ["policy", "plant", "seed", "road", "speed"]
-    assert set(protocol.METRICS) <= set(header)
+    # one name per metric: the columns are the env's own episode metrics, and the outcome
+    from agents.metrics import METRICS
+    assert header[5:] == [*METRICS, "terminated"]
+    env = gym.make("FullCarMR-v0", episode_seconds=0.05)  # (a body with pitch and roll)
+    env.reset(seed=0)
+    done, info = False, {}
+    while not done:
+        _, _, term, trunc, info = env.step(np.zeros(4))
+        done = term or trunc
+    episode = set(info["episode_metrics"]) - {"steps", "seconds", "speed", "road"}
+    assert episode == set(METRICS)
     assert len(lines) == 3 * 5  # 3 policies x (nominal + 4 corners) x 1 seed
     with open(os.path.join(res, "summary.json")) as f:
         summary = json.load(f)
@@ -372,7 +382,7 @@ def test_pretrained_agent_loads_and_runs(path):
     from baselines import rollout
     agent = load_policy(path)
     assert os.path.basename(os.path.dirname(path)) == agent.env_id
-    # the record the issue asks for: the exact command, seed, steps and wall time
+    # the record a result needs: the exact command, seed, steps and wall time
     assert agent.run["command"].startswith("train.py ") and agent.run["wall_seconds"] > 0
     assert f"--seed {agent.run['seed']}" in agent.run["command"]
     assert agent.run["timesteps"] > 0 and agent.which == agent.run.get("selected", "final")
@@ -464,8 +474,8 @@ def test_search_trains_validates_records_and_resumes(tmp_path):
 def _rows(values, policy, plants="ABCD", seeds=(0, 1), **extra):
     return [{"policy": policy, "road": "iso:C", "speed": 20.0, "plant": p, "seed": s,
              "a_w": values[i], "pitch_acc_rms": extra.get("pitch", [1.0] * 4)[i],
-             "roll_acc_rms": float("nan"), "ws_violations": 0,
-             "tyre_load_ratio": 0.3} for i, p in enumerate(plants) for s in seeds]
+             "roll_acc_rms": float("nan"), "working_space_exceed_fraction": 0.0,
+             "dynamic_tire_load_ratio": 0.3} for i, p in enumerate(plants) for s in seeds]
 
 
 def test_aggregate_is_the_interquartile_mean_over_seeds_and_plants():
@@ -638,3 +648,68 @@ def test_the_seed_streams_are_disjoint():
     assert seeds.train_seed(seeds.MAX_TRAINING_SEED - 1, seeds.SEED_SPACING - 1) \
         < seeds.EVAL_SEED_BASE
     assert last_eval < seeds.VALIDATION_SEED_BASE < seeds.TEST_SEED_BASE
+
+
+def _tensorboard(folder: str):
+    """Every event file under ``folder``, loaded (scalars and text summaries)."""
+    import glob
+
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    found = []
+    for path in sorted(glob.glob(os.path.join(folder, "**", "events.out.tfevents.*"),
+                                 recursive=True)):
+        acc = EventAccumulator(path, size_guidance={"scalars": 0, "tensors": 0})
+        acc.Reload()
+        found.append(acc)
+    return found
+
+
+def test_tensorboard_has_the_episode_metrics_and_the_closing_table(tmp_path):
+    """Training and evaluation episodes' physical metrics reach TensorBoard under the
+    env's names (read back from the event files), the evaluation's being the mean over
+    exactly the episodes it counted, and train.py's closing table is a text summary."""
+    from agents.cli import main
+    from agents.metrics import METRICS
+    out = str(tmp_path / "run")
+    # 0.3-s episodes (30 steps): 640 steps on 2 cars end ~20 training episodes; an
+    # evaluation every 128 steps of 2 episodes
+    main(["--env", "QuarterCarMR-v0", "--timesteps", "640", "--out", out,
+          "--conf-file", _yaml(tmp_path, "ppo"), "--env-kwargs", "episode_seconds:0.3",
+          "--eval-freq", "128", "--eval-episodes", "2", "--checkpoint-freq", "1000000",
+          "--no-progress"])
+    scalars, texts = {}, {}
+    for acc in _tensorboard(os.path.join(out, "tb")):
+        for tag in acc.Tags()["scalars"]:
+            scalars[tag] = [e.value for e in acc.Scalars(tag)]
+        for tag in acc.Tags()["tensors"]:
+            texts[tag] = acc.Tensors(tag)[-1].tensor_proto.string_val[0].decode()
+    quarter_car = set(METRICS) - {"pitch_acc_rms", "roll_acc_rms"}  # (a body of heave only)
+    for prefix in ("episode", "eval"):
+        for name in quarter_car | {"terminated"}:
+            values = scalars.get(f"{prefix}/{name}")
+            assert values and np.all(np.isfinite(values)), (prefix, name)
+        assert f"{prefix}/pitch_acc_rms" not in scalars
+        assert all(v > 0 for v in scalars[f"{prefix}/a_w"])
+    # one eval/ point per evaluation, beside SB3's own eval/mean_reward
+    with np.load(os.path.join(out, "eval", "evaluations.npz")) as data:
+        evaluations = len(data["timesteps"])
+    assert len(scalars["eval/a_w"]) == len(scalars["eval/mean_reward"]) == evaluations
+    closing = texts["closing_table/text_summary"]
+    assert "| corner | passive a_w |" in closing and "agent a_w" in closing
+
+
+def test_record_episode_logs_each_metric_once_per_episode_at_its_worst_corner():
+    from stable_baselines3.common.logger import configure
+
+    from agents.episode_logging import record_episode
+    logger = configure(None, [])
+    eps = [{"episode_metrics": {"a_w": 1.0, "travel_rms": np.array([0.01, 0.03])}},
+           {"episode_metrics": {"a_w": 2.0, "travel_rms": np.array([0.02, 0.01])},
+            "termination": "bump stop"},
+           {}]  # (a step that ended no episode)
+    assert [record_episode(logger, "eval", info) for info in eps] == [True, True, False]
+    values = logger.name_to_value
+    assert values["eval/a_w"] == pytest.approx(1.5)
+    assert values["eval/travel_rms"] == pytest.approx(0.025)  # (0.03 and 0.02, worst)
+    assert values["eval/terminated"] == pytest.approx(0.5)
+    assert "eval/pitch_acc_rms" not in values  # (nan: the car has none)

@@ -127,7 +127,7 @@ def test_the_kernel_layout_names_every_offset_once(env_id):
     from suspension_env.envs.rewards import METRICS, TERMS
     car = SuspensionEnv(env_id, observation=["z_acc", "speed", "road_class"]).sim
     lay = car.layout
-    p = [0, lay.p_ct, lay.p_dt, lay.p_u_lim, lay.p_kt, lay.p_ct_tyre, lay.p_static,
+    p = [0, lay.p_ct, lay.p_dt, lay.p_u_lim, lay.p_kt, lay.p_ct_tire, lay.p_static,
          lay.p_episode, lay.p_size]
     assert p == sorted(p) and lay.p_u_lim + 1 == lay.p_kt and lay.p_size == car.packed.size
     assert lay.p_size - lay.p_episode == 2  # the two episode signals observed

@@ -1,4 +1,4 @@
-"""What controllers and long experiments rely on (issue 7): the episode start, one
+"""What controllers and long experiments rely on: the episode start, one
 episode clock, the public controller interface, atomic resets, bounded memory, episode
 summaries and clear errors for bad input."""
 
@@ -47,7 +47,7 @@ def test_no_start_transient_in_the_reward_terms(env_id):
 @pytest.mark.parametrize("env_id", IDS)
 def test_the_start_has_the_stationary_rms_of_the_passive_car(env_id):
     """4000 starts of the nominal car (ISO C, 20 m/s, zero action): the r.m.s. over the
-    starts of each body, wheel, strut and tyre output at t = 0 equals the passive car's
+    starts of each body, wheel, strut and tire output at t = 0 equals the passive car's
     stationary r.m.s. predicted from the road's spectrum (``road_response_rms``) within
     4 standard errors (``rms / sqrt(2 N)`` for a Gaussian: 1.1 %).  This is what the
     run-in is for; with half as long a run-in the MR half and full cars started with
@@ -374,6 +374,7 @@ def test_episode_metrics_as_the_physics_layer_defines_them(env_id):
             use["exceed_fraction"], abs=1e-12)
         assert m["actuator_force_rms"][i] == pytest.approx(
             metrics.rms([r[f"Fa{i + 1}"] for r in rows]), rel=1e-9)
+        assert m["actuator_force_peak"][i] == max(abs(r[f"Fa{i + 1}"]) for r in rows)
         power = [abs(r[f"Fa{i + 1}"] * r[f"defl{i + 1}_vel"]) for r in rows]
         assert m["actuator_power_mean"][i] == pytest.approx(np.mean(power), rel=1e-9)
         assert m["actuator_power_mean"][i] > 0
@@ -385,14 +386,14 @@ def test_episode_metrics_as_the_physics_layer_defines_them(env_id):
     from suspension_env.envs.rewards import METRICS, present
     names = {x.name for x in present(METRICS, uw.body_dofs)}
     assert set(m) == names | {"steps", "seconds", "speed", "road"}
-    # the per-wheel dynamic tyre load ratios add up to the tire reward term
+    # the per-wheel dynamic tire load ratios add up to the tire reward term
     assert np.sum(np.square(m["dynamic_tire_load_ratio"])) * len(rows) == pytest.approx(
         sum(r["reward_terms"]["tire"] for r in rows), rel=1e-9)
     assert m["steps"] == len(rows) >= 50 and "episode_metrics" not in rows[0]
 
 
-def test_dynamic_tyre_load_ratio_per_wheel_from_the_tyre_force():
-    """A car whose model has the tyre force as an output: the ratio is the physics
+def test_dynamic_tire_load_ratio_per_wheel_from_the_tire_force():
+    """A car whose model has the tire force as an output: the ratio is the physics
     layer's ``dynamic_tire_load_ratio`` of it."""
     env = gym.make("QuarterCarSharp-v0", road="iso:D", episode_seconds=2.0)
     env.reset(seed=0)

@@ -1,4 +1,4 @@
-"""``import suspension_env`` where numba finds no writable cache directory (issue 7):
+"""``import suspension_env`` where numba finds no writable cache directory:
 the kernels fall back to a per-user temporary cache directory, or to no caching, with
 one warning (:mod:`suspension_env.envs._jit`).  Each check runs in a fresh interpreter
 (``sys.executable``) because numba picks the cache directory at import."""

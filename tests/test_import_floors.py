@@ -19,8 +19,9 @@ PACKAGES = ("suspension_env", "baselines", "agents")
 FLOORS = ("suspension_env.physics", "suspension_env.envs", "baselines", "agents")
 #: the floors inside ``agents``, lowest first (modules, or the package itself, which
 #: re-exports ``load_policy``); every other module of ``agents`` is a command line, on top
-AGENT_FLOORS = (("agents.seeds", "agents.config"), ("agents.runs",),
-                ("agents.policy", "agents"), ("agents.training", "agents.ray_tasks"),
+AGENT_FLOORS = (("agents.seeds", "agents.config", "agents.metrics"), ("agents.runs", "agents.zoo"),
+                ("agents.policy", "agents"),
+                ("agents.training", "agents.ray_tasks", "agents.episode_logging"),
                 ("agents.protocol",), ("agents.stats",), ("agents.tables",))
 
 

@@ -175,11 +175,11 @@ def test_osqp_and_daqp_agree():
 @pytest.mark.parametrize("env_id", ["QuarterCarMotor-v0", "HalfCarSharp-v0"])
 def test_wk_design_lowers_the_weighted_acceleration_at_equal_effort(env_id):
     """Spectral, nominal plant, class C at 20 m/s, a cost of heave comfort and effort
-    only (tyre, pitch and travel weights ~0): the LQR with the Wk filter in its cost
+    only (tire, pitch and travel weights ~0): the LQR with the Wk filter in its cost
     gives a lower a_w than the unweighted design at the same r.m.s. actuator force (the
-    unweighted design's effort scale bisected to match).  (With the reward's tyre and
+    unweighted design's effort scale bisected to match).  (With the reward's tire and
     travel terms as well the comparison is not at equal terms: weighting the heave by
-    Wk, whose gain at the body mode is ~0.5, shifts the design towards the tyre.)"""
+    Wk, whose gain at the body mode is ~0.5, shifts the design towards the tire.)"""
     env = _env("lqr", env_id, road="iso:C", speed=20.0,
                reward_weights={"tire": 1e-9, "pitch": 1e-9, "roll": 1e-9})
     uw = env.unwrapped

@@ -220,7 +220,7 @@ def test_to_statespace_matches_arrays():
     assert np.allclose(np.asarray(sys_.frequency_response(w).complex), m.freqresp(w))
 
 
-def test_tyre_damping_outputs_that_need_road_velocity_are_absent():
+def test_tire_damping_outputs_that_need_road_velocity_are_absent():
     m = get_parameter_set("seed000_halfcar_mr").linear_model()  # ct_f, ct_r > 0
     assert "zu1_acc" not in m.outputs and "tire_force1" not in m.outputs
     assert "z_acc" in m.outputs and "zu1_vel" in m.outputs
@@ -324,7 +324,7 @@ def test_seed002_passive_load_dc_gains():
 
 def test_full_car_static_roll_stiffness_with_anti_roll_bars(asym_full_car):
     """Static roll under a roll moment: per axle the struts (2 k t^2) and the anti-roll bar
-    (k_arb) in parallel, in series with the tyres (2 kt t^2); the axles in parallel."""
+    (k_arb) in parallel, in series with the tires (2 kt t^2); the axles in parallel."""
     p = asym_full_car
     m = build_linear_model(p, *IDEAL).select(["T_roll"], ["roll", "z", "pitch"])
     roll, z, pitch = m.dcgain()[:, 0]

@@ -139,7 +139,7 @@ def test_road_ahead_is_what_the_car_then_drives():
         env.step(np.zeros(2))
     after = env.render()
     cols = np.arange(380, render.SIDE_W)
-    # (not under the front wheel of the later frame, whose tyre covers the road there)
+    # (not under the front wheel of the later frame, whose tire covers the road there)
     x_front = render.CAR_X + env.unwrapped.sim.plant.lf * render.PX_PER_M
     cols = cols[np.abs(cols - 220 - x_front) > render.WHEEL_RADIUS * render.PX_PER_M + 2]
     ahead, behind = surface_rows(before, cols), surface_rows(after, cols - 220)
@@ -157,7 +157,7 @@ def test_preview_marked_ahead_of_the_front_wheel():
     x_front = render.CAR_X + car.plant.lf * render.PX_PER_M
     reach = 10 * car.control_dt * car.speed * render.PX_PER_M  # 2 m
     assert marked.min() >= x_front - 1 and marked.max() <= x_front + reach + 2  # (a dot)
-    # (the front wheel is drawn over the band's start where its tyre is compressed into
+    # (the front wheel is drawn over the band's start where its tire is compressed into
     # the road: at most its radius is hidden)
     assert marked.size >= reach - render.WHEEL_RADIUS * render.PX_PER_M
     # a 4x4 dot per height; the first, 0.2 m ahead, may lie partly under the front wheel

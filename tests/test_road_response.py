@@ -139,7 +139,7 @@ def sampled_lyapunov_rms(model, outputs, plant, V, gd0, dt, coherence=0.0, weigh
 CASES = [  # (set, outputs, speed [m/s], coherence, wheelbase delay)
     ("seed001_quarter_motor", ["z", "z_acc", "defl1", "defl1_vel", "tire1", "tire_force1",
                                "zu1_vel"], 20.0, 0.0, True),
-    # tyre damping: the body acceleration has a direct road term; V = 13 m/s makes the
+    # tire damping: the body acceleration has a direct road term; V = 13 m/s makes the
     # rear lag a non-integer number of samples at 1 ms
     ("seed000_halfcar_mr", ["z", "pitch", "z_acc", "pitch_acc", "defl1", "defl2", "tire1",
                             "tire2", "F1"], 13.0, 0.0, True),
@@ -189,7 +189,7 @@ def test_sampled_shaping_filter_rms_equals_discrete_lyapunov(name, outs, V, c, d
 
 
 def test_sampling_offset_is_first_order_in_dt():
-    """The held road lags by half a step: outputs with a direct road term (the tyre
+    """The held road lags by half a step: outputs with a direct road term (the tire
     deflection) come out O(dt) above the continuous value, body motions do not."""
     pset = get_parameter_set("quarter_mr")
     m, outs = pset.linear_model(), ["z", "defl1", "tire1"]

@@ -161,8 +161,8 @@ def test_project_road_weight_is_the_iso8608_spectrum():
     assert np.abs(np.roots(PROJECT.W_i[1])) == pytest.approx(2 * np.pi * DEFAULT_BAND[0] * V)
 
 
-def test_project_ba_weight_covers_4_to_8_hz_and_not_tyre_hop(car):
-    """W_z1 (project) is largest over 4-8 Hz, 0.4 of it below 1.6 Hz, and at the tyre-hop
+def test_project_ba_weight_covers_4_to_8_hz_and_not_tire_hop(car):
+    """W_z1 (project) is largest over 4-8 Hz, 0.4 of it below 1.6 Hz, and at the tire-hop
     invariant frequency sqrt(K_t/m_w) (14.6 Hz) under half its 4-8 Hz level."""
     f = np.logspace(-1, 2, 400)
     mag = np.abs(ct.tf(*PROJECT.W_z1)(2j * np.pi * f))
@@ -396,7 +396,7 @@ def test_project_hinf_meets_its_targets(env, car, hinf):
 def test_project_mu_meets_its_targets_nominal_and_at_every_corner(env, car, mu):
     """The default mu design (project weights): BA cut >= 33 % nominal and >= 25 % at the
     worst of the 128 corners (each against the C_p car with that corner's body, spring
-    and tyre), SWS within 17.7 mm at the nominal plant and every corner, DTD at most
+    and tire), SWS within 17.7 mm at the nominal plant and every corner, DTD at most
     1.25 C_p's, every corner stable as a continuous loop and sampled at 1 ms."""
     from baselines.mu_report import TARGETS, corner_figures, nominal_figures
     limit = car.extras["sws_rms_limit"]
@@ -411,7 +411,7 @@ def test_project_mu_meets_its_targets_nominal_and_at_every_corner(env, car, mu):
     assert env.unwrapped.control_dt == robust.CONTROL_DT and c["sampled_radius"] < 1.0
 
 
-def test_corner_passive_car_shares_the_corner_body_spring_and_tyre(car):
+def test_corner_passive_car_shares_the_corner_body_spring_and_tire(car):
     """The reference at a corner is the C_p car with that corner's m_b, K_s, K_t (and
     C_p, not the motor's C_f); at the nominal parameters it is the nominal C_p car."""
     corner = {"ms": car.mb * 0.8, "ks": car.ks * 1.2, "kt": car.kt * 1.1, "cs": 1.0,

@@ -227,7 +227,7 @@ def test_full_car_road_invariance_except_warp(full, recompute):
 def test_full_car_static_compliances_and_warp_steady_state(full):
     """Section VI: heave 1.36e-5 -> 1.32e-6, pitch 8.64e-6 -> 8.39e-7, roll 2.4e-5 ->
     2.33e-6; Proposition 1: K_warp(0) = 1 makes the wheels follow a static warp of the
-    road exactly, so no strut or tyre force is left at the steady state."""
+    road exactly, so no strut or tire force is left at the steady state."""
     G = full.unwrapped.linear_model()
     cl = closed_loop(full, make("smith_wang", full).linear_controller())
 
@@ -243,12 +243,12 @@ def test_full_car_static_compliances_and_warp_steady_state(full):
     zu = sum(w * np.array([dc(cl, f"zu{j + 1}", f"zr{i + 1}") for j in range(4)])
              for i, w in enumerate(warp))
     assert zu == pytest.approx(warp, abs=1e-9)  # (z_u)_warp = (z_r)_warp
-    tyre = [sum(w * dc(cl, f"tire_force{j + 1}", f"zr{i + 1}") for i, w in enumerate(warp))
+    tire = [sum(w * dc(cl, f"tire_force{j + 1}", f"zr{i + 1}") for i, w in enumerate(warp))
             for j in range(4)]
-    passive_tyre = [sum(w * dc(G, f"tire_force{j + 1}", f"zr{i + 1}")
+    passive_tire = [sum(w * dc(G, f"tire_force{j + 1}", f"zr{i + 1}")
                         for i, w in enumerate(warp)) for j in range(4)]
-    assert np.max(np.abs(tyre)) < 1e-9 * np.max(np.abs(passive_tyre))
-    assert np.max(np.abs(passive_tyre)) > 1.0  # the passive car keeps a twist
+    assert np.max(np.abs(tire)) < 1e-9 * np.max(np.abs(passive_tire))
+    assert np.max(np.abs(passive_tire)) > 1.0  # the passive car keeps a twist
 
 
 def test_full_car_corners_and_env_run(full):

@@ -207,7 +207,7 @@ def _task_step(x, y, wv, P, lay, L, K, out, acc):
     (:data:`~suspension_env.envs.rewards.METRICS`, the sum its ``summary`` reads)."""
     n = lay.n
     ws, fa_scale = K[lay.k_ws], K[lay.k_fa_scale]
-    kt, ct_tyre, static = P[lay.p_kt:], P[lay.p_ct_tyre:], P[lay.p_static:]
+    kt, ct_tire, static = P[lay.p_kt:], P[lay.p_ct_tire:], P[lay.p_static:]
     travel = 0.0
     deflection = 0.0
     tire = 0.0
@@ -226,12 +226,14 @@ def _task_step(x, y, wv, P, lay, L, K, out, acc):
         acc[lay.a_travel_rms + i] += d * d
         if d > acc[lay.a_travel_peak + i]:
             acc[lay.a_travel_peak + i] = d
-        f = -kt[i] * y[L[lay.l_tire + i]] + ct_tyre[i] * (wv[i] - y[L[lay.l_zu_vel + i]])
+        f = -kt[i] * y[L[lay.l_tire + i]] + ct_tire[i] * (wv[i] - y[L[lay.l_zu_vel + i]])
         tire += (f / static[i]) ** 2
         acc[lay.a_dynamic_tire_load_ratio + i] += (f / static[i]) ** 2
         fa = y[L[lay.l_fa + i]]
         effort += (fa / fa_scale) ** 2
         acc[lay.a_actuator_force_rms + i] += fa * fa
+        if abs(fa) > acc[lay.a_actuator_force_peak + i]:
+            acc[lay.a_actuator_force_peak + i] = abs(fa)
         p = abs(fa * y[L[lay.l_defl_vel + i]])
         power += p
         acc[lay.a_actuator_power_mean + i] += p
@@ -374,7 +376,7 @@ def pack_step(AB, C, D, vel_rows, semi_active, u_lim, kt, ct, static, episode, P
     ``[x_j+1; v_j+1] = M [x_j; u_j; r_j; r_j+1]``, ``M = [[AB, 0], [Cv AB, Dvr]]``,
     ``v`` the strut velocities, outputs ``vel_rows`` of ``C``, ``D``: the damper
     command has no direct term in them), then ``C.T`` and ``D.T`` (rows padded to
-    ``lay.ny``), the command bound, the tyre stiffnesses and damping, the static tyre
+    ``lay.ny``), the command bound, the tire stiffnesses and damping, the static tire
     loads and the episode signals;
     the padding is zero (``layout.padded``)."""
     lay = _record(layout)
@@ -404,7 +406,7 @@ def pack_step(AB, C, D, vel_rows, semi_active, u_lim, kt, ct, static, episode, P
     P[lay.p_u_lim] = u_lim
     for i in range(n):
         P[lay.p_kt + i] = kt[i]
-        P[lay.p_ct_tyre + i] = ct[i]
+        P[lay.p_ct_tire + i] = ct[i]
         P[lay.p_static + i] = static[i]
     for j in range(episode.shape[0]):
         P[lay.p_episode + j] = episode[j]

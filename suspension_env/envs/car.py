@@ -66,7 +66,7 @@ RUN_IN_TIME_CONSTANTS = 4.0
 #: steps each, on the road sampled exactly where those steps read it
 #: (``RoadStream.coarse_rows``).  That settles the slow body modes at a few products per
 #: coarse step, and the last steps at the physics rate settle the fast ones (wheel hop,
-#: tyre, actuator lag, the Wk filter) on the full-rate road (0.3 s: with 0.15 s the Sharp
+#: tire, actuator lag, the Wk filter) on the full-rate road (0.3 s: with 0.15 s the Sharp
 #: and motor cars started with body velocity and strut travel ~4 % r.m.s. high over 6000
 #: starts, 4-5 standard errors)
 RUN_IN_FINE_STEPS = 30
@@ -505,7 +505,7 @@ class CarSimulation:
     def _equilibrium(self, r0):
         """At rest at the static equilibrium for the inputs ``r0`` (road heights under
         the wheels, loads) and no command: the discrete model's steady state
-        ``x = Ad x + Br r0`` (velocities zero, tyres and springs deflected by the road and
+        ``x = Ad x + Br r0`` (velocities zero, tires and springs deflected by the road and
         the loads; the Wk filter at rest); :meth:`start` sets the outputs once the
         car is where the episode starts."""
         self.x[:] = steady_state(self._AB, self.n_actuators, np.ascontiguousarray(r0))
@@ -697,7 +697,7 @@ class CarSimulation:
         self._AB = AB = self._discretise(model)  # x_j+1 = [Ad, Bd] [x_j; u; r_j]
         u_lim = self.actuator.command_limit(act)
         self.command_limit = np.full(self.n_actuators, float(u_lim))
-        if values.keys() & self._tyre_fields:
+        if values.keys() & self._tire_fields:
             mech = mechanics(plant)
             kt, ct = mech.kt, mech.ct
         else:
@@ -790,7 +790,7 @@ class CarSimulation:
              "actuator_force")
             + (("semi_active_refused", "semi_active_removed") if self.is_semi_active
                else ()))
-        self._tyre_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
+        self._tire_fields = {f for f in self.nominal_params if f.startswith(("kt", "ct"))}
         mech = mechanics(self.parameter_set.plant)
         self._kt_ct = (mech.kt.copy(), mech.ct.copy())
         poles = np.concatenate([np.linalg.eigvals(model.A), np.linalg.eigvals(Aw)])

@@ -67,7 +67,7 @@ class SuspensionEnv(gym.Env):
     ## Rewards
 
     ``-sum_k w_k term_k`` with the terms of :class:`RewardWeights` (comfort: Wk-weighted
-    heave acceleration; pitch; roll; travel beyond the working space; dynamic tyre load;
+    heave acceleration; pitch; roll; travel beyond the working space; dynamic tire load;
     actuator effort; travel inside the working space, weight 0 by default), evaluated at
     the end of each control step and reported in
     ``info["reward_terms"]``.
@@ -75,7 +75,7 @@ class SuspensionEnv(gym.Env):
     ## Starting State
 
     At rest at the static equilibrium for the road heights and loads under the wheels:
-    velocities zero, springs and tyres deflected as the discrete model's steady state
+    velocities zero, springs and tires deflected as the discrete model's steady state
     for those constant inputs (no jolt when the road starts off zero).  On a random
     (ISO) road the car then drives a run-in at zero action (``run_in_seconds``, default
     four time constants of the slowest mode, ~7.8 s for the MR cars) before the episode's
@@ -96,7 +96,7 @@ class SuspensionEnv(gym.Env):
     its own ``TimeLimit`` around the env, which can end an episode earlier than the
     env's length (that last step then has no ``episode_metrics``), never later.  The
     last step's ``info`` carries ``episode_metrics`` (a_w, VDV, r.m.s. pitch/roll
-    acceleration, travel, working-space violations, dynamic tyre load, actuator force).
+    acceleration, travel, working-space violations, dynamic tire load, actuator force).
     ``step()`` before ``reset()`` or after the episode ended raises
     ``gymnasium.error.ResetNeeded``.
 

@@ -12,9 +12,9 @@ vector env and the renderer read the arrays by these names (``out[lay.o_code]``,
 term or metric the car does not have (pitch on a quarter car) has offset -1.
 
 ``P``: ``[MT (nz x nm) | CT (nx x ny) | DT ((n + nr) x ny) | u_lim | kt (n) | ct (n) |
-static tyre loads (n) | episode signals]``, ``nm`` and ``ny`` padded with zero columns
+static tire loads (n) | episode signals]``, ``nm`` and ``ny`` padded with zero columns
 (:func:`padded`).  ``L``: the per-corner indices into ``y`` (or ``x``) of the lag-force
-states (MR), strut velocities, deflections, tyre deflections, wheel velocities,
+states (MR), strut velocities, deflections, tire deflections, wheel velocities,
 actuator forces, then per observation entry its kind (:data:`OBS_OUTPUT`,
 :data:`OBS_STATE`, :data:`OBS_EPISODE`) and its index.  ``K``: working space, force
 scale, power scale, bump stop, observation bound, the reward weights (one per present
@@ -51,8 +51,8 @@ _FIELDS = (
     # dimensions: states, actuators (corners), road/load inputs, outputs (padded), MR
     # (0/1), MT's columns (padded) and rows
     "nx", "n", "nr", "ny", "mr", "nm", "nz",
-    # P: where CT, DT, u_lim, kt, ct, the static tyre loads and the episode signals start
-    "p_ct", "p_dt", "p_u_lim", "p_kt", "p_ct_tyre", "p_static", "p_episode", "p_size",
+    # P: where CT, DT, u_lim, kt, ct, the static tire loads and the episode signals start
+    "p_ct", "p_dt", "p_u_lim", "p_kt", "p_ct_tire", "p_static", "p_episode", "p_size",
     # single outputs (index in y; -1: absent)
     "y_wk", "y_pitch_acc", "y_roll_acc",
     # L: the per-corner index blocks, the observation's kinds and indices
@@ -116,7 +116,7 @@ def build_layout(nx: int, n: int, nr: int, ny: int, mr: bool, signals: dict[str,
     off["nz"] = nz = nx + n + (2 * nr if mr else nr)
     _lay_out(off, "p_size", nz * nm, [  # (MT first, from 0)
         ("p_ct", nx * off["ny"]), ("p_dt", (n + nr) * off["ny"]), ("p_u_lim", 1),
-        ("p_kt", n), ("p_ct_tyre", n), ("p_static", n), ("p_episode", n_episode)])
+        ("p_kt", n), ("p_ct_tire", n), ("p_static", n), ("p_episode", n_episode)])
     for name, sig in (("y_wk", "z_acc_wk"), ("y_pitch_acc", "pitch_acc"),
                       ("y_roll_acc", "roll_acc")):
         off[name] = signals.get(sig, -1)

@@ -71,7 +71,7 @@ def preset_signals(preset: str, outputs: tuple[str, ...], states: tuple[str, ...
     skyhook needs), strut deflections (potentiometers) and their rates, and the
     actuator's own state (MR force, motor current, Sharp extension).
     ``"full_state"``: exactly the states of the linear model, in its order (so a
-    full-state controller designed on ``linear_model()`` applies directly; with tyre
+    full-state controller designed on ``linear_model()`` applies directly; with tire
     damping the wheel velocity states are the shifted ``zu<i>_vel_shifted``, see
     ``suspension_env.physics.model``).
     """

@@ -36,7 +36,7 @@ class Term:
 TERMS = (
     Term("comfort", "(a_wk / 1 m/s^2)^2: ISO 2631-1 Wk-weighted heave acceleration"),
     Term("travel", "sum_i (max(0, |defl_i| - ws) / ws)^2: travel beyond the working space"),
-    Term("tire", "sum_i (F_dyn,i / F_static,i)^2: dynamic tyre load ratio squared"),
+    Term("tire", "sum_i (F_dyn,i / F_static,i)^2: dynamic tire load ratio squared"),
     Term("effort", "sum_i (Fa_i / Fa_max)^2: actuator force relative to its scale"),
     Term("deflection", "sum_i (defl_i / ws)^2: suspension travel inside the working space"),
     Term("power", "sum_i |Fa_i defl_vel_i| / (Fa_max x 1 m/s): actuator power at the strut"),
@@ -56,7 +56,7 @@ class RewardWeights:
     pitch      ``(pitch_acc / 1 rad/s^2)^2`` (half and full cars)
     roll       ``(roll_acc / 1 rad/s^2)^2`` (full cars)
     travel     ``sum_i (max(0, |defl_i| - ws) / ws)^2``: travel beyond the working space
-    tire       ``sum_i (F_dyn,i / F_static,i)^2``: dynamic tyre load ratio squared
+    tire       ``sum_i (F_dyn,i / F_static,i)^2``: dynamic tire load ratio squared
     effort     ``sum_i (Fa_i / Fa_max)^2``: actuator force relative to its bound
     deflection ``sum_i (defl_i / ws)^2``: suspension travel inside the working space
     power      ``sum_i |Fa_i defl_vel_i| / (Fa_max 1 m/s)``: actuator power at the strut
@@ -125,8 +125,9 @@ METRICS = (
     Metric("travel_peak", "peak", True, "m", "largest |strut deflection|"),
     Metric("working_space_exceed_fraction", "fraction", True, "1",
            "share of steps with |defl| beyond the working space"),
-    Metric("dynamic_tire_load_ratio", "rms", True, "1", "dynamic over static tyre load"),
+    Metric("dynamic_tire_load_ratio", "rms", True, "1", "dynamic over static tire load"),
     Metric("actuator_force_rms", "rms", True, "N", "actuator force Fa"),
+    Metric("actuator_force_peak", "peak", True, "N", "largest |actuator force Fa|"),
     Metric("actuator_power_mean", "mean", True, "W", "|Fa defl_vel|, the power at the strut"),
 )
 SUMMARIES = ("rms", "mean", "peak", "fraction", "vdv")

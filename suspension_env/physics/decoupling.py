@@ -43,7 +43,7 @@ def L_f2(tf: float, tr: float) -> np.ndarray:
 
 
 def is_simple_half_car(p: HalfCarParams, rtol: float = 1e-9) -> bool:
-    """Eq. (31): ``mu_f/mu_r = k_f/k_r = c_f/c_r = kt_f/kt_r = lr/lf`` (and for tyre damping)."""
+    """Eq. (31): ``mu_f/mu_r = k_f/k_r = c_f/c_r = kt_f/kt_r = lr/lf`` (and for tire damping)."""
     target = p.lr / p.lf
     pairs = [(p.mu_f, p.mu_r), (p.k_f, p.k_r), (p.kt_f, p.kt_r)]
     ok = all(np.isclose(a / b, target, rtol=rtol) for a, b in pairs)

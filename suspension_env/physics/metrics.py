@@ -86,7 +86,7 @@ def model_transmissibility(model, input_name: str, output_name: str, f) -> np.nd
 
 
 def static_tire_loads(plant_params, g: float = G_ACC) -> np.ndarray:
-    """Static tyre loads [N] of each wheel: the wheel's weight plus the body's share by
+    """Static tire loads [N] of each wheel: the wheel's weight plus the body's share by
     moment balance about the axles (a full car's left and right wheels share an axle's
     load equally: its parameters are left-right symmetric).  Equals
     ``static_equilibrium(...)["tire_load"]`` (tested); written out because a parameter
@@ -107,7 +107,7 @@ def static_tire_loads(plant_params, g: float = G_ACC) -> np.ndarray:
 
 def dynamic_tire_load_ratio(tire_force, static_load, axis: int = -1) -> np.ndarray:
     """``rms(F_dyn) / F_static`` per wheel (road holding; 1/3 is a usual design limit,
-    since a Gaussian load then leaves the tyre on the road ~99.7 % of the time)."""
+    since a Gaussian load then leaves the tire on the road ~99.7 % of the time)."""
     s = np.asarray(static_load, dtype=float)
     if np.any(s <= 0):
         raise ValueError(f"static_load must be > 0, got {static_load!r}")
@@ -115,7 +115,7 @@ def dynamic_tire_load_ratio(tire_force, static_load, axis: int = -1) -> np.ndarr
 
 
 def liftoff_fraction(tire_force, static_load) -> np.ndarray:
-    """Fraction of samples in which the dynamic load would lift the tyre off."""
+    """Fraction of samples in which the dynamic load would lift the tire off."""
     f = np.asarray(tire_force, dtype=float)
     s = np.asarray(static_load, dtype=float)
     if s.ndim and f.ndim > 1:
@@ -186,7 +186,7 @@ def road_response_rms(model, outputs, plant_params, speed: float, road_class: st
       mean square of a record is its pointwise variance, which sampling does not change
       (aliasing moves power, it does not remove it).  Cutting at a simulation's Nyquist
       frequency would drop the tail of every output with a direct road feedthrough (a
-      tyre deflection ``wheel - road`` follows ``-road`` above wheel hop; the road's
+      tire deflection ``wheel - road`` follows ``-road`` above wheel hop; the road's
       variance above ``F`` is ``~ n0^2 Gd0 V / F``).  The integral is taken on a log grid
       of ``n_freq`` points from ``f_lo = 1e-3`` times the slowest corner (``n00 V``, the
       model's and the weighting's poles) to ``f_hi = 1e3`` times the fastest; below
@@ -213,7 +213,7 @@ def road_response_rms(model, outputs, plant_params, speed: float, road_class: st
     the interpolation filters ``z^-s ((1 - frac) + frac z^-1)`` in place of the delays.
     The held road lags the continuous one by half a step on average, so outputs with a
     direct road feedthrough differ from the continuous prediction by ``O(dt)``: a
-    quarter car's tyre deflection r.m.s. is about 1.5 % above it at ``dt = 1 ms``
+    quarter car's tire deflection r.m.s. is about 1.5 % above it at ``dt = 1 ms``
     (tested); body motions agree to ~1e-4.
 
     The model must be asymptotically stable (otherwise no stationary r.m.s. exists).

@@ -11,7 +11,7 @@ Force on the body point (up positive) from corner ``i``::
     f_i = -(Ks D)_i - c_i D_i' - b_i D_i'' + Fa_i
 
 (``Ks = diag(k) + anti-roll-bar coupling``, ``b_i`` the actuator inertance, ``Fa_i`` the
-actuator force).  The wheel receives ``-f_i`` plus the tyre force
+actuator force).  The wheel receives ``-f_i`` plus the tire force
 ``kt_i (zr_i - zu_i) + ct_i (zr_i' - zu_i')``.  Virtual work gives the generalised
 forces ``S^T f``, so with body loads ``w = [Fs, T_pitch, T_roll]`` (present DOFs only)::
 
@@ -23,7 +23,7 @@ forces ``S^T f``, so with body loads ``w = [Fs, T_pitch, T_roll]`` (present DOFs
 
 The road-velocity term is realised without differentiating the road: the velocity
 state is shifted, ``p = q' - Gam zr`` with ``Gam = M^-1 Bzrd``.  Outputs that would need
-``zr'`` directly (the acceleration of a wheel with tyre damping, its total tyre force)
+``zr'`` directly (the acceleration of a wheel with tire damping, its total tire force)
 are left out of the model rather than approximated.
 
 Coordinates are deviations from the static equilibrium under gravity
@@ -57,8 +57,8 @@ class Mechanics:
     mu: np.ndarray  #: unsprung masses [kg]
     k: np.ndarray  #: strut stiffness [N/m]
     c: np.ndarray  #: strut damping [N s/m]
-    kt: np.ndarray  #: tyre stiffness [N/m]
-    ct: np.ndarray  #: tyre damping [N s/m]
+    kt: np.ndarray  #: tire stiffness [N/m]
+    ct: np.ndarray  #: tire damping [N s/m]
     k_coupling: np.ndarray  #: (n, n) extra strut stiffness (anti-roll bars) [N/m]
 
     @property
@@ -224,7 +224,7 @@ def build_linear_model(plant_params, actuator: Actuator, actuator_params=None,
     for the DOFs present.  Outputs: see :data:`OUTPUT_DOC`.
 
     Every output is a fixed kinematic combination (``Wout``) of the rows of
-    ``X = [q; q'; q''; xa; Fa; tyre force]`` expressed in ``[x; u]``; ``Wout`` and the
+    ``X = [q; q'; q''; xa; Fa; tire force]`` expressed in ``[x; u]``; ``Wout`` and the
     signal names depend only on the model's structure and geometry and are cached.
 
     Parameter draws usually change body mass and inertias and actuator time constants
@@ -347,7 +347,7 @@ def _build_general(mech: Mechanics, ab, name: str, keep: bool = False):
     else:
         rows[np.arange(nb), nx + 2 * n + np.arange(nb)] = minv[:nb]
 
-    # X = [q; q'; q''; xa; Fa; tyre spring force; -zr] in terms of [x; u]
+    # X = [q; q'; q''; xa; Fa; tire spring force; -zr] in terms of [x; u]
     X = np.zeros((st.nX, nx + ni))
     X[:nq, :nq] = _eye(nq)
     X[nq:3 * nq] = AB[:2 * nq]
@@ -421,7 +421,7 @@ def _structure(body_dofs, n, act_templates, shifted, ct_zero, geom_bytes, geom_s
     for kind, sfx in (("pos", ""), ("vel", "_vel")):
         for i in range(n):
             add(f"defl{i + 1}{sfx}", kind, S[i])
-    for i in range(n):  # tyre deflection zu - zr
+    for i in range(n):  # tire deflection zu - zr
         add(f"tire{i + 1}", "pos", E[nb + i])
         rows[-1][off["tire_road"] + i] = 1.0
     for i in range(n):
@@ -439,11 +439,11 @@ OUTPUT_DOC = {
     "z, pitch, roll": "body heave [m], pitch [rad, nose-up], roll [rad, left up]",
     "<dof>_vel, <dof>_acc": "their rates [m/s, rad/s] and accelerations [m/s^2, rad/s^2]",
     "zu<i>, zu<i>_vel, zu<i>_acc": "wheel height, velocity, acceleration (acc only "
-                                   "where the tyre is undamped)",
+                                   "where the tire is undamped)",
     "zs<i>, zs<i>_vel, zs<i>_acc": "body point above corner i",
     "defl<i>, defl<i>_vel": "strut deflection body - wheel [m] (+ = extension), its rate",
-    "tire<i>": "tyre deflection wheel - road [m]",
-    "tire_force<i>": "dynamic tyre load kt (zr - zu) [N] (only where ct = 0)",
+    "tire<i>": "tire deflection wheel - road [m]",
+    "tire_force<i>": "dynamic tire load kt (zr - zu) [N] (only where ct = 0)",
     "Fa<i>": "actuator force pushing body and wheel apart [N] (linear model)",
     "<actuator state><i>": "F (MR lag force) [N], i (motor current) [A], e, e_vel "
                            "(Sharp extension) [m, m/s]",
@@ -455,7 +455,7 @@ def static_equilibrium(plant_params, g: float = G_ACC) -> dict[str, np.ndarray]:
 
     Returns body displacement ``q_body`` and wheel displacements ``zu`` from the
     unloaded (spring free-length) configuration, strut deflections ``defl`` (negative =
-    compressed), tyre deflections ``tire`` and the static tyre loads ``tire_load`` [N].
+    compressed), tire deflections ``tire`` and the static tire loads ``tire_load`` [N].
     """
     mech = mechanics(plant_params)
     _, _, K, S = second_order_matrices(mech)

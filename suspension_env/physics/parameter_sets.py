@@ -308,7 +308,7 @@ QUARTER_MR_SET = ParameterSet(
     working_space=0.08,
     source="project choice derived from seed 000, Section 2.2",
     notes=("ms = M0 lr/(lf + lr) = 466.7 kg is the front axle's static share of seed 000's "
-           "body; wheel, spring, damper and tyre are seed 000's front values.",),
+           "body; wheel, spring, damper and tire are seed 000's front values.",),
 )
 
 _SF = "project choice: two seed 000 half cars side by side"
@@ -333,7 +333,7 @@ FULLCAR_MR_SET = ParameterSet(
     working_space=0.08,
     source="project choice derived from seed 000 (corners, ranges) and seed 002 (track, "
            "roll inertia)",
-    notes=("Each corner carries seed 000's front or rear wheel, spring, damper and tyre; "
+    notes=("Each corner carries seed 000's front or rear wheel, spring, damper and tire; "
            "M and I_pitch are twice seed 000's, so Table III's bounce/pitch half car of this "
            "car is seed 000's half car with every parameter doubled (same dynamics).",
            "Half tracks tf = tr = 0.75 m and I_roll = 450 kg m^2 are seed 002's values; no "

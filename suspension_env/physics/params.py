@@ -9,8 +9,8 @@ Sign convention for the whole package (see ``docs/conventions.md``):
   one ``z - lr * pitch`` (seed 000's appendix matrix (A1) uses this form);
 * roll [rad] positive **left side up**: the left body point is ``z + t * roll``;
 * wheel order front-left, front-right, rear-left, rear-right (half car: front, rear);
-* strut deflection ``defl = body point - wheel`` (positive = extension), tyre deflection
-  ``tire = wheel - road`` (negative = tyre compressed further);
+* strut deflection ``defl = body point - wheel`` (positive = extension), tire deflection
+  ``tire = wheel - road`` (negative = tire compressed further);
 * an actuator force ``Fa`` is positive when it pushes body and wheel apart (up on the
   body, down on the wheel).
 
@@ -38,7 +38,7 @@ class _Params:
 
 @dataclass(frozen=True)
 class QuarterCarParams(_Params):
-    """Two-mass quarter car: body ``ms`` on strut (``ks``, ``cs``) on wheel ``mu`` on tyre
+    """Two-mass quarter car: body ``ms`` on strut (``ks``, ``cs``) on wheel ``mu`` on tire
     (``kt``, optional ``ct``).
 
     Equations (deviation from static equilibrium, ``D = zs - zu``, ``Fa`` actuator)::
@@ -51,8 +51,8 @@ class QuarterCarParams(_Params):
     mu: float  #: unsprung (wheel) mass [kg]
     ks: float  #: suspension spring stiffness [N/m]
     cs: float  #: suspension (passive) damping [N s/m]
-    kt: float  #: tyre vertical stiffness [N/m]
-    ct: float = 0.0  #: tyre damping [N s/m]
+    kt: float  #: tire vertical stiffness [N/m]
+    ct: float = 0.0  #: tire damping [N s/m]
 
     def __post_init__(self):
         validate_fields(self, positive=("ms", "mu", "ks", "kt"), nonnegative=("cs", "ct"))
@@ -64,7 +64,7 @@ class HalfCarParams(_Params):
 
     The centre of gravity is ``lf`` behind the front axle and ``lr`` ahead of the rear
     one (wheelbase ``lf + lr``).  Each corner has its own unsprung mass, strut spring and
-    damper, tyre spring and optional tyre damper.
+    damper, tire spring and optional tire damper.
     """
 
     M: float  #: body mass [kg]
@@ -77,10 +77,10 @@ class HalfCarParams(_Params):
     k_r: float  #: rear suspension stiffness [N/m]
     c_f: float  #: front suspension damping [N s/m]
     c_r: float  #: rear suspension damping [N s/m]
-    kt_f: float  #: front tyre stiffness [N/m]
-    kt_r: float  #: rear tyre stiffness [N/m]
-    ct_f: float = 0.0  #: front tyre damping [N s/m]
-    ct_r: float = 0.0  #: rear tyre damping [N s/m]
+    kt_f: float  #: front tire stiffness [N/m]
+    kt_r: float  #: rear tire stiffness [N/m]
+    ct_f: float = 0.0  #: front tire damping [N s/m]
+    ct_r: float = 0.0  #: rear tire damping [N s/m]
 
     def __post_init__(self):
         validate_fields(self, positive=("M", "I", "lf", "lr", "mu_f", "mu_r", "k_f", "k_r",
@@ -118,10 +118,10 @@ class FullCarParams(_Params):
     k_r: float  #: suspension stiffness of each rear corner [N/m]
     c_f: float  #: suspension damping of each front corner [N s/m]
     c_r: float  #: suspension damping of each rear corner [N s/m]
-    kt_f: float  #: tyre stiffness, each front wheel [N/m]
-    kt_r: float  #: tyre stiffness, each rear wheel [N/m]
-    ct_f: float = 0.0  #: tyre damping, each front wheel [N s/m]
-    ct_r: float = 0.0  #: tyre damping, each rear wheel [N s/m]
+    kt_f: float  #: tire stiffness, each front wheel [N/m]
+    kt_r: float  #: tire stiffness, each rear wheel [N/m]
+    ct_f: float = 0.0  #: tire damping, each front wheel [N s/m]
+    ct_r: float = 0.0  #: tire damping, each rear wheel [N s/m]
     k_arb_f: float = 0.0  #: front anti-roll bar roll stiffness [N m/rad]
     k_arb_r: float = 0.0  #: rear anti-roll bar roll stiffness [N m/rad]
 

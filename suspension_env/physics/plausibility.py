@@ -50,9 +50,9 @@ _SPRING = ("a suspension spring per corner or axle (1 kN/m: a 20 kg corner at 1 
            "500 kN/m: a truck axle)")
 _DAMPER = ("a passive strut damping per corner or axle (0: none besides the actuator; "
            "50 kN s/m: a truck axle)")
-_TYRE = ("a tyre vertical stiffness per wheel or axle (a small tyre, 20 kN/m, to a truck "
-         "axle's twin tyres, 5 MN/m)")
-_TYRE_DAMP = "a tyre damping (typically 0.1-1 kN s/m; rolling tyres damp little)"
+_TIRE = ("a tire vertical stiffness per wheel or axle (a small tire, 20 kN/m, to a truck "
+         "axle's twin tires, 5 MN/m)")
+_TIRE_DAMP = "a tire damping (typically 0.1-1 kN s/m; rolling tires damp little)"
 _AXLE = "a CG-to-axle distance (a microcar's 0.2 m to a long truck's 5 m)"
 _TRACK = "a half track (track widths 0.6-3 m; 2.55 m is the usual legal vehicle width)"
 _ARB = ("an anti-roll bar roll stiffness (0: none; passenger cars 10-100 kN m/rad, "
@@ -67,8 +67,8 @@ PLAUSIBLE_RANGES: dict[str, PlausibleRange] = {
     "mu": _r(5, 300, "kg", _UNSPRUNG),
     "ks": _r(1e3, 5e5, "N/m", _SPRING),
     "cs": _r(0, 5e4, "N s/m", _DAMPER),
-    "kt": _r(2e4, 5e6, "N/m", _TYRE),
-    "ct": _r(0, 1e4, "N s/m", _TYRE_DAMP),
+    "kt": _r(2e4, 5e6, "N/m", _TIRE),
+    "ct": _r(0, 1e4, "N s/m", _TIRE_DAMP),
     # HalfCarParams and FullCarParams
     "M": _r(100, 1e4, "kg", _BODY),
     "I": _r(10, 2e4, "kg m^2", _PITCH),
@@ -85,10 +85,10 @@ PLAUSIBLE_RANGES: dict[str, PlausibleRange] = {
     "k_r": _r(1e3, 5e5, "N/m", _SPRING),
     "c_f": _r(0, 5e4, "N s/m", _DAMPER),
     "c_r": _r(0, 5e4, "N s/m", _DAMPER),
-    "kt_f": _r(2e4, 5e6, "N/m", _TYRE),
-    "kt_r": _r(2e4, 5e6, "N/m", _TYRE),
-    "ct_f": _r(0, 1e4, "N s/m", _TYRE_DAMP),
-    "ct_r": _r(0, 1e4, "N s/m", _TYRE_DAMP),
+    "kt_f": _r(2e4, 5e6, "N/m", _TIRE),
+    "kt_r": _r(2e4, 5e6, "N/m", _TIRE),
+    "ct_f": _r(0, 1e4, "N s/m", _TIRE_DAMP),
+    "ct_r": _r(0, 1e4, "N s/m", _TIRE_DAMP),
     "k_arb_f": _r(0, 5e5, "N m/rad", _ARB),
     "k_arb_r": _r(0, 5e5, "N m/rad", _ARB),
     # actuators: MRDamperParams

@@ -1,4 +1,4 @@
-# The PPO block the HalfCarMR-v0 search started from (the issue's starting point:
+# The PPO block the HalfCarMR-v0 search started from (the starting point:
 # VecNormalize, log_std_init=-1.5, SB3's other defaults on 8 cars); the candidates of
 # HalfCarMR-v0-ppo*.yml change it (python -m agents.search --conf-file <this>).
 default: &default
