@@ -8,6 +8,7 @@ import argparse
 import ast
 import os
 import sys
+from collections.abc import Sequence
 
 from .cluster import sweep, sweep_summary
 from .config import ALGOS
@@ -19,6 +20,7 @@ from .training import train
 
 
 def parser() -> argparse.ArgumentParser:
+    """``train.py``'s argument parser."""
     ap = argparse.ArgumentParser(
         prog="train.py", description="Train a Stable-Baselines3 agent on a suspension env. "
         "With no arguments: PPO on HalfCarMR-v0 for a few minutes, then a table against "
@@ -93,7 +95,7 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
-def key_values(items, option: str) -> dict:
+def key_values(items: Sequence[str], option: str) -> dict:
     """``["a:1", "b:'x'", "c:dict(d=2)"]`` as ``{"a": 1, "b": "x", "c": "dict(d=2)"}``: the
     values are Python literals; anything else (``dict(...)`` strings for ``policy_kwargs``,
     bare words) stays a string, as rl-zoo's ``StoreDict`` would pass it on."""

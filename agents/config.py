@@ -18,6 +18,10 @@ from __future__ import annotations
 import ast
 import numbers
 import os
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
 
 HYPERPARAMS = os.path.join(os.path.dirname(__file__), "hyperparams")
 #: the algorithms, by rl-zoo's names (``ppo_lstm``: sb3-contrib's RecurrentPPO)
@@ -40,7 +44,7 @@ POLICY_KWARGS = ("net_arch", "log_std_init", "ortho_init", "activation_fn", "squ
 ACTIVATIONS = ("Tanh", "ReLU", "ELU", "LeakyReLU", "GELU", "SiLU")
 
 
-def algo_class(algo: str):
+def algo_class(algo: str) -> type[BaseAlgorithm]:
     """The Stable-Baselines3 (or sb3-contrib) class of an algorithm name of ``ALGOS``."""
     import stable_baselines3 as sb3
     if algo not in ALGOS:
@@ -91,7 +95,7 @@ def check_keywords(algo: str, kw: dict) -> None:
                      f"{list(ZOO_KEYS)} and {algo}'s keywords {list(known)}")
 
 
-def count(name: str, value, minimum: int = 1) -> int:
+def count(name: str, value: object, minimum: int = 1) -> int:
     """``value`` as an int when it is a whole number >= ``minimum`` (an integral float
     such as YAML's ``1e6`` included); otherwise ``ValueError`` naming it."""
     if isinstance(value, str):
@@ -199,7 +203,7 @@ def sb3_keywords(hp: dict) -> tuple[dict, dict]:
     return kw, settings
 
 
-def policy_keywords(pk) -> dict:
+def policy_keywords(pk: dict) -> dict:
     """``policy_kwargs`` checked against ``POLICY_KWARGS`` (literal values only), with
     ``activation_fn``'s name turned into its torch class."""
     if not isinstance(pk, dict):
@@ -221,7 +225,7 @@ def policy_keywords(pk) -> dict:
     return out
 
 
-def check_policy(algo: str, policy) -> str:
+def check_policy(algo: str, policy: object) -> str:
     """The policy name of a run, when ``algo`` may use it (``POLICIES``)."""
     if policy not in POLICIES[algo]:
         raise ValueError(f"policy {policy!r} is not one of {list(POLICIES[algo])} for {algo}")

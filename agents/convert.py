@@ -24,6 +24,8 @@ import argparse
 import os
 import shutil
 import warnings
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,12 +33,21 @@ from . import runs
 from .config import algo_class, sb3_keywords
 
 #: the largest action difference a conversion may show
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
+    from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+
+    from .policy import AgentPolicy
+
+#: a policy as a function: ``act(obs, state, episode_start) -> (action, state)``
+Actor = Callable[[np.ndarray, object, np.ndarray], tuple[np.ndarray, object]]
+
 ACTION_TOLERANCE = 1e-6
 #: control steps of the probe episode that the conversion check replays
 PROBE_STEPS = 256
 
 
-def probe(act, env_id: str, env_kwargs: dict, steps: int = PROBE_STEPS,
+def probe(act: Actor, env_id: str, env_kwargs: dict, steps: int = PROBE_STEPS,
           seed: int = 0) -> dict[str, np.ndarray]:
     """A deterministic rollout of ``act(obs, state, episode_start) -> (action, state)`` on
     one env: the observations, the episode-start flags and the actions."""
@@ -61,7 +72,7 @@ def probe(act, env_id: str, env_kwargs: dict, steps: int = PROBE_STEPS,
             "episode_starts": np.asarray(starts), "actions": np.asarray(actions)}
 
 
-def replay(act, observations: np.ndarray, episode_starts: np.ndarray) -> np.ndarray:
+def replay(act: Actor, observations: np.ndarray, episode_starts: np.ndarray) -> np.ndarray:
     """The actions of ``act`` on a probe's observations, its state carried as there."""
     state, out = None, []
     for obs, start in zip(observations, episode_starts, strict=True):
@@ -70,7 +81,7 @@ def replay(act, observations: np.ndarray, episode_starts: np.ndarray) -> np.ndar
     return np.asarray(out)
 
 
-def agent_actor(agent):
+def agent_actor(agent: AgentPolicy) -> Actor:
     """``act`` (see :func:`probe`) of a loaded ``AgentPolicy``."""
     return lambda obs, state, start: agent.predict(obs, state, start, deterministic=True)
 
@@ -168,7 +179,8 @@ def convert(path: str, trust: bool = False, keep_sb3: bool = False) -> dict:
     return checks
 
 
-def sb3_model(path: str, which: str = "final"):
+def sb3_model(path: str, which: str = "final",
+              ) -> tuple[BaseAlgorithm, VecNormalize | None, VecEnv]:
     """``(model, vecnormalize or None, venv)``: the run's ``which`` model ("final" or
     "best") as a Stable-Baselines3 model on a one-car env, built from the safe files
     (the record's literal hyperparameters, safetensors weights, JSON statistics)."""
@@ -214,7 +226,8 @@ def export_sb3(path: str, folder: str | None = None) -> str:
     return folder
 
 
-def main(argv=None) -> None:
+def main(argv: list[str] | None = None) -> None:
+    """``python -m agents.convert``."""
     ap = argparse.ArgumentParser(prog="python -m agents.convert",
                                  description=__doc__.splitlines()[0])
     ap.add_argument("dirs", nargs="+", metavar="DIR", help="run directories")

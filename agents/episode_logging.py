@@ -20,6 +20,7 @@ import math
 import os
 
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+from stable_baselines3.common.logger import Logger
 
 from . import runs
 from .metrics import OUTCOME, episode_row
@@ -30,7 +31,7 @@ TRAIN_PREFIX, EVAL_PREFIX = "episode", "eval"
 TEXT_DIR = "summary"
 
 
-def record_episode(logger, prefix: str, info: dict) -> bool:
+def record_episode(logger: Logger, prefix: str, info: dict) -> bool:
     """Record the metrics of the episode that ended with ``info`` (if it carries them)
     into SB3's ``logger`` as running means under ``prefix``; whether it did."""
     metrics = info.get("episode_metrics")

@@ -83,6 +83,7 @@ def export_zoo(path: str, folder: str, which: str | None = None) -> str:
 
 
 def parser() -> argparse.ArgumentParser:
+    """``python -m agents.export``'s argument parser."""
     ap = argparse.ArgumentParser(
         prog="python -m agents.export", description="Export a run directory to "
         "rl-baselines3-zoo's experiment layout (rl_zoo3.enjoy and rl_zoo3's loaders read "

@@ -26,7 +26,7 @@ UNITS = {m.name: m.unit for m in ENV_METRICS}
 OUTCOME = "terminated"
 
 
-def worst_corner(value) -> float:
+def worst_corner(value: float | np.ndarray) -> float:
     """An episode metric as one number: a per-corner metric (an array, wheel order) at its
     largest corner, a scalar as it is."""
     return float(np.max(value))

@@ -21,11 +21,15 @@ experiment directory is read by ``agents.zoo``, which builds no object its pickl
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import runs, zoo
 from .config import algo_class, check_policy, sb3_keywords
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.policies import BasePolicy
 
 # (the run directory's names, here for the callers that import them from this module)
 RUN_FILE, WEIGHTS_FILE, NORMALIZE_FILE = runs.RUN_FILE, runs.WEIGHTS_FILE, runs.NORMALIZE_FILE
@@ -36,7 +40,7 @@ class AgentPolicy:
 
     privileged = False
 
-    def __init__(self, network, normalizer: runs.ObsNormalizer | None, env_id: str,
+    def __init__(self, network: BasePolicy, normalizer: runs.ObsNormalizer | None, env_id: str,
                  env_kwargs: dict, name: str, run: dict | None = None,
                  which: str = "final"):
         self.network = network  #: the SB3 policy (``stable_baselines3...BasePolicy``)
@@ -50,14 +54,19 @@ class AgentPolicy:
                             f"({self.run.get('timesteps', '?')} steps, seed "
                             f"{self.run.get('seed', '?')})")
 
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+    def predict(self, observation: np.ndarray, state: tuple | None = None,
+                episode_start: np.ndarray | None = None, deterministic: bool = True,
+                ) -> tuple[np.ndarray, tuple | None]:
+        """Stable-Baselines3's ``predict`` on the env's raw observations (one, or a batch
+        of them): ``(action, state)``, the state a recurrent policy's (None for a
+        feed-forward one); the saved normalisation is applied first."""
         obs = np.asarray(observation, dtype=np.float32)
         if self.normalizer is not None:
             obs = self.normalizer(obs).astype(np.float32)
         return self.network.predict(obs, state=state, episode_start=episode_start,
                                     deterministic=deterministic)
 
-    def reset(self):
+    def reset(self) -> None:
         """A feed-forward agent keeps no state (a recurrent one keeps it in ``state``)."""
 
     def __repr__(self):
@@ -92,7 +101,7 @@ def run_name(path: str, run: dict | None = None) -> str:
     return run.get("name") or os.path.normpath(path)
 
 
-def build_network(run: dict):
+def build_network(run: dict) -> BasePolicy:
     """An untrained policy network of the record's algorithm, policy and
     ``policy_kwargs`` (whitelisted literals, ``agents.config``) on the spaces of the env
     the record names: what a saved agent's weights are loaded into."""
@@ -113,7 +122,7 @@ def build_network(run: dict):
     return network
 
 
-def load_network(run: dict, weights: dict):
+def load_network(run: dict, weights: dict) -> BasePolicy:
     """:func:`build_network` with ``weights`` (a state dict) loaded; every tensor must
     fit (names and shapes), or ``ValueError`` says what differs."""
     network = build_network(run)

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import numpy as np
@@ -28,6 +30,14 @@ from .config import count
 from .metrics import OUTCOME, episode_row
 from .policy import AgentPolicy, load_policy, read_run, run_name
 from .seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
+
+if TYPE_CHECKING:
+    from baselines.base import Policy
+
+#: a policy as the protocol takes it: a baseline's name, a run directory, or a loaded agent
+PolicySpec = str | AgentPolicy
+#: an episode: (plant label, plant parameters, road seed)
+Episode = tuple[str, dict, int]
 
 #: the closing table's episodes: class C at 20 m/s, 20 s after the run-in, 2 road seeds
 ROAD, SPEED, SECONDS, SEEDS = "iso:C", 20.0, 20.0, 2
@@ -43,7 +53,8 @@ CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "dynamic_tire_load_rat
 VAL_SEEDS, VAL_SECONDS = 3, 30.0
 
 
-def resolve_policy(spec: str, env_id: str):
+def resolve_policy(spec: PolicySpec, env_id: str,
+                   ) -> tuple[str, Callable[[gym.Env], Policy], dict]:
     """``(label, make(env), env_kwargs)`` for a baseline name, a run directory or a
     loaded ``AgentPolicy``."""
     import baselines
@@ -59,7 +70,7 @@ def resolve_policy(spec: str, env_id: str):
     return spec, (lambda env: baselines.make(spec, env)), baselines.env_kwargs(spec, env_id)
 
 
-def policy_label(spec) -> str:
+def policy_label(spec: PolicySpec) -> str:
     """The row label of a ``--policies`` entry: a baseline's name, a run's name
     (``run.json``'s ``name``, else its path: ``agents.policy.run_name``)."""
     if isinstance(spec, AgentPolicy):
@@ -69,7 +80,7 @@ def policy_label(spec) -> str:
     return spec
 
 
-def unique_labels(policies) -> list[str]:
+def unique_labels(policies: Sequence[PolicySpec]) -> list[str]:
     """The policies' labels, refusing duplicates: two entries with one label would be
     merged into one row, with a falsely narrow interval."""
     labels = [policy_label(p) for p in policies]
@@ -80,7 +91,7 @@ def unique_labels(policies) -> list[str]:
     return labels
 
 
-def plant_set(env_id: str, plants) -> list[tuple[str, dict]]:
+def plant_set(env_id: str, plants: Sequence[str]) -> list[tuple[str, dict]]:
     """``[(label, params)]`` for the ``--plants`` entries."""
     uw = gym.make(env_id).unwrapped
     out = []
@@ -100,7 +111,9 @@ def plant_set(env_id: str, plants) -> list[tuple[str, dict]]:
     return out
 
 
-def run_block(make_policy, env_kwargs, env_id, road, speed, episodes, seconds, batch=64):
+def run_block(make_policy: Callable[[gym.Env], Policy], env_kwargs: dict, env_id: str,
+              road: str, speed: float, episodes: Sequence[Episode], seconds: float,
+              batch: int = 64) -> list[dict]:
     """Run ``episodes`` (``[(plant label, params, seed)]``) on one road and speed; one
     row of metrics per episode."""
     from suspension_env.envs.vector import SuspensionVectorEnv
@@ -136,13 +149,13 @@ def run_block(make_policy, env_kwargs, env_id, road, speed, episodes, seconds, b
     return rows
 
 
-def gym_single(env_id, kw):
+def gym_single(env_id: str, kw: dict) -> gym.Env:
     """A single env with the block's keywords, for a baseline's design."""
     return gym.make(env_id, **kw)
 
 
-def policy_block(spec, env_id: str, road, speed: float, episodes, seconds: float,
-                 batch: int = 64) -> list[dict]:
+def policy_block(spec: PolicySpec, env_id: str, road: str, speed: float,
+                 episodes: Sequence[Episode], seconds: float, batch: int = 64) -> list[dict]:
     """The rows of one policy on one road and speed: the unit of work the benchmark
     splits into (a Ray task each with ``--ray``)."""
     label, make_policy, kw = resolve_policy(spec, env_id)
@@ -171,7 +184,8 @@ def _one_torch_thread():
         torch.set_num_threads(before)
 
 
-def benchmark(env_id: str, policies, plants=("nominal",), roads=("iso:C",), speeds=(20.0,),
+def benchmark(env_id: str, policies: Sequence[PolicySpec], plants: Sequence[str] = ("nominal",),
+              roads: Sequence[str] = ("iso:C",), speeds: Sequence[float] = (20.0,),
               seeds: int = 5, seconds: float = 60.0, batch: int = 64, ray: bool = False,
               address: str | None = None) -> list[dict]:
     """All episode rows: every policy on the same (road, speed, plant, seed) grid.  With
@@ -198,8 +212,8 @@ def benchmark(env_id: str, policies, plants=("nominal",), roads=("iso:C",), spee
 
 
 
-def corner_scores(spec, env_id: str, seeds: int = SEEDS, seed_base: int = TEST_SEED_BASE,
-                  seconds: float = SECONDS) -> list[dict]:
+def corner_scores(spec: PolicySpec, env_id: str, seeds: int = SEEDS,
+                  seed_base: int = TEST_SEED_BASE, seconds: float = SECONDS) -> list[dict]:
     """The means of ``CORNER_METRICS`` over ``seeds`` road seeds at each corner plant for
     a baseline name, a run directory or a loaded policy (the same seeds and plants for
     every policy), run by the benchmark's batched episodes.  ``seed_base``: the test
@@ -215,7 +229,7 @@ def corner_scores(spec, env_id: str, seeds: int = SEEDS, seed_base: int = TEST_S
 
 
 
-def validation_means(spec, env_id: str, seeds: int = VAL_SEEDS,
+def validation_means(spec: PolicySpec, env_id: str, seeds: int = VAL_SEEDS,
                      seconds: float = VAL_SECONDS) -> dict[str, float]:
     """A policy's (baseline name, run directory or loaded agent) means of
     ``CORNER_METRICS`` over the validation episodes: every corner, ``seeds`` road seeds

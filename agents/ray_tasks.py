@@ -12,8 +12,13 @@ from __future__ import annotations
 import os
 import socket
 import time
+from collections.abc import Callable, Sequence
+from types import ModuleType
+from typing import TypeVar
 
 from .runs import TRIAL_FILE, atomic_json, read_json
+
+T = TypeVar("T")
 
 #: what a user without Ray is told
 INSTALL_HINT = "the Ray options need the 'cluster' extra: pip install -e '.[cluster]'"
@@ -23,7 +28,7 @@ INSTALL_HINT = "the Ray options need the 'cluster' extra: pip install -e '.[clus
 LOCAL_ONLY_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
 
 
-def require_ray():
+def require_ray() -> ModuleType:
     """The ``ray`` module, or an ImportError that says which extra to install."""
     try:
         import ray
@@ -33,7 +38,7 @@ def require_ray():
 
 
 def start(address: str | None = None, num_cpus: int | None = None,
-          dashboard: bool = False):
+          dashboard: bool = False) -> ModuleType:
     """Connect to Ray: the cluster at ``address`` (or ``$RAY_ADDRESS``), else a new local
     Ray on 127.0.0.1 with ``num_cpus`` CPUs and no dashboard unless ``dashboard``.
     Returns the ``ray`` module; a Ray already started in this process is reused."""
@@ -87,8 +92,9 @@ def _in_worker(fn, cpus: int, args):
     return fn(*args)
 
 
-def map_tasks(fn, jobs, address: str | None = None, num_cpus: int | None = None,
-              cpus_per_task: int = 1, max_retries: int = 3) -> list:
+def map_tasks(fn: Callable[..., T], jobs: Sequence[tuple], address: str | None = None,
+              num_cpus: int | None = None, cpus_per_task: int = 1,
+              max_retries: int = 3) -> list[T]:
     """``[fn(*job) for job in jobs]``, each call a Ray task with ``cpus_per_task`` CPUs
     (retried up to ``max_retries`` times), in the order of ``jobs``."""
     ray = start(address, num_cpus)

@@ -42,6 +42,7 @@ import time
 import zipfile
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -49,6 +50,10 @@ from suspension_env.validation import check_integer
 
 from .config import ALGOS, check_keywords, count, load_hyperparams, sb3_keywords
 from .seeds import MAX_TRAINING_SEED, SEED_SPACING
+
+if TYPE_CHECKING:
+    import torch
+    from stable_baselines3.common.vec_env import VecNormalize
 
 #: the run directory format (1: Stable-Baselines3's pickles, refused; 2: this module's)
 FORMAT = 2
@@ -115,7 +120,7 @@ def atomic_write(path: str, write: Callable[[io.BufferedWriter], None]) -> None:
         raise
 
 
-def atomic_json(path: str, obj) -> None:
+def atomic_json(path: str, obj: object) -> None:
     """``obj`` as indented JSON at ``path``, atomically (:func:`atomic_write`)."""
     data = (json.dumps(obj, indent=2, default=_json_default) + "\n").encode()
     atomic_write(path, lambda f: f.write(data))
@@ -130,6 +135,7 @@ def _json_default(value):
 
 
 def read_json(path: str) -> dict:
+    """The JSON document at ``path``."""
     with open(path) as f:
         return json.load(f)
 
@@ -275,7 +281,7 @@ def _rms_state(rms) -> dict:
             "var": np.asarray(rms.var, float).tolist(), "count": float(rms.count)}
 
 
-def vecnormalize_state(vn) -> dict:
+def vecnormalize_state(vn: VecNormalize) -> dict:
     """A ``VecNormalize``'s statistics and settings as JSON-ready data (the running
     means and variances as float64 lists: JSON round-trips them exactly)."""
     if isinstance(vn.obs_rms, dict):
@@ -287,7 +293,7 @@ def vecnormalize_state(vn) -> dict:
             "norm_reward": bool(vn.norm_reward)}
 
 
-def restore_vecnormalize(vn, state: dict) -> None:
+def restore_vecnormalize(vn: VecNormalize, state: dict) -> None:
     """Put saved statistics into a ``VecNormalize`` built with the run's settings."""
     for name in ("obs_rms", "ret_rms"):
         rms, saved = getattr(vn, name), state[name]
@@ -313,7 +319,7 @@ def normalizer_from_state(state: dict) -> ObsNormalizer | None:
 
 
 # ------------------------------------------------------------------ weights
-def save_weights(policy, path: str) -> None:
+def save_weights(policy: torch.nn.Module, path: str) -> None:
     """A policy network's state dict as safetensors, atomically (tensors are cloned:
     safetensors refuses tensors that share memory, as shared feature extractors do)."""
     from safetensors.torch import save
@@ -337,6 +343,7 @@ VARIABLES_MEMBER = "variables.pt"
 
 
 def checkpoint_path(out: str, steps: int) -> str:
+    """The file of the checkpoint at ``steps`` in the run directory ``out``."""
     return os.path.join(out, CHECKPOINT_DIR, f"{CHECKPOINT_PREFIX}{steps:012d}"
                         f"{CHECKPOINT_SUFFIX}")
 
@@ -497,6 +504,8 @@ class RunPlan:
 
     @property
     def digest(self) -> str:
+        """The configuration's digest (:func:`config_digest`): equal digests, the same
+        run."""
         return config_digest(self.config)
 
 

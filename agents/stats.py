@@ -7,6 +7,7 @@ reference policy on identical episodes, and the bar a learned policy is held to.
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 from scipy import stats
@@ -14,7 +15,7 @@ from scipy import stats
 from .metrics import METRICS, OUTCOME
 
 
-def t_half_width(values) -> float:
+def t_half_width(values: Sequence[float] | np.ndarray) -> float:
     """The half-width of the 95 % Student-t confidence interval of the mean of
     ``values``; nan for fewer than two."""
     x = np.asarray(values, dtype=float)
@@ -50,7 +51,7 @@ def summarize(rows: list[dict], reference: str = "passive") -> list[dict]:
     return out
 
 
-def seed_groups(policies) -> dict[str, list[str]]:
+def seed_groups(policies: Iterable[str]) -> dict[str, list[str]]:
     """Policy labels that differ only in a trailing ``-s<training seed>`` (the runs of one
     configuration), as ``{configuration: [labels]}``; groups of two or more only."""
     groups = {}
@@ -79,7 +80,8 @@ def aggregate(rows: list[dict], reference: str = "passive", reps: int = 2000,
     return out
 
 
-def change_against(rows: list[dict], members, reference: str, road, speed,
+def change_against(rows: list[dict], members: Sequence[str], reference: str, road: str,
+                   speed: float,
                    reps: int = 2000, seed: int = 0) -> dict | None:
     """The ``a_w`` change of the policies ``members`` (one configuration's training
     seeds, or a single policy) against ``reference`` on identical episodes, in percent:
@@ -129,7 +131,8 @@ BAR_SIDE_METRICS = ("pitch_acc_rms", "roll_acc_rms", "working_space_exceed_fract
                     "dynamic_tire_load_ratio")
 
 
-def bar_check(rows: list[dict], agents, baselines_) -> list[dict]:
+def bar_check(rows: list[dict], agents: Sequence[str], baselines_: Sequence[str],
+              ) -> list[dict]:
     """Per agent, road, speed and plant: does it beat every baseline on mean ``a_w``
     (over the road seeds), with each of ``BAR_SIDE_METRICS`` no more than
     ``BAR_SIDE_FACTOR`` times the best (lowest-``a_w``) baseline's?"""

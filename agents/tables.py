@@ -13,6 +13,8 @@ from .protocol import ROAD, SECONDS, SEEDS, SPEED, corner_scores
 
 
 def aggregate_markdown(agg: list[dict]) -> str:
+    """The benchmark's ``aggregate.md``: each configuration's a_w change over its
+    training seeds (``agents.stats.aggregate``), with its interval."""
     lines = ["| configuration | road | speed [m/s] | training seeds x plants | a_w vs the "
              "reference, IQM | 95 % CI (stratified bootstrap) | per training seed |",
              "|---|---|---|---|---|---|---|"]

@@ -20,6 +20,7 @@ import shutil
 import sys
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from suspension_env.validation import check_integer
 
@@ -28,6 +29,10 @@ from .config import algo_class, sb3_keywords
 from .policy import read_run
 from .runs import ON_MISMATCH, RunPlan, RunSpec
 from .seeds import eval_seed, train_seed
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
+    from stable_baselines3.common.vec_env import VecNormalize
 
 
 def set_torch_threads(threads: int | str | None = "auto") -> None:
@@ -374,7 +379,8 @@ def _restore_evaluations(evaluator, eval_file: str, checkpoint: runs.Checkpoint,
         evaluator.best_mean_reward = max(thresholds)
 
 
-def export_sb3_files(model, normalizer, folder: str) -> None:
+def export_sb3_files(model: BaseAlgorithm, normalizer: VecNormalize | None,
+                     folder: str) -> None:
     """Stable-Baselines3's own files (``model.zip``, ``vecnormalize.pkl``) in ``folder``,
     for users who load agents with SB3 (``PPO.load``): an explicit export, never read by
     this package (both unpickle when loaded)."""

@@ -118,7 +118,7 @@ def _yaml_loader():
     return ZooLoader
 
 
-def read_yaml(path: str):
+def read_yaml(path: str) -> object:
     """A zoo ``config.yml`` or ``args.yml`` as plain data (:func:`_yaml_loader`)."""
     import yaml
     with open(path) as f:
