@@ -27,7 +27,8 @@ baselines both run, ``bar.json`` (per agent and plant: does it beat every baseli
 ``agents.stats.bar_check``); with several training seeds of one configuration (labels
 ``<name>-s<seed>``), ``aggregate.json`` and ``aggregate.md`` (rliable's interquartile
 mean over training seeds and plants, with stratified-bootstrap intervals,
-``agents.stats.aggregate``).
+``agents.stats.aggregate``).  ``python -m reports.benchmark`` takes the same arguments
+and writes the printed tables between markers of a doc (``--write FILE [--mark NAME]``).
 """
 
 from __future__ import annotations
@@ -88,11 +89,6 @@ def parser() -> argparse.ArgumentParser:
                     help="at most this many cars per vector env (default 64)")
     ap.add_argument("--out", default="results",
                     help="directory of the result files (default results)")
-    ap.add_argument("--write", default=None, metavar="FILE",
-                    help="also replace the table between the <!-- benchmark --> markers "
-                    "of FILE (a Markdown document) with summary.md")
-    ap.add_argument("--mark", default="benchmark", help="the markers' name for --write "
-                    "(<!-- NAME -->; default benchmark)")
     ap.add_argument("--ray", action="store_true", help="run each (policy, road, speed) "
                     "block as a Ray task (the 'cluster' extra; docs/cluster.md): the same "
                     "files as without it")
@@ -101,7 +97,11 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> dict:
+    """Run the benchmark and write its files; returns what it computed: the episode
+    ``rows``, the ``summary``, the ``aggregate`` over training seeds, the ``bar``
+    checks (empty without agents and baselines both) and the printed ``markdown``
+    (``python -m reports.benchmark`` writes that into a doc)."""
     args = parser().parse_args(argv)
     t0, cpu0 = time.perf_counter(), time.process_time()
     if args.address and not args.ray:
@@ -117,6 +117,7 @@ def main(argv: list[str] | None = None) -> None:
     text = benchmark_markdown(summary)
     agents = [p for p in dict.fromkeys(r["policy"] for r in rows) if p in agent_labels]
     bases = [p for p in dict.fromkeys(r["policy"] for r in rows) if p not in agent_labels]
+    checks = []
     if agents and bases:
         checks = bar_check(rows, agents, bases)
         atomic_json(os.path.join(args.out, "bar.json"), checks)
@@ -131,10 +132,8 @@ def main(argv: list[str] | None = None) -> None:
     # takes on a free core even when other jobs share the machine)
     print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s wall, "
           f"{time.process_time() - cpu0:.0f} s CPU; written to {args.out}")
-    if args.write:
-        from baselines.markdown import invocation, write_between_markers
-        write_between_markers(args.write, f"<!-- {args.mark} -->", text,
-                              invocation("python -m agents.benchmark", argv))
+    return {"rows": rows, "summary": summary, "aggregate": agg, "bar": checks,
+            "markdown": text}
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ a few training seeds, score each on validation episodes, and write the record.
 
 ``python -m agents.search --env HalfCarMR-v0 --algo ppo --space
 agents/hyperparams/search/HalfCarMR-v0-ppo.yml --timesteps 1000000 --seeds 0 1
---jobs 2 --out runs/search --write docs/agents.md``
+--jobs 2 --out runs/search``
 
 * ``--space``: a YAML file of candidates, ``name: {hyperparams: {...}, env_kwargs:
   {...}}`` (either part may be missing; ``{}`` is the YAML block itself).
@@ -19,8 +19,9 @@ agents/hyperparams/search/HalfCarMR-v0-ppo.yml --timesteps 1000000 --seeds 0 1
   runs' ``run.json`` files (their validation scores).
 * ``--jobs``: runs side by side (processes; each trains with one torch thread).
 * The record: ``<out>/<name>.json`` (``--name``, by default the candidates file's name
-  without ``.yml``) and a Markdown table (``--write`` puts it between the ``<!--
-  search:<name> -->`` markers of a file).  The score
+  without ``.yml``) and a Markdown table (``python -m reports.search``, with the same
+  arguments and ``--write FILE``, puts it between the ``<!-- search:<name> -->`` markers
+  of a file).  The score
   is the mean ``a_w`` over the corners and seeds; pitch, tire load and working-space
   violations are listed so that a candidate that buys comfort with them shows it.
 """
@@ -124,6 +125,13 @@ def search(env_id: str, algo: str, space: dict, timesteps: int, seeds, out: str,
     return record
 
 
+def record_name(space: str, name: str | None = None) -> str:
+    """The record's name: ``name``, else the candidates file's name without ``.yml``
+    (``<out>/<name>.json``, and the ``<!-- search:<name> -->`` markers of
+    ``python -m reports.search``)."""
+    return name or os.path.splitext(os.path.basename(space))[0]
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m agents.search", description=__doc__.split(
         "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -148,25 +156,20 @@ def parser() -> argparse.ArgumentParser:
                     "--space): <out>/<name>.json and the <!-- search:<name> --> markers")
     ap.add_argument("--report", action="store_true", help="train and validate nothing: "
                     "rebuild the record and the table from the runs' run.json files")
-    ap.add_argument("--write", default=None, help="put the table between the "
-                    "<!-- search:<name> --> markers of this file")
     return ap
 
 
 def main(argv: list[str] | None = None) -> dict:
+    """Run the search (or rebuild it, ``--report``) and print its table; returns the
+    record (``python -m reports.search`` writes its table into a doc)."""
     args = parser().parse_args(argv)
     if args.jobs < 1:
         raise SystemExit(f"--jobs must be >= 1, got {args.jobs}")
-    stem = args.name or os.path.splitext(os.path.basename(args.space))[0]
+    stem = record_name(args.space, args.name)
     record = search(args.env, args.algo, load_space(args.space), args.timesteps, args.seeds,
                     args.out, args.jobs, args.conf_file, args.val_seeds, args.val_seconds,
                     name=stem, report_only=args.report)
-    table = search_markdown(record)
-    print(table)
-    if args.write:
-        from baselines.markdown import invocation, write_between_markers
-        write_between_markers(args.write, f"<!-- search:{stem} -->", table,
-                              invocation("python -m agents.search", argv))
+    print(search_markdown(record))
     return record
 
 
@@ -174,4 +177,4 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["baseline_scores", "load_space", "main", "parser", "search"]
+__all__ = ["baseline_scores", "load_space", "main", "parser", "record_name", "search"]

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from dataclasses import replace
 
 from .config import load_hyperparams
@@ -209,9 +210,9 @@ def main(argv: list[str] | None = None):
     print(f"best of {len(results)} trials ({METRIC} at {best.metrics[TIME_ATTR]} steps): "
           f"{best.metrics[METRIC]:.1f} with {best.config}")
     if args.write_best:
-        from baselines.markdown import invocation
-        write_best(args.write_best, block, "written by `" + invocation(
-            "python -m agents.tuning", argv) + "`")
+        command = " ".join(["python -m agents.tuning", *(sys.argv[1:] if argv is None
+                                                          else argv)])
+        write_best(args.write_best, block, f"written by `{command}`")
         print(f"written to {args.write_best}")
     return results
 

@@ -20,7 +20,7 @@ import numpy as np
 
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
-from baselines.markdown import write_between_markers
+from reports.markdown import write_between_markers
 from suspension_env.envs import ENV_SPECS
 
 MARK = "<!-- baselines_table -->"

@@ -29,7 +29,7 @@ import gymnasium as gym
 import numpy as np
 
 import suspension_env  # noqa: F401  (registers the ids)
-from baselines.markdown import invocation, write_between_markers
+from reports.markdown import invocation, write_between_markers
 from suspension_env.envs import ENV_SPECS
 
 #: the targets: single env / Pendulum-v1, reset [ms], vector env car-steps/s (refills;

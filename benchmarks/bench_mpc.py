@@ -25,7 +25,7 @@ from threadpoolctl import threadpool_limits
 
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
-from baselines.markdown import invocation, write_between_markers
+from reports.markdown import invocation, write_between_markers
 
 #: (label, baseline, options): the rows of the table
 POLICIES = (("lqr", "lqr", {}), ("mpc (DAQP, default horizon)", "mpc", {}),

@@ -39,7 +39,7 @@ import numpy as np
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
 from agents.seeds import VALIDATION_SEED_BASE
-from baselines.markdown import invocation, write_between_markers
+from reports.markdown import invocation, write_between_markers
 from suspension_env.envs import ENV_SPECS
 from suspension_env.envs.vector import SuspensionVectorEnv
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from agents import protocol
 from agents.seeds import TEST_SEED_BASE
-from baselines.markdown import write_between_markers
+from reports.markdown import write_between_markers
 
 MARK = "<!-- episode_length -->"
 

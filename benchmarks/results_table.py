@@ -31,7 +31,7 @@ import numpy as np
 
 from agents import benchmark, protocol, stats
 from agents.policy import read_run, run_name
-from baselines.markdown import invocation, write_between_markers
+from reports.markdown import invocation, write_between_markers
 
 MARK = "<!-- results -->"
 HEADLINE_MARK = "<!-- headline -->"

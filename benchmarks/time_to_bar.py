@@ -19,11 +19,11 @@ import argparse
 import os
 
 import numpy as np
-from agents.protocol import corner_scores
 
 from agents.policy import policy_from_checkpoint, read_run
+from agents.protocol import corner_scores
 from agents.runs import checkpoint_files, read_checkpoint
-from baselines.markdown import invocation, write_between_markers
+from reports.markdown import invocation, write_between_markers
 
 
 def checkpoints(run_dir: str) -> list[tuple[int, str]]:

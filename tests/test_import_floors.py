@@ -1,6 +1,7 @@
 """Data flows down: no import circle among the modules of ``suspension_env``,
-``baselines`` and ``agents``, and no import that runs up a floor (physics -> envs ->
-baselines -> agents; the physics layer never imports gymnasium; inside ``agents``, seeds
+``baselines``, ``agents`` and ``reports``, and no import that runs up a floor (physics ->
+envs -> baselines -> agents -> reports, the documents on top; the physics layer never
+imports gymnasium; inside ``agents``, seeds
 and config -> runs -> policy -> training and the Ray task pool -> the evaluation
 protocol -> statistics -> tables -> the command lines).  Read from the source with
 ``ast`` (every import, module level or inside a function), so a lazy import counts
@@ -14,9 +15,9 @@ import pathlib
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-PACKAGES = ("suspension_env", "baselines", "agents")
+PACKAGES = ("suspension_env", "baselines", "agents", "reports")
 #: floors, lowest first: a module may import only from its own floor or below
-FLOORS = ("suspension_env.physics", "suspension_env.envs", "baselines", "agents")
+FLOORS = ("suspension_env.physics", "suspension_env.envs", "baselines", "agents", "reports")
 #: the floors inside ``agents``, lowest first (modules, or the package itself, which
 #: re-exports ``load_policy``); every other module of ``agents`` is a command line, on top
 AGENT_FLOORS = (("agents.seeds", "agents.config", "agents.metrics"), ("agents.runs", "agents.zoo"),
@@ -113,6 +114,17 @@ def test_no_import_runs_up_a_floor(package):
     assert not bad, f"imports that run up a floor: {bad}"
 
 
+@pytest.mark.parametrize("package", ("suspension_env", "baselines", "agents"))
+def test_reports_are_on_top(package):
+    """The library never imports the documents: a design check returns data, a command
+    line of ``agents`` returns what it computed, and ``reports`` writes it down."""
+    graph = _graph()
+    bad = [(me, imp) for me, imps in graph.items() if me.split(".")[0] == package
+           for imp in imps if imp.split(".")[0] == "reports"]
+    assert not bad, f"imports of reports/ from below it: {bad}"
+    assert any(m.split(".")[0] == "reports" for m in graph), "no reports package read"
+
+
 def _agent_floor(module: str) -> int:
     for k, members in enumerate(AGENT_FLOORS):
         if module in members:
@@ -122,7 +134,7 @@ def _agent_floor(module: str) -> int:
 
 def test_agents_floors():
     """Inside ``agents``: the library floors import only from below, and the command
-    lines (benchmark, search, tuning, cluster, cli, figures, convert) sit on top."""
+    lines (benchmark, search, tuning, cluster, cli, convert, export) sit on top."""
     graph = _graph()
     bad = [(me, imp) for me, imps in graph.items() if me.split(".")[0] == "agents"
            for imp in imps if imp.split(".")[0] == "agents"
