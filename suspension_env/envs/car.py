@@ -27,16 +27,19 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..physics.actuators import MRDamper
 from ..physics.iso2631 import weighting_statespace
 from ..physics.loads import LoadScenario
 from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
-from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00
+from ..physics.params import PlantParams
+from ..physics.road import ISO_LR_COHERENCE, SHAPING_FILTER_N00, Profile, RoadInput
 from ..validation import is_real_number
 from ._expm import steady_state, transition_power, zoh_transition
 from ._kernels import car_run_in, car_step, pack_run_in, pack_step
@@ -44,6 +47,7 @@ from .config import EnvConfig, check_speed
 from .layout import build_layout, kernel_layout, kernel_record, padded
 from .rewards import RewardWeights
 from .roads import (
+    RoadSpec,
     RoadStream,
     check_covers,
     make_road,
@@ -52,6 +56,9 @@ from .roads import (
 )
 from .specs import ENV_SPECS
 from .task import OBS_BOUND, Task
+
+if TYPE_CHECKING:
+    import control as ct
 
 #: default run-in on a random road, in time constants of the slowest mode of the nominal
 #: plant + Wk filter (lightly damped MR cars: ~8 s; Sharp and motor cars: ~2 s).  Two
@@ -224,12 +231,15 @@ class CarSimulation:
         (``layout.kernel_record``)."""
         return self._kernel_record
 
-    def bind(self, x, y, packed, out, acc, clock, held):
-        """Use the given arrays (rows of a vector env's batch) for this car's state."""
+    def bind(self, x: np.ndarray, y: np.ndarray, packed: np.ndarray, out: np.ndarray,
+             acc: np.ndarray, clock: np.ndarray, held: np.ndarray) -> None:
+        """Use the given arrays (rows of a vector env's batch) for this car's state: the
+        augmented state, outputs, packed matrices, step outputs, running sums, int64 clock
+        and held commands (:data:`BOUND_ARRAYS`)."""
         self.x, self.y, self.packed, self.out, self.acc, self.clock, self.held = (
             x, y, packed, out, acc, clock, held)
 
-    def bind_road(self, R: np.ndarray, V: np.ndarray, max_chunk: int):
+    def bind_road(self, R: np.ndarray, V: np.ndarray, max_chunk: int) -> None:
         """Have the road streams of this car's episodes write their rows into ``R``
         (input rows) and ``V`` (road velocities), ``max_chunk`` rows at most at a time
         (``RoadStream``'s ``buffers``): a vector env's road window of the car, which its
@@ -279,7 +289,7 @@ class CarSimulation:
         """Episode time [s] (0 at the start of the episode, after the run-in)."""
         return float(self.clock[0] - self.clock[2]) * self.physics_dt
 
-    def run_in_steps(self, road=None, speed: float | None = None) -> int:
+    def run_in_steps(self, road: RoadSpec | None = None, speed: float | None = None) -> int:
         """Control steps of the run-in before an episode on the current road and speed
         (or on ``road``, a parsed :class:`~suspension_env.envs.roads.RoadSpec`, at
         ``speed``): ``run_in_seconds`` if given, else on a random (ISO) road at speed
@@ -310,27 +320,29 @@ class CarSimulation:
 
     @property
     def seeded(self) -> bool:
+        """Whether the episode streams are seeded (:meth:`reseed`), as :meth:`start`
+        needs."""
         return self._entropy is not None
 
     # ------------------------------------------------------------------ design
-    def linear_model(self, params=None):
+    def linear_model(self, params: Mapping[str, float] | None = None) -> ct.StateSpace:
         """Continuous-time ``control.StateSpace`` of plant + actuator for ``params``
         (field-name dict; default nominal), named signals, physical units."""
         return self.parameter_set.statespace(params)
 
-    def action_to_command(self, action) -> np.ndarray:
+    def action_to_command(self, action: npt.ArrayLike) -> np.ndarray:
         """The env's mapping of actions ``(..., n)`` to physical commands: clipped to
         ``[-1, 1]``, times :attr:`command_limit` (N, V or m by actuator)."""
         a = np.asarray(action, dtype=float)
         return np.clip(a, -1.0, 1.0) * self.command_limit
 
-    def command_to_action(self, command) -> np.ndarray:
+    def command_to_action(self, command: npt.ArrayLike) -> np.ndarray:
         """Inverse of :meth:`action_to_command` (not clipped: a command beyond the limit
         gives ``|a| > 1``, which the env clips and counts in ``info["action_clipped"]``)."""
         return np.asarray(command, dtype=float) / self.command_limit
 
     # ------------------------------------------------------------------ episodes
-    def reseed(self, entropy: int):
+    def reseed(self, entropy: int) -> None:
         """Seed the episode streams: episode ``j`` after this uses the three children
         (parameters, road, noise) of ``SeedSequence(entropy, spawn_key=(j,))``, so that it
         does not depend on how long the earlier episodes were."""
@@ -345,7 +357,7 @@ class CarSimulation:
         return np.random.Generator(np.random.PCG64(np.random.SeedSequence(
             self._entropy, spawn_key=(episode, child))))
 
-    def check_reset_options(self, options) -> dict:
+    def check_reset_options(self, options: Mapping[str, Any] | None) -> dict:
         """Validate ``reset`` options (``params``, ``road``, ``speed``, ``load``) without
         changing anything; returns what :meth:`start` takes."""
         if options is None or (isinstance(options, Mapping) and not options):
@@ -388,7 +400,7 @@ class CarSimulation:
         control steps reads: its last step's end, plus the preview's reach there."""
         return (run_in + self.episode_steps + self.preview) * self.substeps
 
-    def check_road_covers(self, road, plant, speed: float):
+    def check_road_covers(self, road: RoadSpec, plant: PlantParams, speed: float) -> None:
         """Refuse a tabulated road (a ``Tabulated`` track with ``outside="error"``) that
         does not cover every wheel's whole path over an episode of ``plant`` on
         ``road`` (a parsed road) at ``speed``: the run-in, the episode and the preview
@@ -409,7 +421,7 @@ class CarSimulation:
                     f"its end")
         check_covers(make_road(road, plant, speed), x_end, why)
 
-    def start(self, plan: dict | None = None):
+    def start(self, plan: dict | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode (``plan`` from :meth:`check_reset_options`): draw the
         parameters, build the plant, start the road stream and put the car at the
         static equilibrium for the road heights and loads under it (velocities zero).
@@ -522,7 +534,8 @@ class CarSimulation:
         return self.episode_steps * self.substeps
 
     # ------------------------------------------------------------------ step
-    def step(self, action):
+    def step(self, action: npt.ArrayLike
+             ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One control step: ``(observation, reward, terminated, truncated, info)``."""
         if (type(action) is np.ndarray and action.dtype == np.float32 and action.ndim == 1
                 and action.flags.c_contiguous):
@@ -608,7 +621,7 @@ class CarSimulation:
         span = 3.0 + (getattr(plant, "lf", 0.0) + getattr(plant, "lr", 0.0))
         return int(span / (speed * self.physics_dt)) + 1 if speed > 0 else 1
 
-    def release_road(self, k: int):
+    def release_road(self, k: int) -> None:
         """Let the road stream drop what lies behind physics step ``k`` (less what
         ``render`` draws), unless the whole road is recorded (``record_road``).  Done
         every :data:`RELEASE_EVERY` physics steps (a release costs ~2 us; the road kept
@@ -635,7 +648,9 @@ class CarSimulation:
         r, _ = self.road.rows(k0, k0 + self.n_phys + 1)
         return r.T.copy()
 
-    def road_response_rms(self, outputs, params=None, weighting=None) -> dict[str, float]:
+    def road_response_rms(self, outputs: str | Sequence[str],
+                          params: Mapping[str, float] | None = None,
+                          weighting: str | None = None) -> dict[str, float]:
         """Stationary r.m.s. of ``outputs`` of the passive car (zero command) with
         parameters ``params`` (default nominal) on this car's ISO road, predicted from
         the road's spectrum with the env's road model: the shaping-filter spectrum of
@@ -657,7 +672,8 @@ class CarSimulation:
                                  weighting=weighting)
 
     # ------------------------------------------------------------------ checks
-    def check_road(self, road, speed: float | None = None):
+    def check_road(self, road: str | RoadSpec | Profile | Sequence[Profile] | RoadInput,
+                   speed: float | None = None) -> RoadSpec:
         """A road argument parsed and checked against this car (physics rate) at
         ``speed`` (default: the slowest of :attr:`speed_range`)."""
         spec = parse_road(road)
@@ -672,7 +688,9 @@ class CarSimulation:
                              f"physics_dt = {self.physics_dt} s)")
         return spec
 
-    def check_load(self, load):
+    def check_load(self, load: LoadScenario | None) -> LoadScenario | None:
+        """``load`` checked against this car: ``None`` or a ``LoadScenario`` acting only on
+        the car's load inputs (a ``ValueError`` naming what was wrong otherwise)."""
         if load is None:
             return None
         if not isinstance(load, LoadScenario):
@@ -826,7 +844,7 @@ def _wk_names(names: tuple[str, ...]) -> tuple[str, ...]:
     return (*names, "z_acc_wk")
 
 
-def real_array(values, what: str) -> np.ndarray:
+def real_array(values: npt.ArrayLike, what: str) -> np.ndarray:
     """``values`` as a contiguous float array; complex numbers, ``None`` or strings are a
     ``ValueError`` naming ``what`` (``np.asarray(..., float)`` would drop an imaginary
     part with a warning or fail with numpy's message).  A float array takes the fast

@@ -218,6 +218,7 @@ class EnvConfig:
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
+        """The names of the fields (every keyword the envs take), in declaration order."""
         return tuple(f.name for f in fields(cls))
 
 

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
+import numpy.typing as npt
 from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec
 from gymnasium.error import ResetNeeded
@@ -16,6 +19,9 @@ from .car import OBS_BOUND, CarSimulation
 from .config import EnvConfig, EnvOptions, Unpack
 from .render import RENDER_MODES, check_render_mode, render_frame
 from .rewards import RewardWeights
+
+if TYPE_CHECKING:
+    import control as ct
 
 
 class SuspensionEnv(gym.Env):
@@ -173,17 +179,17 @@ class SuspensionEnv(gym.Env):
         """Control period [s]."""
         return self.sim.control_dt
 
-    def linear_model(self, params=None):
+    def linear_model(self, params: Mapping[str, float] | None = None) -> ct.StateSpace:
         """Continuous-time ``control.StateSpace`` of plant + actuator for ``params``
         (field-name dict; default nominal), with named signals in physical units."""
         return self.sim.linear_model(params)
 
-    def action_to_command(self, action) -> np.ndarray:
+    def action_to_command(self, action: npt.ArrayLike) -> np.ndarray:
         """The env's own action -> command map, vectorised over ``(..., n)``: clipped to
         ``[-1, 1]`` and scaled by ``command_limit``."""
         return self.sim.action_to_command(action)
 
-    def command_to_action(self, command) -> np.ndarray:
+    def command_to_action(self, command: npt.ArrayLike) -> np.ndarray:
         """Physical commands ``(..., n)`` to actions (not clipped; see
         :meth:`CarSimulation.command_to_action`)."""
         return self.sim.command_to_action(command)
@@ -213,9 +219,9 @@ class SuspensionEnv(gym.Env):
             spec = dataclasses.replace(spec, max_episode_steps=self.sim.episode_steps)
         self._spec = spec
 
-    def render(self):
+    def render(self) -> np.ndarray | None:
         """``rgb_array``: the frame described under Rendering, ``(360, 640 or 960, 3)``
-        uint8."""
+        uint8 (``None``, with a warning, without a render mode)."""
         if self.render_mode is None:
             gym.logger.warn("render() called without render_mode; pass render_mode="
                             "'rgb_array' to the constructor")
@@ -239,7 +245,9 @@ class SuspensionEnv(gym.Env):
         """The corner plants (vertices) of the parameter set's uncertainty box."""
         return self.sim.parameter_set.corners()
 
-    def road_response_rms(self, outputs, params=None, weighting=None) -> dict[str, float]:
+    def road_response_rms(self, outputs: str | Sequence[str],
+                          params: Mapping[str, float] | None = None,
+                          weighting: str | None = None) -> dict[str, float]:
         """Stationary r.m.s. of ``outputs`` of ``linear_model(params)`` (the passive car:
         zero command) on this env's ISO road, predicted from its spectrum with the env's
         road model (the shaping-filter spectrum of its tracks, its left/right coherence
@@ -400,7 +408,11 @@ class SuspensionEnv(gym.Env):
         return self.sim.body_dofs
 
     # ------------------------------------------------------------------ episodes
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode (seeded by ``seed``; ``options``: ``params``, ``road``,
+        ``speed``, ``load``, see Arguments): returns the first observation and ``info``
+        (``params``, ``t``, ``speed`` [m/s], ``road``)."""
         sim = self.sim
         plan = sim.check_reset_options(options)  # raises before anything changes
         super().reset(seed=seed)
@@ -410,7 +422,9 @@ class SuspensionEnv(gym.Env):
         self._needs_reset = False
         return obs, info
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One control step with ``action`` (one entry per actuator in ``[-1, 1]``):
+        ``(observation, reward, terminated, truncated, info)``."""
         if self._needs_reset:
             raise ResetNeeded("step() needs a reset() first: " + (
                 "the env has not been reset" if self.sim.road is None

@@ -17,6 +17,8 @@ reports a missing pygame at once, naming the ``render`` extra.
 
 from __future__ import annotations
 
+from typing import Any
+
 import gymnasium as gym
 
 from .render import MAKE_RENDER_MODES, human_rendering, require_pygame
@@ -30,7 +32,10 @@ class EnvMaker:
         self.env_id, self.vector = env_id, vector
 
     @property
-    def metadata(self):  # (gymnasium.make reads the render modes from the entry point)
+    def metadata(self) -> dict[str, Any]:
+        """The made env's metadata, where ``gymnasium.make`` reads its render modes:
+        ``SuspensionEnv.metadata``, with ``"human"`` among the single env's render modes
+        (:data:`~suspension_env.envs.render.MAKE_RENDER_MODES`)."""
         from .core import SuspensionEnv
         if self.vector:
             return SuspensionEnv.metadata
@@ -72,6 +77,8 @@ for _env_id in ENV_SPECS:
 
 
 def register_envs() -> None:
+    """Register every id of :data:`~suspension_env.envs.specs.ENV_SPECS` with gymnasium
+    (single and vector entry points); ids already registered are left as they are."""
     for env_id in ENV_SPECS:
         if env_id in gym.registry:
             continue

@@ -53,8 +53,17 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+    from gymnasium.wrappers import HumanRendering
+
+    from .car import CarSimulation
 
 #: the render modes of the single env (``SuspensionEnv.metadata``)
 RENDER_MODES = ("rgb_array",)
@@ -84,6 +93,8 @@ TRACK, OUTER, TICK = (214, 219, 226), (242, 205, 200), (60, 60, 66)
 FORCE, FORCE_OVER = (120, 70, 170), (60, 20, 90)
 TRAVEL_OK, TRAVEL_OVER, TRAVEL_STOP = (60, 150, 70), (225, 130, 30), (200, 30, 30)
 PREVIEW, PREVIEW_DOT = (245, 200, 40), (170, 85, 0)
+#: an RGB colour, each channel 0-255 (the colours above)
+Color = tuple[int, int, int]
 
 #: 5 x 8 bitmap font: per character 8 rows, top to bottom, as two hex digits each; bit 4
 #: is the leftmost column.  Capitals and digits use rows 0-6, descenders reach row 7.
@@ -175,7 +186,8 @@ class Canvas:
         self._xx, self._yy = _grid(self.h, self.w)
 
     @classmethod
-    def blank(cls, width: int, height: int, background=SKY) -> Canvas:
+    def blank(cls, width: int, height: int, background: Color = SKY) -> Canvas:
+        """A ``width x height`` [px] canvas filled with ``background``."""
         image = np.empty((height, width, 3), dtype=np.uint8)
         image[:] = background
         return cls(image)
@@ -189,13 +201,13 @@ class Canvas:
     def _fill(self, x0, y0, x1, y1, mask, color):
         np.putmask(self._px[y0:y1, x0:x1], mask, _pixel(color))
 
-    def rect(self, x0, y0, x1, y1, color):
+    def rect(self, x0: float, y0: float, x1: float, y1: float, color: Color) -> None:
         """Fill the pixels ``x0 <= x < x1``, ``y0 <= y < y1`` (rounded to whole pixels)."""
         box = self._box(round(x0), round(y0), round(x1), round(y1))
         if box:
             self.img[box[1]:box[3], box[0]:box[2]] = color
 
-    def polygon(self, pts, color):
+    def polygon(self, pts: Sequence[tuple[float, float]], color: Color) -> None:
         """Fill a polygon given in pixel coordinates (crossing-number test)."""
         pts = np.asarray(pts, dtype=float)
         box = self._box(*pts.min(axis=0), *pts.max(axis=0))
@@ -211,7 +223,9 @@ class Canvas:
             inside ^= crosses & (X < xa + (Y - ya) * ((xb - xa) / (yb - ya)))
         self._fill(x0, y0, x1, y1, inside, color)
 
-    def disc(self, cx, cy, r, color):
+    def disc(self, cx: float, cy: float, r: float, color: Color) -> None:
+        """Fill the pixels whose centres lie within ``r`` of ``(cx, cy)`` (pixel
+        coordinates)."""
         box = self._box(cx - r, cy - r, cx + r + 1, cy + r + 1)
         if box is None:
             return
@@ -219,7 +233,10 @@ class Canvas:
         X, Y = self._xx[:, x0:x1], self._yy[y0:y1]
         self._fill(x0, y0, x1, y1, (X - cx) ** 2 + (Y - cy) ** 2 <= r * r, color)
 
-    def line(self, p, q, width, color):
+    def line(self, p: tuple[float, float], q: tuple[float, float], width: float,
+             color: Color) -> None:
+        """Draw a straight line from ``p`` to ``q`` (pixel coordinates), ``width`` pixels
+        wide."""
         (xa, ya), (xb, yb) = p, q
         if xa == xb:  # (a strut: upright)
             self.rect(xa - width / 2, min(ya, yb), xa + width / 2, max(ya, yb), color)
@@ -229,7 +246,8 @@ class Canvas:
         self.polygon([(xa + nx, ya + ny), (xb + nx, yb + ny), (xb - nx, yb - ny),
                       (xa - nx, ya - ny)], color)
 
-    def surface(self, top, color, x0: int = 0, y1: int | None = None):
+    def surface(self, top: npt.ArrayLike, color: Color, x0: int = 0,
+                y1: int | None = None) -> None:
         """Fill each column ``x0 + j`` from pixel row ``top[j]`` down to row ``y1``."""
         y1 = self.h if y1 is None else y1
         top = np.asarray(top, dtype=float)[:max(self.w - x0, 0)]
@@ -242,7 +260,8 @@ class Canvas:
             y_full = min(y_full, y1)
             self._fill(x0, y0, x1, y_full, self._yy[y0:y_full] >= top, color)
 
-    def band(self, top, thickness: float, color, x0: int = 0, columns=None):
+    def band(self, top: npt.ArrayLike, thickness: float, color: Color, x0: int = 0,
+             columns: npt.ArrayLike | None = None) -> None:
         """Fill each column ``x0 + j`` (where ``columns[j]``, default all) from pixel row
         ``top[j]`` to ``top[j] + thickness``: an edge along a surface."""
         top = np.asarray(top, dtype=float)[:max(self.w - x0, 0)]
@@ -258,7 +277,7 @@ class Canvas:
         Y = self._yy[y0:y1]
         self._fill(x0, y0, x0 + top.size, y1, (Y >= top) & (Y < top + thickness), color)
 
-    def text(self, s: str, x: float, y: float, color=TEXT, scale: int = 2,
+    def text(self, s: str, x: float, y: float, color: Color = TEXT, scale: int = 2,
              align: str = "left") -> int:
         """Write ``s`` with its top-left corner at ``(x, y)`` (``align="right"``: its
         right end at ``x``); returns the column after its end."""
@@ -300,7 +319,7 @@ def require_pygame() -> None:
             f"installed: {RENDER_EXTRA}") from e
 
 
-def human_rendering(env):
+def human_rendering(env: gym.Env) -> HumanRendering:
     """``env`` (``render_mode="rgb_array"``) inside gymnasium's ``HumanRendering``, which
     shows a frame at each ``reset()`` and ``step()`` (at most ``render_fps`` a second);
     raises ``DependencyNotInstalled`` naming the ``render`` extra when pygame is
@@ -311,7 +330,7 @@ def human_rendering(env):
 
 
 # ---------------------------------------------------------------------------- the frame
-def render_frame(car) -> np.ndarray:
+def render_frame(car: CarSimulation) -> np.ndarray:
     """The current frame of a :class:`~suspension_env.envs.car.CarSimulation`:
     ``(360, 640, 3)`` uint8, ``(360, 960, 3)`` for full cars (see the module docstring)."""
     # the outputs of the last step (or reset): the state the frame shows
@@ -341,7 +360,8 @@ def render_frame(car) -> np.ndarray:
     return canvas.img
 
 
-def road_profile(car, xs, corners) -> tuple[np.ndarray, np.ndarray]:
+def road_profile(car: CarSimulation, xs: Sequence[float],
+                 corners: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
     """``(x, z)``: road heights ``z`` [m] at positions ``x`` [m] along the car (from its
     reference point, increasing) across the side view, under the track of the first
     wheel (the front or front-left one), about one sample per pixel column.

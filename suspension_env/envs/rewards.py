@@ -85,10 +85,14 @@ class RewardWeights:
         validate_fields(self, nonnegative=[f.name for f in fields(self)])
 
     def as_dict(self) -> dict[str, float]:
+        """The weights by term name, in field order."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
-    def from_any(cls, weights) -> RewardWeights:
+    def from_any(cls, weights: RewardWeights | Mapping[str, float] | None) -> RewardWeights:
+        """``weights`` as a ``RewardWeights``: itself, a dict of fields (the rest at their
+        defaults, checked), or ``None`` for the defaults; anything else is a
+        ``ValueError``."""
         if weights is None:
             return cls()
         if isinstance(weights, cls):
@@ -138,11 +142,12 @@ def present(items: Sequence[Term | Metric], body_dofs: Sequence[str]) -> tuple:
     return tuple(t for t in items if t.needs is None or t.needs in body_dofs)
 
 
-def episode_metrics(acc: np.ndarray, layout, metrics: Sequence[Metric],
+def episode_metrics(acc: np.ndarray, layout: tuple[int, ...], metrics: Sequence[Metric],
                     control_dt: float) -> dict:
     """The episode summary from the running sums ``acc`` (slots ``layout.a_<name>``,
-    ``layout.a_steps``): each of ``metrics`` by its ``summary``; plus ``steps`` and
-    ``seconds``."""
+    ``layout.a_steps`` of a :data:`~suspension_env.envs.layout.KernelLayout`, the named
+    tuple of offsets): each of ``metrics`` by its ``summary``; plus ``steps`` and
+    ``seconds`` [s] (``control_dt`` [s])."""
     steps = max(acc[layout.a_steps], 1.0)
     n = layout.n
     out = {"steps": int(acc[layout.a_steps]), "seconds": acc[layout.a_steps] * control_dt}

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..physics.loads import LoadScenario
+from ..physics.params import PlantParams
 from ..physics.road import (
     ISO_LR_COHERENCE,
     SHAPING_FILTER_N00,
@@ -53,6 +55,8 @@ class RoadSpec:
 
     @property
     def label(self) -> str:
+        """The road as a label: ``"iso:C"``, ``"sine:2"``, ``"bump"``, ... (the kind for
+        a ``Profile`` or ``RoadInput``: ``"profile"``, ``"input"``)."""
         if self.kind == "iso":
             return f"iso:{self.road_class}"
         if self.kind == "sine":
@@ -60,7 +64,7 @@ class RoadSpec:
         return self.kind
 
 
-def parse_road(road) -> RoadSpec:
+def parse_road(road: str | RoadSpec | Profile | Sequence[Profile] | RoadInput) -> RoadSpec:
     """Validate a road argument; raises ``ValueError`` naming what was wrong."""
     if isinstance(road, RoadSpec):
         return road
@@ -93,7 +97,8 @@ def parse_road(road) -> RoadSpec:
     raise ValueError(f"unknown road {road!r}; valid roads are {KINDS} or a road Profile")
 
 
-def parse_roads(road) -> tuple[RoadSpec, ...]:
+def parse_roads(road: str | Sequence[str] | RoadSpec | Profile | Sequence[Profile] | RoadInput
+                ) -> tuple[RoadSpec, ...]:
     """A road argument as the set of roads an episode draws from (one road: a set of
     one): ``"iso:B-D"`` (every ISO 8608 class from B to D), a list of road names
     (``["iso:B", "iso:D", "bump"]``), or one road (:func:`parse_road`).  Raises
@@ -117,7 +122,7 @@ def parse_roads(road) -> tuple[RoadSpec, ...]:
     return (parse_road(road),)
 
 
-def make_road(spec: RoadSpec, plant, speed: float) -> RoadInput:
+def make_road(spec: RoadSpec, plant: PlantParams, speed: float) -> RoadInput:
     """The deterministic (or user-given) road under each wheel; ISO roads are streamed by
     :class:`RoadStream` instead."""
     if spec.kind == "input":
@@ -234,8 +239,9 @@ class RoadStream:
 
     FIRST_CHUNK, MAX_CHUNK = 32, 2048  #: chunks grow geometrically from the first one
 
-    def __init__(self, spec: RoadSpec, plant, speed: float, dt: float,
-                 rng: np.random.Generator, load=None, load_channels: tuple[str, ...] = (),
+    def __init__(self, spec: RoadSpec, plant: PlantParams, speed: float, dt: float,
+                 rng: np.random.Generator, load: LoadScenario | None = None,
+                 load_channels: tuple[str, ...] = (),
                  k_origin: int = 0, k_last: int | None = None, capacity: int = 1024,
                  buffers: tuple[np.ndarray, np.ndarray] | None = None,
                  max_chunk: int | None = None):
@@ -433,14 +439,14 @@ class RoadStream:
         serves without generating more)."""
         return self._k_end
 
-    def rebind(self, R: np.ndarray, V: np.ndarray):
+    def rebind(self, R: np.ndarray, V: np.ndarray) -> None:
         """Write into (and read from) ``R``, ``V`` from now on, given ``buffers``
         holding the same rows (a vector env's copy: its own road windows, equal to the
         original's)."""
         self._R.rebind(R)
         self._vel.rebind(V)
 
-    def release(self, k: int):
+    def release(self, k: int) -> None:
         """Allow the rows before physics step ``k`` to be dropped (the vector env, which
         copies what it needs, keeps a long episode's memory bounded this way)."""
         self._R.release(k)

@@ -32,13 +32,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._optional import require
 from .config import EnvConfig, EnvOptions, Unpack
 from .vector import SuspensionVectorEnv
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices
 
 _vec_env = require("stable_baselines3.common.vec_env")
 _monitor = require("stable_baselines3.common.monitor")
@@ -79,9 +83,10 @@ class SB3VecEnv(_vec_env.VecEnv):
         self.__dict__.update(state)
         self._t0 = time.perf_counter() - state["_t0"]
 
-    def reset(self):
+    def reset(self) -> np.ndarray:
         """Reset every car with the seeds of :meth:`seed` and the options of
-        ``set_options`` (then forgotten, as SB3's ``DummyVecEnv`` does)."""
+        ``set_options`` (then forgotten, as SB3's ``DummyVecEnv`` does); returns the
+        observations, ``(num_envs, m)`` float32, each car's info in ``reset_infos``."""
         obs = np.zeros((self.num_envs, *self.observation_space.shape), dtype=np.float32)
         for i in range(self.num_envs):
             obs[i], self.reset_infos[i] = self.venv.reset_car(
@@ -92,10 +97,15 @@ class SB3VecEnv(_vec_env.VecEnv):
         self._lengths[:] = 0
         return obs
 
-    def step_async(self, actions) -> None:
+    def step_async(self, actions: np.ndarray) -> None:
+        """Take the actions of the next step, ``(num_envs, n)`` (stepped by
+        :meth:`step_wait`)."""
         self._actions = np.asarray(actions, dtype=float).reshape(self.num_envs, -1)
 
-    def step_wait(self):
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """Step every car with the actions of :meth:`step_async`: ``(observations,
+        rewards, dones, infos)``, a finished car reset in the same step (its last
+        observation in ``infos[i]["terminal_observation"]``)."""
         obs, rewards, term, trunc, vinfo = self.venv.step(self._actions)
         done = term | trunc
         self._returns += rewards
@@ -121,13 +131,16 @@ class SB3VecEnv(_vec_env.VecEnv):
         return obs, rewards.astype(np.float32), done, infos
 
     def close(self) -> None:
+        """Close the vector env inside."""
         self.venv.close()
 
-    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        """``attr_name`` of each car of ``indices`` (default all), read from the vector env
+        for what a car does not have."""
         return [getattr(self.venv.cars[i], attr_name) if hasattr(self.venv.cars[i], attr_name)
                 else getattr(self.venv, attr_name) for i in self._get_indices(indices)]
 
-    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         """Change ``attr_name`` on the cars: only what :data:`SETTABLE` lists (each through
         the vector env's setter, which rebuilds what depends on it); anything else is a
         ``ValueError``, since a car's other settings are built into its kernel layout,
@@ -137,11 +150,15 @@ class SB3VecEnv(_vec_env.VecEnv):
                              f"{list(SETTABLE)}; for anything else make a new env with it")
         self.venv.set_reward_weights(value, self._get_indices(indices))
 
-    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
+                   **method_kwargs: Any) -> list[Any]:
+        """What method ``method_name`` of each car of ``indices`` (default all) returns
+        when called with ``method_args`` and ``method_kwargs``."""
         return [getattr(self.venv.cars[i], method_name)(*method_args, **method_kwargs)
                 for i in self._get_indices(indices)]
 
-    def env_is_wrapped(self, wrapper_class: type, indices=None) -> list[bool]:
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper],
+                       indices: VecEnvIndices = None) -> list[bool]:
         """True for SB3's ``Monitor``, whose contract the adapter fulfils (``info
         ["episode"]`` at each episode's end, unnormalised); False for any other wrapper
         (the cars are not gymnasium envs and are wrapped in nothing)."""

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..physics.parameter_sets import get_parameter_set
+from ..physics.parameter_sets import ParameterSet, get_parameter_set
 
 
 @dataclass(frozen=True)
@@ -20,7 +20,9 @@ class EnvSpec:
     loads: bool = False  #: whether the paper behind it uses body load disturbances
 
     @property
-    def pset(self):
+    def pset(self) -> ParameterSet:
+        """The parameter set named by :attr:`parameter_set` (nominal values, uncertainty
+        box, plant and actuator)."""
         return get_parameter_set(self.parameter_set)
 
 

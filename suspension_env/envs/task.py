@@ -84,8 +84,9 @@ class Task:
         the car rebuilds :meth:`constants`."""
         self.reward_weights = RewardWeights.from_any(weights)
 
-    def episode_signal_values(self, car) -> list[float]:
-        """The observed episode signals' values for the episode ``car`` starts."""
+    def episode_signal_values(self, car: object) -> list[float]:
+        """The observed episode signals' values for the episode ``car`` (a
+        :class:`~suspension_env.envs.car.CarSimulation`) starts."""
         return [EPISODE_SIGNALS[e].value(car) for e in self.episode_signals]
 
     # ------------------------------------------------------------------ info

@@ -30,6 +30,7 @@ steps exactly as the original would, bit for bit, and independently of it.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numba
 import numpy as np
@@ -143,7 +144,11 @@ class SuspensionVectorEnv(VectorEnv):
         self._bind_cars()
 
     # ---------------------------------------------------------------- reset
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: int | Sequence[int | None] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset every car (car ``i`` with seed ``seed + i``, or ``seed[i]`` from a list;
+        the same ``options`` for all): the observations ``(num_envs, m)`` and the infos
+        as arrays over the cars."""
         N = self.num_envs
         if seed is None:
             seeds = [None] * N
@@ -162,7 +167,8 @@ class SuspensionVectorEnv(VectorEnv):
             infos = self._add_info(infos, info, i)
         return np.stack(obs), infos
 
-    def reset_car(self, i: int, seed: int | None = None, options=None):
+    def reset_car(self, i: int, seed: int | None = None, options: dict[str, Any] | None = None
+                  ) -> tuple[np.ndarray, dict[str, Any]]:
         """Reset car ``i`` now (its pending autoreset, if any, is done by this); returns
         its ``(observation, info)``."""
         return self._start_car(i, seed, self.cars[i].check_reset_options(options))
@@ -203,7 +209,11 @@ class SuspensionVectorEnv(VectorEnv):
         self._base[i], self._end[i] = road.offset, road.generated_end
 
     # ---------------------------------------------------------------- step
-    def step(self, actions):
+    def step(self, actions: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """One control step of every car with ``actions`` ``(num_envs, n)``:
+        ``(observations, rewards, terminated, truncated, infos)``, batched; a car whose
+        episode ended is reset in this step instead (``NEXT_STEP`` autoreset)."""
         a = real_array(actions, "actions")
         c0 = self.cars[0]
         if c0.road is None:
