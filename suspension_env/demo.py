@@ -8,6 +8,7 @@ and, as a cross-check, from the frequency-domain integral of the linear model.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -60,7 +61,9 @@ def passive_half_car_aw(road_class: str = "C", speed: float = 20.0, seed: int = 
             "travel_peak_ratio": travel["peak_ratio"]}
 
 
-def main(argv=None) -> None:
+def main(argv: Sequence[str] | None = None) -> None:
+    """Run the demo with the command-line arguments ``argv`` (default ``sys.argv[1:]``)
+    and print the metrics."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--road-class", default="C")
     ap.add_argument("--speed", type=float, default=20.0, help="vehicle speed [m/s]")

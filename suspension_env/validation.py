@@ -13,10 +13,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
-from collections.abc import Iterable, Mapping
-from typing import Any
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, TypeVar
 
 import numpy as np
+
+_T = TypeVar("_T")
 
 
 def _fmt(owner: str, name: str, value: Any, need: str) -> str:
@@ -115,6 +117,7 @@ def check_integer(owner: str, name: str, value: Any, minimum: int | None = None)
     return int(value)
 
 
-def check_optional(check, owner: str, name: str, value: Any, *args: Any) -> Any:
+def check_optional(check: Callable[..., _T], owner: str, name: str, value: Any,
+                   *args: Any) -> _T | None:
     """``None``, or ``value`` through ``check(owner, name, value, *args)``."""
     return None if value is None else check(owner, name, value, *args)

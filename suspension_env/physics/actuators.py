@@ -19,9 +19,11 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..validation import check_finite, validate_fields
 from . import _linalg
@@ -148,18 +150,22 @@ class Actuator:
     #: physical unit of the command ``u``
     command_unit: str = ""
 
-    def default_params(self):
+    def default_params(self) -> _Params:
+        """The actuator's default parameters (``params_type()`` with its defaults)."""
         return self.params_type()
 
-    def check_params(self, params) -> None:
+    def check_params(self, params: _Params) -> None:
+        """Raise ``ValueError`` unless ``params`` is an instance of ``params_type``."""
         if not isinstance(params, self.params_type):
             raise ValueError(f"{type(self).__name__} needs {self.params_type.__name__}, "
                              f"got {type(params).__name__}")
 
-    def command_limit(self, params) -> float:
+    def command_limit(self, params: _Params) -> float:
+        """Bound of the physical command ``|u|``, in :attr:`command_unit`."""
         raise NotImplementedError
 
-    def stacked_blocks(self, params, spring_stiffness) -> StackedBlocks:
+    def stacked_blocks(self, params: _Params,
+                       spring_stiffness: np.ndarray | Sequence[float]) -> StackedBlocks:
         """The linear element of all ``n`` corners at once, stacked block-diagonally.
 
         ``spring_stiffness`` is the array of the corners' strut springs [N/m] (a Sharp
@@ -168,11 +174,11 @@ class Actuator:
         """
         raise NotImplementedError
 
-    def from_action(self, action, params) -> np.ndarray:
+    def from_action(self, action: ArrayLike, params: _Params) -> np.ndarray:
         """Map a normalised action in ``[-1, 1]`` to the physical command (linear)."""
         return np.asarray(action, dtype=float) * self.command_limit(params)
 
-    def clip_command(self, u, params) -> tuple[np.ndarray, int]:
+    def clip_command(self, u: ArrayLike, params: _Params) -> tuple[np.ndarray, int]:
         """Clip physical commands to ``+- command_limit``; returns ``(clipped, n_clipped)``.
 
         NaN or infinite commands raise ``ValueError`` (they must never reach a state).
@@ -201,10 +207,13 @@ class IdealForce(Actuator):
     params_type = IdealForceParams
     command_unit = "N"
 
-    def command_limit(self, params):
+    def command_limit(self, params: IdealForceParams) -> float:
+        """The force bound ``f_max`` [N]."""
         return params.f_max
 
-    def stacked_blocks(self, params, spring_stiffness):
+    def stacked_blocks(self, params: IdealForceParams,
+                       spring_stiffness: np.ndarray | Sequence[float]) -> StackedBlocks:
+        """No states: ``Fa = u`` at every corner (``Da = 1``, no inertance)."""
         n = len(spring_stiffness)
         z = np.zeros((0, n))
         return StackedBlocks(np.zeros((0, 0)), z, z, z.T, np.ones(n), np.zeros(n), ())
@@ -261,40 +270,47 @@ class MRDamper(Actuator):
     params_type = MRDamperParams
     command_unit = "N"
 
-    def command_limit(self, params):
+    def command_limit(self, params: MRDamperParams) -> float:
+        """The force bound ``f_max`` [N] of the desired-force command."""
         return params.f_max
 
-    def stacked_blocks(self, params, spring_stiffness):
+    def stacked_blocks(self, params: MRDamperParams,
+                       spring_stiffness: np.ndarray | Sequence[float]) -> StackedBlocks:
+        """The linear design model: one force-lag state ``F`` [N] per corner,
+        ``tau F' + F = u``, ``Fa = F`` (seed 000, Eq. (1))."""
         t = params.tau
         return _diag_blocks(len(spring_stiffness), -1.0 / t, 1.0 / t, 0.0, 1.0, 0.0, "F{i}")
 
     # -- force-lag model -------------------------------------------------------------
     @staticmethod
-    def project_command(u, v, params) -> np.ndarray:
-        """Project desired forces ``u`` onto the dissipative, bounded set at velocity ``v``."""
+    def project_command(u: ArrayLike, v: ArrayLike, params: MRDamperParams) -> np.ndarray:
+        """Project desired forces ``u`` [N] onto the dissipative, bounded set at strut
+        velocity ``v`` [m/s]."""
         u = np.clip(np.asarray(u, dtype=float), -params.f_max, params.f_max)
         return np.where(u * np.asarray(v, dtype=float) <= 0.0, u, 0.0)
 
     @staticmethod
-    def delivered_force(F, v) -> np.ndarray:
-        """Force the damper delivers from its lag state ``F`` at strut velocity ``v``."""
+    def delivered_force(F: ArrayLike, v: ArrayLike) -> np.ndarray:
+        """Force [N] the damper delivers from its lag state ``F`` [N] at strut velocity
+        ``v`` [m/s]."""
         F = np.asarray(F, dtype=float)
         return np.where(F * np.asarray(v, dtype=float) <= 0.0, F, 0.0)
 
     @staticmethod
-    def seed000_eq27(u, v) -> np.ndarray:
+    def seed000_eq27(u: ArrayLike, v: ArrayLike) -> np.ndarray:
         """Seed 000 Eq. (27) as printed: pass ``u`` where ``v > 0``, else 0."""
         return np.where(np.asarray(v, dtype=float) > 0.0, np.asarray(u, dtype=float), 0.0)
 
     # -- damping-coefficient utilities -------------------------------------------------
     @staticmethod
-    def coefficient_from_action(action, params) -> np.ndarray:
-        """Map ``a in [-1, 1]`` linearly onto ``[c_min, c_max]``."""
+    def coefficient_from_action(action: ArrayLike, params: MRDamperParams) -> np.ndarray:
+        """Map ``a in [-1, 1]`` linearly onto ``[c_min, c_max]`` [N s/m]."""
         a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
         return params.c_min + 0.5 * (a + 1.0) * (params.c_max - params.c_min)
 
     @staticmethod
-    def coefficient_for_force(F_desired, v, params) -> np.ndarray:
+    def coefficient_for_force(F_desired: ArrayLike, v: ArrayLike,
+                              params: MRDamperParams) -> np.ndarray:
         """Coefficient whose force ``-c v`` comes closest to a desired force ``F*``:
         ``c_min`` where ``F*`` would have to push (``F* v >= 0``), else
         ``clip(-F*/v, c_min, c_max)``.
@@ -313,15 +329,17 @@ class MRDamper(Actuator):
         return np.where(dissipative, c, params.c_min)
 
     @staticmethod
-    def coefficient_step(c, c_cmd, dt: float, params) -> np.ndarray:
-        """Exact step of ``tau c' + c = c_cmd`` over ``dt`` with ``c_cmd`` held."""
+    def coefficient_step(c: ArrayLike, c_cmd: ArrayLike, dt: float,
+                         params: MRDamperParams) -> np.ndarray:
+        """Exact step of ``tau c' + c = c_cmd`` over ``dt`` [s] with ``c_cmd`` held (clipped
+        to ``[c_min, c_max]``); returns the new coefficient [N s/m]."""
         a = math.exp(-dt / params.tau)
         c_cmd = np.clip(np.asarray(c_cmd, dtype=float), params.c_min, params.c_max)
         return c_cmd + (np.asarray(c, dtype=float) - c_cmd) * a
 
     @staticmethod
-    def coefficient_force(c, v) -> np.ndarray:
-        """Delivered force of the coefficient form, ``-c v``."""
+    def coefficient_force(c: ArrayLike, v: ArrayLike) -> np.ndarray:
+        """Delivered force [N] of the coefficient form, ``-c v`` (``c`` [N s/m], ``v`` [m/s])."""
         return -np.asarray(c, dtype=float) * np.asarray(v, dtype=float)
 
 
@@ -345,13 +363,19 @@ class DCMotorBallScrew(Actuator):
     def __repr__(self):
         return f"DCMotorBallScrew(back_emf={self.back_emf})"
 
-    def default_params(self):
+    def default_params(self) -> DCMotorParams:
+        """Seed 001's motor and screw (Table 1), :data:`SEED001_MOTOR`."""
         return SEED001_MOTOR
 
-    def command_limit(self, params):
+    def command_limit(self, params: DCMotorParams) -> float:
+        """The voltage bound ``v_max`` [V]."""
         return params.v_max
 
-    def stacked_blocks(self, params, spring_stiffness):
+    def stacked_blocks(self, params: DCMotorParams,
+                       spring_stiffness: np.ndarray | Sequence[float]) -> StackedBlocks:
+        """One current state ``i`` [A] per corner, ``T_mc i' + i = K_mc (V - K_emf D')``
+        (seed 001, Eq. (30)-(32); no ``K_emf`` term with ``back_emf=False``), ``Fa = Phi i``
+        and the inertance ``I_d`` [kg] (Eq. (7))."""
         T, K = params.T_mc, params.K_mc
         e = -K * params.K_emf / T if self.back_emf else 0.0
         return _diag_blocks(len(spring_stiffness), -1.0 / T, K / T, e, params.Phi,
@@ -370,10 +394,14 @@ class SharpActuator(Actuator):
     params_type = SharpParams
     command_unit = "m"
 
-    def command_limit(self, params):
+    def command_limit(self, params: SharpParams) -> float:
+        """The extension command bound ``e_max`` [m]."""
         return params.e_max
 
-    def stacked_blocks(self, params, spring_stiffness):
+    def stacked_blocks(self, params: SharpParams,
+                       spring_stiffness: np.ndarray | Sequence[float]) -> StackedBlocks:
+        """Two states ``e``, ``e_vel`` [m, m/s] per corner, ``e = gamma(s) u`` (seed 002,
+        Eq. (10)-(11)), ``Fa = k e`` with ``k`` the corner's strut spring [N/m]."""
         k = np.asarray(spring_stiffness, dtype=float)
         n = k.size
         w, d = params.wn, params.delta
@@ -394,8 +422,9 @@ ACTUATORS = {"ideal": IdealForce, "mr": MRDamper, "motor": DCMotorBallScrew,
              "sharp": SharpActuator}
 
 
-def make_actuator(kind: str, **options) -> Actuator:
-    """Actuator by kind name (``"ideal"``, ``"mr"``, ``"motor"``, ``"sharp"``)."""
+def make_actuator(kind: str, **options: bool) -> Actuator:
+    """Actuator by kind name (``"ideal"``, ``"mr"``, ``"motor"``, ``"sharp"``); ``options``
+    go to its constructor (``back_emf`` of ``"motor"``)."""
     if kind not in ACTUATORS:
         raise ValueError(f"unknown actuator kind {kind!r}; valid kinds are {sorted(ACTUATORS)}")
     return ACTUATORS[kind](**options)

@@ -10,8 +10,14 @@ truncation error and no stability limit on ``dt``, unlike Euler or Runge-Kutta.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import expm
+
+if TYPE_CHECKING:
+    from .model import LinearModel
 
 
 def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -28,19 +34,22 @@ def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     return E[:n, :n], E[:n, n:]
 
 
-def discretize(model, dt: float):
+def discretize(model: LinearModel,
+               dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """ZOH discretisation of a :class:`~suspension_env.physics.model.LinearModel`.
 
-    Returns ``(Ad, Bd, C, D)``; outputs are unchanged by sampling.
+    Returns ``(Ad, Bd, C, D)`` for the step ``dt`` [s]; outputs are unchanged by sampling.
     """
     Ad, Bd = zoh(model.A, model.B, dt)
     return Ad, Bd, model.C, model.D
 
 
-def simulate(model, u, dt: float, x0=None):
+def simulate(model: LinearModel, u: ArrayLike, dt: float,
+             x0: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Simulate a :class:`LinearModel` with inputs ``u`` (``(n_inputs, N)``) held over
-    each step ``dt`` (exact ZOH).  Returns ``(x, y)`` with ``x`` of shape
-    ``(n_states, N + 1)`` and ``y`` ``(n_outputs, N)`` evaluated at the sample instants.
+    each step ``dt`` [s] (exact ZOH) from the state ``x0`` (default zero).  Returns
+    ``(x, y)`` with ``x`` of shape ``(n_states, N + 1)`` and ``y`` ``(n_outputs, N)``
+    evaluated at the sample instants.
     """
     u = np.asarray(u, dtype=float)
     if u.ndim != 2 or u.shape[0] != model.B.shape[1]:

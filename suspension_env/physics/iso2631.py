@@ -35,6 +35,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from .discretize import zoh
@@ -72,6 +73,8 @@ Q_BAND = 1.0 / math.sqrt(2.0)
 
 
 def get_weighting(name: str) -> WeightingSpec:
+    """The weighting ``"Wk"``, ``"Wd"`` or ``"Wf"`` of :data:`WEIGHTINGS`; another name
+    raises ``ValueError``."""
     try:
         return WEIGHTINGS[name]
     except KeyError:
@@ -79,8 +82,8 @@ def get_weighting(name: str) -> WeightingSpec:
                          ) from None
 
 
-def weighting_response(f, weighting: str = "Wk") -> np.ndarray:
-    """Complex ``W(j 2 pi f)`` straight from the ISO 8041 product formula."""
+def weighting_response(f: ArrayLike, weighting: str = "Wk") -> np.ndarray:
+    """Complex ``W(j 2 pi f)`` at ``f`` [Hz] straight from the ISO 8041 product formula."""
     s = get_weighting(weighting)
     f = np.asarray(f, dtype=float)
     p = 2j * np.pi * f
@@ -126,7 +129,8 @@ def _weighting_statespace(weighting: str, band_lowpass: bool):
     return A, B, C, D
 
 
-def weighting_statespace(weighting: str = "Wk", band_lowpass: bool = True):
+def weighting_statespace(weighting: str = "Wk", band_lowpass: bool = True
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Continuous-time ``(A, B, C, D)`` of the weighting, a series of SOS realisations
     (cached, read-only arrays).
 
@@ -170,8 +174,9 @@ def _build_weighting_statespace(weighting: str, band_lowpass: bool):
     return A, B, C, D
 
 
-def weight_fft(x, fs: float, weighting: str = "Wk", axis: int = -1) -> np.ndarray:
-    """Weight a record in the frequency domain (treats the record as periodic)."""
+def weight_fft(x: ArrayLike, fs: float, weighting: str = "Wk", axis: int = -1) -> np.ndarray:
+    """Weight a record sampled at ``fs`` [Hz] in the frequency domain (treats the record
+    as periodic)."""
     x = np.asarray(x, dtype=float)
     n = x.shape[axis]
     X = np.fft.rfft(x, axis=axis)
@@ -241,7 +246,7 @@ class WeightingFilter:
         c, *_ = np.linalg.lstsq(X / r[:, None], np.ones_like(r), rcond=None)
         return np.r_[c[:0:-1], c]  # symmetric taps c_m .. c_1 c_0 c_1 .. c_m
 
-    def frequency_response(self, f, include_delay: bool = False) -> np.ndarray:
+    def frequency_response(self, f: ArrayLike, include_delay: bool = False) -> np.ndarray:
         """Complex response at ``f`` [Hz]; by default without the equaliser's pure delay."""
         f = np.asarray(f, dtype=float)
         wT = 2 * np.pi * f / self.fs
@@ -253,7 +258,7 @@ class WeightingFilter:
             eq = eq * np.exp(-1j * wT * m)
         return self._zoh_response(f) * eq
 
-    def lfilter(self, x) -> np.ndarray:
+    def lfilter(self, x: ArrayLike) -> np.ndarray:
         """Filter records ``x`` (time on the last axis) from a zero state; causal.
 
         Same filter as :meth:`step`, run in modal coordinates (``Ad = V diag(lam) V^-1``,
@@ -272,10 +277,11 @@ class WeightingFilter:
         return signal.lfilter(self.fir, [1.0], y, axis=-1)
 
     def reset(self, shape: tuple[int, ...] = ()) -> None:
+        """Zero the streaming state for a batch of channels of ``shape`` (``()``: one)."""
         self._x = np.zeros(tuple(shape) + (self.Ad.shape[0],))
         self._buf = np.zeros(tuple(shape) + (self.fir.size,))
 
-    def step(self, u) -> np.ndarray:
+    def step(self, u: ArrayLike) -> np.ndarray:
         """Advance by one sample; returns the weighted value ``delay_samples`` late."""
         u = np.asarray(u, dtype=float)
         y = self._x @ self.C[0] + self.D[0, 0] * u
@@ -308,19 +314,20 @@ def comfort_label(a_w: float) -> tuple[str, ...]:
                  if (lo <= a_w < hi) or (lo == 0.0 and a_w == 0.0))
 
 
-def a_w_rms(aw, axis: int = -1) -> np.ndarray:
-    """Overall weighted r.m.s. acceleration ``a_w`` (ISO 2631-1, Eq. (1))."""
+def a_w_rms(aw: ArrayLike, axis: int = -1) -> np.ndarray:
+    """Overall weighted r.m.s. acceleration ``a_w`` [m/s^2] (ISO 2631-1, Eq. (1)) of the
+    weighted acceleration ``aw`` [m/s^2]."""
     aw = np.asarray(aw, dtype=float)
     return np.sqrt(np.mean(aw**2, axis=axis))
 
 
-def vdv(aw, fs: float, axis: int = -1) -> np.ndarray:
+def vdv(aw: ArrayLike, fs: float, axis: int = -1) -> np.ndarray:
     """Vibration dose value ``(int a_w^4 dt)^(1/4)`` [m/s^1.75] (ISO 2631-1, Eq. (5))."""
     aw = np.asarray(aw, dtype=float)
     return (np.sum(aw**4, axis=axis) / fs) ** 0.25
 
 
-def running_rms(aw, fs: float, tau: float = 1.0) -> np.ndarray:
+def running_rms(aw: ArrayLike, fs: float, tau: float = 1.0) -> np.ndarray:
     """Running r.m.s. with linear integration over the last ``tau`` seconds (Eq. (2)),
     ``sqrt(1/tau int_{t-tau}^{t} a_w^2 dt)``; the record is taken as zero before its start.
     """
@@ -333,6 +340,6 @@ def running_rms(aw, fs: float, tau: float = 1.0) -> np.ndarray:
     return np.sqrt((c[..., idx] - c[..., lo]) / n)
 
 
-def mtvv(aw, fs: float, tau: float = 1.0) -> np.ndarray:
+def mtvv(aw: ArrayLike, fs: float, tau: float = 1.0) -> np.ndarray:
     """Maximum transient vibration value: max of the 1 s running r.m.s. (Eq. (3))."""
     return np.max(running_rms(aw, fs, tau), axis=-1)

@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..validation import check_finite, check_nonnegative, check_positive
 
@@ -49,7 +50,7 @@ class LoadRamp:
             raise ValueError(f"LoadRamp.t_end must be > t0 + rise, got {self.t_end!r}")
         object.__setattr__(self, "t_end", t_end)
 
-    def __call__(self, t) -> np.ndarray:
+    def __call__(self, t: ArrayLike) -> np.ndarray:
         t = np.asarray(t, dtype=float)
         if self.rise == 0.0:
             shape = (t >= self.t0).astype(float)
@@ -73,11 +74,12 @@ class LoadScenario:
 
     @property
     def channels(self) -> tuple[str, ...]:
+        """The channels the components act on, in :data:`CHANNELS` order."""
         return tuple(sorted({c.channel for c in self.components}, key=CHANNELS.index))
 
-    def evaluate(self, t, channels: Sequence[str] = CHANNELS) -> np.ndarray:
-        """Loads at times ``t`` on ``channels``; a component on a channel the plant does
-        not have raises ``ValueError`` (a roll moment on a half car, say)."""
+    def evaluate(self, t: ArrayLike, channels: Sequence[str] = CHANNELS) -> np.ndarray:
+        """Loads [N, N m] at times ``t`` [s] on ``channels``; a component on a channel the
+        plant does not have raises ``ValueError`` (a roll moment on a half car, say)."""
         missing = [c for c in self.channels if c not in channels]
         if missing:
             raise ValueError(f"load scenario {self.name!r} acts on {missing}, which this "
@@ -90,6 +92,7 @@ class LoadScenario:
 
 
 def step_load(channel: str, magnitude: float, t0: float = 0.0) -> LoadScenario:
+    """A step of ``magnitude`` [N or N m] on ``channel`` at ``t0`` [s], held from then on."""
     return LoadScenario((LoadRamp(channel, magnitude, t0),), f"step {channel}")
 
 

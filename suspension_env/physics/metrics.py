@@ -8,8 +8,11 @@ and are re-exported here.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from ..validation import check_positive
@@ -24,28 +27,29 @@ from .iso2631 import (
     weight_fft,
     weighting_response,
 )
-from .model import G_ACC, frequency_response
-from .params import FullCarParams, HalfCarParams, QuarterCarParams
+from .model import G_ACC, LinearModel, Mechanics, frequency_response
+from .params import FullCarParams, HalfCarParams, PlantParams, QuarterCarParams
 
 
-def rms(x, axis: int = -1) -> np.ndarray:
-    """Root mean square."""
+def rms(x: ArrayLike, axis: int = -1) -> np.ndarray:
+    """Root mean square of ``x`` along ``axis`` (in the unit of ``x``)."""
     return np.sqrt(np.mean(np.square(np.asarray(x, dtype=float)), axis=axis))
 
 
-def peak(x, axis: int = -1) -> np.ndarray:
-    """Largest absolute value."""
+def peak(x: ArrayLike, axis: int = -1) -> np.ndarray:
+    """Largest absolute value of ``x`` along ``axis``."""
     return np.max(np.abs(np.asarray(x, dtype=float)), axis=axis)
 
 
-def iae(x, dt: float, axis: int = -1) -> np.ndarray:
-    """Integral of the absolute value, ``sum |x| dt`` (rectangle rule)."""
+def iae(x: ArrayLike, dt: float, axis: int = -1) -> np.ndarray:
+    """Integral of the absolute value, ``sum |x| dt`` with ``dt`` [s] (rectangle rule)."""
     return np.sum(np.abs(np.asarray(x, dtype=float)), axis=axis) * dt
 
 
-def weighted_acceleration(acc, fs: float, weighting: str = "Wk",
+def weighted_acceleration(acc: ArrayLike, fs: float, weighting: str = "Wk",
                           method: str = "filter") -> np.ndarray:
-    """ISO 2631-1 weighted acceleration: ``method="filter"`` (causal, see
+    """ISO 2631-1 weighted acceleration [m/s^2] of ``acc`` [m/s^2] sampled at ``fs`` [Hz]:
+    ``method="filter"`` (causal, see
     :class:`WeightingFilter`; its pure delay is removed) or ``"fft"`` (offline)."""
     acc = np.asarray(acc, dtype=float)
     if method == "fft":
@@ -60,15 +64,18 @@ def weighted_acceleration(acc, fs: float, weighting: str = "Wk",
     return y
 
 
-def psd(x, fs: float, nperseg: int | None = None, **kw):
-    """One-sided Welch PSD ``(f, Pxx)`` (``scipy.signal.welch``, Hann window)."""
+def psd(x: ArrayLike, fs: float, nperseg: int | None = None,
+        **kw: Any) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch PSD ``(f, Pxx)``, ``f`` [Hz] and ``Pxx`` [unit^2/Hz]
+    (``scipy.signal.welch``, Hann window; ``kw`` go to it)."""
     x = np.asarray(x, dtype=float)
     if nperseg is None:
         nperseg = min(x.shape[-1], int(2 ** np.floor(np.log2(max(8, x.shape[-1] // 8)))))
     return signal.welch(x, fs=fs, nperseg=nperseg, **kw)
 
 
-def transmissibility(x, y, fs: float, nperseg: int | None = None):
+def transmissibility(x: ArrayLike, y: ArrayLike, fs: float,
+                     nperseg: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``(f, |H1|)`` with ``H1 = Pxy / Pxx`` estimated from input ``x`` and output ``y``."""
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -79,13 +86,15 @@ def transmissibility(x, y, fs: float, nperseg: int | None = None):
     return f, np.abs(pxy / pxx)
 
 
-def model_transmissibility(model, input_name: str, output_name: str, f) -> np.ndarray:
-    """``|G(j 2 pi f)|`` of a :class:`~suspension_env.physics.model.LinearModel` path."""
+def model_transmissibility(model: LinearModel, input_name: str, output_name: str,
+                           f: ArrayLike) -> np.ndarray:
+    """``|G(j 2 pi f)|`` at ``f`` [Hz] of the path ``input_name`` -> ``output_name`` of a
+    :class:`~suspension_env.physics.model.LinearModel`."""
     sub = model.select(inputs=[input_name], outputs=[output_name])
     return np.abs(sub.freqresp(2 * np.pi * np.asarray(f, dtype=float))[0, 0])
 
 
-def static_tire_loads(plant_params, g: float = G_ACC) -> np.ndarray:
+def static_tire_loads(plant_params: PlantParams | Mechanics, g: float = G_ACC) -> np.ndarray:
     """Static tire loads [N] of each wheel: the wheel's weight plus the body's share by
     moment balance about the axles (a full car's left and right wheels share an axle's
     load equally: its parameters are left-right symmetric).  Equals
@@ -105,8 +114,9 @@ def static_tire_loads(plant_params, g: float = G_ACC) -> np.ndarray:
     return static_equilibrium(p, g)["tire_load"]
 
 
-def dynamic_tire_load_ratio(tire_force, static_load, axis: int = -1) -> np.ndarray:
-    """``rms(F_dyn) / F_static`` per wheel (road holding; 1/3 is a usual design limit,
+def dynamic_tire_load_ratio(tire_force: ArrayLike, static_load: ArrayLike,
+                            axis: int = -1) -> np.ndarray:
+    """``rms(F_dyn) / F_static`` per wheel, both in [N] (road holding; 1/3 is a usual design limit,
     since a Gaussian load then leaves the tire on the road ~99.7 % of the time)."""
     s = np.asarray(static_load, dtype=float)
     if np.any(s <= 0):
@@ -114,8 +124,9 @@ def dynamic_tire_load_ratio(tire_force, static_load, axis: int = -1) -> np.ndarr
     return rms(tire_force, axis=axis) / s
 
 
-def liftoff_fraction(tire_force, static_load) -> np.ndarray:
-    """Fraction of samples in which the dynamic load would lift the tire off."""
+def liftoff_fraction(tire_force: ArrayLike, static_load: ArrayLike) -> np.ndarray:
+    """Fraction of samples (time on the last axis) in which the dynamic load [N] would lift
+    the tire off (``F_dyn < -F_static``)."""
     f = np.asarray(tire_force, dtype=float)
     s = np.asarray(static_load, dtype=float)
     if s.ndim and f.ndim > 1:
@@ -123,7 +134,7 @@ def liftoff_fraction(tire_force, static_load) -> np.ndarray:
     return np.mean(f < -s, axis=-1)
 
 
-def travel_usage(deflection, working_space: float) -> dict[str, np.ndarray]:
+def travel_usage(deflection: ArrayLike, working_space: float) -> dict[str, np.ndarray]:
     """Suspension travel against its working space ``+- working_space`` [m].
 
     Returns the peak and r.m.s. travel [m], their ratios to the working space, and the
@@ -150,10 +161,13 @@ __all__ = [
 SPECTRA = ("iso8608", "shaping_filter")  #: road spectra of :func:`road_response_rms`
 
 
-def road_response_rms(model, outputs, plant_params, speed: float, road_class: str | None = None,
-                      gd0: float | None = None, coherence="isotropic",
+def road_response_rms(model: LinearModel, outputs: str | Sequence[str],
+                      plant_params: PlantParams, speed: float, road_class: str | None = None,
+                      gd0: float | None = None,
+                      coherence: str | float | Callable[[np.ndarray], ArrayLike] = "isotropic",
                       track_width: float | None = None, weighting: str | None = None,
-                      wheelbase_delay: bool = True, band=None, n_freq: int = 4000,
+                      wheelbase_delay: bool = True, band: tuple[float, float] | None = None,
+                      n_freq: int = 4000,
                       spectrum: str = "iso8608", n00: float | None = None,
                       sample_dt: float | None = None) -> dict[str, float]:
     """Stationary r.m.s. of ``outputs`` of a linear model driven by a random road, from

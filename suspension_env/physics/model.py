@@ -33,13 +33,19 @@ Coordinates are deviations from the static equilibrium under gravity
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._linalg import eye as _eye
 from .actuators import Actuator
-from .params import FullCarParams, HalfCarParams, QuarterCarParams
+from .params import FullCarParams, HalfCarParams, PlantParams, QuarterCarParams, _Params
+
+if TYPE_CHECKING:
+    import control
 
 G_ACC = 9.80665  #: standard gravity [m/s^2]
 
@@ -63,15 +69,18 @@ class Mechanics:
 
     @property
     def n_corners(self) -> int:
+        """Number of corners (wheels) ``n``."""
         return len(self.mu)
 
     @property
     def n_body(self) -> int:
+        """Number of body DOFs ``nb`` (``len(body_dofs)``)."""
         return len(self.body_dofs)
 
 
-def mechanics(params) -> Mechanics:
-    """Mechanical description of a quarter, half or full car parameter object."""
+def mechanics(params: PlantParams | Mechanics) -> Mechanics:
+    """Mechanical description of a quarter, half or full car parameter object (a
+    :class:`Mechanics` is returned as it is)."""
     if isinstance(params, QuarterCarParams):
         p = params
         return Mechanics(("z",), np.array([p.ms]), np.array([[1.0]]), np.array([p.mu]),
@@ -104,8 +113,10 @@ def mechanics(params) -> Mechanics:
                      f"FullCarParams or Mechanics, got {type(params).__name__}")
 
 
-def second_order_matrices(mech: Mechanics, inertance=None):
-    """Return ``(M, C, K, S)`` of the second-order form (module docstring).
+def second_order_matrices(mech: Mechanics, inertance: np.ndarray | None = None
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``(M, C, K, S)`` of the second-order form (module docstring), with the
+    actuator inertances ``inertance`` [kg] per corner (``None``: none) in ``M``.
 
     Written block-wise (``S = [G, -I]``) rather than as ``S^T Ks S`` products: a parameter
     draw rebuilds these, and small numpy operations dominate its cost.
@@ -163,22 +174,28 @@ class LinearModel:
     outputs: tuple[str, ...]
     name: str = "plant"
 
-    def to_statespace(self):
+    def to_statespace(self) -> control.StateSpace:
+        """The model as a ``control.StateSpace`` with the same state, input and output
+        names."""
         import control as ct
         return ct.ss(self.A, self.B, self.C, self.D, states=list(self.states),
                      inputs=list(self.inputs), outputs=list(self.outputs), name=self.name)
 
-    def input_index(self, names) -> list[int]:
+    def input_index(self, names: str | Sequence[str]) -> list[int]:
+        """Indices of the named inputs; an unknown name raises ``ValueError``."""
         return _indices(self.inputs, names, "input")
 
-    def output_index(self, names) -> list[int]:
+    def output_index(self, names: str | Sequence[str]) -> list[int]:
+        """Indices of the named outputs; an unknown name raises ``ValueError``."""
         return _indices(self.outputs, names, "output")
 
-    def state_index(self, names) -> list[int]:
+    def state_index(self, names: str | Sequence[str]) -> list[int]:
+        """Indices of the named states; an unknown name raises ``ValueError``."""
         return _indices(self.states, names, "state")
 
-    def select(self, inputs=None, outputs=None) -> LinearModel:
-        """Sub-model with the given input and output names (in that order)."""
+    def select(self, inputs: str | Sequence[str] | None = None,
+               outputs: str | Sequence[str] | None = None) -> LinearModel:
+        """Sub-model with the given input and output names (in that order; ``None``: all)."""
         ii = self.input_index(inputs) if inputs is not None else list(range(len(self.inputs)))
         oi = (self.output_index(outputs) if outputs is not None
               else list(range(len(self.outputs))))
@@ -186,16 +203,19 @@ class LinearModel:
                            self.states, tuple(self.inputs[i] for i in ii),
                            tuple(self.outputs[i] for i in oi), self.name)
 
-    def freqresp(self, omega) -> np.ndarray:
+    def freqresp(self, omega: ArrayLike) -> np.ndarray:
         """Complex frequency response ``(n_out, n_in, len(omega))`` at ``omega`` [rad/s]."""
         omega = np.atleast_1d(np.asarray(omega, dtype=float))
         return frequency_response(self.A, self.B, self.C, self.D, 1j * omega)
 
     def dcgain(self) -> np.ndarray:
+        """Steady-state gain ``D - C A^-1 B``, shape ``(n_out, n_in)`` (``A`` must be
+        invertible)."""
         return self.D - self.C @ np.linalg.solve(self.A, self.B)
 
 
-def frequency_response(A, B, C, D, s) -> np.ndarray:
+def frequency_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
+                       s: ArrayLike) -> np.ndarray:
     """``C (s I - A)^-1 B + D`` at each complex ``s``, shape ``(n_out, n_in, len(s))``:
     ``s = j omega`` for a continuous model, ``s = e^(j theta)`` for a discrete one."""
     s = np.atleast_1d(np.asarray(s, dtype=complex))
@@ -215,7 +235,8 @@ def _indices(names_all, names, what):
     return [lookup[n] for n in names]
 
 
-def build_linear_model(plant_params, actuator: Actuator, actuator_params=None,
+def build_linear_model(plant_params: PlantParams | Mechanics, actuator: Actuator,
+                       actuator_params: _Params | None = None,
                        name: str = "plant") -> LinearModel:
     """Plant plus one actuator per corner as a continuous-time :class:`LinearModel`.
 
@@ -450,8 +471,9 @@ OUTPUT_DOC = {
 }
 
 
-def static_equilibrium(plant_params, g: float = G_ACC) -> dict[str, np.ndarray]:
-    """Static deflections under gravity, from ``K q = f_gravity``.
+def static_equilibrium(plant_params: PlantParams | Mechanics,
+                       g: float = G_ACC) -> dict[str, np.ndarray]:
+    """Static deflections under gravity ``g`` [m/s^2], from ``K q = f_gravity``.
 
     Returns body displacement ``q_body`` and wheel displacements ``zu`` from the
     unloaded (spring free-length) configuration, strut deflections ``defl`` (negative =

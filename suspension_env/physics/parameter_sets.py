@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -40,9 +41,12 @@ from .actuators import (
 )
 from .decoupling import bounce_pitch_half_car
 from .model import LinearModel, build_linear_model
-from .params import FullCarParams, HalfCarParams, QuarterCarParams
+from .params import FullCarParams, HalfCarParams, PlantParams, QuarterCarParams, _Params
 from .plausibility import check_plausible
 from .uncertainty import UncertainParameter, UncertaintySet
+
+if TYPE_CHECKING:
+    import control
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,7 +61,7 @@ class ParameterSet:
     description: str
     plant: QuarterCarParams | HalfCarParams | FullCarParams
     actuator: Actuator
-    actuator_params: object
+    actuator_params: _Params
     uncertainty: UncertaintySet = UncertaintySet()  # noqa: RUF009 (frozen, immutable)
     working_space: float | None = None  #: strut travel limit +- [m], where the seed gives one
     source: str = ""
@@ -83,6 +87,7 @@ class ParameterSet:
 
     @property
     def field_names(self) -> tuple[str, ...]:
+        """The plant's field names, then the actuator parameters' ones."""
         return tuple(f.name for f in fields(self.plant)) + tuple(
             f.name for f in fields(self.actuator_params))
 
@@ -98,7 +103,7 @@ class ParameterSet:
             raise ValueError(f"{self.name}: unknown parameter name(s) {unknown}; "
                              f"valid names are {sorted(pn | an)}")
 
-    def params(self, values: Mapping[str, float] | None = None):
+    def params(self, values: Mapping[str, float] | None = None) -> tuple[PlantParams, _Params]:
         """``(plant_params, actuator_params)`` with ``values`` overriding the nominal ones.
 
         Unknown names and non-physical values raise ``ValueError``.  Only what the
@@ -145,17 +150,21 @@ class ParameterSet:
         check_plausible(values, self.name)
 
     def linear_model(self, values: Mapping[str, float] | None = None) -> LinearModel:
+        """Continuous-time plant + actuator model (:func:`build_linear_model`) for the
+        given parameter values (overriding the nominal ones, as in :meth:`params`)."""
         plant, act = self.params(values)
         return build_linear_model(plant, self.actuator, act, name=self.name)
 
-    def statespace(self, values: Mapping[str, float] | None = None):
+    def statespace(self, values: Mapping[str, float] | None = None) -> control.StateSpace:
         """``control.StateSpace`` of plant + actuator for the given parameter values."""
         return self.linear_model(values).to_statespace()
 
     def sample(self, rng: np.random.Generator) -> dict[str, float]:
+        """One draw of the uncertain parameters from ``rng`` (:meth:`UncertaintySet.sample`)."""
         return self.uncertainty.sample(rng)
 
     def corners(self) -> list[dict[str, float]]:
+        """The ``2**k`` vertices of the uncertainty box (:meth:`UncertaintySet.corners`)."""
         return self.uncertainty.corners()
 
 

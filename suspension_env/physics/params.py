@@ -21,18 +21,22 @@ by name (``{"M": 600, "I": 1100}``).
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import TypeVar
 
 from ..validation import replace_checked, validate_fields
+
+_P = TypeVar("_P", bound="_Params")
 
 
 class _Params:
     """Mixin: ``replace`` with name checking and ``as_dict``."""
 
-    def replace(self, **changes):
+    def replace(self: _P, **changes: float) -> _P:
         """Copy with some fields changed; unknown names raise ``ValueError``."""
         return replace_checked(self, **changes)
 
     def as_dict(self) -> dict[str, float]:
+        """Every field by name."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
@@ -89,6 +93,7 @@ class HalfCarParams(_Params):
 
     @property
     def wheelbase(self) -> float:
+        """Distance between the axles, ``lf + lr`` [m]."""
         return self.lf + self.lr
 
 
@@ -132,6 +137,7 @@ class FullCarParams(_Params):
 
     @property
     def wheelbase(self) -> float:
+        """Distance between the axles, ``lf + lr`` [m]."""
         return self.lf + self.lr
 
 

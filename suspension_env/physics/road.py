@@ -21,11 +21,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.signal import lfilter
 from scipy.special import k1
 
 from ..validation import check_finite, check_nonnegative, check_positive
-from .params import FullCarParams, HalfCarParams, QuarterCarParams
+from .params import FullCarParams, HalfCarParams, PlantParams, QuarterCarParams
 
 N0 = 0.1  #: ISO 8608 reference spatial frequency [cycles/m]
 ISO8608_GD0 = {c: 16e-6 * 4**i for i, c in enumerate("ABCDEFGH")}  #: geometric means [m^3]
@@ -52,7 +53,7 @@ def iso8608_class_bounds(road_class: str) -> tuple[float, float]:
     return g / 2.0, g * 2.0
 
 
-def iso8608_psd(n, gd0: float, w: float = 2.0) -> np.ndarray:
+def iso8608_psd(n: ArrayLike, gd0: float, w: float = 2.0) -> np.ndarray:
     """One-sided spatial displacement PSD ``Gd(n)`` [m^3] at ``n`` [cycles/m]."""
     return gd0 * (np.asarray(n, dtype=float) / N0) ** (-w)
 
@@ -79,7 +80,7 @@ def _check_band(n_min, n_max):
     return n_min, n_max
 
 
-def isotropic_coherence(n, track_width: float) -> np.ndarray:
+def isotropic_coherence(n: ArrayLike, track_width: float) -> np.ndarray:
     """Coherence ``G_LR / G`` of two tracks ``track_width`` apart on an isotropic road
     with ``w = 2``: ``2 pi n B K1(2 pi n B)``.  Its square is the (ensemble)
     magnitude-squared coherence that ``scipy.signal.coherence`` estimates.
@@ -99,7 +100,8 @@ def isotropic_coherence(n, track_width: float) -> np.ndarray:
     return np.where(x == 0, 1.0, out)
 
 
-def coherence_values(coherence, n, track_width: float) -> np.ndarray:
+def coherence_values(coherence: str | float | Callable[[np.ndarray], ArrayLike], n: ArrayLike,
+                     track_width: float) -> np.ndarray:
     """Left/right coherence ``rho(n)`` in ``[0, 1]`` from ``"isotropic"`` (track width
     ``track_width`` [m]), a constant, or a callable of ``n`` [cycles/m]."""
     n = np.asarray(n, dtype=float)
@@ -117,7 +119,8 @@ def coherence_values(coherence, n, track_width: float) -> np.ndarray:
     return rho
 
 
-def wheel_layout(plant_params, wheelbase_delay: bool = True):
+def wheel_layout(plant_params: PlantParams, wheelbase_delay: bool = True
+                 ) -> tuple[tuple[int, ...], tuple[float, ...]]:
     """``(wheel_track, wheel_offset)`` of a quarter (1 wheel, 1 track), half (front, rear
     on one track) or full car (FL, FR, RL, RR; track 0 left, 1 right); ``wheel_offset``
     is the distance behind the front axle [m] (0 for all with ``wheelbase_delay=False``).
@@ -138,10 +141,12 @@ def wheel_layout(plant_params, wheelbase_delay: bool = True):
 class Profile:
     """A road track: height and slope as functions of the distance ``x`` [m]."""
 
-    def height(self, x) -> np.ndarray:
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """Road height [m] (up positive) at the distances ``x`` [m]."""
         raise NotImplementedError
 
-    def slope(self, x) -> np.ndarray:
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """Road slope ``dz/dx`` [-] at the distances ``x`` [m]."""
         raise NotImplementedError
 
 
@@ -149,10 +154,12 @@ class Profile:
 class Flat(Profile):
     """A perfectly flat road."""
 
-    def height(self, x):
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """Zero height [m] at every ``x`` [m]."""
         return np.zeros_like(np.asarray(x, dtype=float))
 
-    def slope(self, x):
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """Zero slope at every ``x`` [m]."""
         return np.zeros_like(np.asarray(x, dtype=float))
 
 
@@ -211,10 +218,12 @@ class SumOfSines(Profile):
         w = coef[:, None] * np.exp(1j * np.outer(k, starts))  # (K, nb)
         return (base @ w).real.T.ravel()[: x.size]
 
-    def height(self, x):
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """``sum_i A_i cos(2 pi n_i x + phi_i)`` [m] at ``x`` [m]."""
         return self._eval(x, False)
 
-    def slope(self, x):
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """``dz/dx = -sum_i 2 pi n_i A_i sin(2 pi n_i x + phi_i)`` [-] at ``x`` [m]."""
         return self._eval(x, True)
 
     @classmethod
@@ -288,13 +297,15 @@ class Tabulated(Profile):
                              f": requested [{x.min()}, {x.max()}] m")
         return x
 
-    def height(self, x):
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """Height [m] at ``x`` [m], linearly interpolated (beyond the table: ``outside``)."""
         x = self._check(x)
         if self.outside == "zero":
             return np.interp(x, self.x, self.z, left=0.0, right=0.0)
         return np.interp(x, self.x, self.z)
 
-    def slope(self, x):
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """Slope [-] of the table segment containing ``x`` [m] (0 outside the table)."""
         x = self._check(x)
         s = np.diff(self.z) / np.diff(self.x)
         i = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, s.size - 1)
@@ -321,11 +332,13 @@ class Bump(Profile):
         u = (x - self.start) / self.length
         return u, (u >= 0) & (u <= 1)
 
-    def height(self, x):
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """Bump height [m] at ``x`` [m] (zero outside the bump)."""
         u, on = self._phase(x)
         return np.where(on, 0.5 * self.height_m * (1 - np.cos(2 * np.pi * u)), 0.0)
 
-    def slope(self, x):
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """Bump slope [-] at ``x`` [m] (zero outside the bump)."""
         u, on = self._phase(x)
         return np.where(on, np.pi * self.height_m / self.length * np.sin(2 * np.pi * u), 0.0)
 
@@ -366,11 +379,13 @@ class Sine(Profile):
         v = check_positive("Sine", "speed", speed)
         return cls(amplitude, v / f, phase)
 
-    def height(self, x):
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """``amplitude sin(2 pi x / wavelength + phase)`` [m] at ``x`` [m]."""
         return self.amplitude * np.sin(2 * np.pi * np.asarray(x, dtype=float) / self.wavelength
                                        + self.phase)
 
-    def slope(self, x):
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """Slope [-] of the sine at ``x`` [m]."""
         k = 2 * np.pi / self.wavelength
         return self.amplitude * k * np.cos(k * np.asarray(x, dtype=float) + self.phase)
 
@@ -411,17 +426,19 @@ class Chirp(Profile):
         beta = math.log(f1 / f0) / T
         return 2 * np.pi * f0 * (np.exp(beta * t) - 1) / beta, f0 * np.exp(beta * t)
 
-    def frequency(self, x) -> np.ndarray:
+    def frequency(self, x: ArrayLike) -> np.ndarray:
         """Instantaneous excitation frequency [Hz] at position ``x``."""
         t, on = self._t(x)
         return np.where(on, self._phase_freq(np.clip(t, 0, self.duration))[1], np.nan)
 
-    def height(self, x):
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """Swept-sine height [m] at ``x`` [m] (zero outside the sweep)."""
         t, on = self._t(x)
         ph, _ = self._phase_freq(np.clip(t, 0, self.duration))
         return np.where(on, self.amplitude * np.sin(ph), 0.0)
 
-    def slope(self, x):
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """Swept-sine slope [-] at ``x`` [m] (zero outside the sweep)."""
         t, on = self._t(x)
         ph, f = self._phase_freq(np.clip(t, 0, self.duration))
         return np.where(on, self.amplitude * np.cos(ph) * 2 * np.pi * f / self.speed, 0.0)
@@ -440,13 +457,15 @@ class Step(Profile):
         object.__setattr__(self, "start", check_finite("Step", "start", self.start))
         object.__setattr__(self, "rise", check_nonnegative("Step", "rise", self.rise))
 
-    def height(self, x):
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """Step (or ramp) height [m] at ``x`` [m]."""
         x = np.asarray(x, dtype=float)
         if self.rise == 0.0:
             return np.where(x >= self.start, self.height_m, 0.0)
         return self.height_m * np.clip((x - self.start) / self.rise, 0.0, 1.0)
 
-    def slope(self, x):
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """Ramp slope [-] at ``x`` [m]; zero for a sharp step (its Dirac is left out)."""
         x = np.asarray(x, dtype=float)
         if self.rise == 0.0:
             return np.zeros_like(x)  # a Dirac at the step; a ZOH road sample takes the jump
@@ -475,14 +494,16 @@ class Pothole(Profile):
             raise ValueError(f"Pothole shape must be 'cosine' or 'rectangular', got "
                              f"{self.shape!r}")
 
-    def height(self, x):
+    def height(self, x: ArrayLike) -> np.ndarray:
+        """Pothole height [m] at ``x`` [m] (negative inside, zero elsewhere)."""
         if self.shape == "rectangular":
             x = np.asarray(x, dtype=float)
             return np.where((x >= self.start) & (x <= self.start + self.length), -self.depth,
                             0.0)
         return -Bump(self.depth, self.length, self.start).height(x)
 
-    def slope(self, x):
+    def slope(self, x: ArrayLike) -> np.ndarray:
+        """Pothole slope [-] at ``x`` [m] (zero for the rectangular shape)."""
         if self.shape == "rectangular":
             return np.zeros_like(np.asarray(x, dtype=float))
         return -Bump(self.depth, self.length, self.start).slope(x)
@@ -513,7 +534,7 @@ def shaping_filter_step(gd0: float, n00: float, dx: float) -> tuple[float, float
     return a, sigma * math.sqrt(1.0 - a * a), sigma
 
 
-def shaping_filter_psd(n, gd0: float, n00: float) -> np.ndarray:
+def shaping_filter_psd(n: ArrayLike, gd0: float, n00: float) -> np.ndarray:
     """One-sided PSD [m^3] of the shaping-filter road at ``n`` [cycles/m]."""
     n = np.asarray(n, dtype=float)
     return N0**2 * gd0 / (n**2 + n00**2)
@@ -623,10 +644,11 @@ class RoadInput:
 
     @property
     def n_wheels(self) -> int:
+        """Number of wheels the road feeds."""
         return len(self.wheel_track)
 
     @classmethod
-    def for_plant(cls, plant_params, tracks: Profile | Sequence[Profile],
+    def for_plant(cls, plant_params: PlantParams, tracks: Profile | Sequence[Profile],
                   wheelbase_delay: bool = True) -> RoadInput:
         """Map tracks onto a quarter (1 wheel), half (front, rear) or full car (FL, FR,
         RL, RR; left track first, a single track is used on both sides).
@@ -648,20 +670,22 @@ class RoadInput:
             wheel_track = tuple(0 for _ in wheel_track)
         return cls(tracks, wheel_track, offset)
 
-    def heights(self, x_front) -> np.ndarray:
+    def heights(self, x_front: ArrayLike) -> np.ndarray:
         """Road heights ``(n_wheels, *x.shape)`` [m] with the front axle at ``x_front``."""
         x = np.asarray(x_front, dtype=float)
         return np.stack([self.tracks[t].height(x - o)
                          for t, o in zip(self.wheel_track, self.wheel_offset)])
 
-    def velocities(self, x_front, speed: float) -> np.ndarray:
-        """Road vertical velocities ``speed * slope`` [m/s] under each wheel."""
+    def velocities(self, x_front: ArrayLike, speed: float) -> np.ndarray:
+        """Road vertical velocities ``speed * slope`` [m/s] under each wheel, with the front
+        axle at ``x_front`` [m] and ``speed`` [m/s]."""
         x = np.asarray(x_front, dtype=float)
         return speed * np.stack([self.tracks[t].slope(x - o)
                                  for t, o in zip(self.wheel_track, self.wheel_offset)])
 
-    def time_series(self, t, speed: float, x0: float = 0.0) -> np.ndarray:
-        """Heights under each wheel at times ``t`` [s] driving at constant ``speed``."""
+    def time_series(self, t: ArrayLike, speed: float, x0: float = 0.0) -> np.ndarray:
+        """Heights [m] under each wheel at times ``t`` [s] driving at constant ``speed``
+        [m/s] from the front-axle position ``x0`` [m]."""
         speed = check_finite("RoadInput", "speed", speed)
         if speed < 0:
             raise ValueError(f"speed must be >= 0 m/s, got {speed!r}")

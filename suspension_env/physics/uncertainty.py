@@ -44,8 +44,9 @@ class UncertainParameter:
             raise ValueError(f"{owner}: loguniform needs low > 0, got {self.low}")
 
     @classmethod
-    def relative(cls, name: str, nominal: float, d: float, **kw) -> UncertainParameter:
-        """``nominal * (1 + d * delta)``, ``delta in [-1, 1]`` (seed 001, Eq. (9))."""
+    def relative(cls, name: str, nominal: float, d: float, **kw: str) -> UncertainParameter:
+        """``nominal * (1 + d * delta)``, ``delta in [-1, 1]`` (seed 001, Eq. (9)); ``kw``
+        are the other fields (``distribution``, ``source``)."""
         d = check_finite(f"UncertainParameter({name!r})", "d", d)
         if not 0.0 <= d < 1.0:
             raise ValueError(f"UncertainParameter({name!r}): relative bound d must be in "
@@ -53,6 +54,8 @@ class UncertainParameter:
         return cls(name, nominal, nominal * (1.0 - d), nominal * (1.0 + d), **kw)
 
     def sample(self, rng: np.random.Generator) -> float:
+        """One draw in ``[low, high]`` from ``rng``, uniform or log-uniform as
+        ``distribution`` says."""
         if self.distribution == "uniform":
             return float(rng.uniform(self.low, self.high))
         return float(math.exp(rng.uniform(math.log(self.low), math.log(self.high))))
@@ -73,6 +76,7 @@ class UncertaintySet:
 
     @property
     def names(self) -> tuple[str, ...]:
+        """The parameter names, in declaration order."""
         return tuple(p.name for p in self.parameters)
 
     def __len__(self) -> int:
@@ -85,6 +89,7 @@ class UncertaintySet:
         raise KeyError(f"{name!r} is not uncertain here; uncertain names: {list(self.names)}")
 
     def nominal(self) -> dict[str, float]:
+        """The nominal value of every parameter by name."""
         return {p.name: p.nominal for p in self.parameters}
 
     def sample(self, rng: np.random.Generator) -> dict[str, float]:
