@@ -342,14 +342,15 @@ def test_qft_report(tmp_path):
     """The design checks run and find what holds on this model: Eq. (18)'s RGA, the
     identity RGA (Eq. 21) with the recomputed decoupler, the stability margin (Eq. 24)
     and stability at every corner; the Nichols figure is written."""
-    from baselines import qft_report
+    from baselines import qft_checks
+    from reports import qft, style
     for dec in ("printed", "recomputed"):
-        r = qft_report.report(dec)
+        r = qft_checks.design_checks(dec)
         assert r["rga"]["plant"][0, 0] == pytest.approx(0.5833, abs=1e-4)
         assert all(row[7] <= 2.5 and row[8] <= 2.5 for row in r["bounds"])  # Eq. (24)
         assert max(p[1] for p in r["poles"]) < 0
-        assert "| 20 |" in qft_report.markdown([r])
+        assert "\n| 20 " in qft.markdown([r])
     assert np.allclose(r["rga"]["decoupled"], np.eye(2), atol=1e-9)
     path = tmp_path / "nichols.png"
-    qft_report.nichols_figure(path)
+    style.save(qft.nichols_figure(qft_checks.templates()), path)
     assert path.stat().st_size > 10_000
