@@ -11,7 +11,7 @@ runs/x --out figures/``.
 * ``bump.png``: the bump of seed 000 (Fig. 7-8): heave and pitch acceleration and the
   first actuator's force over time;
 * ``load_steps.png`` (the envs with body loads, seed 002's Sharp cars): the body's
-  response to the load steps of ``baselines.smith_wang_report.SCENARIOS`` (payload,
+  response to the load steps of ``baselines.smith_wang_checks.SCENARIOS`` (payload,
   braking, cornering) standing still on a flat road (seed 002 Fig. 5-6, 13, 16);
 * ``training.png``: the evaluation return over training steps of each run directory
   (``eval/evaluations.npz``).
@@ -79,9 +79,9 @@ def bump_responses(env_id, policies, speed=10.0, seconds=3.0):
 
 def load_steps(env_id, policies, seconds=4.0):
     """``{scenario label: (body coordinate, {policy: (t, response)})}`` for the load
-    steps of seed 002 (``baselines.smith_wang_report.SCENARIOS``; empty for an env
+    steps of seed 002 (``baselines.smith_wang_checks.SCENARIOS``; empty for an env
     without body loads), each policy standing still on a flat road."""
-    from baselines.smith_wang_report import SCENARIOS
+    from baselines.smith_wang_checks import SCENARIOS
     out = {}
     for label, scenario, coord in SCENARIOS.get(env_id, []):
         runs = {}

@@ -4,7 +4,8 @@ unchanged (Theorem 2), and ``K1`` shapes the responses to body loads.
 
 The quarter car of Section III-A, Example 1 (``QuarterCarSharp-v0``), the bounce/pitch
 half car of Section VI-A (``HalfCarSharp-v0``) and the full car of Section VI
-(``FullCarSharp-v0``); their checks are in ``baselines.smith_wang_report``.
+(``FullCarSharp-v0``); their checks are in ``baselines.smith_wang_checks`` (written up by
+``python -m reports.smith_wang``).
 
 **U2 from the model.**  The body's equation of motion contains the strut deflections,
 their rates and the actuator extensions, but neither the road nor the wheel::

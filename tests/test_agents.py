@@ -510,7 +510,7 @@ def test_load_steps_settle_where_the_linear_model_says():
     """Passive: the static deflection under the payload is the linear model's DC gain
     times the load; seed 002's q1 controller takes it (nearly) to zero."""
     from agents.figures import load_steps
-    from baselines.smith_wang_report import SCENARIOS
+    from baselines.smith_wang_checks import SCENARIOS
     ((label, scenario, coord),) = SCENARIOS["QuarterCarSharp-v0"]
     (ramp,) = scenario.components
     assert ramp.channel == "Fs"

@@ -265,7 +265,7 @@ def test_full_car_corners_and_env_run(full):
 def test_report_parts():
     """The report's load steps (q1 holds the payload at zero, the others cut it ten-fold
     on the half and full cars), the env invariance and the off-nominal deviation."""
-    from baselines import smith_wang_report as rep
+    from baselines import smith_wang_checks as rep
     rows = {r["controller"]: r for r in rep.load_step_table("QuarterCarSharp-v0")}
     assert abs(rows["smith_wang q1"]["steady"]) < 1e-3 * abs(rows["passive"]["steady"])
     assert abs(rows["smith_wang hinf"]["steady"]) < 0.2 * abs(rows["passive"]["steady"])
