@@ -62,7 +62,8 @@ def table(seeds: int) -> str:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--seeds", type=int, default=3,
+                    help="road seeds per baseline and env (default 3)")
     ap.add_argument("--write", type=pathlib.Path, default=None,
                     help="a Markdown file whose table between the markers is replaced")
     args = ap.parse_args(argv)

@@ -48,9 +48,12 @@ def steps_per_second(env, actions) -> float:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=3000)
-    ap.add_argument("--blocks", type=int, default=5)
-    ap.add_argument("--num-envs", type=int, default=4096)
+    ap.add_argument("--steps", type=int, default=3000,
+                    help="steps per measured block (default 3000)")
+    ap.add_argument("--blocks", type=int, default=5,
+                    help="interleaved blocks per env and Pendulum-v1 (default 5)")
+    ap.add_argument("--num-envs", type=int, default=4096,
+                    help="cars in the vector env (default 4096)")
     ap.add_argument("--vector-steps", type=int, default=300,
                     help="vector env steps per measurement (one run, mean rate)")
     ap.add_argument("--episode-steps", type=int, default=1000,

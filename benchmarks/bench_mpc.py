@@ -74,11 +74,14 @@ def steps_per_second(env_id: str, name: str, options: dict, obs: np.ndarray,
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--envs", nargs="*", default=["HalfCarMR-v0"])
-    ap.add_argument("--steps", type=int, default=1000)
-    ap.add_argument("--blocks", type=int, default=5)
-    ap.add_argument("--batch", type=int, default=16)
-    ap.add_argument("--write", default=None, metavar="FILE")
+    ap.add_argument("--envs", nargs="*", default=["HalfCarMR-v0"],
+                    help="env ids to time (default HalfCarMR-v0)")
+    ap.add_argument("--steps", type=int, default=1000,
+                    help="control steps per measured block (default 1000)")
+    ap.add_argument("--blocks", type=int, default=5, help="measured blocks per policy (default 5)")
+    ap.add_argument("--batch", type=int, default=16, help="cars per batched predict (default 16)")
+    ap.add_argument("--write", default=None, metavar="FILE",
+                    help="Markdown file whose <!-- bench mpc --> block gets the table")
     args = ap.parse_args(argv)
     lines = ["| env | policy | steps/s, one car | steps/s per car, batch of "
              f"{args.batch} |", "|---|---|---|---|"]

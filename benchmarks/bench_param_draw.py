@@ -39,7 +39,8 @@ def row(label: str, us: np.ndarray) -> str:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--reps", type=int, default=5000)
+    ap.add_argument("--reps", type=int, default=5000,
+                    help="parameter draws per plant (default 5000)")
     ap.add_argument("--dt", type=float, default=1e-3, help="physics step [s]")
     args = ap.parse_args(argv)
     import control as ct

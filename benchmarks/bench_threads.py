@@ -391,8 +391,8 @@ def main(argv=None):
                     help="a vector round is 'quiet' below this many cores of other load")
     ap.add_argument("--background-load", type=int, default=0, metavar="K",
                     help="run K busy-loop processes alongside (a busy machine on purpose)")
-    ap.add_argument("--skip-ppo", action="store_true")
-    ap.add_argument("--skip-vector", action="store_true")
+    ap.add_argument("--skip-ppo", action="store_true", help="skip the PPO training measurements")
+    ap.add_argument("--skip-vector", action="store_true", help="skip the vector-env measurements")
     ap.add_argument("-v", "--verbose", action="store_true",
                     help="each PPO measurement on stderr as it finishes")
     ap.add_argument("--child-ppo", help=argparse.SUPPRESS)

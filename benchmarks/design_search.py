@@ -186,11 +186,15 @@ def markdown(results: dict, seeds: int, corners: int, seconds: float) -> str:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--envs", nargs="*", default=sorted(ENV_SPECS))
-    ap.add_argument("--seeds", type=int, default=6)
-    ap.add_argument("--corners", type=int, default=4)
-    ap.add_argument("--seconds", type=float, default=10.0)
-    ap.add_argument("--write", default=None)
+    ap.add_argument("--envs", nargs="*", default=sorted(ENV_SPECS),
+                    help="env ids to search (default: all seven)")
+    ap.add_argument("--seeds", type=int, default=6,
+                    help="validation road seeds per plant (default 6)")
+    ap.add_argument("--corners", type=int, default=4,
+                    help="corner plants in the screen (default 4)")
+    ap.add_argument("--seconds", type=float, default=10.0,
+                    help="episode length after the run-in [s] (default 10)")
+    ap.add_argument("--write", default=None, help="Markdown file whose marker block gets the table")
     args = ap.parse_args(argv)
     results = {env_id: search(env_id, args.seeds, args.corners, args.seconds)
                for env_id in args.envs}

@@ -38,9 +38,11 @@ def ratios(seconds: float, seeds: int, env_id: str = "HalfCarMR-v0") -> np.ndarr
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--lengths", nargs="+", type=float, default=[10.0, 30.0, 60.0])
-    ap.add_argument("--seeds", type=int, default=16)
-    ap.add_argument("--write", type=pathlib.Path, default=None)
+    ap.add_argument("--lengths", nargs="+", type=float, default=[10.0, 30.0, 60.0],
+                    help="episode lengths to compare [s] (default 10 30 60)")
+    ap.add_argument("--seeds", type=int, default=16, help="road seeds per length (default 16)")
+    ap.add_argument("--write", type=pathlib.Path, default=None,
+                    help="Markdown file whose marker block gets the table")
     args = ap.parse_args(argv)
     lines = ["| episode [s] | ratio mean | std, single episodes | range over pairs | "
              f"95 % CI of the mean over the {args.seeds} seeds |", "|---|---|---|---|---|"]

@@ -58,11 +58,16 @@ def _local(args, out: str) -> float:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--envs", nargs="+", default=["QuarterCarMR-v0", "HalfCarMR-v0"])
-    ap.add_argument("--algos", nargs="+", default=["ppo"])
-    ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
-    ap.add_argument("--timesteps", type=int, default=50_000)
-    ap.add_argument("--cpus", type=int, default=os.cpu_count())
+    ap.add_argument("--envs", nargs="+", default=["QuarterCarMR-v0", "HalfCarMR-v0"],
+                    help="env ids of the sweep (default QuarterCarMR-v0 HalfCarMR-v0)")
+    ap.add_argument("--algos", nargs="+", default=["ppo"],
+                    help="algorithms of the sweep (default ppo)")
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0, 1],
+                    help="training seeds of the sweep (default 0 1)")
+    ap.add_argument("--timesteps", type=int, default=50_000,
+                    help="training steps per run (default 50000)")
+    ap.add_argument("--cpus", type=int, default=os.cpu_count(),
+                    help="CPUs of the local Ray (default: all)")
     args = ap.parse_args(argv)
     n = len(args.envs) * len(args.algos) * len(args.seeds)
     root = tempfile.mkdtemp(prefix="ray_overhead_")

@@ -280,9 +280,11 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", nargs="+", default=None,
                     help="default: every env id with pretrained agents")
-    ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--seconds", type=float, default=60.0)
-    ap.add_argument("--out", default="results/table")
+    ap.add_argument("--seeds", type=int, default=5, help="road seeds per corner plant (default 5)")
+    ap.add_argument("--seconds", type=float, default=60.0,
+                    help="episode length after the run-in [s] (default 60)")
+    ap.add_argument("--out", default="results/table",
+                    help="directory of the benchmark's files (default results/table)")
     ap.add_argument("--write", default=None, metavar="FILE", help="the full tables, between "
                     "the <!-- results --> markers of FILE (docs/results.md)")
     ap.add_argument("--headline", default=None, metavar="FILE", help="the short table, "

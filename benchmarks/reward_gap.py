@@ -37,8 +37,9 @@ def rollout(env, policy, seed: int):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--ids", nargs="*", default=list(ENV_SPECS))
+    ap.add_argument("--seeds", type=int, default=3, help="road seeds per env (default 3)")
+    ap.add_argument("--ids", nargs="*", default=list(ENV_SPECS),
+                    help="env ids (default: all seven)")
     args = ap.parse_args(argv)
     print("| env | controller | return | " + " | ".join(TERMS) + " |")
     print("|---|---|---|" + "---|" * len(TERMS))

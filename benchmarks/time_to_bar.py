@@ -34,14 +34,16 @@ def checkpoints(run_dir: str) -> list[tuple[int, str]]:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run_dir")
+    ap.add_argument("run_dir", help="a run directory with checkpoints")
     ap.add_argument("--baselines", nargs="+",
                     default=["passive", "skyhook", "hybrid", "add", "sh_add", "lqr", "lqg",
-                             "qft"])
-    ap.add_argument("--seeds", type=int, default=2)
-    ap.add_argument("--seconds", type=float, default=30.0)
+                             "qft"], help="the baselines the checkpoints are held to")
+    ap.add_argument("--seeds", type=int, default=2, help="test road seeds per corner (default 2)")
+    ap.add_argument("--seconds", type=float, default=30.0,
+                    help="episode length after the run-in [s] (default 30)")
     ap.add_argument("--every", type=int, default=1, help="score every n-th checkpoint")
-    ap.add_argument("--write", default=None, metavar="FILE")
+    ap.add_argument("--write", default=None, metavar="FILE",
+                    help="Markdown file whose marker block gets the table")
     ap.add_argument("--mark", default="time_to_bar", help="the markers' name for --write")
     args = ap.parse_args(argv)
     run = read_run(args.run_dir)

@@ -65,9 +65,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     """Run the demo with the command-line arguments ``argv`` (default ``sys.argv[1:]``)
     and print the metrics."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--road-class", default="C")
+    ap.add_argument("--road-class", default="C",
+                    help="ISO 8608 road class, A to H (default C)")
     ap.add_argument("--speed", type=float, default=20.0, help="vehicle speed [m/s]")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=0, help="the road's random seed (default 0)")
     ap.add_argument("--duration", type=float, default=120.0, help="simulated time [s]")
     args = ap.parse_args(argv)
     r = passive_half_car_aw(args.road_class, args.speed, args.seed, args.duration)
