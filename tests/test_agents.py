@@ -354,16 +354,6 @@ def test_benchmark_bad_input():
         protocol.resolve_policy("qft", "QuarterCarMR-v0")
 
 
-def test_figures_render_headless(tmp_path):
-    from agents.figures import render
-    out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
-    paths = render("QuarterCarMR-v0", ["passive", "skyhook", out], str(tmp_path / "fig"),
-                   seconds=10.0)
-    names = {os.path.basename(p) for p in paths}
-    assert {"psd.png", "transmissibility.png", "bump.png"} <= names
-    assert all(os.path.getsize(p) > 10_000 for p in paths)
-
-
 def _pretrained_dirs():
     root = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                         "agents", "pretrained")
@@ -504,24 +494,6 @@ def test_bar_check_needs_a_win_at_every_plant_and_side_metrics_within_ten_percen
     assert checks["D"]["beats_all"] and not checks["D"]["side_metrics_worse"]
     assert "| agent | iso:C | 20 | lqr | -12.5 to +12.5 % | 3 of 4 | 3 of 4 (pitch_acc_rms) " \
         "| 2 of 4 |" in tables.bar_markdown(list(checks.values()))
-
-
-def test_load_steps_settle_where_the_linear_model_says():
-    """Passive: the static deflection under the payload is the linear model's DC gain
-    times the load; seed 002's q1 controller takes it (nearly) to zero."""
-    from agents.figures import load_steps
-    from baselines.smith_wang_checks import SCENARIOS
-    ((label, scenario, coord),) = SCENARIOS["QuarterCarSharp-v0"]
-    (ramp,) = scenario.components
-    assert ramp.channel == "Fs"
-    steps = load_steps("QuarterCarSharp-v0", ["passive", "smith_wang"], seconds=6.0)
-    assert list(steps) == [label] and steps[label][0] == coord
-    G = gym.make("QuarterCarSharp-v0").unwrapped.linear_model()
-    dc = G.dcgain()[list(G.output_labels).index(coord), list(G.input_labels).index("Fs")]
-    _, z = steps[label][1]["passive"]
-    load = ramp.magnitude  # [N], on the body
-    assert z[-1] == pytest.approx(dc * load, rel=0.03)
-    assert abs(steps[label][1]["smith_wang"][1][-1]) < 0.2 * abs(dc * load)
 
 
 def test_rl_zoo3_trains_with_our_yaml(tmp_path):

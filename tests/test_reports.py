@@ -1,10 +1,17 @@
 """The documents' floor (``reports``): the one table helper writes exact Markdown, a
 generated block is replaced between its markers (and a file without them is refused
 before anything runs), and the commands that write another command's tables into a doc
-pass that command its own arguments."""
+pass that command its own arguments; every figure names the quantity and unit of each
+axis and explains each shaded band, and the training figure is over the seeds of a
+configuration with the best baseline's level."""
 
 from __future__ import annotations
 
+import os
+import pathlib
+import re
+
+import numpy as np
 import pytest
 
 pytest.importorskip("pandas")
@@ -78,3 +85,209 @@ def test_reports_benchmark_writes_the_benchmark_tables_into_a_doc(tmp_path):
     doc.write_text("no markers\n")
     with pytest.raises(ValueError, match="0 occurrence"):  # refused before it runs
         benchmark.main(argv)
+
+
+# -- the figures ------------------------------------------------------------------------
+
+#: an axis label: the quantity in words, then its unit in brackets
+LABELLED = re.compile(r"\S.*\[[^\]]+\]")
+
+
+def check_figure(fig) -> None:
+    """Every axes names its quantities with units (``"time t [s]"``), and every shaded
+    band (``fill_between``, ``axvspan``) has a legend entry in the figure, or the figure
+    has a caption."""
+    from matplotlib.collections import PolyCollection
+    from matplotlib.patches import Polygon, Rectangle
+
+    from reports.style import CAPTION_GID
+    legends = {t.get_text() for ax in fig.axes if ax.get_legend()
+               for t in ax.get_legend().get_texts()}
+    legends |= {t.get_text() for lg in fig.legends for t in lg.get_texts()}
+    captioned = any(t.get_gid() == CAPTION_GID and t.get_text().strip() for t in fig.texts)
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        for label in (ax.get_xlabel(), ax.get_ylabel()):
+            assert LABELLED.fullmatch(label), f"{ax.get_title()!r}: axis label {label!r}"
+        bands = [c for c in ax.collections if isinstance(c, PolyCollection)]
+        bands += [p for p in ax.patches if isinstance(p, Polygon | Rectangle)]
+        for band in bands:
+            assert band.get_label() in legends or captioned, (
+                f"{ax.get_title()!r}: a shaded band without a legend entry or caption")
+
+
+def _spectra(keys):
+    f = np.linspace(0.0, 50.0, 101)
+    return {name: {"f": f, "transmissibility": 1 + f, **{k: 1 + k_ * f for k_, k in
+                                                          enumerate(keys, 1)}}
+            for name in ("passive", "skyhook", "agent-s0")}
+
+
+def test_every_figure_labels_its_axes_with_units_and_explains_its_bands(tmp_path):
+    """The figure builders of reports/ on small made-up data (the real episodes are the
+    render test's): units on every axis, a legend entry or a caption for every band."""
+    pytest.importorskip("matplotlib")
+    from reports import figures, mu, qft, smith_wang, style
+    t = np.linspace(0.0, 3.0, 31)
+    bump = {n: {"t": t, "z_acc": k * t, "pitch_acc": -k * t, "Fa1": 100 * k * t}
+            for k, n in enumerate(("passive", "skyhook", "lqr"), 1)}
+    steps = {"payload 200 kg": ("z", {"passive": (t, -t), "smith_wang": (t, -t / 10)}),
+             "braking 6 m/s^2": ("pitch", {"passive": (t, t), "smith_wang": (t, t / 10)})}
+    curves = {"ppo": {"steps": np.arange(1, 6) * 1000, "runs": ["ppo-s0", "ppo-s1"],
+                      "dirs": [], "returns": np.array([[-9, -8, -7, -6, -5],
+                                                        [-8, -7, -6, -5, -4.0]])},
+              "sac": {"steps": np.arange(1, 6) * 1000, "runs": ["sac"], "dirs": [],
+                      "returns": np.array([[-9, -9, -8, -8, -7.0]])}}
+    omega = np.logspace(0, 2, 20)
+    mu_curves = {"mu (paper, project)": {"omega": omega, "rs": 0 * omega + 0.5,
+                                         "rp": 0 * omega + 0.9, "rs_mixed": 0 * omega + 0.3,
+                                         "rp_mixed": 0 * omega + 0.8}}
+    fr = {"omega": omega, "passive (C_p)": np.ones((3, 20)), "mu": 0.5 * np.ones((3, 20))}
+    cases = [{"env": "HalfCarSharp-v0", "input": i, "output": o, "t": t,
+              "responses": {"passive": 1e-5 * t, "smith_wang": 1e-6 * t}}
+             for i, o in (("Fs", "z"), ("T_pitch", "pitch"))]
+    warp = {"t": t, "passive": 0.01 + 0 * t, "smith_wang": 0.01 + 0 * t}
+    built = {
+        "psd": figures.psd_figure(_spectra(["z_acc", "pitch_acc"]), "HalfCarMR-v0"),
+        "transmissibility": figures.transmissibility_figure(_spectra(["z_acc"]), "X-v0"),
+        "bump": figures.bump_figure(bump, "HalfCarMR-v0"),
+        "load steps": figures.load_steps_figure(steps, "HalfCarSharp-v0"),
+        "training": figures.training_figure(curves, {"passive": -10.0, "lqr": -6.5}, 8),
+        "nichols": qft.nichols_figure({(1, 1.5): np.array([1 + 1j, 2 + 1j]),
+                                       (2, 1.5): np.array([1 - 1j, 2 - 1j])}),
+        "mu": mu.mu_figure(mu_curves),
+        "response": mu.response_figure(fr),
+        "load steps, linear": smith_wang.figure(cases, warp),
+    }
+    for name, fig in built.items():
+        try:
+            check_figure(fig)
+        except AssertionError as e:
+            raise AssertionError(f"{name}: {e}") from e
+    # the training figure: the band over the seeds and the baseline's level are drawn
+    ax = built["training"].axes[0]
+    assert "ppo, min-max over the seeds" in [c.get_label() for c in ax.collections]
+    assert "best baseline: lqr (-6)" in [t.get_text() for t in ax.get_legend().get_texts()]
+    # the bump: one row per controller, passive beneath it in every panel
+    assert len(built["bump"].axes) == 2 * 3
+    assert all("passive" in [ln.get_label() for ln in ax.lines] for ax in built["bump"].axes)
+    path = style.save(built["psd"], tmp_path / "psd.png")
+    assert os.path.getsize(path) > 10_000
+
+
+def test_every_signal_of_every_env_has_a_unit():
+    import gymnasium as gym
+
+    import suspension_env  # noqa: F401
+    from reports.style import axis_label, quantity
+    from suspension_env.envs import ENV_SPECS
+    from suspension_env.envs.rewards import METRICS
+    for env_id in ENV_SPECS:
+        for name in ("t", *gym.make(env_id).unwrapped.signal_names):
+            assert LABELLED.fullmatch(axis_label(name)), (env_id, name)
+    assert quantity("a_w").unit == "m/s^2" and all(quantity(m.name).unit == m.unit
+                                                    for m in METRICS)
+    assert (quantity("defl2").shown, quantity("defl2").factor) == ("mm", 1e3)
+    with pytest.raises(KeyError, match="no unit for the signal 'speed_of_light'"):
+        quantity("speed_of_light")
+
+
+def test_figures_render_headless(tmp_path, monkeypatch):
+    """The real figures of baselines and an agent: every one written, and every axes of
+    each labelled with units and every band explained (checked as it is saved)."""
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("stable_baselines3")
+    from reports import style
+    from reports.figures import render
+    from tests.test_agents import _train
+    save = style.save
+    checked = []
+
+    def check_and_save(fig, path):
+        check_figure(fig)
+        checked.append(os.path.basename(path))
+        return save(fig, path)
+
+    monkeypatch.setattr(style, "save", check_and_save)
+    out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
+    paths = render("QuarterCarMR-v0", ["passive", "skyhook", out], str(tmp_path / "fig"),
+                   seconds=10.0)
+    names = {os.path.basename(p) for p in paths}
+    assert {"psd.png", "transmissibility.png", "bump.png"} <= names
+    assert set(checked) == names
+    assert all(os.path.getsize(p) > 10_000 for p in paths)
+
+
+def test_load_steps_settle_where_the_linear_model_says():
+    """Passive: the static deflection under the payload is the linear model's DC gain
+    times the load; seed 002's q1 controller takes it (nearly) to zero."""
+    import gymnasium as gym
+
+    from baselines.smith_wang_checks import SCENARIOS
+    from reports.figures import load_steps
+    ((label, scenario, coord),) = SCENARIOS["QuarterCarSharp-v0"]
+    (ramp,) = scenario.components
+    assert ramp.channel == "Fs"
+    steps = load_steps("QuarterCarSharp-v0", ["passive", "smith_wang"], seconds=6.0)
+    assert list(steps) == [label] and steps[label][0] == coord
+    G = gym.make("QuarterCarSharp-v0").unwrapped.linear_model()
+    dc = G.dcgain()[list(G.output_labels).index(coord), list(G.input_labels).index("Fs")]
+    _, z = steps[label][1]["passive"]
+    load = ramp.magnitude  # [N], on the body
+    assert z[-1] == pytest.approx(dc * load, rel=0.03)
+    assert abs(steps[label][1]["smith_wang"][1][-1]) < 0.2 * abs(dc * load)
+
+
+def _fake_run(path, timesteps, returns):
+    os.makedirs(os.path.join(path, "eval"))
+    np.savez(os.path.join(path, "eval", "evaluations.npz"), timesteps=np.asarray(timesteps),
+             results=np.asarray(returns, dtype=float), ep_lengths=np.ones_like(returns))
+
+
+def test_training_curves_group_the_seeds_of_a_configuration(tmp_path):
+    from reports.figures import training_curves
+    _fake_run(tmp_path / "ppo-s0", [10, 20, 30], [[-3, -1], [-2, -2], [-1, -1]])
+    _fake_run(tmp_path / "ppo-s1", [10, 20], [[-5, -5], [-4, -2]])
+    _fake_run(tmp_path / "sac-s0", [10], [[-7, -7]])
+    os.makedirs(tmp_path / "empty")
+    curves = training_curves([str(tmp_path / d) for d in ("ppo-s0", "ppo-s1", "sac-s0",
+                                                          "empty")])
+    assert list(curves) == ["ppo", "sac-s0"]
+    np.testing.assert_array_equal(curves["ppo"]["steps"], [10, 20])  # what both reached
+    np.testing.assert_array_equal(curves["ppo"]["returns"], [[-2, -2], [-5, -3]])
+    _fake_run(tmp_path / "x" / "ppo-s2", [15, 20], [[0, 0], [0, 0]])
+    with pytest.raises(ValueError, match="evaluated at different steps"):
+        training_curves([str(tmp_path / "ppo-s0"), str(tmp_path / "x" / "ppo-s2")])
+
+
+def test_baseline_level_is_on_the_runs_first_evaluation_episodes():
+    """The level drawn against an agent's evaluation return is the baseline on exactly
+    the episodes of the run's first evaluation: the evaluation env (the run's keywords,
+    seeded ``eval_seed(seed)``, car i on ``eval_seed(seed) + i``) gives the same returns."""
+    pytest.importorskip("stable_baselines3")
+    import gymnasium as gym
+
+    import baselines
+    from agents.policy import read_run
+    from agents.seeds import eval_seed
+    from reports.figures import baseline_eval_returns
+    from suspension_env.envs.sb3 import SB3VecEnv
+    root = pathlib.Path(__file__).resolve().parents[1]
+    run_dir = root / "agents" / "pretrained" / "QuarterCarMR-v0" / "ppo-s0"
+    if not (run_dir / "eval" / "evaluations.npz").is_file():
+        pytest.skip(f"{run_dir} is not in this checkout")
+    level = baseline_eval_returns([str(run_dir)], ["passive", "qft"])
+    assert set(level) == {"passive"}  # (qft is not a QuarterCarMR-v0 baseline)
+    run = read_run(str(run_dir))
+    venv = SB3VecEnv(run["env_id"], 8, **run["env_kwargs"])
+    venv.seed(eval_seed(run["seed"]))
+    obs = venv.reset()
+    policy = baselines.make("passive", gym.make(run["env_id"], **run["env_kwargs"]))
+    first = {}
+    while len(first) < 8:
+        action, _ = policy.predict(obs)
+        obs, _, done, infos = venv.step(action)
+        for i in np.flatnonzero(done):
+            first.setdefault(int(i), infos[i]["episode"]["r"])
+    assert level["passive"] == pytest.approx(np.mean(list(first.values())), rel=1e-9)
