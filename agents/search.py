@@ -1,29 +1,37 @@
-"""The hyperparameter search behind ``agents/hyperparams/*.yml``: train named candidates
-(hyperparameter overrides and env keywords over the YAML block) for a fixed budget on
-a few training seeds, score each on validation episodes, and write the record.
+"""The hand search behind ``agents/hyperparams/*.yml``: named candidates (hyperparameter
+overrides and env keywords over the YAML block) trained for a fixed budget on a few
+training seeds, each scored on validation episodes, and the record with its table.
 
 ``python -m agents.search --env HalfCarMR-v0 --algo ppo --space
 agents/hyperparams/search/HalfCarMR-v0-ppo.yml --timesteps 1000000 --seeds 0 1
 --jobs 2 --out runs/search``
 
-* ``--space``: a YAML file of candidates, ``name: {hyperparams: {...}, env_kwargs:
-  {...}}`` (either part may be missing; ``{}`` is the YAML block itself).
-* Each (candidate, seed) trains into ``<out>/<name>-s<seed>``; a run whose ``run.json``
-  exists is not trained again, so a stopped search continues where it stopped.
+It is the one search (``agents.tuning``, on Ray Tune) with the ``validation_a_w``
+objective over a space of named candidates, plus the record:
+
+* ``--space``: a space file (``agents.tuning``'s format) whose block holds
+  ``candidates: {name: {hyperparams: {...}, env_kwargs: {...}}}`` (either part may be
+  missing; ``{}`` is the YAML block itself), and no distributions.
+* Each (candidate, seed) trains into ``<out>/<name>/<candidate>-s<seed>``; a run whose
+  ``run.json`` holds the same configuration is not trained again, so a stopped search
+  continues where it stopped, and an edited candidate is retrained.
 * Validation: the corner plants, class C at 20 m/s, ``--val-seeds`` road seeds of
   ``--val-seconds`` per corner from ``VALIDATION_SEED_BASE`` (disjoint from the training,
   evaluation and test seeds).  Both the final model and the evaluation callback's best
   are scored; the one with the lower mean ``a_w`` is the run's ``selected`` model
   (recorded in its ``run.json``, and what ``load_policy`` loads).
-* ``--report``: train and validate nothing, rebuild the record and the table from the
-  runs' ``run.json`` files (their validation scores).
-* ``--jobs``: runs side by side (processes; each trains with one torch thread).
+* ``--report``: train and validate nothing (and start no Ray), rebuild the record and
+  the table from the runs' ``run.json`` files (their validation scores).
+* ``--jobs``: trials side by side, on a local Ray of that many CPUs, one per trial
+  (``--address``: a cluster's instead).
 * The record: ``<out>/<name>.json`` (``--name``, by default the candidates file's name
   without ``.yml``) and a Markdown table (``python -m reports.search``, with the same
   arguments and ``--write FILE``, puts it between the ``<!-- search:<name> -->`` markers
-  of a file).  The score
-  is the mean ``a_w`` over the corners and seeds; pitch, tire load and working-space
-  violations are listed so that a candidate that buys comfort with them shows it.
+  of a file).  The score is the mean ``a_w`` over the corners and seeds; pitch, tire
+  load and the working space are listed so that a candidate that buys comfort with them
+  shows it.
+
+Needs the ``cluster`` extra (Ray Tune), but for ``--report``.
 """
 
 from __future__ import annotations
@@ -31,57 +39,31 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Sequence
 
 import gymnasium as gym
 
 import suspension_env  # noqa: F401  (registers the env ids)
 
-from .protocol import VAL_SECONDS, VAL_SEEDS, validate, validation_means
-from .runs import RUN_FILE, RunSpec, atomic_json
+from . import tuning
+from .protocol import VAL_SECONDS, VAL_SEEDS, validation_means
+from .runs import RUN_FILE, RunSpec, atomic_json, read_json
 from .tables import search_markdown
-from .training import run_or_resume
 
 
-def load_space(path: str) -> dict[str, dict]:
-    """``{name: {"hyperparams": {...}, "env_kwargs": {...}}}`` from a candidates file."""
-    import yaml
-    with open(path) as f:
-        space = yaml.safe_load(f)
-    if not isinstance(space, dict) or not space:
-        raise ValueError(f"{path}: expected a mapping of candidate names")
-    out = {}
-    for name, cand in space.items():
-        cand = cand or {}
-        unknown = set(cand) - {"hyperparams", "env_kwargs"}
-        if not isinstance(cand, dict) or unknown:
-            raise ValueError(f"{path}: candidate {name!r} may only have hyperparams and "
-                             f"env_kwargs, got {sorted(unknown) or cand!r}")
-        out[str(name)] = {"hyperparams": dict(cand.get("hyperparams") or {}),
-                          "env_kwargs": dict(cand.get("env_kwargs") or {})}
-    return out
+def load_candidates(path: str, env_id: str) -> dict[str, dict]:
+    """The named candidates of the space file's block for ``env_id``
+    (``agents.tuning.load_space``), refusing a block with distributions: a sampled
+    space is ``python -m agents.tuning --objective validation_a_w``'s."""
+    space = tuning.load_space(path, env_id)
+    if space.sampled or not space.candidates:
+        raise ValueError(f"{path}: agents.search runs named candidates only (a block with "
+                         "'candidates' and no distributions); for a sampled space use "
+                         "python -m agents.tuning --objective validation_a_w")
+    return space.candidates
 
 
-def _one(spec: RunSpec, candidate: str, val_seeds: int, val_seconds: float,
-         report_only: bool) -> dict:
-    """Train (unless done) and validate one (candidate, seed)."""
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    out = spec.out
-    # (a finished run of this candidate is read; one of an edited candidate is retrained)
-    run = run_or_resume(spec)
-    if report_only:  # the recorded validation, if it used the same episodes
-        val = run.get("validation", {})
-        if (val.get("seeds_per_corner"), val.get("seconds")) != (val_seeds, val_seconds):
-            raise ValueError(f"{out}: no validation record for {val_seeds} seeds x "
-                             f"{val_seconds} s; run without --report")
-        score = {"selected": run["selected"], **val["scores"][run["selected"]]}
-    else:
-        score = validate(out, val_seeds, val_seconds)
-    return {"candidate": candidate, "seed": spec.seed, "timesteps": run["timesteps"],
-            "wall_seconds": run["wall_seconds"], **score}
-
-
-def baseline_scores(env_id: str, names, seeds: int = VAL_SEEDS,
+def baseline_scores(env_id: str, names: Sequence[str], seeds: int = VAL_SEEDS,
                     seconds: float = VAL_SECONDS) -> dict[str, dict]:
     """The baselines' means on the same validation episodes (the reference lines)."""
     import baselines
@@ -89,37 +71,53 @@ def baseline_scores(env_id: str, names, seeds: int = VAL_SEEDS,
             if name in baselines.available(env_id)}
 
 
-def search(env_id: str, algo: str, space: dict, timesteps: int, seeds, out: str,
-           jobs: int = 1, conf: str | None = None, val_seeds: int = VAL_SEEDS,
-           val_seconds: float = VAL_SECONDS, references=("passive", "lqr", "lqg"),
-           name: str = "search", report_only: bool = False) -> dict:
-    """Run the search; returns (and writes to ``<out>/<name>.json``) its record.
-    ``report_only``: train nothing and validate nothing, rebuild the record from the
-    runs' ``run.json`` files (an error where one is missing)."""
-    os.makedirs(out, exist_ok=True)
-    trials = [(RunSpec(env_id, algo, os.path.join(out, f"{cand_name}-s{s}"), int(s),
-                       int(timesteps), hyperparams=conf, overrides=cand["hyperparams"],
-                       env_kwargs=cand["env_kwargs"], tensorboard=False), cand_name)
-              for cand_name, cand in space.items() for s in seeds]
+def _scores(run_dir: str, candidate: str, seed: int, val_seeds: int,
+            val_seconds: float) -> dict:
+    """A finished run's row of the record, from its ``run.json``'s validation."""
+    run = read_json(os.path.join(run_dir, RUN_FILE))
+    val = run.get("validation", {})
+    if (val.get("seeds_per_corner"), val.get("seconds")) != (val_seeds, val_seconds):
+        raise ValueError(f"{run_dir}: no validation record for {val_seeds} seeds x "
+                         f"{val_seconds:g} s; run without --report")
+    return {"candidate": candidate, "seed": seed, "timesteps": run["timesteps"],
+            "wall_seconds": run["wall_seconds"], "selected": run["selected"],
+            **val["scores"][run["selected"]]}
+
+
+def search(env_id: str, algo: str, space_file: str, timesteps: int, seeds: Sequence[int],
+           out: str, jobs: int = 1, conf: str | None = None, val_seeds: int = VAL_SEEDS,
+           val_seconds: float = VAL_SECONDS,
+           references: Sequence[str] = ("passive", "lqr", "lqg"), name: str = "search",
+           report_only: bool = False, address: str | None = None) -> dict:
+    """Run the search (``agents.tuning.search``, objective ``validation_a_w``); returns
+    (and writes to ``<out>/<name>.json``) its record.  ``report_only``: train nothing and
+    validate nothing, rebuild the record from the runs' ``run.json`` files (an error
+    where one is missing)."""
+    candidates = load_candidates(space_file, env_id)
+    spec = RunSpec(env_id, algo, out, int(seeds[0]), int(timesteps), hyperparams=conf,
+                   tensorboard=False)
+    root = os.path.join(os.path.abspath(out), name)
+    dirs = {(c, int(s)): os.path.join(root, f"{c}-s{int(s)}") for c in candidates
+            for s in seeds}
     if report_only:
-        missing = [spec.out for spec, _ in trials
-                   if not os.path.exists(os.path.join(spec.out, RUN_FILE))]
+        missing = [d for d in dirs.values() if not os.path.exists(os.path.join(d, RUN_FILE))]
         if missing:
             raise FileNotFoundError(f"--report: no finished run in {missing}")
-    columns = [list(c) for c in zip(*trials, strict=True)]
-    n = len(trials)
-    extra = ([val_seeds] * n, [val_seconds] * n, [report_only] * n)
-    if jobs > 1:
-        with ProcessPoolExecutor(jobs) as pool:
-            results = list(pool.map(_one, *columns, *extra))
     else:
-        results = list(map(_one, *columns, *extra))
+        os.makedirs(root, exist_ok=True)
+        results = tuning.search(spec, space_file, 1, name, cpus_per_trial=1,
+                                address=address, num_cpus=None if address else jobs,
+                                objective=tuning.VALIDATION, seeds=[int(s) for s in seeds],
+                                val_seeds=val_seeds, val_seconds=val_seconds)
+        if results.errors:
+            raise RuntimeError(f"{len(results.errors)} trials failed: {results.errors[0]}")
+    rows = [_scores(d, c, s, val_seeds, val_seconds) for (c, s), d in dirs.items()]
     record = {"env_id": env_id, "algo": algo, "timesteps": int(timesteps),
-              "seeds": [int(s) for s in seeds], "space": space, "runs": results,
+              "seeds": [int(s) for s in seeds], "space": candidates, "runs": rows,
               "references": baseline_scores(env_id, references, val_seeds, val_seconds),
               "validation": {"corners": len(gym.make(env_id).unwrapped.corner_params()),
                              "seeds_per_corner": val_seeds, "seconds": val_seconds},
-              "wall_seconds": round(sum(r["wall_seconds"] for r in results), 1),
+              "wall_seconds": round(sum(r["wall_seconds"] for r in rows), 1),
               "command": " ".join([os.path.basename(sys.argv[0])] + sys.argv[1:])}
     atomic_json(os.path.join(out, f"{name}.json"), record)
     return record
@@ -133,11 +131,13 @@ def record_name(space: str, name: str | None = None) -> str:
 
 
 def parser() -> argparse.ArgumentParser:
+    """``python -m agents.search``'s argument parser."""
     ap = argparse.ArgumentParser(prog="python -m agents.search", description=__doc__.split(
         "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--env", default="HalfCarMR-v0", help="env id (default HalfCarMR-v0)")
     ap.add_argument("--algo", default="ppo", help="algorithm (default ppo)")
-    ap.add_argument("--space", required=True, help="the candidates YAML")
+    ap.add_argument("--space", required=True, help="the candidates file (agents.tuning's "
+                    "space format, a block of candidates)")
     ap.add_argument("--conf-file", default=None, help="the hyperparameter YAML the candidates "
                     "modify (default agents/hyperparams/<algo>.yml)")
     ap.add_argument("--timesteps", type=int, default=1_000_000,
@@ -145,7 +145,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0],
                     help="training seeds of every candidate (default 0)")
     ap.add_argument("--jobs", type=int, default=1,
-                    help="runs side by side, each a process on one torch thread (default 1)")
+                    help="trials side by side: a local Ray with this many CPUs (default 1)")
+    ap.add_argument("--address", default=None, help="a Ray cluster's address instead of a "
+                    "local Ray")
     ap.add_argument("--val-seeds", type=int, default=VAL_SEEDS,
                     help=f"validation road seeds per corner plant (default {VAL_SEEDS})")
     ap.add_argument("--val-seconds", type=float, default=VAL_SECONDS,
@@ -166,9 +168,9 @@ def main(argv: list[str] | None = None) -> dict:
     if args.jobs < 1:
         raise SystemExit(f"--jobs must be >= 1, got {args.jobs}")
     stem = record_name(args.space, args.name)
-    record = search(args.env, args.algo, load_space(args.space), args.timesteps, args.seeds,
-                    args.out, args.jobs, args.conf_file, args.val_seeds, args.val_seconds,
-                    name=stem, report_only=args.report)
+    record = search(args.env, args.algo, args.space, args.timesteps, args.seeds, args.out,
+                    args.jobs, args.conf_file, args.val_seeds, args.val_seconds,
+                    name=stem, report_only=args.report, address=args.address)
     print(search_markdown(record))
     return record
 
@@ -177,4 +179,4 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["baseline_scores", "load_space", "main", "parser", "record_name", "search"]
+__all__ = ["baseline_scores", "load_candidates", "main", "parser", "record_name", "search"]

@@ -422,44 +422,6 @@ def test_train_cli_overrides_and_env_kwargs_reach_the_agent(tmp_path):
         .shape[0] + 3
 
 
-def test_search_trains_validates_records_and_resumes(tmp_path):
-    from agents import search
-    space = tmp_path / "space.yml"
-    space.write_text("base: {}\nsmaller_lr:\n  hyperparams: {learning_rate: !!float 1e-5}\n"
-                     "  env_kwargs: {reward_weights: {tire: 0.5}}\n")
-    out = str(tmp_path / "search")
-    args = ["--env", "QuarterCarMR-v0", "--space", str(space), "--conf-file",
-            _yaml(tmp_path, "ppo"), "--timesteps", "128", "--seeds", "3", "--val-seeds", "1",
-            "--val-seconds", "1", "--out", out]
-    record = search.main(args)
-    assert os.path.exists(os.path.join(out, "space.json"))
-    assert [(r["candidate"], r["seed"]) for r in record["runs"]] == [("base", 3),
-                                                                     ("smaller_lr", 3)]
-    with open(os.path.join(out, "smaller_lr-s3", "run.json")) as f:
-        run = json.load(f)
-    assert run["hyperparams"]["learning_rate"] == 1e-5
-    assert run["env_kwargs"] == {"reward_weights": {"tire": 0.5}}
-    assert run["selected"] in ("final", "best")
-    assert load_policy(os.path.join(out, "smaller_lr-s3")).which == run["selected"]
-    assert set(record["references"]) == {"passive", "lqr", "lqg"}
-    from agents.tables import search_markdown
-    table = search_markdown(record)
-    assert "| smaller_lr | learning_rate=1e-05, reward_weights={'tire': 0.5} |" in table
-    model = os.path.join(out, "base-s3", "policy.safetensors")
-    mtime = os.path.getmtime(model)
-    again = search.main(args)  # a second call validates again but does not retrain
-    assert os.path.getmtime(model) == mtime
-    assert [r["a_w"] for r in again["runs"]] == [r["a_w"] for r in record["runs"]]
-    report = search.main(args + ["--report"])  # from the run.json files alone
-    assert [r["a_w"] for r in report["runs"]] == [r["a_w"] for r in record["runs"]]
-    with pytest.raises(FileNotFoundError, match="--report: no finished run"):
-        search.main([*args[:-1], str(tmp_path / "elsewhere"), "--report"])
-    bad = tmp_path / "bad.yml"
-    bad.write_text("x: {hyperparam: {}}\n")
-    with pytest.raises(ValueError, match="candidate 'x' may only have"):
-        search.load_space(str(bad))
-
-
 # ------------------------------------------------------ aggregates and the bar, by hand
 def _rows(values, policy, plants="ABCD", seeds=(0, 1), **extra):
     return [{"policy": policy, "road": "iso:C", "speed": 20.0, "plant": p, "seed": s,

@@ -234,7 +234,8 @@ def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
             assert (trial_dir / "run.json").exists() and (trial_dir / "policy.safetensors").exists()
     for r in results:
         assert tuning.METRIC in r.metrics and r.metrics[tuning.TIME_ATTR] >= 256
-        assert 1e-4 <= r.config["learning_rate"] <= 1e-3 and r.config["n_epochs"] in (1, 2)
+        hp = r.config["hyperparams"]
+        assert 1e-4 <= hp["learning_rate"] <= 1e-3 and hp["n_epochs"] in (1, 2)
     block = tuning.best_block(results, "QuarterCarMR-v0", "ppo")
     best = tuning.best_result(results)
     # the best of those that ran the whole budget (ASHA may stop the others early)
@@ -245,15 +246,81 @@ def test_tune_search_with_asha_writes_the_best_block_back(local_ray, tmp_path):
     path = tmp_path / "best.yml"
     tuning.write_best(str(path), block, "test")
     hp = load_hyperparams("ppo", "QuarterCarMR-v0", str(path))
-    assert hp["learning_rate"] == best.config["learning_rate"]
-    assert hp["n_epochs"] == best.config["n_epochs"]
+    assert hp["learning_rate"] == best.config["hyperparams"]["learning_rate"]
+    assert hp["n_epochs"] == best.config["hyperparams"]["n_epochs"]
     assert hp["gamma"] == load_hyperparams("ppo", "QuarterCarMR-v0")["gamma"]  # kept
     run = train("QuarterCarMR-v0", "ppo", 256, 0, str(tmp_path / "run"), n_envs=2,
                 hyperparams=str(path), progress_bar=False, tensorboard=False)
-    assert run["hyperparams"]["n_epochs"] == best.config["n_epochs"]
+    assert run["hyperparams"]["n_epochs"] == best.config["hyperparams"]["n_epochs"]
     # run again: Tune restores the finished search, nothing is trained again
     again = tuning.search(spec, str(space), samples=4, grace=256)
     assert sorted(r.path for r in again) == sorted(r.path for r in results)
+
+
+SMOKE_PPO = ("default:\n  normalize: true\n  n_envs: 2\n  n_steps: 64\n  batch_size: 64\n"
+             "  n_epochs: 1\n  policy_kwargs: \"dict(net_arch=[16, 16])\"\n")
+
+
+def test_search_trains_validates_records_and_resumes(local_ray, tmp_path):
+    """agents.search is the Tune search with the validation objective over named
+    candidates: every (candidate, seed) trains and is validated, the record and the
+    table follow, a second call trains nothing, --report rebuilds it without Ray."""
+    from agents import load_policy, search
+    from agents.tables import search_markdown
+    conf = tmp_path / "ppo.yml"
+    conf.write_text(SMOKE_PPO)
+    space = tmp_path / "space.yml"
+    space.write_text("default:\n  candidates:\n    base: {}\n    smaller_lr:\n"
+                     "      hyperparams: {learning_rate: !!float 1e-5}\n"
+                     "      env_kwargs: {reward_weights: {tire: 0.5}}\n")
+    out = str(tmp_path / "search")
+    args = ["--env", "QuarterCarMR-v0", "--space", str(space), "--conf-file", str(conf),
+            "--timesteps", "128", "--seeds", "3", "--val-seeds", "1", "--val-seconds", "1",
+            "--out", out]
+    record = search.main(args)
+    assert os.path.exists(os.path.join(out, "space.json"))
+    assert [(r["candidate"], r["seed"]) for r in record["runs"]] == [("base", 3),
+                                                                     ("smaller_lr", 3)]
+    run_dir = os.path.join(out, "space", "smaller_lr-s3")
+    with open(os.path.join(run_dir, "run.json")) as f:
+        run = json.load(f)
+    assert run["hyperparams"]["learning_rate"] == 1e-5
+    assert run["env_kwargs"] == {"reward_weights": {"tire": 0.5}}
+    assert run["selected"] in ("final", "best") and run["seed"] == 3
+    assert load_policy(run_dir).which == run["selected"]
+    assert set(record["references"]) == {"passive", "lqr", "lqg"}
+    table = search_markdown(record)
+    assert "| smaller_lr | learning_rate=1e-05, reward_weights={'tire': 0.5} |" in table
+    model = os.path.join(out, "space", "base-s3", "policy.safetensors")
+    mtime = os.path.getmtime(model)
+    again = search.main(args)  # a second call validates again but does not retrain
+    assert os.path.getmtime(model) == mtime
+    assert [r["a_w"] for r in again["runs"]] == [r["a_w"] for r in record["runs"]]
+    report = search.main(args + ["--report"])  # from the run.json files alone
+    assert [r["a_w"] for r in report["runs"]] == [r["a_w"] for r in record["runs"]]
+    with pytest.raises(FileNotFoundError, match="--report: no finished run"):
+        search.main([*args[:-1], str(tmp_path / "elsewhere"), "--report"])
+    bad = tmp_path / "bad.yml"
+    bad.write_text("default:\n  candidates:\n    x: {hyperparam: {}}\n")
+    with pytest.raises(ValueError, match="candidate 'x' may only have"):
+        search.load_candidates(str(bad), "QuarterCarMR-v0")
+    bad.write_text("default:\n  gamma: {choice: [0.9, 0.99]}\n")
+    with pytest.raises(ValueError, match="named candidates only"):
+        search.load_candidates(str(bad), "QuarterCarMR-v0")
+
+
+def test_every_committed_space_file_is_one_format():
+    """The hand searches' candidates and the Tune spaces are read by one loader."""
+    from agents import tuning
+    from suspension_env.envs import ENV_SPECS
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    files = glob.glob(os.path.join(root, "agents", "hyperparams", "search", "*-v0-*.yml"))
+    assert len(files) >= 8
+    for path in files:
+        assert tuning.load_space(path, "HalfCarMR-v0").candidates, path
+    for env_id in ENV_SPECS:
+        assert tuning.load_space(os.path.join(root, "agents", "hyperparams", "tune",
+                                              "ppo.yml"), env_id).sampled
 
 
 def test_space_file_errors_name_the_key(tmp_path):
@@ -272,7 +339,7 @@ def test_space_file_errors_name_the_key(tmp_path):
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     committed = os.path.join(root, "agents", "hyperparams", "tune", "ppo.yml")
     for env_id in ENV_SPECS:
-        assert "learning_rate" in tuning.load_space(committed, env_id)
+        assert "learning_rate" in tuning.load_space(committed, env_id).hyperparams
 
 
 # (slow, ~40 s each on 2 cores: run with -m slow; the default suite keeps the

@@ -7,7 +7,9 @@
 #   parameters, which a memory could identify;
 # - accel_defl: only the two accelerometers and the two deflection sensors (no
 #   velocities, no damper force), so a feed-forward policy cannot know the state.
-sensors:
-  env_kwargs: {reward_weights: {pitch: 0.25}}
-accel_defl:
-  env_kwargs: {observation: [z_acc, pitch_acc, defl1, defl2], reward_weights: {pitch: 0.25}}
+default:
+  candidates:
+    sensors:
+      env_kwargs: {reward_weights: {pitch: 0.25}}
+    accel_defl:
+      env_kwargs: {observation: [z_acc, pitch_acc, defl1, defl2], reward_weights: {pitch: 0.25}}
