@@ -46,7 +46,8 @@ from .stats import aggregate, bar_check, seed_groups, summarize
 from .tables import aggregate_markdown, bar_markdown, benchmark_markdown
 
 
-def write(rows, summary, out: str, agg: list[dict] | None = None) -> None:
+def write(rows: list[dict], summary: list[dict], out: str, agg: list[dict] | None = None,
+          ) -> None:
     """The benchmark's files in ``out``, each written whole (``agents.runs.atomic_write``)."""
     def put(name: str, text: str) -> None:
         atomic_write(os.path.join(out, name), lambda f: f.write(text.encode()))
@@ -65,6 +66,7 @@ def write(rows, summary, out: str, agg: list[dict] | None = None) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
+    """``python -m agents.benchmark``'s argument parser."""
     ap = argparse.ArgumentParser(
         prog="python -m agents.benchmark", description="Baselines and trained agents on "
         "identical episodes (every policy on the same plants, roads, speeds and road "

@@ -87,7 +87,7 @@ def _modules():
 #: modules not yet fully documented and annotated: their test is an expected failure,
 #: which fails loudly ("XPASS", strict) once the module is done and must leave the set
 PENDING = frozenset({
-    "agents.benchmark", "agents.figures", "baselines",
+    "agents.figures", "baselines",
     "baselines.base", "baselines.lqr", "baselines.markdown", "baselines.mixed_mu",
     "baselines.mpc", "baselines.mu_report", "baselines.qft", "baselines.qft_report",
     "baselines.robust", "baselines.robust_plant", "baselines.semi_active",
