@@ -71,7 +71,7 @@ DK_ITERATIONS = 4
 #: processes for dkpy's per-frequency mu bound (its default, -1, takes every core; the
 #: frequencies are independent, so the result is the same with one)
 SSV_JOBS = 1
-#: the committed mu controllers (regenerate: ``python -m baselines.mu_report --synthesize``)
+#: the committed mu controllers (regenerate: ``python -m reports.mu --synthesize``)
 CACHE = os.path.join(os.path.dirname(__file__), "data", "seed001_mu.npz")
 #: the paper's passive reference outputs
 REFERENCE_OUTPUTS = ("z_acc", "defl1", "tire1")

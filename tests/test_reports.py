@@ -291,3 +291,23 @@ def test_baseline_level_is_on_the_runs_first_evaluation_episodes():
         for i in np.flatnonzero(done):
             first.setdefault(int(i), infos[i]["episode"]["r"])
     assert level["passive"] == pytest.approx(np.mean(list(first.values())), rel=1e-9)
+
+
+def test_mu_targets_table_words_every_check():
+    pytest.importorskip("dkpy")
+    from baselines.mu_checks import TARGET_CHECKS
+    from reports.mu import TARGET_TEXT, targets_table
+    assert set(TARGET_TEXT) == set(TARGET_CHECKS)
+    text = targets_table([
+        {"controller": "mu (paper, project)", "check": "ba_cut", "value": 0.4312,
+         "target": 0.33, "met": True},
+        {"controller": "mu (paper, project)", "check": "corner_sws", "value": 0.0185,
+         "target": 0.0177, "met": False},
+        {"controller": "mu (paper, project)", "check": "rp_mixed", "value": 0.97,
+         "target": None, "met": None}])
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in text.splitlines()]
+    assert rows[0] == ["controller", "figure", "target", "here", "met"]
+    assert rows[2][1:] == ["BA cut, nominal", ">= 33 %", "43.1 %", "yes"]
+    assert rows[3][1:] == ["SWS r.m.s., largest at a corner", "<= 17.7 mm", "18.50 mm",
+                           "**no**"]
+    assert rows[4][2:] == ["(reported)", "0.970", "-"]

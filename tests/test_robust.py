@@ -215,7 +215,7 @@ def test_nominal_closed_loop_equals_the_design_loop(env, car, hinf):
 def test_mu_controller_is_stable_at_every_corner(env, mu, mu_printed, which):
     """Continuous loops from linear_controller() and linear_model(corner), and the
     sampled loops the env runs at the baseline's control_dt (1 ms)."""
-    from baselines.mu_report import corner_stability
+    from baselines.mu_checks import corner_stability
     mu = mu if which == "project" else mu_printed
     s = corner_stability(env, mu)
     assert s["corners"] == 128
@@ -240,7 +240,7 @@ def test_mu_on_the_default_control_rate_is_a_clear_error():
 def test_hinf_controller_is_not_robustly_stable(env, hinf_printed):
     """The nominal design (printed weights) loses stability at corners of the box (as
     the paper's mu analysis says: its RS mu is above 1)."""
-    from baselines.mu_report import corner_stability
+    from baselines.mu_checks import corner_stability
     s = corner_stability(env, hinf_printed)
     assert s["nominal"] < 0 and s["unstable"] > 0
 
@@ -248,7 +248,7 @@ def test_hinf_controller_is_not_robustly_stable(env, hinf_printed):
 def test_mu_robust_stability_bound_below_one(mu_printed, hinf_printed):
     """The printed weights' mu controller: complex and mixed bounds, the real-vertex
     lower bound, and the H-infinity controller destabilised inside the box."""
-    from baselines.mu_report import mu_curves, real_vertex_margin
+    from baselines.mu_checks import mu_curves, real_vertex_margin
     mu, hinf = mu_printed, hinf_printed
     c = mu_curves(mu, omega=np.logspace(-1, 3, 13))
     assert c["rs"].max() < 1.0
@@ -356,7 +356,7 @@ def test_missing_robust_extra_is_named(monkeypatch, car):
 
 def test_reduced_controller_keeps_its_properties(env, car):
     """Balanced truncation of the mu controller keeps corner stability and the r.m.s."""
-    from baselines.mu_report import corner_stability
+    from baselines.mu_checks import corner_stability
     full = make("mu", env, weights="printed")
     red = make("mu", env, weights="printed", order=12)
     assert red.design.K.nstates == 12 and red.design.reduced_from == full.design.K.nstates
@@ -386,7 +386,7 @@ def test_dk_iteration_reproduces_the_committed_mu_controller(env, car, mu, mu_pr
 def test_project_hinf_meets_its_targets(env, car, hinf):
     """The default H-infinity design (project weights), nominal plant, the paper's road:
     BA cut >= 40 % against the C_p car, SWS within 17.7 mm, DTD at most 1.25 C_p's."""
-    from baselines.mu_report import TARGETS, nominal_figures
+    from baselines.mu_checks import TARGETS, nominal_figures
     f = nominal_figures(env, hinf.linear_controller())
     assert f["ba_cut"] >= TARGETS["hinf_ba_cut"]
     assert f["sws"] <= car.extras["sws_rms_limit"]
@@ -398,7 +398,7 @@ def test_project_mu_meets_its_targets_nominal_and_at_every_corner(env, car, mu):
     worst of the 128 corners (each against the C_p car with that corner's body, spring
     and tire), SWS within 17.7 mm at the nominal plant and every corner, DTD at most
     1.25 C_p's, every corner stable as a continuous loop and sampled at 1 ms."""
-    from baselines.mu_report import TARGETS, corner_figures, nominal_figures
+    from baselines.mu_checks import TARGETS, corner_figures, nominal_figures
     limit = car.extras["sws_rms_limit"]
     f = nominal_figures(env, mu.linear_controller())
     assert f["ba_cut"] >= TARGETS["mu_ba_cut"]
@@ -436,7 +436,7 @@ def test_project_mu_robust_stability_mixed_bound_below_one(mu):
     """Robust stability over the paper's uncertainty: the mixed-mu upper bound (five
     real parameters, the complex motor block) below 1 on a coarse grid (the full
     61-point grid and the robust-performance bound: the slow test below)."""
-    from baselines.mu_report import mu_curves
+    from baselines.mu_checks import mu_curves
     c = mu_curves(mu, omega=np.logspace(-1, 3, 9), performance=False, mixed=True)
     assert c["rs_mixed"].max() < 1.0
     assert np.all(c["rs_mixed"] <= c["rs"] * (1 + 3e-3))
@@ -447,7 +447,7 @@ def test_project_mu_mixed_bounds_over_the_report_grid(mu):
     """The mixed-mu robust-stability bound below 1 at every frequency of the report's
     grid (robust.MU_OMEGA, 61 points), and the robust-performance bound, reported in
     docs/baselines.md, finite and at least the robust-stability one."""
-    from baselines.mu_report import mu_curves
+    from baselines.mu_checks import mu_curves
     c = mu_curves(mu, omega=robust.MU_OMEGA, mixed=True)
     assert len(c["omega"]) == 61 and c["rs_mixed"].max() < 1.0
     assert np.all(np.isfinite(c["rp_mixed"]))
@@ -458,7 +458,7 @@ def test_project_mu_mixed_bounds_over_the_report_grid(mu):
 def test_project_designs_simulated_match_the_spectrum(env, car, name):
     """Simulated in the env (nominal plant, class C at 20 m/s, 2 x 60 s at 1 ms) the BA,
     SWS and DTD r.m.s. are within 5 % of the spectral figures on the same road."""
-    from baselines.mu_report import TARGETS, simulated_rms
+    from baselines.mu_checks import TARGETS, simulated_rms
     sim = simulated_rms(name, 60.0)
     pol = make(name, env)
     pred = robust.stationary_rms(closed_loop(env, pol.linear_controller()), car,
