@@ -16,6 +16,7 @@ production car does not measure.  Details: docs/baselines.md.
 from __future__ import annotations
 
 import functools
+from typing import Any
 
 import gymnasium as gym
 
@@ -83,12 +84,12 @@ def is_privileged(name: str, env_id: str) -> bool:
     return bool(make(name, _env_for(name, env_id)).privileged)
 
 
-def observation(name: str, env_id: str):
+def observation(name: str, env_id: str) -> str | list[str]:
     """The ``observation=`` to make ``env_id`` with for baseline ``name``."""
     return _observation(name, env_id)
 
 
-def make(name: str, env, **options) -> Policy:
+def make(name: str, env: gym.Env, **options: Any) -> Policy:
     """Baseline ``name`` designed for ``env`` (a gymnasium env of this package, wrapped or
     not); ``options`` are the baseline's documented keywords."""
     if name not in _REGISTRY:

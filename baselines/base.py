@@ -28,9 +28,14 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import control as ct
+    import gymnasium as gym
 
 DISCRETISATION = "bilinear"  #: how linear controllers are discretised (``StateSpace.sample``)
 
@@ -47,7 +52,7 @@ class Policy:
     description = ""
     privileged = False  #: reads signals a production car does not measure
 
-    def __init__(self, env, signals):
+    def __init__(self, env: gym.Env, signals: Iterable[str]):
         uw = env.unwrapped
         self.env_id = uw.env_id
         self.n_actuators = uw.n_actuators
@@ -64,7 +69,9 @@ class Policy:
         self._command_to_action = uw.command_to_action
 
     # ---------------------------------------------------------------- SB3 protocol
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+    def predict(self, observation: np.ndarray, state: object | None = None,
+                episode_start: np.ndarray | None = None, deterministic: bool = True,
+                ) -> tuple[np.ndarray, object | None]:
         """Action(s) for one observation ``(m,)`` or a batch ``(N, m)``; ``state`` and
         ``episode_start`` as in Stable-Baselines3 (a static policy returns ``None``)."""
         obs = np.asarray(observation, dtype=float)
@@ -79,10 +86,11 @@ class Policy:
         a = self._command_to_action(u).astype(np.float32)
         return (a[0] if single else a), state
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget any internal state (a new episode for every row)."""
 
-    def command(self, signals: np.ndarray, state):
+    def command(self, signals: np.ndarray, state: object | None,
+                ) -> tuple[np.ndarray, object | None]:
         """Physical commands ``(N, n)`` for physical signals ``(N, len(signals))``."""
         raise NotImplementedError
 
@@ -185,7 +193,7 @@ class LinearPolicy(Policy):
     inside the policy (``reset()`` zeroes them); pass ``state`` to manage them yourself.
     """
 
-    def __init__(self, env, controller, dt: float | None = None):
+    def __init__(self, env: gym.Env, controller: ct.StateSpace, dt: float | None = None):
         super().__init__(env, controller.input_labels)
         self._sys = controller
         dt = env.unwrapped.control_dt if dt is None else dt
@@ -200,11 +208,13 @@ class LinearPolicy(Policy):
             self._D = np.asarray(controller.D, dtype=float)
         self._state = None
 
-    def linear_controller(self):
+    def linear_controller(self) -> ct.StateSpace:
         """The continuous ``control.StateSpace`` (inputs: signal names, outputs u1..un)."""
         return self._sys
 
-    def reset(self):
+    def reset(self) -> None:
+        """Zero the controller states the policy keeps for its rows (those of a
+        ``state`` passed to :meth:`predict` are the caller's)."""
         self._state = None
 
     def _start_rows(self, state, episode_start, n_rows):
@@ -221,21 +231,27 @@ class LinearPolicy(Policy):
             state[np.asarray(episode_start, dtype=bool).reshape(-1)] = 0.0
         return state
 
-    def command(self, signals, state):
+    def command(self, signals: np.ndarray, state: object | None,
+                ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Commands ``u = C x + D y`` ``(N, n)`` for physical signals ``y``
+        ``(N, len(signals))`` and controller states ``x`` ``(N, nc)`` (``state``, as
+        ``predict`` prepared it), and the states one control step on (``None`` for a
+        state-less controller)."""
         u = signals @ self._D.T + state @ self._C.T
         new = state @ self._A.T + signals @ self._B.T
         self._state = new
         return u, (new if new.shape[1] else None)
 
 
-def disturbance_inputs(model, n_actuators: int) -> list[str]:
+def disturbance_inputs(model: ct.StateSpace, n_actuators: int) -> list[str]:
     """The inputs of a ``linear_model()`` that are not actuator commands ``u1..un``: the
     roads and the body loads, which stay inputs when a controller closes the loop."""
     commands = {f"u{i + 1}" for i in range(n_actuators)}
     return [i for i in model.input_labels if i not in commands]
 
 
-def closed_loop(env, controller, params=None):
+def closed_loop(env: gym.Env, controller: ct.StateSpace,
+                params: Mapping[str, float] | None = None) -> ct.StateSpace:
     """The env's ``linear_model(params)`` with a ``linear_controller()`` (inputs: signal
     names, outputs ``u1..un``) in the loop, closed by name: inputs the roads and loads
     (:func:`disturbance_inputs`), outputs the model's."""
@@ -247,7 +263,19 @@ def closed_loop(env, controller, params=None):
     return ct.ss(cl.A, cl.B, cl.C, cl.D, inputs=ins, outputs=outs)
 
 
-def rollout(policy, env, seed=None, options=None, record=()) -> dict:
+class _Predictor(Protocol):
+    """What :func:`rollout` runs: Stable-Baselines3's ``predict`` and a ``reset`` (a
+    :class:`Policy`, or a loaded agent; the state is the policy's own)."""
+
+    def predict(self, observation: np.ndarray, state: Any = None,
+                episode_start: np.ndarray | None = None, deterministic: bool = True,
+                ) -> tuple[np.ndarray, Any]: ...
+
+    def reset(self) -> None: ...
+
+
+def rollout(policy: _Predictor, env: gym.Env, seed: int | None = None,
+            options: dict[str, Any] | None = None, record: Sequence[str] = ()) -> dict:
     """One episode of ``policy`` on ``env`` (a single env): ``return``, ``steps``, the
     summed reward ``terms``, the episode's ``metrics`` (``info["episode_metrics"]``),
     the last ``info``, and for each name in ``record`` the array of that ``info`` signal

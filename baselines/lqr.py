@@ -22,7 +22,9 @@ episodes (``python benchmarks/design_search.py``, docs/baselines.md).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
@@ -37,6 +39,9 @@ from suspension_env.physics.road import (
 )
 
 from .base import LinearPolicy
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 #: per baseline and env id, ``(comfort, effort_scale)``: of "wk" and "heave" at effort
 #: scales 1, 100 and 1e4, the better return on the validation episodes
@@ -57,14 +62,15 @@ DEFAULTS = {
 COMFORT = ("wk", "heave")
 
 
-def design_defaults(baseline: str, env, comfort: str | None, effort_scale: float | None):
+def design_defaults(baseline: str, env: gym.Env, comfort: str | None,
+                    effort_scale: float | None) -> tuple[str, float]:
     """``(comfort, effort_scale)`` with the unset ones from :data:`DEFAULTS`."""
     c, e = DEFAULTS[baseline][env.unwrapped.env_id]
     return (c if comfort is None else comfort), (e if effort_scale is None else
                                                  float(effort_scale))
 
 
-def road_model(env, road_class: str = "C"):
+def road_model(env: gym.Env, road_class: str = "C") -> tuple[float, float]:
     """``(a, q)``: the env's road under each wheel as the shaping filter
     ``zr' = -a zr + w`` (``a = 2 pi n00 V``, white ``w`` of intensity ``q``, so that the
     stationary variance is ``shaping_filter_variance`` of the class); the wheels taken as
@@ -105,14 +111,17 @@ class DesignModel:
 
     @property
     def n_states(self) -> int:
+        """The number of states of ``s`` (plant, road heights and Wk filter)."""
         return self.A.shape[0]
 
     @property
     def road(self) -> slice:
+        """Where the road heights ``zr`` [m] lie in ``s``."""
         return slice(self.n_plant, self.n_plant + self.n_road)
 
     @property
     def wk(self) -> slice:
+        """Where the Wk filter's states lie in ``s`` (empty for ``comfort="heave"``)."""
         return slice(self.n_plant + self.n_road, self.n_states)
 
     def with_road_decay(self) -> np.ndarray:
@@ -121,13 +130,13 @@ class DesignModel:
         A += self.E @ (-self.road_decay * np.eye(self.n_states)[self.road])
         return A
 
-    def rows(self, names) -> tuple[np.ndarray, np.ndarray]:
+    def rows(self, names: Iterable[str]) -> tuple[np.ndarray, np.ndarray]:
         """``(C, D)`` rows of the named outputs."""
         idx = [self.outputs.index(nm) for nm in names]
         return self.C[idx], self.D[idx]
 
 
-def design_model(env, comfort: str = "heave") -> DesignModel:
+def design_model(env: gym.Env, comfort: str = "heave") -> DesignModel:
     """The :class:`DesignModel` of ``env``'s nominal plant at its speed."""
     if comfort not in COMFORT:
         raise ValueError(f"comfort must be one of {COMFORT}, got {comfort!r}")
@@ -163,7 +172,8 @@ def design_model(env, comfort: str = "heave") -> DesignModel:
                        float(a), comfort)
 
 
-def reward_cost(env, model: DesignModel, travel_weight: float, effort_scale: float):
+def reward_cost(env: gym.Env, model: DesignModel, travel_weight: float, effort_scale: float,
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(Cy, Dy, W, R)``: cost outputs ``Cy s + Dy u`` (rows of ``model``'s outputs,
     scaled as the reward scales them), their weights ``W`` and the command weight ``R``
     (module docstring).  The heave row is ``z_acc_wk`` on a ``comfort="wk"`` model,
@@ -201,7 +211,8 @@ def _symmetric(M):
     return 0.5 * (M + M.T)
 
 
-def lqr_gain(env, travel_weight: float, effort_scale: float, comfort: str):
+def lqr_gain(env: gym.Env, travel_weight: float, effort_scale: float, comfort: str,
+             ) -> tuple[np.ndarray, DesignModel]:
     """``(K, model)``: state feedback ``u = -K s`` on the :class:`DesignModel` closed
     with the road model (``zr' = -a zr``), cost :func:`reward_cost`.  The road is a
     disturbance the regulator cannot move: designed without it, the LQR drives the body
@@ -220,7 +231,8 @@ def lqr_gain(env, travel_weight: float, effort_scale: float, comfort: str):
     return np.asarray(K), model
 
 
-def sensor_noise(env, names, noise_floor: float = 0.01) -> np.ndarray:
+def sensor_noise(env: gym.Env, names: Iterable[str], noise_floor: float = 0.01,
+                 ) -> np.ndarray:
     """Standard deviations [physical units] of the sensors ``names``: the env's
     ``sensor_noise`` times each signal's scale, at least ``noise_floor`` scales (a filter
     designed for noise-free sensors would trust them without limit)."""
@@ -244,14 +256,21 @@ def _plant_and_road(model: DesignModel, signals, n: int):
 
 
 class LQR(LinearPolicy):
+    """Full-state LQR on the reward's terms (module docstring), run as a static gain
+    (with the Wk filter's states inside the controller for ``comfort="wk"``).
+
+    Privileged: it reads every state of ``linear_model()`` and the tire deflections
+    ``tire1..n``, from which the road heights ``zr_i = zu_i - tire_i`` follow.
+    """
+
     name = "lqr"
     description = ("full-state LQR on the reward's terms (privileged: reads every state of "
                    "the linear model and the tire deflections, from which the road height "
                    "under each wheel follows, zr_i = zu_i - tire_i)")
     privileged = True
 
-    def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None,
-                 comfort: str | None = None):
+    def __init__(self, env: gym.Env, travel_weight: float = 1.0,
+                 effort_scale: float | None = None, comfort: str | None = None):
         uw = env.unwrapped
         comfort, effort_scale = design_defaults("lqr", env, comfort, effort_scale)
         K, model = lqr_gain(env, travel_weight, effort_scale, comfort)
@@ -292,9 +311,9 @@ class LQG(LinearPolicy):
     name = "lqg"
     description = "LQG: Kalman filter on the sensors (default observation) + LQR"
 
-    def __init__(self, env, travel_weight: float = 1.0, effort_scale: float | None = None,
-                 road_class: str = "C", noise_floor: float = 0.01,
-                 comfort: str | None = None):
+    def __init__(self, env: gym.Env, travel_weight: float = 1.0,
+                 effort_scale: float | None = None, road_class: str = "C",
+                 noise_floor: float = 0.01, comfort: str | None = None):
         uw = env.unwrapped
         n = uw.n_actuators
         comfort, effort_scale = design_defaults("lqg", env, comfort, effort_scale)

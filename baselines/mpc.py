@@ -73,6 +73,7 @@ soft constraints should make impossible, falls back to the last solution shifted
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as sl
@@ -93,6 +94,9 @@ from .lqr import (
     road_model,
     sensor_noise,
 )
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 ESTIMATORS = ("state", "kalman")
 SEMI_ACTIVE = ("constrained", "clipped")
@@ -120,7 +124,7 @@ SQP_PASSES = 2
 PREVIEW = 20
 
 
-def discretise(model: DesignModel, dt: float):
+def discretise(model: DesignModel, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(Ad, Bd, Ed)``: the exact zero-order-hold discretisation over ``dt`` of the
     model's command and road-rate inputs (Van Loan's block exponential)."""
     ns, n, nr = model.n_states, model.B.shape[1], model.E.shape[1]
@@ -138,7 +142,10 @@ def road_decay_matrix(model: DesignModel, dt: float) -> np.ndarray:
     return (rho - 1.0) / dt * np.eye(model.n_states)[model.road]
 
 
-def discrete_lqr(model: DesignModel, cost, dt: float, discrete=None):
+def discrete_lqr(model: DesignModel,
+                 cost: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], dt: float,
+                 discrete: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+                 ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """``(K, P, (Q, R, N))``: the infinite-horizon discrete LQR ``u_k = -K s_k`` of the
     stage cost ``|z_{k+1}|_W^2 + u_k' Rc u_k`` (``z = Cy s + Dy u``, ``cost = (Cy, Dy, W,
     Rc)``, the outputs sampled at the end of the step the command is held over) on the
@@ -310,7 +317,7 @@ class MPC(Policy):
                    "the MR cars")
     constrained = True
 
-    def __init__(self, env, horizon: int | None = None, preview: int = 0,
+    def __init__(self, env: gym.Env, horizon: int | None = None, preview: int = 0,
                  estimator: str = "state", semi_active: str = "constrained",
                  sqp_passes: int = SQP_PASSES, travel_weight: float | None = None,
                  effort_scale: float | None = None, comfort: str = COMFORT_MPC,
@@ -400,7 +407,9 @@ class MPC(Policy):
         self.reset()
 
     # ---------------------------------------------------------------- the runtime
-    def reset(self):
+    def reset(self) -> None:
+        """Forget every car's state (estimate, last solution, kept road heights, solver
+        workspace): the next ``predict`` starts each row afresh."""
         self._rows = None
 
     def _start_rows(self, state, episode_start, n_rows):
@@ -430,7 +439,12 @@ class MPC(Policy):
                 "front_next": np.full((n_rows, self.n_tracks), np.nan),
                 "solver": [None] * n_rows, "warm": [None] * n_rows}
 
-    def command(self, signals, state):
+    def command(self, signals: np.ndarray, state: object | None,
+                ) -> tuple[np.ndarray, None]:
+        """The first move of each car's horizon: commands ``(N, n)`` in the units of
+        ``linear_model()``'s inputs ([N], [V] or [m] by actuator) for the physical
+        signals ``(N, len(signals))``; the cars' states stay inside the policy
+        (``state`` is ``None``)."""
         rows = self._rows
         meas, prev = signals[:, :self._n_meas], signals[:, self._n_meas:]
         s0 = self._state_now(meas, rows)
@@ -633,7 +647,7 @@ class PreviewLQR(MPC):
     description = "discrete LQR with the optimal feedforward on the road preview"
     constrained = False
 
-    def __init__(self, env, preview: int, horizon: int | None = None,
+    def __init__(self, env: gym.Env, preview: int, horizon: int | None = None,
                  estimator: str = "state", travel_weight: float = 1.0,
                  effort_scale: float | None = None, comfort: str | None = None,
                  road_class: str = "C", noise_floor: float = 0.01):
@@ -647,7 +661,7 @@ class PreviewLQR(MPC):
                          comfort=comfort, road_class=road_class, noise_floor=noise_floor)
 
 
-def lqr_policy(env, travel_weight: float = 1.0, effort_scale: float | None = None,
+def lqr_policy(env: gym.Env, travel_weight: float = 1.0, effort_scale: float | None = None,
                comfort: str | None = None, preview: int = 0,
                horizon: int | None = None) -> Policy:
     """Baseline ``lqr``: the continuous-time LQR (:class:`~baselines.lqr.LQR`) without

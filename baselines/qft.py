@@ -27,10 +27,15 @@ Eq. (21) with the recomputed one.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import control as ct
 import numpy as np
 
 from .base import LinearPolicy
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 #: Eq. (19): -p120(s)/p110(s), numerator and denominator (highest power first)
 D12_PRINTED = ([-1.0, -79.8, -1.142e4, -4.025e5, -2.606e7, -9.265e7, -1.166e9],
@@ -56,13 +61,16 @@ def quadratic(b: float, c: float) -> list[float]:
     return [1.0 / c**2, 2.0 * b / c, 1.0]
 
 
-def qft_controller(gain_num_den):
+def qft_controller(gain_num_den: tuple[float, tuple[float, float], tuple[float, float]],
+                   ) -> ct.TransferFunction:
     """``k (b1, c1) / (s (b2, c2))`` as a ``control.TransferFunction``."""
     k, num, den = gain_num_den
     return ct.tf(k * np.array(quadratic(*num)), np.polymul(quadratic(*den), [1.0, 0.0]))
 
 
-def decoupled_controller(g11, g22, d12, d21, name="qft"):
+def decoupled_controller(g11: ct.TransferFunction, g22: ct.TransferFunction,
+                         d12: ct.TransferFunction, d21: ct.TransferFunction,
+                         name: str = "qft") -> ct.StateSpace:
     """``u = De G (-y)`` as a ``control.StateSpace`` with inputs ``z``, ``pitch`` and
     outputs ``u1``, ``u2`` (``De = [[1, d12], [d21, 1]]``, ``G = diag(g11, g22)``)."""
     blocks = [
@@ -95,7 +103,7 @@ def _ratio_of_zeros(num_sys, den_sys):
     return ct.tf(k * num, den)
 
 
-def recomputed_decoupler(model):
+def recomputed_decoupler(model: ct.StateSpace) -> tuple[ct.TransferFunction, ct.TransferFunction]:
     """``(d12, d21) = (-p12/p11, -p21/p22)`` of ``model`` (a ``control.StateSpace``
     with outputs ``z``, ``pitch`` and inputs ``u1``, ``u2``): Eq. (9) from the model."""
     o, i = list(model.output_labels), list(model.input_labels)
@@ -107,13 +115,21 @@ def recomputed_decoupler(model):
 
 
 class QFT(LinearPolicy):
+    """Seed 000's QFT controller on ``HalfCarMR-v0`` (Sections 3-4): the dynamic
+    decoupler ``De`` (Eq. 19-20 as printed, or recomputed from the model) and the SISO
+    controllers g11, g22 (Eq. 25-26) on ``-[z, pitch]``, through the MR dampers.
+
+    It reads the body's heave ``z`` and pitch, which a production car estimates rather
+    than measures.
+    """
+
     name = "qft"
     description = ("seed 000's QFT controller: dynamic decoupler (Eq. 19-20) and g11, g22 "
                    "(Eq. 25-26) on the body's heave and pitch (reads z and pitch, which a "
                    "production car estimates rather than measures), through the MR dampers")
     DECOUPLERS = ("printed", "recomputed")
 
-    def __init__(self, env, decoupler: str = "printed"):
+    def __init__(self, env: gym.Env, decoupler: str = "printed"):
         uw = env.unwrapped
         if uw.env_id != "HalfCarMR-v0":
             raise ValueError(f"qft is seed 000's half-car design, not one for {uw.env_id}")
@@ -129,12 +145,16 @@ class QFT(LinearPolicy):
 
 
 class QFTActive(QFT):
+    """Seed 000's QFT controller (as :class:`QFT`, reading ``z`` and pitch) on an active
+    force actuator: ``HalfCarMR-v0`` made with ``semi_active=False`` (the damper's lag and
+    force bound, no dissipativity constraint), the comparison for the semi-active one."""
+
     name = "qft_active"
     description = ("seed 000's QFT controller on an active force actuator: the MR env with "
                    "semi_active=False (the damper's lag and force bound, no dissipativity "
                    "constraint), for comparison with the semi-active qft")
 
-    def __init__(self, env, decoupler: str = "printed"):
+    def __init__(self, env: gym.Env, decoupler: str = "printed"):
         if env.unwrapped.is_semi_active:
             raise ValueError("qft_active runs on an active actuator: make the env with "
                              "semi_active=False (baselines.env_kwargs('qft_active', ...))")
@@ -142,11 +162,15 @@ class QFTActive(QFT):
 
 
 class QFTSequential(LinearPolicy):
+    """The sequential-QFT controllers Sg11, Sg22 of seed 000's Table 2 on ``-[z, pitch]``,
+    without a decoupler, through the MR dampers of ``HalfCarMR-v0``; it reads ``z`` and
+    pitch."""
+
     name = "qft_sequential"
     description = ("the sequential-QFT controllers of seed 000's Table 2 (Sg11, Sg22) on "
                    "[z, pitch], no decoupler, through the MR dampers")
 
-    def __init__(self, env):
+    def __init__(self, env: gym.Env):
         if env.unwrapped.env_id != "HalfCarMR-v0":
             raise ValueError(f"qft_sequential is seed 000's half-car design, not one for "
                              f"{env.unwrapped.env_id}")

@@ -31,9 +31,15 @@ name           desired force at corner ``i``
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .base import Policy
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 #: seed 000's skyhook gain (Section 5, below Eq. 27) [N s/m]
 C_SKY_SEED000 = 9000.0
@@ -52,13 +58,19 @@ def _corner(n, fmt):
 
 
 class Passive(Policy):
+    """The passive car: a zero command on every actuator (the MR damper at its field-off
+    setting, the Sharp actuator idle, the motor unpowered); it observes nothing."""
+
     name = "passive"
     description = "zero command: the passive car (MR field off, Sharp idle, motor unpowered)"
 
-    def __init__(self, env):
+    def __init__(self, env: gym.Env):
         super().__init__(env, [])
 
-    def command(self, signals, state):
+    def command(self, signals: np.ndarray, state: object | None,
+                ) -> tuple[np.ndarray, None]:
+        """Zero commands ``(N, n)`` for any ``N`` rows of signals (there are none to
+        read)."""
         return np.zeros((signals.shape[0], self.n_actuators)), None
 
 
@@ -67,7 +79,7 @@ class _SemiActive(Policy):
 
     uses_acceleration = False
 
-    def __init__(self, env):
+    def __init__(self, env: gym.Env):
         uw = env.unwrapped
         if not uw.is_semi_active:
             raise ValueError(f"{self.name!r} is a semi-active law for the MR envs, not "
@@ -78,29 +90,44 @@ class _SemiActive(Policy):
             sig += _corner(n, "zs{i}_acc")
         super().__init__(env, sig)
 
-    def command(self, signals, state):
+    def command(self, signals: np.ndarray, state: object | None,
+                ) -> tuple[np.ndarray, None]:
+        """The law's desired damper forces [N] ``(N, n)`` from the corner signals
+        ``(N, len(signals))``."""
         n = self.n_actuators
         zs_vel, v = signals[:, :n], signals[:, n:2 * n]
         acc = signals[:, 2 * n:] if self.uses_acceleration else None
         return self.force(zs_vel, v, acc), None
 
-    def force(self, zs_vel, v, zs_acc):
+    def force(self, zs_vel: np.ndarray, v: np.ndarray, zs_acc: np.ndarray | None,
+              ) -> np.ndarray:
+        """Desired damper forces [N] ``(N, n)`` from the corners' body velocities
+        ``zs_vel`` and strut extension rates ``v`` [m/s] and, for a law that uses them,
+        body accelerations ``zs_acc`` [m/s^2] (else ``None``)."""
         raise NotImplementedError
 
 
 class Skyhook(_SemiActive):
+    """Skyhook on the MR cars (Karnopp, Crosby, Harwood 1974): the damper force
+    ``-c_sky zs_i'`` at each corner, gated as seed 000's Eq. (27) (``law="eq27"``) or as
+    the classical on-off skyhook (``law="karnopp"``); it observes the corners' body
+    velocities ``zs<i>_vel`` and strut extension rates ``defl<i>_vel``."""
+
     name = "skyhook"
     description = "skyhook damper -c_sky zs' (seed 000 Eq. 27 gate by default)"
     LAWS = ("eq27", "karnopp")
 
-    def __init__(self, env, c_sky: float | None = None, law: str = "eq27"):
+    def __init__(self, env: gym.Env, c_sky: float | None = None, law: str = "eq27"):
         super().__init__(env)
         if law not in self.LAWS:
             raise ValueError(f"skyhook law must be one of {self.LAWS}, got {law!r}")
         self.law = law
         self.c_sky = _gain("c_sky", C_SKY_DEFAULT[self.env_id] if c_sky is None else c_sky)
 
-    def force(self, zs_vel, v, zs_acc):
+    def force(self, zs_vel: np.ndarray, v: np.ndarray, zs_acc: np.ndarray | None,
+              ) -> np.ndarray:
+        """Skyhook force ``-c_sky zs'`` [N] ``(N, n)``, passed while the strut extends
+        (``law="eq27"``) or while a damper can deliver it (``"karnopp"``), else 0."""
         f = -self.c_sky * zs_vel
         if self.law == "eq27":  # seed 000 Eq. (27): only while the strut extends
             return np.where(v > 0.0, f, 0.0)
@@ -108,25 +135,34 @@ class Skyhook(_SemiActive):
 
 
 class Groundhook(_SemiActive):
+    """Groundhook on the MR cars (Valasek et al. 1997): the wheel hooked to the ground,
+    ``+c_gnd zu_i'`` at each corner; it observes ``zs<i>_vel`` and ``defl<i>_vel``."""
+
     name = "groundhook"
     description = "groundhook damper: the wheel hooked to the ground, +c_gnd zu'"
 
-    def __init__(self, env, c_gnd: float = C_GND_DEFAULT):
+    def __init__(self, env: gym.Env, c_gnd: float = C_GND_DEFAULT):
         super().__init__(env)
         self.c_gnd = _gain("c_gnd", c_gnd)
 
-    def force(self, zs_vel, v, zs_acc):
+    def force(self, zs_vel: np.ndarray, v: np.ndarray, zs_acc: np.ndarray | None,
+              ) -> np.ndarray:
+        """Groundhook force ``+c_gnd zu'`` [N] ``(N, n)`` (``zu' = zs' - v``) where a damper
+        can deliver it, else 0."""
         zu_vel = zs_vel - v
         f = self.c_gnd * zu_vel
         return np.where(f * v <= 0.0, f, 0.0)
 
 
 class Hybrid(_SemiActive):
+    """Skyhook-groundhook hybrid on the MR cars (Ahmadian, Song, Southward 2004), the two
+    blended by ``alpha``; it observes ``zs<i>_vel`` and ``defl<i>_vel``."""
+
     name = "hybrid"
     description = "skyhook-groundhook hybrid, blended by alpha"
 
-    def __init__(self, env, c_sky: float | None = None, c_gnd: float = C_GND_DEFAULT,
-                 alpha: float = 0.5):
+    def __init__(self, env: gym.Env, c_sky: float | None = None,
+                 c_gnd: float = C_GND_DEFAULT, alpha: float = 0.5):
         super().__init__(env)
         self.c_sky = _gain("c_sky", C_SKY_DEFAULT[self.env_id] if c_sky is None else c_sky)
         self.c_gnd = _gain("c_gnd", c_gnd)
@@ -135,38 +171,55 @@ class Hybrid(_SemiActive):
             raise ValueError(f"hybrid alpha must be in [0, 1], got {alpha!r}")
         self.alpha = alpha
 
-    def force(self, zs_vel, v, zs_acc):
+    def force(self, zs_vel: np.ndarray, v: np.ndarray, zs_acc: np.ndarray | None,
+              ) -> np.ndarray:
+        """Hybrid force ``-(alpha c_sky zs' - (1 - alpha) c_gnd zu')`` [N] ``(N, n)`` where a
+        damper can deliver it, else 0."""
         zu_vel = zs_vel - v
         f = -(self.alpha * self.c_sky * zs_vel - (1.0 - self.alpha) * self.c_gnd * zu_vel)
         return np.where(f * v <= 0.0, f, 0.0)
 
 
 class ADD(_SemiActive):
+    """Acceleration-driven damper on the MR cars (Savaresi et al. 2005): ``c_max`` where
+    ``zs_i'' v_i > 0``, else ``c_min``; it observes ``zs<i>_vel``, ``defl<i>_vel`` and the
+    corners' body accelerations ``zs<i>_acc``."""
+
     name = "add"
     description = "acceleration-driven damper: c_max where zs'' v > 0, else c_min"
     uses_acceleration = True
 
-    def __init__(self, env, c_max: float = C_MAX_DEFAULT, c_min: float = 0.0):
+    def __init__(self, env: gym.Env, c_max: float = C_MAX_DEFAULT, c_min: float = 0.0):
         super().__init__(env)
         self.c_max, self.c_min = _gain("c_max", c_max), _gain("c_min", c_min, zero=True)
 
-    def force(self, zs_vel, v, zs_acc):
+    def force(self, zs_vel: np.ndarray, v: np.ndarray, zs_acc: np.ndarray | None,
+              ) -> np.ndarray:
+        """ADD force ``-c v`` [N] ``(N, n)``: ``c = c_max`` where ``zs'' v > 0``, else
+        ``c_min``."""
         c = np.where(zs_acc * v > 0.0, self.c_max, self.c_min)
         return -c * v
 
 
 class SHADD(_SemiActive):
+    """Mixed skyhook-ADD on the MR cars (Savaresi and Spelta 2007): ADD above the
+    crossover frequency ``alpha`` [rad/s], skyhook below it; it observes ``zs<i>_vel``,
+    ``defl<i>_vel`` and ``zs<i>_acc``."""
+
     name = "sh_add"
     description = "mixed skyhook-ADD (Savaresi and Spelta 2007)"
     uses_acceleration = True
 
-    def __init__(self, env, c_max: float = C_MAX_DEFAULT, c_min: float = 0.0,
+    def __init__(self, env: gym.Env, c_max: float = C_MAX_DEFAULT, c_min: float = 0.0,
                  alpha: float = ALPHA_SH_ADD):
         super().__init__(env)
         self.c_max, self.c_min = _gain("c_max", c_max), _gain("c_min", c_min, zero=True)
         self.alpha = _gain("alpha", alpha)
 
-    def force(self, zs_vel, v, zs_acc):
+    def force(self, zs_vel: np.ndarray, v: np.ndarray, zs_acc: np.ndarray | None,
+              ) -> np.ndarray:
+        """SH-ADD force ``-c v`` [N] ``(N, n)``: ``c = c_max`` where ``zs'' v > 0`` (if
+        ``zs''^2 > alpha^2 zs'^2``) or ``zs' v > 0`` (otherwise), else ``c_min``."""
         add_region = zs_acc**2 - self.alpha**2 * zs_vel**2 > 0.0
         high = np.where(add_region, zs_acc * v > 0.0, zs_vel * v > 0.0)
         return -np.where(high, self.c_max, self.c_min) * v
@@ -180,8 +233,9 @@ def _gain(name, value, zero=False) -> float:
     return v
 
 
-def skyhook_gain_search(env_id: str, gains=(500.0, 1000.0, 1500.0, 2000.0, 2500.0, 3000.0,
-                                             4000.0, 6000.0, 9000.0),
+def skyhook_gain_search(env_id: str,
+                        gains: Iterable[float] = (500.0, 1000.0, 1500.0, 2000.0, 2500.0,
+                                                  3000.0, 4000.0, 6000.0, 9000.0),
                         seeds: int = 3, law: str = "eq27") -> dict[float, float]:
     """Wk-weighted r.m.s. heave acceleration ``a_w`` [m/s^2] of skyhook for each gain (and
     0: passive) on ISO class C at 20 m/s, nominal plant, ``seeds`` 10 s episodes: the

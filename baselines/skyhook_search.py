@@ -12,7 +12,7 @@ from suspension_env.envs import ENV_SPECS
 from .semi_active import C_SKY_SEED000, skyhook_gain_search
 
 
-def main():
+def main() -> None:
     """Print the skyhook gain search of every MR env as a Markdown table."""
     ids = [i for i, s in ENV_SPECS.items() if s.pset.actuator.kind == "mr"]
     results = {i: skyhook_gain_search(i) for i in ids}

@@ -38,11 +38,17 @@ reduces it to third order by balanced truncation.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
+
 import control as ct
 import numpy as np
 import scipy.linalg as sl
 
 from .base import LinearPolicy
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 #: Example 1's H-infinity loop-shaping controller as printed:
 #: ``K1 = -23.87 (s + 25.37)(s + 72.55 +- 75.70j) / ((s + 8.10)(s + 92.22 +- 108.18j))``
@@ -71,7 +77,7 @@ BODY = {"QuarterCarSharp-v0": (("z_acc",), ("z",), ("Fs",)),
 K_WARP = ([-0.1036, 1.0], [1.0 / 300.0, 1.0])
 
 
-def strut_model(env) -> dict:
+def strut_model(env: gym.Env) -> dict:
     """The body and strut parameters read off ``linear_model()``.
 
     The body's equations of motion are ``M_b q_b'' = loads - G' (c D' + k (D - e))``
@@ -116,7 +122,7 @@ def strut_model(env) -> dict:
     return {"Mb": Mb, "G": G, "c": c, "k": k, "acc": acc, "defl": tuple(defl)}
 
 
-def u2_filter(env) -> ct.StateSpace:
+def u2_filter(env: gym.Env) -> ct.StateSpace:
     """``U2`` on ``[body accelerations, strut deflections]``, outputs ``v1..vn``:
     ``v_i = D_i + (G^-T M_b q_b'')_i / (c_i s + k_i) = ((G^-T loads)_i + k_i e_i) /
     (c_i s + k_i)``, which the road does not reach (Eq. (19) for the quarter car, Eq.
@@ -141,7 +147,7 @@ def u2_filter(env) -> ct.StateSpace:
                  outputs=[f"v{i + 1}" for i in range(n)], name="U2")
 
 
-def u2_p22(env, u2: ct.StateSpace) -> ct.StateSpace:
+def u2_p22(env: gym.Env, u2: ct.StateSpace) -> ct.StateSpace:
     """``U2 P22``: from the commands ``u<i>`` to ``v = U2 y`` on the nominal model."""
     G = env.unwrapped.linear_model()
     n = env.unwrapped.n_actuators
@@ -150,7 +156,9 @@ def u2_p22(env, u2: ct.StateSpace) -> ct.StateSpace:
                            inputs=ins, outputs=list(u2.output_labels), check_unused=False)
 
 
-def loop_shaping(plant, weight, factor: float = LOOP_SHAPING_FACTOR):
+def loop_shaping(plant: ct.StateSpace | ct.TransferFunction,
+                 weight: ct.StateSpace | ct.TransferFunction,
+                 factor: float = LOOP_SHAPING_FACTOR) -> tuple[ct.StateSpace, float]:
     """Glover-McFarlane H-infinity loop shaping (positive feedback ``u = K y``) of the
     SISO ``plant`` with the pre-compensator ``weight``: ``(K, margin)`` with
     ``K = weight Ks``, ``Ks`` the central controller for the shaped plant
@@ -194,7 +202,8 @@ def _channel(env, Gi, design, recompute, order):
     return ct.ss(_zpk(*PRINTED[env.unwrapped.env_id])), None
 
 
-def k1_controller(env, design: str = "hinf", recompute: bool = False, order: int = 3):
+def k1_controller(env: gym.Env, design: str = "hinf", recompute: bool = False,
+                  order: int = 3) -> tuple[ct.StateSpace, list[float | None]]:
     """``K1`` (inputs ``v<i>``, outputs ``u<i>``): diagonal, one SISO controller per
     channel, as ``U2 P22`` is diagonal (Eq. (30), Table I).  Returns ``(K1,
     parameters)`` with each channel's Q1 or loop-shaping margin."""
@@ -218,7 +227,8 @@ def k1_controller(env, design: str = "hinf", recompute: bool = False, order: int
     return K1, [p for _, p in chans]
 
 
-def full_car_transformations(p) -> tuple[np.ndarray, np.ndarray]:
+def full_car_transformations(p: Mapping[str, np.ndarray | tuple[str, ...]],
+                             ) -> tuple[np.ndarray, np.ndarray]:
     """``L_f1`` (Eq. (48)) and ``L_f2`` (Eq. (52)) for the car of :func:`strut_model`,
     after checking the left-right symmetry and the roll/warp simplicity (Eq. (51)) that
     the decoupling needs (wheels 1..4 = FL, FR, RL, RR)."""
@@ -236,7 +246,8 @@ def full_car_transformations(p) -> tuple[np.ndarray, np.ndarray]:
     return L1, L2
 
 
-def full_car_controller(env, recompute: bool = False) -> tuple[ct.StateSpace, list]:
+def full_car_controller(env: gym.Env, recompute: bool = False,
+                        ) -> tuple[ct.StateSpace, list[float | None]]:
     """Section VI-D's controller on ``[z_acc, pitch_acc, roll_acc, defl1..4]`` ->
     ``u1..u4``: the deflections transformed by ``L_f1`` and ``L_f2`` into front/rear
     bounce, warp and roll; the bounce/pitch half car's ``U2`` (Eq. (56)) and the roll
@@ -294,11 +305,17 @@ def full_car_controller(env, recompute: bool = False) -> tuple[ct.StateSpace, li
 
 
 class SmithWang(LinearPolicy):
+    """Seed 002's disturbance-response-decoupling controller ``K = K1 U2`` on the Sharp
+    cars (Theorem 2): the road responses stay the passive car's and ``K1`` shapes the
+    responses to body loads (Example 1, Section VI-A; Section VI-D's controller on the
+    full car).  It observes the body accelerations and the strut deflections
+    ``defl<i>``."""
+
     name = "smith_wang"
     description = ("seed 002's disturbance-response-decoupling controller K = K1 U2: road "
                    "responses as the passive car's, K1 shaping the load responses")
 
-    def __init__(self, env, design: str = "hinf", recompute: bool = False):
+    def __init__(self, env: gym.Env, design: str = "hinf", recompute: bool = False):
         self.design = design
         if env.unwrapped.env_id == "FullCarSharp-v0":
             if design != "hinf":
