@@ -36,7 +36,8 @@ def _square(M, full_shape):
     return P, k
 
 
-def mixed_mu_upper(M, n_real: int, n_complex: int, full_shape=None, tol: float = 1e-3,
+def mixed_mu_upper(M: np.ndarray, n_real: int, n_complex: int,
+                   full_shape: tuple[int, int] | None = None, tol: float = 1e-3,
                    beta_max: float = 1e4) -> float:
     """Upper bound on mu of the complex matrix ``M`` (outputs x inputs) for the structure
     ``diag(real scalars (n_real), complex scalars (n_complex), full complex block)``,
@@ -100,7 +101,8 @@ def mixed_mu_upper(M, n_real: int, n_complex: int, full_shape=None, tol: float =
     return float(hi)
 
 
-def mixed_mu_curve(M_omega, n_real: int, n_complex: int, full_shape=None,
+def mixed_mu_curve(M_omega: np.ndarray, n_real: int, n_complex: int,
+                   full_shape: tuple[int, int] | None = None,
                    tol: float = 1e-3) -> np.ndarray:
     """:func:`mixed_mu_upper` at each frequency of ``M_omega`` (outputs x inputs x
     frequencies, as python-control's frequency response)."""

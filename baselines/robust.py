@@ -34,7 +34,9 @@ names in physical units.
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import control as ct
 import numpy as np
@@ -46,6 +48,9 @@ from suspension_env.physics.model import LinearModel, build_linear_model
 from suspension_env.validation import check_integer
 
 from .base import DISCRETISATION, LinearPolicy, disturbance_inputs
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 from .robust_plant import (
     ALPHA1,
     ALPHA2,
@@ -115,8 +120,10 @@ def _sb10ad(Ps, n_y, n_u, gamma):
     return ct.ss(*out[1:5])
 
 
-def hinf_synthesis(P, n_y: int, n_u: int, u_scale=U_SCALE, y_scale=Y_SCALE,
-                   rtol: float = 0.01, gamma_factor: float = 1.0):
+def hinf_synthesis(P: ct.StateSpace, n_y: int, n_u: int,
+                   u_scale: float | Sequence[float] = U_SCALE,
+                   y_scale: float | Sequence[float] = Y_SCALE, rtol: float = 0.01,
+                   gamma_factor: float = 1.0) -> tuple[ct.StateSpace, float]:
     """``(K, gamma)``: an H-infinity controller for the generalized plant ``P`` (the last
     ``n_y`` outputs measured, the last ``n_u`` inputs controlled) whose closed loop is
     stable with ``||F_l(P, K)||_inf <= gamma``.  The bisection finds the smallest such
@@ -172,7 +179,8 @@ class _DkpyHinf:
         return K, P.lft(K), gamma, {}
 
 
-def uncertainty_scales(P, K, omega=DK_OMEGA):
+def uncertainty_scales(P: ct.StateSpace, K: ct.StateSpace,
+                       omega: np.ndarray = DK_OMEGA) -> np.ndarray:
     """Per uncertainty channel, the peak gain from the exogenous inputs to ``q`` with the
     controller ``K``: the ``p``/``q`` pairs are divided by it (``delta`` unchanged) so
     the channels are O(1) for the mu bound's LMI solver."""
@@ -181,7 +189,10 @@ def uncertainty_scales(P, K, omega=DK_OMEGA):
     return np.max(np.abs(H[:n, n:, :]), axis=(1, 2))
 
 
-def scale_uncertainty(P, scales):
+def scale_uncertainty(P: ct.StateSpace, scales: np.ndarray) -> ct.StateSpace:
+    """``P`` with each uncertainty channel's ``p`` input multiplied and its ``q`` output
+    divided by its scale (:func:`uncertainty_scales`): the same loop with every
+    ``delta`` unchanged, the channels O(1)."""
     n = len(scales)
     tin = np.r_[scales, np.ones(P.ninputs - n)]
     tout = np.r_[1.0 / np.asarray(scales), np.ones(P.noutputs - n)]
@@ -190,7 +201,7 @@ def scale_uncertainty(P, scales):
                  outputs=P.output_labels)
 
 
-def block_structure():
+def block_structure() -> list:
     """The mu block structure: six scalar uncertainties (treated as complex by dkpy) and
     the full performance block from the 4 weighted errors to the 3 exogenous inputs."""
     require_robust_extra()
@@ -218,7 +229,8 @@ class Design:
     reduced_from: int | None = None  #: the order before balanced truncation
 
 
-def design_hinf(car: MotorQuarterCar, plant: str = "paper", weights: Weights = PROJECT):
+def design_hinf(car: MotorQuarterCar, plant: str = "paper", weights: Weights = PROJECT,
+                ) -> Design:
     """The paper's H-infinity controller: designed on the nominal generalized plant
     (Section 3, "concerning the nominal augmented system")."""
     P = generalized_plant(car, weights, plant, uncertain=False)
@@ -228,7 +240,7 @@ def design_hinf(car: MotorQuarterCar, plant: str = "paper", weights: Weights = P
 
 def design_mu(car: MotorQuarterCar, plant: str = "paper", weights: Weights = PROJECT,
               fit_order: int = DK_FIT_ORDER, n_iterations: int = DK_ITERATIONS,
-              omega=DK_OMEGA):
+              omega: np.ndarray = DK_OMEGA) -> Design:
     """The paper's mu controller by D-K iteration (dkpy).  The uncertainty channels are
     first scaled by :func:`uncertainty_scales` of the nominal H-infinity design."""
     require_robust_extra()
@@ -277,7 +289,8 @@ def runtime_controller(design: Design, car: MotorQuarterCar, name: str = "") -> 
     return ct.ss(K.A, B, K.C, D, inputs=inputs, outputs=["u1"], name=name or design.method)
 
 
-def sampled_loop_radius(env, controller: ct.StateSpace, params=None,
+def sampled_loop_radius(env: gym.Env, controller: ct.StateSpace,
+                        params: Mapping[str, float] | None = None,
                         dt: float | None = None) -> float:
     """Spectral radius of the loop the env runs: ``linear_model(params)`` held over each
     control period ``dt`` (default the env's ``control_dt``; exact ZOH) with the
@@ -294,19 +307,23 @@ def sampled_loop_radius(env, controller: ct.StateSpace, params=None,
 
 
 def as_linear_model(sys_: ct.StateSpace) -> LinearModel:
+    """A python-control model as the physics layer's :class:`LinearModel` (states
+    ``x0 ...``, the model's input and output names), for its spectral tools."""
     return LinearModel(np.asarray(sys_.A, dtype=float), np.asarray(sys_.B, dtype=float),
                        np.asarray(sys_.C, dtype=float), np.asarray(sys_.D, dtype=float),
                        tuple(f"x{i}" for i in range(sys_.nstates)), tuple(sys_.input_labels),
                        tuple(sys_.output_labels))
 
 
-def paper_road(car: MotorQuarterCar):
+def paper_road(car: MotorQuarterCar) -> tuple[str, float]:
     """Section 4.2's road: ``(class, speed)`` = ISO 8608 class C (``Gd(n0) = 256e-6
     m^3``) at 20 m/s."""
     return car.extras.get("road_class", "C"), float(car.extras.get("speed", 20.0))
 
 
-def stationary_rms(model, car: MotorQuarterCar, outputs=REFERENCE_OUTPUTS, **kwargs):
+def stationary_rms(model: LinearModel | ct.StateSpace, car: MotorQuarterCar,
+                   outputs: Sequence[str] = REFERENCE_OUTPUTS, **kwargs: Any,
+                   ) -> dict[str, float]:
     """Stationary r.m.s. of ``outputs`` of a linear model (a :class:`LinearModel` or a
     ``StateSpace`` with input ``zr1``) on the paper's road, from the ISO 8608 spectrum
     over its usual band (``physics.metrics.road_response_rms``)."""
@@ -337,8 +354,8 @@ def paper_passive_model(car: MotorQuarterCar, params: dict | None = None) -> Lin
     return build_linear_model(plant, IdealForce(), name="seed001_passive_Cp")
 
 
-def paper_passive_rms(car: MotorQuarterCar, outputs=REFERENCE_OUTPUTS,
-                      params: dict | None = None, **kwargs):
+def paper_passive_rms(car: MotorQuarterCar, outputs: Sequence[str] = REFERENCE_OUTPUTS,
+                      params: dict | None = None, **kwargs: Any) -> dict[str, float]:
     """The passive reference's stationary r.m.s. on the paper's road (``params``: as in
     :func:`paper_passive_model`)."""
     return stationary_rms(paper_passive_model(car, params), car, outputs, **kwargs)
@@ -416,12 +433,17 @@ def _check_plant(plant):
 
 
 class HInf(_Seed001Policy):
+    """Seed 001's H-infinity controller (Section 3: designed on the nominal augmented
+    plant), on the motor voltage; ``weights`` the performance weights (``"project"``:
+    the ones that meet the paper's targets here, ``"paper"``: its printed ones), ``order``
+    a balanced truncation of the controller."""
+
     name = "hinf"
     description = ("seed 001's H-infinity controller (nominal design, Section 3) on the "
                    "motor voltage, reading z_acc and defl1 (and defl1_vel for the back-EMF "
                    "compensation of the paper's plant)")
 
-    def __init__(self, env, plant: str = "paper", weights: str | Weights = "project",
+    def __init__(self, env: gym.Env, plant: str = "paper", weights: str | Weights = "project",
                  order: int | None = None):
         _check_plant(plant)
         weights = resolve_weights(weights)
@@ -433,11 +455,15 @@ class HInf(_Seed001Policy):
 
 
 class Mu(_Seed001Policy):
+    """Seed 001's mu-synthesis controller (Section 3: D-K iteration, with dkpy, over the
+    six parameter uncertainties and the performance block), on the motor voltage;
+    ``cached``: reuse the committed synthesis of these settings when there is one."""
+
     name = "mu"
     description = ("seed 001's mu-synthesis controller (D-K iteration with dkpy, "
                    "Section 3) on the motor voltage, reading z_acc, defl1 (and defl1_vel)")
 
-    def __init__(self, env, plant: str = "paper", weights: str | Weights = "project",
+    def __init__(self, env: gym.Env, plant: str = "paper", weights: str | Weights = "project",
                  fit_order: int = DK_FIT_ORDER, n_iterations: int = DK_ITERATIONS,
                  order: int | None = None, cached: bool = True):
         _check_plant(plant)

@@ -60,10 +60,15 @@ an ISO 8608 road weight, a BA weight over 4-8 Hz; docs/baselines.md).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import control as ct
 import numpy as np
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 #: the real parametric uncertainties (Section 2.2, after Eq. (9)): name -> relative range
 PARAMETRIC = {"mb": 0.2, "ks": 0.2, "kt": 0.1, "cf": 0.2, "Phi": 0.2}
@@ -98,7 +103,8 @@ class Weights:
     #: to the H2 (least r.m.s.) controller as the factor grows
     gamma_factor: float = 1.0
 
-    def replace(self, **kw) -> Weights:
+    def replace(self, **kw: float) -> Weights:
+        """These weights with the fields named in ``kw`` changed."""
         return Weights(**{**self.__dict__, **kw})
 
 
@@ -191,7 +197,9 @@ class MotorQuarterCar:
     extras: dict = field(default_factory=dict, compare=False)
 
     @classmethod
-    def from_env(cls, env) -> MotorQuarterCar:
+    def from_env(cls, env: gym.Env) -> MotorQuarterCar:
+        """The car an env of the motor quarter car (``QuarterCarMotor-v0``) simulates,
+        at its nominal parameters; a clear error for any other env."""
         uw = env.unwrapped
         pset = uw.parameter_set
         if pset.actuator.kind != "motor" or uw.n_actuators != 1:
@@ -268,7 +276,7 @@ def uncertain_core(car: MotorQuarterCar, plant: str = "paper") -> ct.StateSpace:
                  + ["q_m0", "BA", "SWS", "DTD", "SWS_vel"], name=f"seed001_lft_{plant}")
 
 
-def close_uncertainty(core: ct.StateSpace, deltas) -> ct.StateSpace:
+def close_uncertainty(core: ct.StateSpace, deltas: Sequence[float]) -> ct.StateSpace:
     """``F_u(core, diag(deltas))`` for the five real deltas (the motor channel open):
     the car at ``m_b (1 + 0.2 delta_mb)``, ... as a ``StateSpace`` with inputs
     ``[x_g, u]`` and outputs ``[BA, SWS, DTD, SWS']``."""

@@ -84,20 +84,7 @@ def _modules():
     return [m for package in PACKAGES for m in public_modules(package)]
 
 
-#: modules not yet fully documented and annotated: their test is an expected failure,
-#: which fails loudly ("XPASS", strict) once the module is done and must leave the set
-PENDING = frozenset({
-    "agents.figures", "baselines",
-    "baselines.base", "baselines.lqr", "baselines.markdown", "baselines.mixed_mu",
-    "baselines.mpc", "baselines.mu_report", "baselines.qft", "baselines.qft_report",
-    "baselines.robust", "baselines.robust_plant", "baselines.semi_active",
-    "baselines.skyhook_search", "baselines.smith_wang", "baselines.smith_wang_report"})
-
-
-@pytest.mark.parametrize("module_name", [
-    pytest.param(m, marks=pytest.mark.xfail(m in PENDING, strict=True,
-                                            reason="not yet documented and annotated"))
-    for m in _modules()])
+@pytest.mark.parametrize("module_name", _modules())
 def test_every_public_callable_is_documented_and_annotated(module_name):
     module = importlib.import_module(module_name)
     gaps = {name: lacks for name, obj in public_callables(module) if (lacks := missing(obj))}

@@ -49,7 +49,7 @@ def test_registry_and_clear_errors():
 NOT_ROBUST = {
     "hinf": "seed 001's nominal design: unstable at 64 of the 128 corners "
             "(tests/test_robust.py), as the paper's mu analysis says",
-    "mu": "runs at 1 kHz: its 128 corner runs are the mu_report's and "
+    "mu": "runs at 1 kHz: its 128 corner runs are baselines.mu_checks' and "
           "tests/test_robust.py's (none reaches the bump stop with the project weights)",
 }
 
