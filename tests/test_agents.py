@@ -17,6 +17,7 @@ from agents import load_hyperparams, load_policy  # noqa: E402
 from agents.config import sb3_keywords  # noqa: E402
 from agents.seeds import SEED_SPACING  # noqa: E402
 from agents.training import train  # noqa: E402
+from tests.markdown_rows import table_rows  # noqa: E402
 
 #: tiny settings for smoke runs: updates start at once, small batches
 SMOKE = {"ppo": "n_envs: 2\n  n_steps: 64\n  batch_size: 64\n  n_epochs: 1\n",
@@ -290,8 +291,10 @@ def test_corner_table_runs(tmp_path):
     from agents.tables import corner_table
     out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
     text = corner_table(out, seeds=1)
-    assert "| corner | passive a_w | skyhook a_w | agent a_w |" in text
-    assert text.count("\n| ms=") == 4
+    rows = table_rows(text)
+    assert rows[0] == ["corner", "passive a_w", "skyhook a_w", "agent a_w",
+                       "agent vs best baseline"]
+    assert len(rows) == 1 + 4 and all(r[0].startswith("ms=") for r in rows[1:])
 
 
 # ----------------------------------------------------------------------- the benchmark
@@ -442,7 +445,8 @@ def test_aggregate_is_the_interquartile_mean_over_seeds_and_plants():
     assert agg["a_w_change_pct"] == pytest.approx(trim_mean(changes, 0.25))
     assert agg["ci95_low"] <= agg["a_w_change_pct"] <= agg["ci95_high"]
     assert agg["per_seed_pct"] == pytest.approx([-12.5, -21.25])
-    assert "| ppo | iso:C | 20 | 2 x 4 |" in tables.aggregate_markdown([agg])
+    assert table_rows(tables.aggregate_markdown([agg]))[1][:4] == ["ppo", "iso:C", "20",
+                                                                    "2 x 4"]
 
 
 def test_bar_check_needs_a_win_at_every_plant_and_side_metrics_within_ten_percent():
@@ -454,8 +458,9 @@ def test_bar_check_needs_a_win_at_every_plant_and_side_metrics_within_ten_percen
     assert not checks["B"]["beats_all"] and checks["B"]["best_baseline"] == "lqr"
     assert checks["C"]["side_metrics_worse"] == ["pitch_acc_rms"]
     assert checks["D"]["beats_all"] and not checks["D"]["side_metrics_worse"]
-    assert "| agent | iso:C | 20 | lqr | -12.5 to +12.5 % | 3 of 4 | 3 of 4 (pitch_acc_rms) " \
-        "| 2 of 4 |" in tables.bar_markdown(list(checks.values()))
+    assert table_rows(tables.bar_markdown(list(checks.values())))[1] == [
+        "agent", "iso:C", "20", "lqr", "-12.5 to +12.5 %", "3 of 4", "3 of 4 (pitch_acc_rms)",
+        "2 of 4"]
 
 
 def test_rl_zoo3_trains_with_our_yaml(tmp_path):
@@ -629,7 +634,7 @@ def test_tensorboard_has_the_episode_metrics_and_the_closing_table(tmp_path):
         evaluations = len(data["timesteps"])
     assert len(scalars["eval/a_w"]) == len(scalars["eval/mean_reward"]) == evaluations
     closing = texts["closing_table/text_summary"]
-    assert "| corner | passive a_w |" in closing and "agent a_w" in closing
+    assert table_rows(closing)[0][:2] == ["corner", "passive a_w"] and "agent a_w" in closing
 
 
 def test_record_episode_logs_each_metric_once_per_episode_at_its_worst_corner():

@@ -16,6 +16,7 @@ pytest.importorskip("stable_baselines3")
 
 from agents import cluster, ray_tasks, tables  # noqa: E402
 from agents.runs import TRIAL_FILE, RunSpec, run_dir  # noqa: E402
+from tests.markdown_rows import table_rows  # noqa: E402
 
 TINY = {"n_envs": 2, "eval_freq": 256, "eval_episodes": 2, "checkpoint_freq": 256}
 
@@ -105,7 +106,8 @@ def test_sweep_writes_every_run_and_skips_finished_runs(local_ray, tmp_path):
         assert f"--out {path}" in r["command"]
     rows = cluster.sweep_summary(specs)
     assert len(rows) == 4 and all(r["seeds"] == 1 for r in rows)
-    assert "| QuarterCarMR-v0 | sac | 1 |" in tables.sweep_markdown(rows)
+    assert ["QuarterCarMR-v0", "sac", "1"] in [r[:3] for r in
+                                               table_rows(tables.sweep_markdown(rows))]
     # started again: nothing is trained (no new attempt), the same records come back
     again = cluster.sweep(specs)
     assert again == runs
@@ -181,7 +183,8 @@ def test_train_cli_ray_sweep_prints_the_summary_over_seeds(local_ray, tmp_path, 
     assert (tmp_path / "sweep" / "QuarterCarMR-v0-ppo-s1" / "run.json").exists()
     assert [r["seed"] for r in runs] == [0, 1]
     assert runs[0]["train_seeds"] != runs[1]["train_seeds"]  # never a shared env stream
-    assert "| QuarterCarMR-v0 | ppo | 2 |" in capsys.readouterr().out
+    assert ["QuarterCarMR-v0", "ppo", "2"] in [r[:3] for r in
+                                             table_rows(capsys.readouterr().out)]
 
 
 def test_benchmark_on_ray_equals_the_local_benchmark(local_ray, tmp_path):
@@ -290,7 +293,8 @@ def test_search_trains_validates_records_and_resumes(local_ray, tmp_path):
     assert load_policy(run_dir).which == run["selected"]
     assert set(record["references"]) == {"passive", "lqr", "lqg"}
     table = search_markdown(record)
-    assert "| smaller_lr | learning_rate=1e-05, reward_weights={'tire': 0.5} |" in table
+    assert ["smaller_lr", "learning_rate=1e-05, reward_weights={'tire': 0.5}"] in [
+        r[:2] for r in table_rows(table)]
     model = os.path.join(out, "space", "base-s3", "policy.safetensors")
     mtime = os.path.getmtime(model)
     again = search.main(args)  # a second call validates again but does not retrain
