@@ -36,6 +36,10 @@ from .runs import ObsNormalizer
 
 #: the file in a model zip that holds the policy's state dict
 POLICY_MEMBER = "policy.pth"
+#: the classes of the env name the zoo writes into ``args.yml`` (a ``str`` subclass;
+#: ``rl_zoo3.utils`` imports it from ``huggingface_sb3``)
+ENVIRONMENT_NAME_CLASSES = ("huggingface_sb3.naming_schemes.EnvironmentName",
+                            "rl_zoo3.utils.EnvironmentName")
 #: the zoo's names of a model's files, inside an experiment directory
 BEST_MODEL = "best_model.zip"
 CONFIG_FILE, ARGS_FILE, VECNORMALIZE_FILE = "config.yml", "args.yml", "vecnormalize.pkl"
@@ -106,12 +110,19 @@ def _yaml_loader():
         return dict(pairs)
 
     def new_object(loader, suffix, node):
-        if suffix != "rl_zoo3.utils.EnvironmentName":
+        if suffix not in ENVIRONMENT_NAME_CLASSES:
             raise yaml.constructor.ConstructorError(
                 None, None, f"Python tag {node.tag} refused", node.start_mark)
-        args = loader.construct_sequence(node.value[0][1] if isinstance(node,
-                                         yaml.MappingNode) else node, deep=True)
-        return str(args[0])
+        # (a str subclass: PyYAML writes its constructor's arguments as a sequence, or
+        # as the mapping's "args" beside its "state")
+        if isinstance(node, yaml.MappingNode):
+            args = next((v for k, v in node.value if loader.construct_scalar(k) == "args"),
+                        None)
+            if args is None:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"{node.tag} without its args", node.start_mark)
+            node = args
+        return str(loader.construct_sequence(node, deep=True)[0])
 
     ZooLoader.add_multi_constructor("tag:yaml.org,2002:python/object/apply:", ordered_dict)
     ZooLoader.add_multi_constructor("tag:yaml.org,2002:python/object/new:", new_object)
@@ -189,6 +200,6 @@ def read_experiment(path: str, which: str = "final") -> tuple[dict, dict, ObsNor
     return record, read_weights(model), normalizer
 
 
-__all__ = ["ARGS_FILE", "BEST_MODEL", "CONFIG_FILE", "POLICY_MEMBER", "VECNORMALIZE_FILE",
-           "find_env_id", "read_experiment", "read_vecnormalize", "read_weights",
-           "read_yaml"]
+__all__ = ["ARGS_FILE", "BEST_MODEL", "CONFIG_FILE", "ENVIRONMENT_NAME_CLASSES", "POLICY_MEMBER",
+           "VECNORMALIZE_FILE", "find_env_id", "read_experiment", "read_vecnormalize",
+           "read_weights", "read_yaml"]

@@ -324,6 +324,21 @@ def test_zoo_export_loads_back_with_rl_zoo3_and_gives_the_same_actions(tmp_path)
                        capture_output=True, text=True, timeout=300, cwd=str(tmp_path))
     assert r.returncode == 0, r.stderr[-2000:]
     assert "Episode Length 1000" in r.stdout
+    # an args.yml that names the env with the zoo's EnvironmentName (a str subclass
+    # PyYAML writes as a tagged object) reads as its plain id
+    import collections
+
+    import yaml
+    from rl_zoo3.utils import EnvironmentName
+
+    from agents import zoo
+    args = os.path.join(exp, "QuarterCarMR-v0", zoo.ARGS_FILE)
+    with open(args, "w") as f:
+        yaml.dump(collections.OrderedDict([("algo", "ppo"),
+                                           ("env", EnvironmentName("QuarterCarMR-v0")),
+                                           ("env_kwargs", None)]), f)
+    assert zoo.read_yaml(args)["env"] == "QuarterCarMR-v0"
+    assert load_policy(exp).env_id == "QuarterCarMR-v0"
 
 
 def test_a_zoo_experiment_is_read_without_running_its_pickles(tmp_path):

@@ -475,7 +475,24 @@ def test_rl_zoo3_trains_with_our_yaml(tmp_path):
                     "n_envs:2", "n_steps:128", "batch_size:128", "n_epochs:1"],
                    check=True, capture_output=True, text=True, cwd=tmp_path,
                    env={**os.environ, "OMP_NUM_THREADS": "1"})
-    assert os.path.exists(tmp_path / "ppo" / "QuarterCarMR-v0_1" / "QuarterCarMR-v0.zip")
+    exp = tmp_path / "ppo" / "QuarterCarMR-v0_1"
+    assert os.path.exists(exp / "QuarterCarMR-v0.zip")
+    # and load_policy reads the zoo's own experiment (its args.yml names the env with
+    # the zoo's EnvironmentName tag) without running its files' code, with the same
+    # actions as the zoo's loader (the zoo normalises: its pickled statistics are read
+    # as data)
+    from rl_zoo3.utils import ALGOS
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+    agent = load_policy(str(exp))
+    assert agent.env_id == "QuarterCarMR-v0" and agent.normalizer is not None
+    env = gym.make("QuarterCarMR-v0")
+    obs, _ = env.reset(seed=0)
+    vn = VecNormalize.load(str(exp / "QuarterCarMR-v0" / "vecnormalize.pkl"),
+                           DummyVecEnv([lambda: gym.make("QuarterCarMR-v0")]))
+    model = ALGOS["ppo"].load(str(exp / "QuarterCarMR-v0.zip"), device="cpu")
+    np.testing.assert_allclose(agent.predict(obs)[0],
+                               model.predict(vn.normalize_obs(obs), deterministic=True)[0],
+                               atol=1e-6)
 
 
 def test_recurrent_agent_keeps_its_state_in_batched_and_single_episodes(tmp_path):
