@@ -96,15 +96,16 @@ def search(env_id: str, algo: str, space_file: str, timesteps: int, seeds: Seque
     candidates = load_candidates(space_file, env_id)
     spec = RunSpec(env_id, algo, out, int(seeds[0]), int(timesteps), hyperparams=conf,
                    tensorboard=False)
-    root = os.path.join(os.path.abspath(out), name)
-    dirs = {(c, int(s)): os.path.join(root, f"{c}-s{int(s)}") for c in candidates
-            for s in seeds}
+    # (each trial's directory by the search's own rule: its candidate and seed)
+    template = tuning.search_template(spec, name)
+    dirs = {(c, int(s)): tuning.trial_spec({"candidate": {"name": c, **cand}, "seed": s},
+                                           template).out
+            for c, cand in candidates.items() for s in seeds}
     if report_only:
         missing = [d for d in dirs.values() if not os.path.exists(os.path.join(d, RUN_FILE))]
         if missing:
             raise FileNotFoundError(f"--report: no finished run in {missing}")
     else:
-        os.makedirs(root, exist_ok=True)
         results = tuning.search(spec, space_file, 1, name, cpus_per_trial=1,
                                 address=address, num_cpus=None if address else jobs,
                                 objective=tuning.VALIDATION, seeds=[int(s) for s in seeds],

@@ -162,6 +162,15 @@ def param_space(space: SearchSpace, seeds: Sequence[int] = (0,)) -> dict:
     return out
 
 
+def search_template(spec: RunSpec, name: str | None = None) -> RunSpec:
+    """The run every trial of the search ``name`` (default ``<env>-<algo>``) starts from:
+    ``spec`` with its directory ``<spec.out>/<name>`` (absolute: a Ray worker's working
+    directory is its own), under which :func:`trial_spec` puts each trial's, and no
+    TensorBoard logs."""
+    name = name or f"{spec.env_id}-{spec.algo}"
+    return replace(spec, out=os.path.join(os.path.abspath(spec.out), name), tensorboard=False)
+
+
 def trial_spec(config: dict, template: RunSpec, trial_id: str = "trial") -> RunSpec:
     """The run a trial's ``config`` (:func:`param_space`'s point) makes: the template
     with the sampled and the candidate's overrides and env keywords, the seed, and its
@@ -218,10 +227,9 @@ def search(spec: RunSpec, space_file: str, samples: int, name: str | None = None
     space = load_space(space_file, spec.env_id)
     timesteps = spec.plan().timesteps  # (checks the configuration before Ray starts)
     start(address, num_cpus)
-    out = os.path.abspath(spec.out)
+    template = search_template(spec, name)
+    out, name = os.path.split(template.out)
     os.makedirs(out, exist_ok=True)
-    name = name or f"{spec.env_id}-{spec.algo}"
-    template = replace(spec, out=os.path.join(out, name), tensorboard=False)
     trainable = tune.with_resources(
         tune.with_parameters(_trial, spec=template, cpus=cpus_per_trial, objective=objective,
                              val_seeds=val_seeds, val_seconds=val_seconds),
@@ -364,4 +372,4 @@ if __name__ == "__main__":
 
 __all__ = ["CANDIDATES", "DISTRIBUTIONS", "ENV_KWARGS", "EVAL_RETURN", "METRIC", "OBJECTIVES",
            "TIME_ATTR", "VALIDATION", "SearchSpace", "best_block", "best_result", "load_space",
-           "main", "param_space", "search", "trial_spec", "write_best"]
+           "main", "param_space", "search", "search_template", "trial_spec", "write_best"]
