@@ -9,6 +9,7 @@ import ast
 import os
 import sys
 from collections.abc import Sequence
+from dataclasses import replace
 
 from .cluster import sweep, sweep_summary
 from .config import ALGOS
@@ -162,12 +163,10 @@ def main(argv: list[str] | None = None) -> dict | list[dict]:
                          "need --ray")
     env_id, algo = args.env[0], args.algo[0]
     quick = (argv is None and len(sys.argv) == 1) or argv == []
-    if quick:
-        args.timesteps = QUICK_TIMESTEPS if args.timesteps is None else args.timesteps
-        args.env_kwargs = [f"{k}:{v!r}" for k, v in QUICK_ENV_KWARGS.items()]
     out = args.out or run_dir("runs", env_id, algo, args.seed)
     spec = spec_from_args(args, env_id, algo, args.seed, out)
-    if quick:
+    if quick:  # (no arguments at all: the main job's budget and reward weights)
+        spec = replace(spec, timesteps=QUICK_TIMESTEPS, env_kwargs=dict(QUICK_ENV_KWARGS))
         print(f"the main job: {algo} on {env_id} for {spec.timesteps} steps with env "
               f"keywords {spec.env_kwargs}, then a table at the corner plants")
     # (--resume: agents.training.run_or_resume, another configuration's run refused)
