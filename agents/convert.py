@@ -29,6 +29,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from suspension_env.command_line import description
+
 from . import runs
 from .config import algo_class, sb3_keywords
 
@@ -229,7 +231,7 @@ def export_sb3(path: str, folder: str | None = None) -> str:
 def main(argv: list[str] | None = None) -> None:
     """``python -m agents.convert``."""
     ap = argparse.ArgumentParser(prog="python -m agents.convert",
-                                 description=__doc__.splitlines()[0])
+                                 description=description(__doc__))
     ap.add_argument("dirs", nargs="+", metavar="DIR", help="run directories")
     ap.add_argument("--trust", action="store_true",
                     help="unpickle the old files (runs any code they carry: only for "

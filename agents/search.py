@@ -44,6 +44,7 @@ from collections.abc import Sequence
 import gymnasium as gym
 
 import suspension_env  # noqa: F401  (registers the env ids)
+from suspension_env.command_line import description
 
 from . import tuning
 from .protocol import VAL_SECONDS, VAL_SEEDS, validation_means
@@ -133,8 +134,7 @@ def record_name(space: str, name: str | None = None) -> str:
 
 def parser() -> argparse.ArgumentParser:
     """``python -m agents.search``'s argument parser."""
-    ap = argparse.ArgumentParser(prog="python -m agents.search", description=__doc__.split(
-        "\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="python -m agents.search", description=description(__doc__))
     ap.add_argument("--env", default="HalfCarMR-v0", help="env id (default HalfCarMR-v0)")
     ap.add_argument("--algo", default="ppo", help="algorithm (default ppo)")
     ap.add_argument("--space", required=True, help="the candidates file (agents.tuning's "

@@ -31,7 +31,9 @@ import numpy as np
 
 from agents import benchmark, protocol, stats
 from agents.policy import read_run, run_name
+from agents.tables import markdown_table
 from reports.markdown import invocation, write_between_markers
+from suspension_env.command_line import description
 
 MARK = "<!-- results -->"
 HEADLINE_MARK = "<!-- headline -->"
@@ -47,6 +49,16 @@ PREVIEW_BASELINES = ("lqr_preview", "mpc_preview", "mpc_kalman_preview")
 MPC_REFERENCES = ("mpc", "mpc_clipped", "mpc_kalman")
 MPC_PREVIEW_REFERENCES = ("mpc_preview", "mpc_kalman_preview")
 SENSOR_MPC = ("mpc_kalman", "mpc_kalman_preview")
+#: the headers of an env's table: one row per baseline and per agent configuration
+POLICY_COLUMNS = ["policy", "a_w vs passive", "pitch acc [rad/s^2]", "roll acc [rad/s^2]",
+                  "dynamic tire load ratio", "working space exceeded [% of steps]",
+                  "meets the bar at"]
+#: the headers of the README's short table: one row per env id
+HEADLINE_COLUMNS = ["env", "best baseline", "MPC, privileged", "MPC, sensors", "best agent",
+                    "agent vs MPC, privileged", "agent vs MPC, sensors"]
+#: the headers of the pretrained agents' records
+RUNS_COLUMNS = ["agent", "algorithm", "steps", "wall [s]", "in the env", "env keywords",
+                "selected (validation a_w)", "size [kB]"]
 
 
 def reads_preview(agent_dir: str) -> bool:
@@ -89,7 +101,7 @@ def active_bar(rows, members) -> str:
 
 
 def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = False,
-              address: str | None = None) -> tuple[str, float]:
+              address: str | None = None) -> tuple[str, float, list[str]]:
     import gymnasium as gym
 
     import baselines
@@ -115,23 +127,17 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
     by = {r["policy"]: r for r in summary}
     n_plants = len({r["plant"] for r in rows})
     privileged = {b for b in bases if baselines.is_privileged(b, env_id)}
-    lines = [f"**{env_id}** ({n_plants} corners x {seeds} seeds = "
-             f"{len(rows) // (len(bases) + len(agents))} episodes per policy, {wall:.0f} s)",
-             "",
-             "| policy | a_w vs passive | pitch acc [rad/s^2] | roll acc [rad/s^2] | "
-             "dynamic tire load ratio | working space exceeded [% of steps] | meets the bar "
-             "at |",
-             "|---|---|---|---|---|---|---|"]
+    table = []
 
     def cells(r):
         pitch, roll = (f"{r[k]:.3f}" if np.isfinite(r[k]) else "-"
                        for k in ("pitch_acc_rms", "roll_acc_rms"))
-        return (f"{pitch} | {roll} | {r['dynamic_tire_load_ratio']:.3f} | "
-                f"{100 * r['working_space_exceed_fraction']:.2f}")
+        return [pitch, roll, f"{r['dynamic_tire_load_ratio']:.3f}",
+                f"{100 * r['working_space_exceed_fraction']:.2f}"]
     for b in bases:
         r = by[b]
         label = f"{b} (privileged)" if b in privileged else b
-        lines.append(f"| {label} | {r['a_w_vs_passive_pct']:+.1f} % | {cells(r)} | |")
+        table.append([label, f"{r['a_w_vs_passive_pct']:+.1f} %", *cells(r), ""])
     groups = stats.seed_groups(labels)
     shown = set()
     for label in labels:
@@ -160,9 +166,12 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
             name = f"{config}-s*"
         else:
             aw, name = f"{by[label]['a_w_vs_passive_pct']:+.1f} %", label
-        lines.append(f"| **{name}** | {aw} | {cells(mean)} | {note} |")
-    lines += ["", "Against MPC on identical episodes (a_w change; negative: the agent is "
-              "better):", "", mpc_table(rows, labels, groups, preview_agents, bases)]
+        table.append([f"**{name}**", aw, *cells(mean), note])
+    lines = [f"**{env_id}** ({n_plants} corners x {seeds} seeds = "
+             f"{len(rows) // (len(bases) + len(agents))} episodes per policy, {wall:.0f} s)",
+             "", markdown_table(table, POLICY_COLUMNS),
+             "", "Against MPC on identical episodes (a_w change; negative: the agent is "
+             "better):", "", mpc_table(rows, labels, groups, preview_agents, bases)]
     text = "\n".join(lines) + "\n" + "\n" + corner_table(env_id, checks, groups, labels)
     return text, wall, headline(env_id, rows, by, agg, labels, groups, preview_agents, bases)
 
@@ -175,7 +184,7 @@ def configurations(labels, groups) -> dict[str, list[str]]:
     return configs
 
 
-def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> str:
+def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> list[str]:
     """One row of the README's short table: the best baseline (of those the agent may be
     compared with: with preview only if it reads the road ahead), the best privileged and
     the sensor-level MPC against passive, the best agent configuration, and it against
@@ -205,7 +214,7 @@ def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> st
         c = stats.change_against(rows, members, b, road, speed)
         cells.append(f"{c['a_w_change_pct']:+.1f} % ({c['ci95_low']:+.1f} to "
                      f"{c['ci95_high']:+.1f})")
-    return "| " + " | ".join(cells) + " |"
+    return cells
 
 
 def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
@@ -216,8 +225,7 @@ def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
     configs = configurations(labels, groups)
     road, speed = rows[0]["road"], rows[0]["speed"]
     refs = [b for b in MPC_REFERENCES + MPC_PREVIEW_REFERENCES if b in bases]
-    out = ["| agent | " + " | ".join(f"a_w vs {b}" for b in refs) + " |",
-           "|---|" + "---|" * len(refs)]
+    out = []
     for name, members in configs.items():
         cells = []
         for b in refs:
@@ -228,8 +236,8 @@ def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
             cells.append(f"{c['a_w_change_pct']:+.1f} % ({c['statistic']}, "
                          f"{c['ci95_low']:+.1f} to {c['ci95_high']:+.1f})")
         label = f"{name}-s*" if len(members) > 1 else name
-        out.append(f"| {label} | " + " | ".join(cells) + " |")
-    return "\n".join(out) + "\n"
+        out.append([label, *cells])
+    return markdown_table(out, ["agent", *(f"a_w vs {b}" for b in refs)]) + "\n"
 
 
 def corner_table(env_id, checks, groups, labels) -> str:
@@ -238,10 +246,7 @@ def corner_table(env_id, checks, groups, labels) -> str:
     import gymnasium as gym
     corners = gym.make(env_id).unwrapped.corner_params()
     configs = configurations(labels, groups)
-    head = " | ".join(f"{c} a_w (vs best)" for c in configs)
-    lines = [f"<details><summary>{env_id} per corner</summary>", "",
-             f"| corner | best baseline | its a_w | {head} |",
-             "|---|---|---|" + "---|" * len(configs)]
+    table = []
     for k, corner in enumerate(corners):
         mine = [c for c in checks if c["plant"] == f"corner{k}"]
         if not mine:
@@ -251,16 +256,17 @@ def corner_table(env_id, checks, groups, labels) -> str:
             a = np.mean([c["a_w"] for c in mine if c["policy"] in members])
             cells.append(f"{a:.3f} ({100 * (a / mine[0]['best_baseline_a_w'] - 1):+.1f} %)")
         params = ", ".join(f"{n}={v:g}" for n, v in corner.items())
-        lines.append(f"| {params} | {mine[0]['best_baseline']} | "
-                     f"{mine[0]['best_baseline_a_w']:.3f} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n\n</details>\n"
+        table.append([params, mine[0]["best_baseline"], f"{mine[0]['best_baseline_a_w']:.3f}",
+                      *cells])
+    columns = ["corner", "best baseline", "its a_w", *(f"{c} a_w (vs best)" for c in configs)]
+    return (f"<details><summary>{env_id} per corner</summary>\n\n"
+            + markdown_table(table, columns) + "\n\n</details>\n")
 
 
 def runs_table() -> str:
     """The pretrained agents' records (``run.json``): steps, wall time, the env's share of
     it, the env keywords, the selected model and its validation a_w, the size."""
-    lines = ["| agent | algorithm | steps | wall [s] | in the env | env keywords | selected "
-             "(validation a_w) | size [kB] |", "|---|---|---|---|---|---|---|---|"]
+    table = []
     for env_id in sorted(e for e in os.listdir(ROOT) if agent_dirs(e)):
         for d in agent_dirs(env_id):
             run = read_run(d)
@@ -268,16 +274,16 @@ def runs_table() -> str:
                        for f in fs) / 1024
             sel = run.get("selected", "final")
             val = run.get("validation", {}).get("scores", {}).get(sel, {}).get("a_w")
-            lines.append(f"| {env_id}/{os.path.basename(d)} | {run['algo']} | "
-                         f"{run['timesteps']} | {run['wall_seconds']:.0f} | "
-                         f"{100 * (run.get('env_share') or 0):.0f} % | "
-                         f"{run.get('env_kwargs') or '-'} | {sel}"
-                         + (f" ({val:.3f})" if val is not None else "") + f" | {size:.0f} |")
-    return "\n".join(lines) + "\n"
+            table.append([f"{env_id}/{os.path.basename(d)}", run["algo"],
+                          str(run["timesteps"]), f"{run['wall_seconds']:.0f}",
+                          f"{100 * (run.get('env_share') or 0):.0f} %",
+                          str(run.get("env_kwargs") or "-"),
+                          sel + (f" ({val:.3f})" if val is not None else ""), f"{size:.0f}"])
+    return markdown_table(table, RUNS_COLUMNS) + "\n"
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--envs", nargs="+", default=None,
                     help="default: every env id with pretrained agents")
     ap.add_argument("--seeds", type=int, default=5, help="road seeds per corner plant (default 5)")
@@ -325,9 +331,7 @@ def main(argv=None):
             "training seeds x corners with a 95 % stratified-bootstrap interval; for a "
             "single run the mean over corners with a t-interval; negative: the agent is "
             "better).  The full tables: docs/results.md.\n\n"
-            "| env | best baseline | MPC, privileged | MPC, sensors | best agent | agent vs "
-            "MPC, privileged | agent vs MPC, sensors |\n|---|---|---|---|---|---|---|\n"
-            + "\n".join(heads))
+            + markdown_table(heads, HEADLINE_COLUMNS))
     print(head)
     if args.headline:
         write_between_markers(args.headline, HEADLINE_MARK, head, cmd)

@@ -46,6 +46,7 @@ from agents.protocol import resolve_policy
 from agents.runs import EVAL_DIR, EVAL_FILE
 from agents.seeds import TEST_SEED_BASE, eval_seed
 from agents.stats import seed_groups
+from suspension_env.command_line import description
 
 from . import style
 
@@ -369,7 +370,7 @@ def render(env_id: str, policies: Sequence[str], out: str, seconds: float = 120.
 
 def parser() -> argparse.ArgumentParser:
     """The command line's options."""
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=PROG, description=description(__doc__))
     ap.add_argument("--env", default="HalfCarMR-v0", help="env id (default HalfCarMR-v0)")
     ap.add_argument("--policies", nargs="+", default=["passive", "skyhook"],
                     help="baseline names and run directories drawn in every figure "

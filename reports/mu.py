@@ -39,6 +39,7 @@ from baselines.mu_checks import (
 )
 from baselines.robust import CONTROL_DT
 from baselines.robust_plant import PROJECT
+from suspension_env.command_line import description
 
 from . import style
 from .markdown import check_markers, invocation, markdown_table, write_between_markers
@@ -303,7 +304,7 @@ def figures(env: gym.Env, curves: dict[str, dict], policies: dict,
 
 def parser() -> argparse.ArgumentParser:
     """The command line's options."""
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=PROG, description=description(__doc__))
     ap.add_argument("--figure-dir", type=pathlib.Path, default=None,
                     help="write seed001_mu.png and seed001_response.png into this folder")
     ap.add_argument("--write", type=pathlib.Path, default=None, metavar="FILE",

@@ -27,6 +27,7 @@ from baselines.qft_checks import (
     design_checks,
     templates,
 )
+from suspension_env.command_line import description
 
 from . import style
 from .markdown import check_markers, invocation, markdown_table, write_between_markers
@@ -120,7 +121,7 @@ def nichols_figure(tpl: dict, decoupler: str = "printed") -> Figure:
 
 def parser() -> argparse.ArgumentParser:
     """The command line's options."""
-    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog=PROG, description=description(__doc__))
     ap.add_argument("--figure", type=pathlib.Path, default=None,
                     help="write the Nichols chart of the templates to this PNG file")
     ap.add_argument("--write", type=pathlib.Path, default=None, metavar="FILE",

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from suspension_env.command_line import description
 from suspension_env.physics import get_parameter_set, simulate
 from suspension_env.physics.metrics import (
     a_w_rms,
@@ -64,7 +65,7 @@ def passive_half_car_aw(road_class: str = "C", speed: float = 20.0, seed: int = 
 def main(argv: Sequence[str] | None = None) -> None:
     """Run the demo with the command-line arguments ``argv`` (default ``sys.argv[1:]``)
     and print the metrics."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--road-class", default="C",
                     help="ISO 8608 road class, A to H (default C)")
     ap.add_argument("--speed", type=float, default=20.0, help="vehicle speed [m/s]")

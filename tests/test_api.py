@@ -17,6 +17,8 @@ import pkgutil
 
 import pytest
 
+from suspension_env.command_line import description
+
 PACKAGES = ("suspension_env", "baselines", "agents")
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -91,18 +93,23 @@ def test_every_public_callable_is_documented_and_annotated(module_name):
     assert not gaps, f"{module_name}: {gaps}"
 
 
-def _argument_calls() -> list[tuple[str, int, ast.Call]]:
-    """Every ``add_argument(...)`` call in the project's code (packages, benchmarks/,
-    train.py), read from the source."""
+def _calls(attribute: str) -> list[tuple[str, int, ast.Call]]:
+    """Every ``<something>.<attribute>(...)`` call in the project's code (packages,
+    reports/, benchmarks/, train.py), read from the source."""
     files = [p for pkg in (*PACKAGES, "reports", "benchmarks") for p in (ROOT / pkg).rglob("*.py")]
     files.append(ROOT / "train.py")
     out = []
     for path in files:
         for node in ast.walk(ast.parse(path.read_text())):
             if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
-                    and node.func.attr == "add_argument"):
+                    and node.func.attr == attribute):
                 out.append((str(path.relative_to(ROOT)), node.lineno, node))
     return out
+
+
+def _argument_calls() -> list[tuple[str, int, ast.Call]]:
+    """Every ``add_argument(...)`` call in the project's code."""
+    return _calls("add_argument")
 
 
 def test_every_option_of_every_script_has_help_text():
@@ -139,3 +146,55 @@ def test_every_command_line_option_has_help_text():
             if not action.help:
                 gaps.setdefault(name, []).append(action.dest)
     assert not gaps, f"options without help text: {gaps}"
+
+
+def test_a_command_description_is_its_docstring_s_whole_first_paragraph():
+    doc = """First line of a sentence
+    that wraps.
+
+    Details that --help need not show.
+    """
+    assert description(doc) == "First line of a sentence that wraps."
+    assert description("One line.") == "One line."
+    for bad in (None, "", "  \n "):
+        with pytest.raises(ValueError, match="no docstring"):
+            description(bad)
+
+
+def _is_description_call(node: ast.expr) -> bool:
+    return (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+            and node.func.id == "description" and len(node.args) == 1
+            and isinstance(node.args[0], ast.Name) and node.args[0].id == "__doc__")
+
+
+def _text(node: ast.expr) -> str | None:
+    """A string literal's text, also of literals joined by ``+`` (implicit joins parse as
+    one literal); None for anything else."""
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Add):
+        left, right = _text(node.left), _text(node.right)
+        return None if left is None or right is None else left + right
+    return node.value if isinstance(node, ast.Constant) and isinstance(node.value, str) else None
+
+
+def test_every_command_describes_itself_in_whole_sentences():
+    """Every ``ArgumentParser`` of the project is described by a written sentence or by
+    its module docstring's whole first paragraph (``description(__doc__)``), never by a
+    first line cut mid-sentence; and each such paragraph ends as a sentence does."""
+    calls = [(file, line, call) for file, line, call in _calls("ArgumentParser")
+             if any(k.arg == "description" for k in call.keywords)]
+    assert len(calls) > 20
+    bad, unfinished = [], []
+    for file, line, call in calls:
+        value = next(k.value for k in call.keywords if k.arg == "description")
+        if _is_description_call(value):
+            doc = ast.get_docstring(ast.parse((ROOT / file).read_text()), clean=False)
+            text = description(doc)
+        elif _text(value) is not None:
+            text = _text(value)
+        else:
+            bad.append(f"{file}:{line}")
+            continue
+        if not text.rstrip().endswith((".", "?", ")")):
+            unfinished.append(f"{file}:{line}: ...{text[-60:]!r}")
+    assert not bad, f"descriptions neither a sentence nor description(__doc__): {bad}"
+    assert not unfinished, f"descriptions that stop mid-sentence: {unfinished}"
