@@ -20,7 +20,9 @@ import numpy as np
 
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
+from agents.tables import markdown_table
 from reports.markdown import write_between_markers
+from suspension_env.command_line import description
 from suspension_env.envs import ENV_SPECS
 
 MARK = "<!-- baselines_table -->"
@@ -41,27 +43,38 @@ def evaluate(name: str, env_id: str, seeds: int) -> dict[str, float]:
     return {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
 
 
-def table(seeds: int) -> str:
-    lines = ["| env | baseline | a_w [m/s^2] | vs passive | pitch acc [rad/s^2] | "
-             "vs passive | travel [mm] | vs passive | tire load ratio | vs passive |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for env_id in ENV_SPECS:
-        res = {name: evaluate(name, env_id, seeds) for name in baselines.available(env_id)}
+#: the table's headers; every metric's column is followed by its change against passive
+HEADERS = ["env", "baseline", "a_w [m/s^2]", "vs passive", "pitch acc [rad/s^2]", "vs passive",
+           "travel [mm]", "vs passive", "tire load ratio", "vs passive"]
+
+
+def markdown(results: dict[str, dict[str, dict[str, float]]]) -> str:
+    """The table of ``{env_id: {baseline: evaluate(...)}}`` (each env's ``passive`` the
+    reference of its rows): each metric's mean and its change against passive, "-" for a
+    metric the env lacks."""
+    rows = []
+    for env_id, res in results.items():
         ref = res["passive"]
         for name, r in res.items():
             def cell(key, fmt, scale=1.0, r=r, ref=ref):
                 if not np.isfinite(r[key]):
-                    return "- | -"
-                return f"{r[key] * scale:{fmt}} | {100 * (r[key] / ref[key] - 1):+.0f} %"
+                    return ["-", "-"]
+                return [f"{r[key] * scale:{fmt}}", f"{100 * (r[key] / ref[key] - 1):+.0f} %"]
             note = " (ended early)" if r["ended"] else ""
-            lines.append(f"| {env_id} | {name}{note} | {cell('a_w', '.3f')} | "
-                         f"{cell('pitch', '.3f')} | {cell('travel', '.1f', 1e3)} | "
-                         f"{cell('dtl', '.3f')} |")
-    return "\n".join(lines)
+            rows.append([env_id, f"{name}{note}", *cell("a_w", ".3f"), *cell("pitch", ".3f"),
+                         *cell("travel", ".1f", 1e3), *cell("dtl", ".3f")])
+    return markdown_table(rows, HEADERS)
+
+
+def table(seeds: int) -> str:
+    """Every baseline of every env evaluated over ``seeds`` road seeds, as the table."""
+    return markdown({env_id: {name: evaluate(name, env_id, seeds)
+                              for name in baselines.available(env_id)}
+                     for env_id in ENV_SPECS})
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--seeds", type=int, default=3,
                     help="road seeds per baseline and env (default 3)")
     ap.add_argument("--write", type=pathlib.Path, default=None,

@@ -23,13 +23,16 @@ medians.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
 import gymnasium as gym
 import numpy as np
 
 import suspension_env  # noqa: F401  (registers the ids)
+from agents.tables import markdown_table
 from reports.markdown import invocation, write_between_markers
+from suspension_env.command_line import description
 from suspension_env.envs import ENV_SPECS
 
 #: the targets: single env / Pendulum-v1, reset [ms], vector env car-steps/s (refills;
@@ -47,7 +50,7 @@ def steps_per_second(env, actions) -> float:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--steps", type=int, default=3000,
                     help="steps per measured block (default 3000)")
     ap.add_argument("--blocks", type=int, default=5,
@@ -64,18 +67,11 @@ def main(argv=None):
     ap.add_argument("--details", help="Markdown file whose <!-- bench envs details --> "
                     "block gets the full tables")
     args = ap.parse_args(argv)
-    lines = []  # the full tables
-
-    def out(line=""):
-        print(line, flush=True)
-        lines.append(line)
-
     ratios, resets_ms, vector = {}, {}, {}
+    single, batched = [], []  # the rows of the two tables (each measurement on stderr)
     pend = gym.make("Pendulum-v1")
     pend.reset(seed=0)
     pa = [pend.action_space.sample() for _ in range(args.steps)]
-    out("| env | actions | env steps/s | Pendulum-v1 steps/s | ratio | reset [us] |")
-    out("|---|---|---|---|---|---|")
     for env_id in () if args.skip_single else ENV_SPECS:
         env = gym.make(env_id)
         env.reset(seed=0)
@@ -97,15 +93,14 @@ def main(argv=None):
                     block.append(time.perf_counter() - t0)
                 resets.append(np.median(block))
             e, p, reset = np.median(e_rates), np.median(p_rates), np.median(resets)
-            out(f"| {env_id} | {label} | {e:,.0f} | {p:,.0f} | {e / p:.2f} | "
-                f"{reset * 1e6:.0f} |")
+            single.append({"env": env_id, "actions": label, "rate": float(e),
+                           "pendulum": float(p), "reset_s": float(reset)})
+            print(f"{env_id}, {label} actions: {e:,.0f} steps/s (Pendulum-v1 {p:,.0f}), "
+                  f"reset {reset * 1e6:.0f} us", file=sys.stderr, flush=True)
             ratios[env_id] = min(ratios.get(env_id, np.inf), e / p)
             resets_ms[env_id] = max(resets_ms.get(env_id, 0.0), reset * 1e3)
+    print(single_table(single) + "\n", flush=True)
     N = args.num_envs
-    out()
-    out(f"| vector env, N = {N} | actions | car-steps/s (no autoresets) | per-car reset [us] | "
-        f"car-steps/s incl. resets, {args.episode_steps}-step episodes | vector reset [s] |")
-    out("|---|---|---|---|---|---|")
     # the last row: one physics step per action (physics_dt = control_dt = 10 ms), to
     # show how much of the cost is the 10 physics steps of the default
     for env_id, kw in (("HalfCarMR-v0", {}), ("HalfCarSharp-v0", {}),
@@ -132,48 +127,73 @@ def main(argv=None):
             # steady state: each car resets once per episode
             both = 1.0 / (1.0 / rate + t_car / args.episode_steps)
             name = env_id + "".join(f", {k}={v}" for k, v in kw.items())
-            out(f"| {name} | {label} | {rate:,.0f} | {t_car * 1e6:.0f} | {both:,.0f} | "
-                f"{t_reset:.2f} |")
+            batched.append({"env": name, "actions": label, "rate": rate, "car_reset_s": t_car,
+                            "both": both, "reset_s": t_reset})
+            print(f"{name}, {label} actions: {rate:,.0f} car-steps/s, {both:,.0f} with the "
+                  f"resets", file=sys.stderr, flush=True)
             if env_id == "HalfCarMR-v0" and not kw:
                 old = vector.get("rate", (np.inf, np.inf))
                 vector["rate"] = (min(old[0], rate), min(old[1], both))
+    vector_text = vector_table(batched, N, args.episode_steps)
+    print(vector_text, flush=True)
     command = invocation("python benchmarks/bench_envs.py", argv)
     if args.details:
-        write_between_markers(args.details, "<!-- bench envs details -->", "\n".join(lines),
-                              command)
+        write_between_markers(args.details, "<!-- bench envs details -->",
+                              single_table(single) + "\n\n" + vector_text, command)
     if args.write:
         write_between_markers(args.write, "<!-- bench envs -->",
-                              "\n".join(summary(ratios, resets_ms, vector, N)), command)
+                              summary(ratios, resets_ms, vector, N), command)
 
 
-def summary(ratios: dict, resets_ms: dict, vector: dict, n: int) -> list[str]:
+def single_table(rows: list[dict]) -> str:
+    """The single env against Pendulum-v1: one row per env id and actions (``env``,
+    ``actions``, ``rate`` and ``pendulum`` [steps/s], ``reset_s``: the median reset)."""
+    return markdown_table(
+        [[r["env"], r["actions"], f"{r['rate']:,.0f}", f"{r['pendulum']:,.0f}",
+          f"{r['rate'] / r['pendulum']:.2f}", f"{r['reset_s'] * 1e6:.0f}"] for r in rows],
+        ["env", "actions", "env steps/s", "Pendulum-v1 steps/s", "ratio", "reset [us]"])
+
+
+def vector_table(rows: list[dict], n: int, episode_steps: int) -> str:
+    """The vector env of ``n`` cars: one row per env (its keywords in ``env``) and actions
+    (``rate`` [car-steps/s], ``car_reset_s``: one car's reset, ``both``: the rate with one
+    reset per car and ``episode_steps`` steps, ``reset_s``: the vector env's reset)."""
+    return markdown_table(
+        [[r["env"], r["actions"], f"{r['rate']:,.0f}", f"{r['car_reset_s'] * 1e6:.0f}",
+          f"{r['both']:,.0f}", f"{r['reset_s']:.2f}"] for r in rows],
+        [f"vector env, N = {n}", "actions", "car-steps/s (no autoresets)",
+         "per-car reset [us]", f"car-steps/s incl. resets, {episode_steps}-step episodes",
+         "vector reset [s]"])
+
+
+def summary(ratios: dict, resets_ms: dict, vector: dict, n: int) -> str:
     """The targets against the measured figures (worst over the actions), one row each."""
     def met(ok: bool) -> str:
         return "met" if ok else "**not met**"
 
-    rows = ["| measure | target | measured (worst over zero and random actions) | |",
-            "|---|---|---|---|"]
+    rows = []
     if ratios:
         lo = min(ratios, key=ratios.get)
-        rows.append(f"| single env steps/s / Pendulum-v1, every id (resets included) | "
-                    f">= {TARGETS['ratio']:.1f} | "
-                    + ", ".join(f"{k.removesuffix('-v0')} {v:.2f}" for k, v in ratios.items())
-                    + f" | {met(ratios[lo] >= TARGETS['ratio'])} |")
+        rows.append(["single env steps/s / Pendulum-v1, every id (resets included)",
+                     f">= {TARGETS['ratio']:.1f}",
+                     ", ".join(f"{k.removesuffix('-v0')} {v:.2f}" for k, v in ratios.items()),
+                     met(ratios[lo] >= TARGETS['ratio'])])
         hi = max(resets_ms, key=resets_ms.get)
-        rows.append(f"| `reset()`, new parameter draw, ISO road [ms] | <= "
-                    f"{TARGETS['reset_ms']} | "
-                    + ", ".join(f"{k.removesuffix('-v0')} {v:.2f}"
-                                for k, v in resets_ms.items())
-                    + f" | {met(resets_ms[hi] <= TARGETS['reset_ms'])} |")
+        rows.append(["`reset()`, new parameter draw, ISO road [ms]",
+                     f"<= {TARGETS['reset_ms']}",
+                     ", ".join(f"{k.removesuffix('-v0')} {v:.2f}"
+                               for k, v in resets_ms.items()),
+                     met(resets_ms[hi] <= TARGETS['reset_ms'])])
     if vector:
         rate, both = vector["rate"]
-        rows.append(f"| vector env, N = {n}, `HalfCarMR-v0`, 300 steps with refills | "
-                    f">= {TARGETS['vector'] / 1e6:.1f} M car-steps/s | {rate / 1e6:.2f} M | "
-                    f"{met(rate >= TARGETS['vector'])} |")
-        rows.append(f"| the same with the autoresets of 10-s episodes | "
-                    f">= {TARGETS['vector_resets'] / 1e6:.1f} M car-steps/s | "
-                    f"{both / 1e6:.2f} M | {met(both >= TARGETS['vector_resets'])} |")
-    return rows
+        rows.append([f"vector env, N = {n}, `HalfCarMR-v0`, 300 steps with refills",
+                     f">= {TARGETS['vector'] / 1e6:.1f} M car-steps/s", f"{rate / 1e6:.2f} M",
+                     met(rate >= TARGETS['vector'])])
+        rows.append(["the same with the autoresets of 10-s episodes",
+                     f">= {TARGETS['vector_resets'] / 1e6:.1f} M car-steps/s",
+                     f"{both / 1e6:.2f} M", met(both >= TARGETS['vector_resets'])])
+    return markdown_table(rows, ["measure", "target",
+                                 "measured (worst over zero and random actions)", ""])
 
 
 if __name__ == "__main__":

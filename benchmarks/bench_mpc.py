@@ -17,6 +17,7 @@ between the ``<!-- bench mpc -->`` markers).
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
 import gymnasium as gym
@@ -25,7 +26,9 @@ from threadpoolctl import threadpool_limits
 
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
+from agents.tables import markdown_table
 from reports.markdown import invocation, write_between_markers
+from suspension_env.command_line import description
 
 #: (label, baseline, options): the rows of the table
 POLICIES = (("lqr", "lqr", {}), ("mpc (DAQP, default horizon)", "mpc", {}),
@@ -72,8 +75,17 @@ def steps_per_second(env_id: str, name: str, options: dict, obs: np.ndarray,
     return single, batched
 
 
+def table(rows: list[dict], batch: int) -> str:
+    """The rates per env and policy (``env``, ``policy``: its label, ``one`` and ``many``:
+    steps per second of one car and per car of a batch of ``batch``)."""
+    return markdown_table([[r["env"], r["policy"], f"{r['one']:,.0f}", f"{r['many']:,.0f}"]
+                           for r in rows],
+                          ["env", "policy", "steps/s, one car",
+                           f"steps/s per car, batch of {batch}"])
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--envs", nargs="*", default=["HalfCarMR-v0"],
                     help="env ids to time (default HalfCarMR-v0)")
     ap.add_argument("--steps", type=int, default=1000,
@@ -83,9 +95,7 @@ def main(argv=None):
     ap.add_argument("--write", default=None, metavar="FILE",
                     help="Markdown file whose <!-- bench mpc --> block gets the table")
     args = ap.parse_args(argv)
-    lines = ["| env | policy | steps/s, one car | steps/s per car, batch of "
-             f"{args.batch} |", "|---|---|---|---|"]
-    print("\n".join(lines))
+    rows = []
     with threadpool_limits(1):
         import numba
         numba.set_num_threads(1)
@@ -100,10 +110,13 @@ def main(argv=None):
                                                          args.batch))
             for label, _, _ in pols:
                 one, many = np.median(np.array(times[label]), axis=0)
-                lines.append(f"| {env_id} | {label} | {one:,.0f} | {many:,.0f} |")
-                print(lines[-1], flush=True)
+                rows.append({"env": env_id, "policy": label, "one": one, "many": many})
+                print(f"{env_id}, {label}: {one:,.0f} steps/s one car, {many:,.0f} per car "
+                      f"in a batch", file=sys.stderr, flush=True)
+    text = table(rows, args.batch)
+    print(text)
     if args.write:
-        write_between_markers(args.write, "<!-- bench mpc -->", "\n".join(lines),
+        write_between_markers(args.write, "<!-- bench mpc -->", text,
                               invocation("python benchmarks/bench_mpc.py", argv))
 
 

@@ -17,6 +17,8 @@ import time
 import numpy as np
 from scipy.linalg import expm
 
+from agents.tables import markdown_table
+from suspension_env.command_line import description
 from suspension_env.physics import get_parameter_set, zoh
 from suspension_env.physics.model import _MASS_CACHE
 
@@ -32,13 +34,15 @@ def timeit(fn, reps: int) -> np.ndarray:
     return out * 1e6
 
 
-def row(label: str, us: np.ndarray) -> str:
-    return (f"| {label:<58} | {np.median(us):8.1f} | {np.percentile(us, 10):8.1f} | "
-            f"{np.percentile(us, 90):8.1f} |")
+def table(timings: list[tuple[str, np.ndarray]]) -> str:
+    """``[(what, times [us])]`` as a table: the median, 10th and 90th percentile of each."""
+    return markdown_table([[label, f"{np.median(us):.1f}", f"{np.percentile(us, 10):.1f}",
+                            f"{np.percentile(us, 90):.1f}"] for label, us in timings],
+                          ["what (times in microseconds)", "median", "p10", "p90"])
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--reps", type=int, default=5000,
                     help="parameter draws per plant (default 5000)")
     ap.add_argument("--dt", type=float, default=1e-3, help="physics step [s]")
@@ -48,9 +52,7 @@ def main(argv=None):
     rng = np.random.default_rng(0)
     print(f"python {platform.python_version()}, numpy {np.__version__}, "
           f"control {ct.__version__}, {platform.machine()}, dt = {args.dt} s")
-    print("| what (times in microseconds)                               |   median |      p10 |"
-          "      p90 |")
-    print("|" + "-" * 60 + "|----------|----------|----------|")
+    timings = []  # (what, times [us]): the table's rows
     for name in ("seed000_halfcar_mr", "seed002_halfcar_sharp", "seed002_fullcar_sharp",
                  "seed001_quarter_motor"):
         pset = get_parameter_set(name)
@@ -60,17 +62,17 @@ def main(argv=None):
             return zoh(m.A, m.B, args.dt)
 
         tag = "TARGET <= 200 us: " if name == "seed000_halfcar_mr" else ""
-        print(row(f"{tag}{name}: sample + build + ZOH", timeit(draw, args.reps)))
+        timings.append((f"{tag}{name}: sample + build + ZOH", timeit(draw, args.reps)))
 
     pset = get_parameter_set("seed000_halfcar_mr")
     v = pset.sample(rng)
     m = pset.linear_model(v)
-    print(row("  of which: sample the uncertain parameters", timeit(lambda: pset.sample(rng),
-                                                                    args.reps)))
-    print(row("  of which: sample + build plant + actuator (no ZOH)",
-              timeit(lambda: pset.linear_model(pset.sample(rng)), args.reps)))
-    print(row("  of which: exact ZOH (scipy expm of the block)", timeit(
-        lambda: zoh(m.A, m.B, args.dt), args.reps)))
+    timings.append(("  of which: sample the uncertain parameters",
+                    timeit(lambda: pset.sample(rng), args.reps)))
+    timings.append(("  of which: sample + build plant + actuator (no ZOH)",
+                    timeit(lambda: pset.linear_model(pset.sample(rng)), args.reps)))
+    timings.append(("  of which: exact ZOH (scipy expm of the block)",
+                    timeit(lambda: zoh(m.A, m.B, args.dt), args.reps)))
 
     def miss():  # k_f changes too: the mass-scaling cache cannot help
         vals = pset.sample(rng)
@@ -78,16 +80,18 @@ def main(argv=None):
         mm = pset.linear_model(vals)
         return zoh(mm.A, mm.B, args.dt)
 
-    print(row("seed000 draw that also changes k_f (cache miss)", timeit(miss, args.reps)))
+    timings.append(("seed000 draw that also changes k_f (cache miss)",
+                    timeit(miss, args.reps)))
     _MASS_CACHE.clear()
     n, k = m.B.shape
     blk = np.zeros((n + k, n + k))
     blk[:n, :n], blk[:n, n:] = m.A * args.dt, m.B * args.dt
-    print(row("reference: bare scipy.linalg.expm of the 16x16 ZOH block",
-              timeit(lambda: expm(blk), args.reps)))
+    timings.append(("reference: bare scipy.linalg.expm of the 16x16 ZOH block",
+                    timeit(lambda: expm(blk), args.reps)))
     reps = max(50, args.reps // 20)
-    print(row("reference: python-control ct.ss(named) + .sample(dt, 'zoh')",
-              timeit(lambda: m.to_statespace().sample(args.dt, "zoh"), reps)))
+    timings.append(("reference: python-control ct.ss(named) + .sample(dt, 'zoh')",
+                    timeit(lambda: m.to_statespace().sample(args.dt, "zoh"), reps)))
+    print(table(timings))
 
 
 if __name__ == "__main__":

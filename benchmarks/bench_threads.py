@@ -63,6 +63,10 @@ import subprocess
 import sys
 import time
 
+# (every process of the benchmark, the measuring children too, parses its command line;
+# importing the package loads numba's module, not its thread pool)
+from suspension_env.command_line import description
+
 HERE = os.path.abspath(__file__)
 ENV_ID = "HalfCarMR-v0"
 NUM_ENVS = 8
@@ -188,6 +192,49 @@ def fmt_range(xs):
     return f"{min(xs):,.0f} - {max(xs):,.0f}"
 
 
+def _markdown_table(rows, columns) -> str:
+    """``agents.tables.markdown_table``, imported where a table is made (in the parent
+    only): the module is also the children that measure, which import torch, ``agents``
+    and stable-baselines3 themselves, inside the time they report."""
+    from agents.tables import markdown_table
+    return markdown_table(rows, columns)
+
+
+def ppo_table(res: dict[str, list[dict]]) -> str:
+    """Part 1's table: one row per setting letter of ``res`` (its children's results,
+    ``child_ppo``, one per round): the median rate, its range and spread over the rounds,
+    the steps timed, the warm-up, the CPU use and the thread counts of the last round."""
+    rows = []
+    for k, outs in res.items():
+        rs = [o["rate"] for o in outs]
+        med = statistics.median(rs)
+        oth = [o["others_cores"] for o in outs if o["others_cores"] is not None]
+        last = outs[-1]
+        steps = sorted({o["steps"] for o in outs})
+        steps_s = (str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}") + (
+            " (capped)" if any(o["capped"] for o in outs) else "")
+        rows.append([f"({k}) {SETTINGS[k][0]}", f"{med:,.0f}", fmt_range(rs),
+                     f"{(max(rs) - min(rs)) / med:.0%}", steps_s,
+                     f"{statistics.median(o['warmup_s'] for o in outs):.1f}",
+                     f"{statistics.median(o['own_cores'] for o in outs):.2f}",
+                     f"{(statistics.median(oth) if oth else float('nan')):.2f}",
+                     f"{last['torch_threads']}", f"{last['numba_threads']}", f"{last['layer']}",
+                     f"{last['env_threads']}"])
+    return _markdown_table(rows, ["setting", "steps/s, median", "range over rounds", "spread",
+                                  "steps timed", "warm-up [s]", "own CPU [cores]",
+                                  "others' CPU [cores]", "torch threads", "numba threads",
+                                  "numba layer", "env num_threads"])
+
+
+def rounds_table(res: dict[str, list[dict]], rounds: int) -> str:
+    """Part 1 per round: each setting's rate (and the others' CPU use) in each of the
+    ``rounds`` rounds."""
+    rows = [[f"({k})", *(f"{o['rate']:,.0f} ({o['others_cores']:.2f})"
+                         if o["others_cores"] is not None else f"{o['rate']:,.0f}"
+                         for o in outs)] for k, outs in res.items()]
+    return _markdown_table(rows, ["setting", *(f"round {r + 1}" for r in range(rounds))])
+
+
 def ppo_part(args):
     letters = args.settings
     print(f"## PPO on SB3VecEnv(\"{ENV_ID}\", num_envs={NUM_ENVS}), env steps/s of "
@@ -207,33 +254,10 @@ def ppo_part(args):
                 print(f"  round {r + 1} {k}: {out['rate']:,.0f} steps/s "
                       f"({out['steps']} steps, others {out['others_cores']}, "
                       f"warm-up {out['warmup_s']:.1f} s)", file=sys.stderr, flush=True)
-    print("| setting | steps/s, median | range over rounds | spread | steps timed | "
-          "warm-up [s] | own CPU [cores] | others' CPU [cores] | torch threads | "
-          "numba threads | numba layer | env num_threads |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    med = {}
-    for k in letters:
-        rs = [o["rate"] for o in res[k]]
-        med[k] = statistics.median(rs)
-        oth = [o["others_cores"] for o in res[k] if o["others_cores"] is not None]
-        last = res[k][-1]
-        steps = sorted({o["steps"] for o in res[k]})
-        steps_s = (str(steps[0]) if len(steps) == 1 else f"{steps[0]}-{steps[-1]}") + (
-            " (capped)" if any(o["capped"] for o in res[k]) else "")
-        print(f"| ({k}) {SETTINGS[k][0]} | {med[k]:,.0f} | {fmt_range(rs)} | "
-              f"{(max(rs) - min(rs)) / med[k]:.0%} | {steps_s} | "
-              f"{statistics.median(o['warmup_s'] for o in res[k]):.1f} | "
-              f"{statistics.median(o['own_cores'] for o in res[k]):.2f} | "
-              f"{(statistics.median(oth) if oth else float('nan')):.2f} | "
-              f"{last['torch_threads']} | {last['numba_threads']} | {last['layer']} | "
-              f"{last['env_threads']} |")
+    print(ppo_table(res))
+    med = {k: statistics.median(o["rate"] for o in res[k]) for k in letters}
     print("\nper round, steps/s (others' CPU [cores] during the timed learn):\n")
-    print("| setting | " + " | ".join(f"round {r + 1}" for r in range(args.rounds)) + " |")
-    print("|---|" + "---|" * args.rounds)
-    for k in letters:
-        cells = [f"{o['rate']:,.0f} ({o['others_cores']:.2f})" if o["others_cores"]
-                 is not None else f"{o['rate']:,.0f}" for o in res[k]]
-        print(f"| ({k}) | " + " | ".join(cells) + " |")
+    print(rounds_table(res, args.rounds))
     explicit = [k for k in letters if k in EXPLICIT]
     if "a" in letters and explicit:
         best = max(explicit, key=med.get)
@@ -308,6 +332,39 @@ def child_vector(sizes, rounds: int, block_s: float) -> dict:
     return out
 
 
+def _vector_stats(row: dict, w: str, quiet: float) -> tuple[dict, dict]:
+    """One batch size of ``child_vector``'s rows, stepper ``w`` ("adapter" or "vector"):
+    the median rate per mode (``{"default", "1", "2"}``) and the per-round ratios of the
+    pool's block to the calling thread's, split into quiet and loaded rounds (quiet: other
+    processes kept fewer than ``quiet`` cores busy during both blocks)."""
+    R, O = row["rates"], row["others"]
+    m = {k: statistics.median(R[f"{w}/{k}"]) for k in ("default", "1", "2")}
+    # paired per round: the pool's block against the calling thread's block, the
+    # round counted as quiet if neither block saw another process busy
+    split = {"quiet": [], "loaded": []}
+    for r1, r2, o1, o2 in zip(R[f"{w}/1"], R[f"{w}/2"], O[f"{w}/1"], O[f"{w}/2"]):
+        load = max(o1 or 0.0, o2 or 0.0)
+        split["quiet" if load < quiet else "loaded"].append(r2 / r1)
+    return m, split
+
+
+def vector_table(rows: list[dict], w: str, quiet: float) -> str:
+    """Part 2's table of stepper ``w`` ("adapter" or "vector"): one row per batch size of
+    ``child_vector``'s ``rows``."""
+    cells = []
+    for row in rows:
+        m, split = _vector_stats(row, w, quiet)
+        cell = {k: (f"{statistics.median(v):.2f} (n={len(v)})" if v else "-")
+                for k, v in split.items()}
+        cells.append([f"{row['N']}", f"{row['default']}", f"{m['default']:,.0f}",
+                      f"{m['1']:,.0f}", f"{m['2']:,.0f}", f"{m['2'] / m['1']:.2f}",
+                      cell["quiet"], cell["loaded"], fmt_range(row["rates"][f"{w}/1"]),
+                      fmt_range(row["rates"][f"{w}/2"])])
+    return _markdown_table(cells, ["cars", "default uses", "default", "num_threads=1",
+                                   "num_threads=2", "2 / 1", "2 / 1, quiet rounds",
+                                   "2 / 1, loaded rounds", "range 1", "range 2"])
+
+
 def vector_part(args):
     env = {k: v for k, v in os.environ.items() if k not in THREAD_VARS}
     cmd = [sys.executable, HERE, "--child-vector", ",".join(map(str, args.sizes)),
@@ -327,27 +384,12 @@ def vector_part(args):
     for w, title in (("adapter", "SB3VecEnv.step (the adapter: infos, same-step resets)"),
                      ("vector", "SuspensionVectorEnv.step (the batched env under it)")):
         print(f"### {title}\n")
-        print("| cars | default uses | default | num_threads=1 | num_threads=2 | "
-              "2 / 1 | 2 / 1, quiet rounds | 2 / 1, loaded rounds | range 1 | range 2 |")
-        print("|---|---|---|---|---|---|---|---|---|---|")
+        print(vector_table(out["rows"], w, quiet))
         pays[w] = {}
         for row in out["rows"]:
-            R, O = row["rates"], row["others"]
-            m = {k: statistics.median(R[f"{w}/{k}"]) for k in ("default", "1", "2")}
-            # paired per round: the pool's block against the calling thread's block, the
-            # round counted as quiet if neither block saw another process busy
-            split = {"quiet": [], "loaded": []}
-            for r1, r2, o1, o2 in zip(R[f"{w}/1"], R[f"{w}/2"], O[f"{w}/1"], O[f"{w}/2"]):
-                load = max(o1 or 0.0, o2 or 0.0)
-                split["quiet" if load < quiet else "loaded"].append(r2 / r1)
-            cell = {k: (f"{statistics.median(v):.2f} (n={len(v)})" if v else "-")
-                    for k, v in split.items()}
+            m, split = _vector_stats(row, w, quiet)
             pays[w][row["N"]] = (statistics.median(split["quiet"]) if split["quiet"]
                                  else None, m["2"] / m["1"])
-            print(f"| {row['N']} | {row['default']} | {m['default']:,.0f} | {m['1']:,.0f} | "
-                  f"{m['2']:,.0f} | {m['2'] / m['1']:.2f} | {cell['quiet']} | "
-                  f"{cell['loaded']} | {fmt_range(R[f'{w}/1'])} | "
-                  f"{fmt_range(R[f'{w}/2'])} |")
         print()
     print(f"(a round is quiet when other processes kept fewer than {quiet:g} cores busy "
           "during both of its blocks)\n")
@@ -373,7 +415,7 @@ def vector_part(args):
 
 # --------------------------------------------------------------------- main
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--quick", action="store_true",
                     help="~1 minute: 2 rounds of settings a, b, g, short runs, 3 sizes")
     ap.add_argument("--settings", default=None,

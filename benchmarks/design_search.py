@@ -39,7 +39,9 @@ import numpy as np
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
 from agents.seeds import VALIDATION_SEED_BASE
+from agents.tables import markdown_table
 from reports.markdown import invocation, write_between_markers
+from suspension_env.command_line import description
 from suspension_env.envs import ENV_SPECS
 from suspension_env.envs.vector import SuspensionVectorEnv
 
@@ -165,7 +167,18 @@ def search(env_id: str, seeds: int, corners: int, seconds: float,
     return rows, chosen
 
 
+def table(rows: list[tuple[str, dict, dict]]) -> str:
+    """One env's candidates (``search``'s rows ``(baseline, options, score)``), one row
+    each: the return, ``a_w`` and the episodes ended early there and in the screen."""
+    return markdown_table([[n, _fmt(o), f"{s['return']:.2f}", f"{s['a_w']:.4f}",
+                            f"{s['ended']}", f"{s['screen_ended']}"] for n, o, s in rows],
+                          ["baseline", "options", "return", "a_w", "ended",
+                           "ended at the corners"])
+
+
 def markdown(results: dict, seeds: int, corners: int, seconds: float) -> str:
+    """Every env's search (``{env_id: search(...)}``): the validation episodes, then per
+    env its chosen options and, folded, the table of its candidates."""
     lines = [f"Validation episodes: {seeds} plants drawn from each env's uncertainty set and "
              f"{corners} of its corner plants, with validation road seeds, ISO class C (the "
              f"horizons: D) at 20 m/s, {seconds:g} s; mean return under the default reward "
@@ -176,16 +189,12 @@ def markdown(results: dict, seeds: int, corners: int, seconds: float) -> str:
     for env_id, (rows, chosen) in results.items():
         lines += [f"<details><summary>{env_id}: " + "; ".join(
             f"{k} {_fmt(v)}" for k, v in chosen.items()) + "</summary>", "",
-            "| baseline | options | return | a_w | ended | ended at the corners |",
-            "|---|---|---|---|---|---|"]
-        lines += [f"| {n} | {_fmt(o)} | {s['return']:.2f} | {s['a_w']:.4f} | {s['ended']} | "
-                  f"{s['screen_ended']} |" for n, o, s in rows]
-        lines += ["", "</details>", ""]
+            table(rows), "", "</details>", ""]
     return "\n".join(lines)
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--envs", nargs="*", default=sorted(ENV_SPECS),
                     help="env ids to search (default: all seven)")
     ap.add_argument("--seeds", type=int, default=6,

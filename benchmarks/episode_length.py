@@ -20,7 +20,9 @@ import numpy as np
 
 from agents import protocol
 from agents.seeds import TEST_SEED_BASE
+from agents.tables import markdown_table
 from reports.markdown import write_between_markers
+from suspension_env.command_line import description
 
 MARK = "<!-- episode_length -->"
 
@@ -36,23 +38,30 @@ def ratios(seconds: float, seeds: int, env_id: str = "HalfCarMR-v0") -> np.ndarr
     return aw["skyhook"] / aw["passive"]
 
 
+def table(results: list[tuple[float, np.ndarray]], seeds: int) -> str:
+    """``[(episode length [s], ratios(...))]`` over ``seeds`` road seeds each: the ratio's
+    mean, its spread between single episodes and between the means of pairs, and the
+    95 % interval of the mean."""
+    rows = []
+    for s, r in results:
+        pairs = r[: len(r) // 2 * 2].reshape(-1, 2).mean(axis=1)
+        ci = 1.96 * r.std(ddof=1) / np.sqrt(len(r))
+        rows.append([f"{s:g}", f"{r.mean():.3f}", f"{r.std(ddof=1):.3f}",
+                     f"{pairs.min():.3f}-{pairs.max():.3f}", f"+-{ci:.3f}"])
+    return markdown_table(rows, ["episode [s]", "ratio mean", "std, single episodes",
+                                 "range over pairs",
+                                 f"95 % CI of the mean over the {seeds} seeds"])
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--lengths", nargs="+", type=float, default=[10.0, 30.0, 60.0],
                     help="episode lengths to compare [s] (default 10 30 60)")
     ap.add_argument("--seeds", type=int, default=16, help="road seeds per length (default 16)")
     ap.add_argument("--write", type=pathlib.Path, default=None,
                     help="Markdown file whose marker block gets the table")
     args = ap.parse_args(argv)
-    lines = ["| episode [s] | ratio mean | std, single episodes | range over pairs | "
-             f"95 % CI of the mean over the {args.seeds} seeds |", "|---|---|---|---|---|"]
-    for s in args.lengths:
-        r = ratios(s, args.seeds)
-        pairs = r[: len(r) // 2 * 2].reshape(-1, 2).mean(axis=1)
-        ci = 1.96 * r.std(ddof=1) / np.sqrt(len(r))
-        lines.append(f"| {s:g} | {r.mean():.3f} | {r.std(ddof=1):.3f} | {pairs.min():.3f}-"
-                     f"{pairs.max():.3f} | +-{ci:.3f} |")
-    text = "\n".join(lines)
+    text = table([(s, ratios(s, args.seeds)) for s in args.lengths], args.seeds)
     print(text)
     if args.write is not None:
         write_between_markers(args.write, MARK, text,

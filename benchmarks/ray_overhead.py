@@ -26,6 +26,9 @@ import sys
 import tempfile
 import time
 
+from agents.tables import markdown_table
+from suspension_env.command_line import description
+
 
 def _seconds(code: str) -> float:
     """Run ``code`` in a fresh Python (so each path starts from nothing, Ray included, as
@@ -56,8 +59,17 @@ def _local(args, out: str) -> float:
                     f"{_specs(args, out)}]")
 
 
+def table(times: dict[str, float], runs: int) -> str:
+    """``{path: wall seconds}`` of ``runs`` runs, the first path the reference: the wall
+    time, its ratio to the reference and the time per run."""
+    base = next(iter(times.values()))
+    return markdown_table([[name, f"{t:.1f}", f"{t / base:.2f}", f"{t / runs:.1f}"]
+                           for name, t in times.items()],
+                          ["path", "wall [s]", "vs local", "per run [s]"])
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--envs", nargs="+", default=["QuarterCarMR-v0", "HalfCarMR-v0"],
                     help="env ids of the sweep (default QuarterCarMR-v0 HalfCarMR-v0)")
     ap.add_argument("--algos", nargs="+", default=["ppo"],
@@ -81,9 +93,7 @@ def main(argv=None):
     base = times["local (serial, one process)"]
     print(f"{n} runs ({' '.join(args.envs)} x {' '.join(args.algos)} x seeds "
           f"{' '.join(map(str, args.seeds))}), {args.timesteps} steps each\n")
-    print("| path | wall [s] | vs local | per run [s] |\n|---|---|---|---|")
-    for name, t in times.items():
-        print(f"| {name} | {t:.1f} | {t / base:.2f} | {t / n:.1f} |")
+    print(table(times, n))
     print(f"\nRay's overhead, serial: {times['ray, 1 CPU (serial)'] - base:+.1f} s for {n} "
           f"runs ({(times['ray, 1 CPU (serial)'] - base) / n:+.1f} s per run)")
 

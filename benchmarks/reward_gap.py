@@ -25,6 +25,8 @@ import numpy as np
 
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
+from agents.tables import markdown_table
+from suspension_env.command_line import description
 from suspension_env.envs import ENV_SPECS
 
 TERMS = ("comfort", "pitch", "roll", "travel", "tire", "effort")
@@ -35,14 +37,21 @@ def rollout(env, policy, seed: int):
     return r["return"], r["terms"]
 
 
+def table(rows: list[dict]) -> str:
+    """One row per env and controller (``env``, ``controller``, ``return`` and ``terms``:
+    the mean return and the mean of each of :data:`TERMS`)."""
+    return markdown_table([[r["env"], r["controller"], f"{r['return']:,.0f}",
+                            *(f"{r['terms'][k]:,.0f}" for k in TERMS)] for r in rows],
+                          ["env", "controller", "return", *TERMS])
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("--seeds", type=int, default=3, help="road seeds per env (default 3)")
     ap.add_argument("--ids", nargs="*", default=list(ENV_SPECS),
                     help="env ids (default: all seven)")
     args = ap.parse_args(argv)
-    print("| env | controller | return | " + " | ".join(TERMS) + " |")
-    print("|---|---|---|" + "---|" * len(TERMS))
+    table_rows = []
     for env_id in args.ids:
         kw = {"road": "iso:C", "speed": 20.0, "randomize": False}
         env = gym.make(env_id, **kw)
@@ -62,8 +71,9 @@ def main(argv=None):
         for label, runs in results:
             ret = np.mean([r for r, _ in runs])
             terms = {k: np.mean([t.get(k, 0.0) for _, t in runs]) for k in TERMS}
-            print(f"| {env_id} | {label} | {ret:,.0f} | " + " | ".join(
-                f"{terms[k]:,.0f}" for k in TERMS) + " |")
+            table_rows.append({"env": env_id, "controller": label, "return": ret,
+                               "terms": terms})
+    print(table(table_rows))
 
 
 if __name__ == "__main__":

@@ -17,13 +17,16 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 
 import numpy as np
 
 from agents.policy import policy_from_checkpoint, read_run
 from agents.protocol import corner_scores
 from agents.runs import checkpoint_files, read_checkpoint
+from agents.tables import markdown_table
 from reports.markdown import invocation, write_between_markers
+from suspension_env.command_line import description
 
 
 def checkpoints(run_dir: str) -> list[tuple[int, str]]:
@@ -32,8 +35,21 @@ def checkpoints(run_dir: str) -> list[tuple[int, str]]:
     return sorted(checkpoint_files(run_dir))
 
 
+def table(rows: list[dict], overall: str) -> str:
+    """One row per checkpoint scored: ``steps``, ``wall_s`` (its training wall time),
+    ``ratio`` (its a_w against the best baseline per corner [%]), ``won`` of ``corners``
+    and ``mean_ratio`` (its mean a_w over the corners against ``overall``'s [%])."""
+    return markdown_table([[f"{r['steps']}", f"{r['wall_s']:.0f}",
+                            f"{r['ratio'].min():+.1f} to {r['ratio'].max():+.1f} %",
+                            f"{r['won']} of {r['corners']}", f"{r['mean_ratio']:+.1f} %"]
+                           for r in rows],
+                          ["steps", "training wall time [s]",
+                           "a_w vs best baseline, per corner", "corners won",
+                           f"mean a_w vs {overall}"])
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=description(__doc__))
     ap.add_argument("run_dir", help="a run directory with checkpoints")
     ap.add_argument("--baselines", nargs="+",
                     default=["passive", "skyhook", "hybrid", "add", "sh_add", "lqr", "lqg",
@@ -54,8 +70,7 @@ def main(argv=None):
     best = np.min(np.array(list(base.values())), axis=0)  # per corner
     best_name = [min(base, key=lambda b: base[b][k]) for k in range(len(best))]
     overall = min(base, key=lambda b: np.mean(base[b]))  # the best on the corners' mean
-    lines = ["| steps | training wall time [s] | a_w vs best baseline, per corner | "
-             f"corners won | mean a_w vs {overall} |", "|---|---|---|---|---|"]
+    rows = []
     first = first_mean = None
     for i, (steps, path) in enumerate(checkpoints(args.run_dir)):
         if i % args.every:
@@ -71,9 +86,11 @@ def main(argv=None):
         ratio = 100 * (aw / best - 1)
         won = int(np.sum(aw < best))
         mean_ratio = 100 * (np.mean(aw) / np.mean(base[overall]) - 1)
-        lines.append(f"| {steps} | {rate * steps:.0f} | {ratio.min():+.1f} to "
-                     f"{ratio.max():+.1f} % | {won} of {len(best)} | {mean_ratio:+.1f} % |")
-        print(lines[-1], flush=True)
+        rows.append({"steps": steps, "wall_s": rate * steps, "ratio": ratio, "won": won,
+                     "corners": len(best), "mean_ratio": mean_ratio})
+        print(f"{steps} steps: {ratio.min():+.1f} to {ratio.max():+.1f} % vs the best "
+              f"baseline per corner, {won} of {len(best)} corners won", file=sys.stderr,
+              flush=True)
         if won == len(best) and first is None:
             first = (steps, rate * steps)
         if mean_ratio < 0 and first_mean is None:
@@ -90,7 +107,7 @@ def main(argv=None):
                 f"on that mean ({overall}): {first_mean[0]} steps, {first_mean[1] / 60:.1f} "
                 "min of training." if first_mean else
                 f"No checkpoint beats {overall} on the corners' mean a_w.")
-    text = summary + "\n\n" + "\n".join(lines) + "\n"
+    text = summary + "\n\n" + table(rows, overall) + "\n"
     print(text)
     if args.write:
         write_between_markers(args.write, f"<!-- {args.mark} -->", text,
