@@ -45,8 +45,8 @@ def sweep(specs: list[RunSpec], cpus_per_trial: int = 1, max_retries: int = 3,
     not trained (its ``run.json``'s config digest is compared); a run of another
     configuration there is retrained, or refused with ``on_mismatch="refuse"``.  Every
     run's configuration is checked, and its budget against its evaluation interval,
-    before anything is trained.  The runs' directories should be absolute paths: a Ray
-    worker's working directory is its own."""
+    before anything is trained.  The workers get the runs' paths absolute
+    (:meth:`RunSpec.for_worker`: a Ray worker's working directory is its own)."""
     cpus_per_trial = count("cpus_per_trial", cpus_per_trial)
     max_retries = count("max_retries", max_retries, minimum=0)
     if on_mismatch not in ON_MISMATCH:
@@ -65,7 +65,7 @@ def sweep(specs: list[RunSpec], cpus_per_trial: int = 1, max_retries: int = 3,
         if found != "finished":
             todo.append(spec)
     if todo:
-        map_tasks(trial, [(spec, on_mismatch) for spec in todo], address, num_cpus,
+        map_tasks(trial, [(spec.for_worker(), on_mismatch) for spec in todo], address, num_cpus,
                   cpus_per_trial, max_retries)
     return [read_run(spec.out) for spec in specs]
 

@@ -41,7 +41,7 @@ import tempfile
 import time
 import zipfile
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -625,6 +625,14 @@ class RunSpec:
         if self.export_sb3:
             args.append("--export-sb3")
         return args
+
+    def for_worker(self) -> RunSpec:
+        """This run with its paths absolute (the run directory and the hyperparameter
+        file), as a Ray worker must be given it: a worker's working directory is its own,
+        where a relative path names another place or nothing."""
+        return replace(self, out=os.path.abspath(self.out),
+                       hyperparams=(None if self.hyperparams is None
+                                    else os.path.abspath(self.hyperparams)))
 
     def command(self) -> str:
         """:meth:`argv` as one shell command line."""

@@ -164,11 +164,12 @@ def param_space(space: SearchSpace, seeds: Sequence[int] = (0,)) -> dict:
 
 def search_template(spec: RunSpec, name: str | None = None) -> RunSpec:
     """The run every trial of the search ``name`` (default ``<env>-<algo>``) starts from:
-    ``spec`` with its directory ``<spec.out>/<name>`` (absolute: a Ray worker's working
-    directory is its own), under which :func:`trial_spec` puts each trial's, and no
-    TensorBoard logs."""
+    ``spec`` with its directory ``<spec.out>/<name>``, under which :func:`trial_spec`
+    puts each trial's, and no TensorBoard logs; its paths absolute
+    (:meth:`RunSpec.for_worker`: a Ray worker's working directory is its own)."""
     name = name or f"{spec.env_id}-{spec.algo}"
-    return replace(spec, out=os.path.join(os.path.abspath(spec.out), name), tensorboard=False)
+    spec = spec.for_worker()
+    return replace(spec, out=os.path.join(spec.out, name), tensorboard=False)
 
 
 def trial_spec(config: dict, template: RunSpec, trial_id: str = "trial") -> RunSpec:

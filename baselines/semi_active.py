@@ -45,7 +45,7 @@ if TYPE_CHECKING:
 C_SKY_SEED000 = 9000.0
 #: default skyhook gains per env id [N s/m]: of the gains searched, the one with the
 #: lowest Wk-weighted r.m.s. heave acceleration on ISO class C at 20 m/s, nominal plant,
-#: law "eq27", 3 seeds (``python -m baselines.skyhook_search``; the table is in
+#: law "eq27", 3 seeds (``python -m reports.skyhook``; the table is in
 #: docs/baselines.md; a test re-checks that each beats its half and its double)
 C_SKY_DEFAULT = {"QuarterCarMR-v0": 1500.0, "HalfCarMR-v0": 3000.0, "FullCarMR-v0": 4000.0}
 C_GND_DEFAULT = 2000.0  #: groundhook gain [N s/m] (project choice)

@@ -537,15 +537,16 @@ def test_time_to_bar_scores_every_checkpoint(tmp_path, capsys):
     _script("time_to_bar").main([out, "--baselines", "passive", "skyhook", "--seeds", "1",
                                  "--seconds", "1", "--write", str(doc)])
     text = doc.read_text()
-    assert "| 128 |" in text and "| 256 |" in text and text.endswith("b\n")
+    assert [r[0] for r in table_rows(text)[1:]] == ["128", "256"] and text.endswith("b\n")
     # a damaged checkpoint is reported and skipped, the others still scored
     ckpt = os.path.join(out, "checkpoints", "ckpt_000000000128.zip")
     data = open(ckpt, "rb").read()
     open(ckpt, "wb").write(data[:len(data) // 2])
+    capsys.readouterr()  # (what the first call printed)
     _script("time_to_bar").main([out, "--baselines", "passive", "--seeds", "1",
                                  "--seconds", "1"])
     printed = capsys.readouterr().out
-    assert "skipped: checkpoint" in printed and "| 256 |" in printed
+    assert "skipped: checkpoint" in printed and [r[0] for r in table_rows(printed)[1:]] == ["256"]
 
 
 def test_results_table_active_bar_counts_by_hand():

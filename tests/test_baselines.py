@@ -232,7 +232,7 @@ def test_evaluate_policy_scores_baselines_like_agents():
 
 
 def test_default_skyhook_gain_beats_its_half_and_double():
-    """The stored default gain (the search of ``python -m baselines.skyhook_search``)
+    """The stored default gain (the search of ``python -m reports.skyhook``)
     against half and twice itself, same episodes: it is the best of the three, and all
     beat passive."""
     from baselines.semi_active import C_SKY_DEFAULT, skyhook_gain_search

@@ -264,22 +264,24 @@ SMOKE_PPO = ("default:\n  normalize: true\n  n_envs: 2\n  n_steps: 64\n  batch_s
              "  n_epochs: 1\n  policy_kwargs: \"dict(net_arch=[16, 16])\"\n")
 
 
-def test_search_trains_validates_records_and_resumes(local_ray, tmp_path):
+def test_search_trains_validates_records_and_resumes(local_ray, tmp_path, monkeypatch):
     """agents.search is the Tune search with the validation objective over named
     candidates: every (candidate, seed) trains and is validated, the record and the
-    table follow, a second call trains nothing, --report rebuilds it without Ray."""
+    table follow, a second call trains nothing, --report rebuilds it without Ray.  The
+    paths are given relative to the working directory, as a user types them (the Ray
+    workers run elsewhere)."""
     from agents import load_policy, search
     from agents.tables import search_markdown
-    conf = tmp_path / "ppo.yml"
-    conf.write_text(SMOKE_PPO)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ppo.yml").write_text(SMOKE_PPO)
     space = tmp_path / "space.yml"
     space.write_text("default:\n  candidates:\n    base: {}\n    smaller_lr:\n"
                      "      hyperparams: {learning_rate: !!float 1e-5}\n"
                      "      env_kwargs: {reward_weights: {tire: 0.5}}\n")
     out = str(tmp_path / "search")
-    args = ["--env", "QuarterCarMR-v0", "--space", str(space), "--conf-file", str(conf),
+    args = ["--env", "QuarterCarMR-v0", "--space", "space.yml", "--conf-file", "ppo.yml",
             "--timesteps", "128", "--seeds", "3", "--val-seeds", "1", "--val-seconds", "1",
-            "--out", out]
+            "--out", "search"]
     record = search.main(args)
     assert os.path.exists(os.path.join(out, "space.json"))
     assert [(r["candidate"], r["seed"]) for r in record["runs"]] == [("base", 3),
@@ -303,7 +305,7 @@ def test_search_trains_validates_records_and_resumes(local_ray, tmp_path):
     report = search.main(args + ["--report"])  # from the run.json files alone
     assert [r["a_w"] for r in report["runs"]] == [r["a_w"] for r in record["runs"]]
     with pytest.raises(FileNotFoundError, match="--report: no finished run"):
-        search.main([*args[:-1], str(tmp_path / "elsewhere"), "--report"])
+        search.main([*args[:-1], "elsewhere", "--report"])
     bad = tmp_path / "bad.yml"
     bad.write_text("default:\n  candidates:\n    x: {hyperparam: {}}\n")
     with pytest.raises(ValueError, match="candidate 'x' may only have"):

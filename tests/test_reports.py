@@ -311,3 +311,15 @@ def test_mu_targets_table_words_every_check():
     assert rows[3][1:] == ["SWS r.m.s., largest at a corner", "<= 17.7 mm", "18.50 mm",
                            "**no**"]
     assert rows[4][2:] == ["(reported)", "0.970", "-"]
+
+
+def test_skyhook_table_has_a_row_per_gain_and_each_env_s_best_gain_above_passive():
+    from reports.skyhook import markdown
+    from tests.markdown_rows import table_rows
+    results = {"A-v0": {0.0: 0.60, 500.0: 0.58, 9000.0: 0.55},
+               "B-v0": {0.0: 0.50, 500.0: 0.45, 9000.0: 0.52}}
+    rows = table_rows(markdown(results))
+    assert rows[0] == ["c_sky [N s/m]", "A-v0", "B-v0"]
+    assert rows[1] == ["0 (passive)", "0.6000", "0.5000"]
+    assert rows[3] == ["9000 (seed 000)", "0.5500", "0.5200"]
+    assert rows[-1] == ["optimum", "9000", "500"]
