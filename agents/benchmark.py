@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> dict:
         checks = bar_check(rows, agents, bases)
         atomic_json(os.path.join(args.out, "bar.json"), checks)
         text += ("\nThe bar (beat every baseline run here on mean a_w at each plant, "
-                 "pitch, roll, working-space violations and tire load no more than 10 % "
+                 "pitch, roll, the working space exceeded and tire load no more than 10 % "
                  "worse than the best baseline's there):\n\n" + bar_markdown(checks))
     if agg:
         text += ("\nOver training seeds (rliable's interquartile mean and 95 % stratified "

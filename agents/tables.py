@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from .metrics import OUTCOME, cell, header
 from .policy import load_policy
 from .protocol import ROAD, SECONDS, SEEDS, SPEED, corner_scores
 
@@ -135,17 +136,15 @@ def bar_markdown(checks: list[dict]) -> str:
 def benchmark_markdown(summary: list[dict], reference: str = "passive") -> str:
     """The benchmark's ``summary.md``: a_w and the side metrics per policy, road, speed
     and plant group."""
+    side = ("pitch_acc_rms", "travel_peak", "working_space_exceed_fraction",
+            "dynamic_tire_load_ratio", OUTCOME)
     rows = [[r["policy"], r["road"], f"{r['speed']:g}", r["plants"], r["episodes"],
              f"{r['a_w']:.3f} +- {r['a_w_ci95']:.3f}",
-             f"{r[f'a_w_vs_{reference}_pct']:+.1f} %", f"{r['pitch_acc_rms']:.3f}",
-             f"{1e3 * r['travel_peak']:.1f}",
-             f"{100 * r['working_space_exceed_fraction']:.2f}",
-             f"{r['dynamic_tire_load_ratio']:.3f}", f"{r['terminated']:.2f}"]
+             f"{r[f'a_w_vs_{reference}_pct']:+.1f} %", *(cell(k, r[k]) for k in side)]
             for r in summary]
     return markdown_table(rows, ["policy", "road", "speed [m/s]", "plants", "episodes",
-                                 "a_w [m/s^2]", f"vs {reference}", "pitch acc [rad/s^2]",
-                                 "travel peak [mm]", "working space exceeded [% of steps]",
-                                 "dynamic tire load ratio", "terminated [share]"]) + "\n"
+                                 header("a_w"), f"vs {reference}",
+                                 *(header(k) for k in side)]) + "\n"
 
 
 def sweep_markdown(rows: list[dict]) -> str:
@@ -166,16 +165,17 @@ def search_markdown(record: dict) -> str:
     def vs(a_w: float) -> str:
         return f"{100 * (a_w / passive - 1):+.1f} %" if passive else ""
 
-    def mean(scores: list[dict], key: str, scale: float = 1.0, digits: int = 3) -> str:
+    side_metrics = ("pitch_acc_rms", "dynamic_tire_load_ratio",
+                    "working_space_exceed_fraction", "travel_rms")
+
+    def mean(scores: list[dict], key: str) -> str:
         """The mean of a metric over ``scores``; "-" where a record lacks it (validated
         before the metric was recorded under this name)."""
         values = [s[key] for s in scores if key in s]
-        return f"{scale * np.mean(values):.{digits}f}" if len(values) == len(scores) else "-"
+        return cell(key, float(np.mean(values))) if len(values) == len(scores) else "-"
 
     def side(scores: list[dict]) -> list[str]:
-        return [mean(scores, "pitch_acc_rms"), mean(scores, "dynamic_tire_load_ratio"),
-                mean(scores, "working_space_exceed_fraction", 100, 2),
-                mean(scores, "travel_rms", 1e3, 1)]
+        return [mean(scores, k) for k in side_metrics]
     rows = [[f"*{name}*", "baseline", f"{s['a_w']:.3f}", vs(s["a_w"]), "", *side([s]), ""]
             for name, s in refs.items()]
     for name, cand in record["space"].items():
@@ -193,10 +193,8 @@ def search_markdown(record: dict) -> str:
             f"{record['validation']['seconds']:g} s, class C at 20 m/s; "
             f"{record['wall_seconds'] / 60:.0f} min of training in all.")
     return head + "\n\n" + markdown_table(
-        rows, ["candidate", "changes", "a_w [m/s^2]", "vs passive", "spread over seeds",
-               "pitch acc [rad/s^2]", "dynamic tire load ratio",
-               "working space exceeded [% of steps]", "travel r.m.s. [mm]",
-               "wall per run [s]"]) + "\n"
+        rows, ["candidate", "changes", header("a_w"), "vs passive", "spread over seeds",
+               *(header(k) for k in side_metrics), "wall per run [s]"]) + "\n"
 
 
 def corner_table(run_dir: str, baselines_: tuple = ("passive", "skyhook"),

@@ -20,6 +20,7 @@ import numpy as np
 
 import baselines
 import suspension_env  # noqa: F401  (registers the ids)
+from agents.metrics import OUTCOME, cell, episode_row, header
 from agents.tables import markdown_table
 from reports.markdown import write_between_markers
 from suspension_env.command_line import description
@@ -28,24 +29,26 @@ from suspension_env.envs import ENV_SPECS
 MARK = "<!-- baselines_table -->"
 
 
+#: the table's metrics (from ``agents.metrics.episode_row``: per-corner ones at the worst
+#: corner), each followed by its change against passive
+TABLE_METRICS = ("a_w", "pitch_acc_rms", "travel_rms", "dynamic_tire_load_ratio")
+#: the table's headers
+HEADERS = ["env", "baseline", *(h for k in TABLE_METRICS for h in (header(k), "vs passive"))]
+
+
 def evaluate(name: str, env_id: str, seeds: int) -> dict[str, float]:
+    """The means over ``seeds`` episodes of :data:`TABLE_METRICS`, and the share of
+    episodes the bump stop or the observation bound ended (``terminated``)."""
     env = gym.make(env_id, road="iso:C", speed=20.0, randomize=False,
                    **baselines.env_kwargs(name, env_id))
     policy = baselines.make(name, env)
     rows = []
     for s in range(seeds):
         run = baselines.rollout(policy, env, seed=s)
-        m = run["metrics"]
-        rows.append({"a_w": m["a_w"], "pitch": m.get("pitch_acc_rms", np.nan),
-                     "travel": float(np.max(m["travel_rms"])),
-                     "dtl": float(np.max(m["dynamic_tire_load_ratio"])),
-                     "ended": "termination" in run["info"]})
+        row = episode_row(run["metrics"])
+        rows.append({**{k: row[k] for k in TABLE_METRICS},
+                     OUTCOME: float("termination" in run["info"])})
     return {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
-
-
-#: the table's headers; every metric's column is followed by its change against passive
-HEADERS = ["env", "baseline", "a_w [m/s^2]", "vs passive", "pitch acc [rad/s^2]", "vs passive",
-           "travel [mm]", "vs passive", "tire load ratio", "vs passive"]
 
 
 def markdown(results: dict[str, dict[str, dict[str, float]]]) -> str:
@@ -56,13 +59,12 @@ def markdown(results: dict[str, dict[str, dict[str, float]]]) -> str:
     for env_id, res in results.items():
         ref = res["passive"]
         for name, r in res.items():
-            def cell(key, fmt, scale=1.0, r=r, ref=ref):
+            def cells(key, r=r, ref=ref):
                 if not np.isfinite(r[key]):
                     return ["-", "-"]
-                return [f"{r[key] * scale:{fmt}}", f"{100 * (r[key] / ref[key] - 1):+.0f} %"]
-            note = " (ended early)" if r["ended"] else ""
-            rows.append([env_id, f"{name}{note}", *cell("a_w", ".3f"), *cell("pitch", ".3f"),
-                         *cell("travel", ".1f", 1e3), *cell("dtl", ".3f")])
+                return [cell(key, r[key]), f"{100 * (r[key] / ref[key] - 1):+.0f} %"]
+            note = " (ended early)" if r[OUTCOME] else ""
+            rows.append([env_id, f"{name}{note}", *(c for k in TABLE_METRICS for c in cells(k))])
     return markdown_table(rows, HEADERS)
 
 

@@ -8,7 +8,7 @@ For each env id with agents under ``agents/pretrained/<env id>/``, runs
 ``EXCLUDED``) and the agents, writes the benchmark's files to ``--out/<env id>/``, and
 builds one table: per policy the mean ``a_w`` change against passive (agents of one
 configuration: rliable's IQM over training seeds and corners with its 95 % interval),
-pitch, tire load and working-space violations, and whether the agent meets the bar
+pitch, roll, tire load and the working space exceeded, and whether the agent meets the bar
 (``agents.stats.bar_check``) at every corner; then each agent configuration against
 the MPC baselines (``agents.stats.change_against``).  The preview baselines run
 only where an agent reads the road ahead, and count in the bar of those agents only.
@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from agents import benchmark, protocol, stats
+from agents import benchmark, metrics, protocol, stats
 from agents.policy import read_run, run_name
 from agents.tables import markdown_table
 from reports.markdown import invocation, write_between_markers
@@ -50,8 +50,10 @@ MPC_REFERENCES = ("mpc", "mpc_clipped", "mpc_kalman")
 MPC_PREVIEW_REFERENCES = ("mpc_preview", "mpc_kalman_preview")
 SENSOR_MPC = ("mpc_kalman", "mpc_kalman_preview")
 #: the headers of an env's table: one row per baseline and per agent configuration
-POLICY_COLUMNS = ["policy", "a_w vs passive", "pitch acc [rad/s^2]", "roll acc [rad/s^2]",
-                  "dynamic tire load ratio", "working space exceeded [% of steps]",
+#: the side metrics of an env's table, in its column order
+SIDE_METRICS = ("pitch_acc_rms", "roll_acc_rms", "dynamic_tire_load_ratio",
+                "working_space_exceed_fraction")
+POLICY_COLUMNS = ["policy", "a_w vs passive", *(metrics.header(k) for k in SIDE_METRICS),
                   "meets the bar at"]
 #: the headers of the README's short table: one row per env id
 HEADLINE_COLUMNS = ["env", "best baseline", "MPC, privileged", "MPC, sensors", "best agent",
@@ -130,10 +132,7 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
     table = []
 
     def cells(r):
-        pitch, roll = (f"{r[k]:.3f}" if np.isfinite(r[k]) else "-"
-                       for k in ("pitch_acc_rms", "roll_acc_rms"))
-        return [pitch, roll, f"{r['dynamic_tire_load_ratio']:.3f}",
-                f"{100 * r['working_space_exceed_fraction']:.2f}"]
+        return [metrics.cell(k, r[k]) for k in SIDE_METRICS]
     for b in bases:
         r = by[b]
         label = f"{b} (privileged)" if b in privileged else b
@@ -156,9 +155,7 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
         if not semi_active:
             note += "; the active-car bar: " + active_bar(rows, members)
         rs = [by[m] for m in members]
-        mean = {k: float(np.mean([r[k] for r in rs])) for k in
-                ("pitch_acc_rms", "roll_acc_rms", "dynamic_tire_load_ratio",
-                 "working_space_exceed_fraction")}
+        mean = {k: float(np.mean([r[k] for r in rs])) for k in SIDE_METRICS}
         if config:
             a = agg[config]
             aw = (f"{a['a_w_change_pct']:+.1f} % (IQM of {len(members)} seeds, "
@@ -315,10 +312,10 @@ def main(argv=None):
         print(text, flush=True)
     text = ("Corner plants, ISO class C at 20 m/s, test seeds, "
             f"{args.seconds:g}-s episodes; a_w: Wk-weighted r.m.s. body acceleration.  The "
-            "bar: beat every baseline on a_w at each corner, with pitch, roll, tire load and "
-            "violations within 10 % of the best baseline's there; on the active cars "
-            "(motor, Sharp) the bar asks for less: beat lqg, come within 5 % of the "
-            "full-state lqr.  Left out: " + "; ".join(
+            "bar: beat every baseline on a_w at each corner, with pitch, roll, tire load "
+            "and the working space exceeded within 10 % of the best baseline's there; on "
+            "the active cars (motor, Sharp) the bar asks for less: beat lqg, come within 5 % "
+            "of the full-state lqr.  Left out: " + "; ".join(
                 f"`{k}` ({v})" for k, v in EXCLUDED.items()) + ".\n\n" + "\n".join(parts))
     print(f"{total:.0f} s of benchmark episodes in all")
     if args.write:

@@ -328,6 +328,28 @@ def test_benchmark_tiny_grid_writes_its_files(tmp_path):
     assert os.path.exists(os.path.join(res, "summary.md"))
 
 
+def test_every_metric_has_one_column_header_with_its_unit():
+    """The tables show each metric under one header (``agents.metrics.COLUMNS``): every
+    episode metric and the outcome have one, no two share it, a header with a unit names
+    the unit the value is scaled to, and a metric the car lacks shows as "-"."""
+    from agents.metrics import COLUMNS, METRICS, OUTCOME, UNITS, cell, header
+    assert set(COLUMNS) == {*METRICS, OUTCOME}
+    headers = [header(k) for k in COLUMNS]
+    assert len(set(headers)) == len(headers)
+    shown = {"m/s^2": 1.0, "rad/s^2": 1.0, "m/s^1.75": 1.0, "N": 1.0, "W": 1.0, "mm": 1e-3,
+             "% of steps": 1e-2}
+    for k in METRICS:
+        unit = header(k).rpartition("[")[2].rstrip("]") if "[" in header(k) else None
+        if UNITS[k] == "1":
+            assert unit in (None, "% of steps"), k
+        else:
+            assert unit is not None, f"{k}: its header names no unit"
+        if unit is not None:  # (the factor takes the env's unit to the one shown)
+            assert COLUMNS[k].scale * shown[unit] == pytest.approx(1.0), k
+    assert cell("travel_peak", 0.0123) == "12.3" and cell("pitch_acc_rms", float("nan")) == "-"
+    assert cell("working_space_exceed_fraction", 0.0125) == "1.25"
+
+
 def test_benchmark_episodes_equal_single_env_rollouts():
     """The batched run gives each policy the same episode as a single env with the same
     seed and plant (so every policy sees identical episodes)."""

@@ -39,32 +39,31 @@ def _one_table(text: str) -> None:
 
 # ---------------------------------------------------------------- baselines_table
 def test_baselines_table():
+    """Each metric under its one header (``agents.metrics.COLUMNS``) and its change
+    against passive; a metric the car lacks is "-", an env that ended early is named."""
     mod = _script("baselines_table")
-    passive = {"a_w": 1.234, "pitch": 0.5, "travel": 0.0123, "dtl": 0.21, "ended": 0.0}
-    sky = {"a_w": 0.987, "pitch": 0.61, "travel": 0.0151, "dtl": 0.19, "ended": 1 / 3}
-    quarter = {"a_w": 2.0, "pitch": math.nan, "travel": 0.02, "dtl": 0.3, "ended": 0.0}
-    quarter_sky = {**quarter, "a_w": 1.5, "dtl": 0.27}
+    passive = {"a_w": 1.234, "pitch_acc_rms": 0.5, "travel_rms": 0.0123,
+               "dynamic_tire_load_ratio": 0.21, "terminated": 0.0}
+    sky = {"a_w": 0.987, "pitch_acc_rms": 0.61, "travel_rms": 0.0151,
+           "dynamic_tire_load_ratio": 0.19, "terminated": 1 / 3}
+    quarter = {"a_w": 2.0, "pitch_acc_rms": math.nan, "travel_rms": 0.02,
+               "dynamic_tire_load_ratio": 0.3, "terminated": 0.0}
+    quarter_sky = {**quarter, "a_w": 1.5, "dynamic_tire_load_ratio": 0.27}
     results = {"HalfCarMR-v0": {"passive": passive, "skyhook": sky},
                "QuarterCarMR-v0": {"passive": quarter, "skyhook": quarter_sky}}
     text = mod.markdown(results)
     _one_table(text)
-
-    def cells(r, ref, key, fmt, scale=1.0):
-        if not np.isfinite(r[key]):
-            return ["-", "-"]
-        return [f"{r[key] * scale:{fmt}}", f"{100 * (r[key] / ref[key] - 1):+.0f} %"]
-
-    expected = [["env", "baseline", "a_w [m/s^2]", "vs passive", "pitch acc [rad/s^2]",
-                 "vs passive", "travel [mm]", "vs passive", "tire load ratio", "vs passive"]]
-    for env_id, res in results.items():
-        ref = res["passive"]
-        for name, r in res.items():
-            expected.append([env_id, name + (" (ended early)" if r["ended"] else ""),
-                             *cells(r, ref, "a_w", ".3f"), *cells(r, ref, "pitch", ".3f"),
-                             *cells(r, ref, "travel", ".1f", 1e3),
-                             *cells(r, ref, "dtl", ".3f")])
-    assert table_rows(text) == expected
-    assert expected[2][1] == "skyhook (ended early)" and expected[4][4:6] == ["-", "-"]
+    rows = table_rows(text)
+    assert rows[0] == ["env", "baseline", "a_w [m/s^2]", "vs passive", "pitch acc [rad/s^2]",
+                       "vs passive", "travel r.m.s. [mm]", "vs passive",
+                       "dynamic tire load ratio", "vs passive"]
+    assert rows[2] == ["HalfCarMR-v0", "skyhook (ended early)", "0.987",
+                       f"{100 * (0.987 / 1.234 - 1):+.0f} %", "0.610",
+                       f"{100 * (0.61 / 0.5 - 1):+.0f} %", "15.1",
+                       f"{100 * (0.0151 / 0.0123 - 1):+.0f} %", "0.190",
+                       f"{100 * (0.19 / 0.21 - 1):+.0f} %"]
+    assert rows[4][:2] == ["QuarterCarMR-v0", "skyhook"] and rows[4][4:6] == ["-", "-"]
+    assert rows[1][3] == "+0 %"
 
 
 # ---------------------------------------------------------------- bench_envs

@@ -102,7 +102,7 @@ class SuspensionEnv(gym.Env):
     its own ``TimeLimit`` around the env, which can end an episode earlier than the
     env's length (that last step then has no ``episode_metrics``), never later.  The
     last step's ``info`` carries ``episode_metrics`` (a_w, VDV, r.m.s. pitch/roll
-    acceleration, travel, working-space violations, dynamic tire load, actuator force).
+    acceleration, travel, the working space exceeded, dynamic tire load, actuator force).
     ``step()`` before ``reset()`` or after the episode ended raises
     ``gymnasium.error.ResetNeeded``.
 
