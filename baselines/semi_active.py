@@ -45,8 +45,10 @@ if TYPE_CHECKING:
 C_SKY_SEED000 = 9000.0
 #: default skyhook gains per env id [N s/m]: of the gains searched, the one with the
 #: lowest Wk-weighted r.m.s. heave acceleration on ISO class C at 20 m/s, nominal plant,
-#: law "eq27", 3 seeds (``python -m reports.skyhook``; the table is in
-#: docs/baselines.md; a test re-checks that each beats its half and its double)
+#: law "eq27", 3 seeds, when they were chosen (``python -m reports.skyhook``; the table
+#: is in docs/baselines.md: the optimum is flat, and on today's road streams each lies
+#: within 0.4 % of the best gain; a test re-checks that each beats its half and its
+#: double)
 C_SKY_DEFAULT = {"QuarterCarMR-v0": 1500.0, "HalfCarMR-v0": 3000.0, "FullCarMR-v0": 4000.0}
 C_GND_DEFAULT = 2000.0  #: groundhook gain [N s/m] (project choice)
 C_MAX_DEFAULT = 3000.0  #: ADD / SH-ADD high damping [N s/m] (project choice)
