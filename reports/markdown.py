@@ -18,6 +18,7 @@ import sys
 from collections.abc import Sequence
 
 from agents.tables import Format, markdown_table
+from suspension_env.command_line import description
 
 
 def check_markers(path: str | os.PathLike, mark: str) -> None:
@@ -51,6 +52,17 @@ def invocation(prog: str, argv: Sequence[str] | None = None) -> str:
     return " ".join([prog, *(sys.argv[1:] if argv is None else argv)])
 
 
+def report_parser(prog: str, doc: str | None, mark: str) -> argparse.ArgumentParser:
+    """The parser of a report command (``python -m reports.<name>``): its description,
+    the whole first paragraph of the module's docstring ``doc``, and ``--write FILE``,
+    the Markdown file whose block between the ``mark`` markers its tables replace; the
+    command adds its own options."""
+    ap = argparse.ArgumentParser(prog=prog, description=description(doc))
+    ap.add_argument("--write", type=pathlib.Path, default=None, metavar="FILE",
+                    help=f"replace the tables between the {mark} markers of FILE")
+    return ap
+
+
 def write_parser(mark: str | None = None) -> argparse.ArgumentParser:
     """The options of a command that runs another one and writes its tables into a doc:
     ``--write FILE`` and, where ``mark`` (the default marker name) is given,
@@ -73,5 +85,5 @@ def split_write_arguments(argv: Sequence[str], mark: str | None = None
     return write_parser(mark).parse_known_args(list(argv))
 
 
-__all__ = ["Format", "check_markers", "invocation", "markdown_table",
+__all__ = ["Format", "check_markers", "invocation", "markdown_table", "report_parser",
            "split_write_arguments", "write_between_markers", "write_parser"]

@@ -39,10 +39,15 @@ from baselines.mu_checks import (
 )
 from baselines.robust import CONTROL_DT
 from baselines.robust_plant import PROJECT
-from suspension_env.command_line import description
 
 from . import style
-from .markdown import check_markers, invocation, markdown_table, write_between_markers
+from .markdown import (
+    check_markers,
+    invocation,
+    markdown_table,
+    report_parser,
+    write_between_markers,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -304,11 +309,9 @@ def figures(env: gym.Env, curves: dict[str, dict], policies: dict,
 
 def parser() -> argparse.ArgumentParser:
     """The command line's options."""
-    ap = argparse.ArgumentParser(prog=PROG, description=description(__doc__))
+    ap = report_parser(PROG, __doc__, MARK)
     ap.add_argument("--figure-dir", type=pathlib.Path, default=None,
                     help="write seed001_mu.png and seed001_response.png into this folder")
-    ap.add_argument("--write", type=pathlib.Path, default=None, metavar="FILE",
-                    help=f"replace the tables between the {MARK} markers of FILE")
     ap.add_argument("--simulate", type=float, default=0.0, metavar="SECONDS",
                     help="also simulate the controllers in the env, episodes of SECONDS "
                     "(default 0: no simulations)")

@@ -27,10 +27,15 @@ from baselines.qft_checks import (
     design_checks,
     templates,
 )
-from suspension_env.command_line import description
 
 from . import style
-from .markdown import check_markers, invocation, markdown_table, write_between_markers
+from .markdown import (
+    check_markers,
+    invocation,
+    markdown_table,
+    report_parser,
+    write_between_markers,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -121,11 +126,9 @@ def nichols_figure(tpl: dict, decoupler: str = "printed") -> Figure:
 
 def parser() -> argparse.ArgumentParser:
     """The command line's options."""
-    ap = argparse.ArgumentParser(prog=PROG, description=description(__doc__))
+    ap = report_parser(PROG, __doc__, MARK)
     ap.add_argument("--figure", type=pathlib.Path, default=None,
                     help="write the Nichols chart of the templates to this PNG file")
-    ap.add_argument("--write", type=pathlib.Path, default=None, metavar="FILE",
-                    help=f"replace the tables between the {MARK} markers of FILE")
     return ap
 
 

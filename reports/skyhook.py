@@ -1,7 +1,7 @@
 """The skyhook gain search behind ``baselines.semi_active.C_SKY_DEFAULT`` written down:
 its table in docs/baselines.md (the search itself: ``baselines.semi_active.skyhook_gain_search``).
 
-``python -m reports.skyhook [--write docs/baselines.md]`` (about 10 s on 2 cores,
+``python -m reports.skyhook [--write docs/baselines.md]`` (about 5 s on 2 cores,
 24 GiB): the Wk-weighted r.m.s. heave acceleration of skyhook (law "eq27") per gain on
 every MR env, ISO class C at 20 m/s, nominal plant, 3 seeds of 10 s, and the best gain
 of each env.  ``--write`` replaces the table between the ``<!-- skyhook_search -->``
@@ -11,14 +11,18 @@ markers.  It moved from ``python -m baselines.skyhook_search``.
 from __future__ import annotations
 
 import argparse
-import pathlib
 from collections.abc import Mapping, Sequence
 
 from baselines.semi_active import C_SKY_SEED000, skyhook_gain_search
-from suspension_env.command_line import description
 from suspension_env.envs import ENV_SPECS
 
-from .markdown import check_markers, invocation, markdown_table, write_between_markers
+from .markdown import (
+    check_markers,
+    invocation,
+    markdown_table,
+    report_parser,
+    write_between_markers,
+)
 
 MARK = "<!-- skyhook_search -->"
 PROG = "python -m reports.skyhook"
@@ -49,9 +53,7 @@ def markdown(results: Mapping[str, Mapping[float, float]]) -> str:
 
 def parser() -> argparse.ArgumentParser:
     """The command line's options."""
-    ap = argparse.ArgumentParser(prog=PROG, description=description(__doc__))
-    ap.add_argument("--write", type=pathlib.Path, default=None, metavar="FILE",
-                    help=f"replace the table between the {MARK} markers of FILE")
+    ap = report_parser(PROG, __doc__, MARK)
     return ap
 
 

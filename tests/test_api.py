@@ -93,16 +93,16 @@ def test_every_public_callable_is_documented_and_annotated(module_name):
     assert not gaps, f"{module_name}: {gaps}"
 
 
-def _calls(attribute: str) -> list[tuple[str, int, ast.Call]]:
-    """Every ``<something>.<attribute>(...)`` call in the project's code (packages,
-    reports/, benchmarks/, train.py), read from the source."""
+def _calls(name: str) -> list[tuple[str, int, ast.Call]]:
+    """Every call of ``name`` in the project's code (packages, reports/, benchmarks/,
+    train.py), read from the source: ``<something>.name(...)`` and ``name(...)``."""
     files = [p for pkg in (*PACKAGES, "reports", "benchmarks") for p in (ROOT / pkg).rglob("*.py")]
     files.append(ROOT / "train.py")
     out = []
     for path in files:
         for node in ast.walk(ast.parse(path.read_text())):
-            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
-                    and node.func.attr == attribute):
+            if isinstance(node, ast.Call) and name in (getattr(node.func, "attr", None),
+                                                       getattr(node.func, "id", None)):
                 out.append((str(path.relative_to(ROOT)), node.lineno, node))
     return out
 
@@ -161,12 +161,6 @@ def test_a_command_description_is_its_docstring_s_whole_first_paragraph():
             description(bad)
 
 
-def _is_description_call(node: ast.expr) -> bool:
-    return (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
-            and node.func.id == "description" and len(node.args) == 1
-            and isinstance(node.args[0], ast.Name) and node.args[0].id == "__doc__")
-
-
 def _text(node: ast.expr) -> str | None:
     """A string literal's text, also of literals joined by ``+`` (implicit joins parse as
     one literal); None for anything else."""
@@ -178,17 +172,24 @@ def _text(node: ast.expr) -> str | None:
 
 def test_every_command_describes_itself_in_whole_sentences():
     """Every ``ArgumentParser`` of the project is described by a written sentence or by
-    its module docstring's whole first paragraph (``description(__doc__)``), never by a
-    first line cut mid-sentence; and each such paragraph ends as a sentence does."""
-    calls = [(file, line, call) for file, line, call in _calls("ArgumentParser")
-             if any(k.arg == "description" for k in call.keywords)]
-    assert len(calls) > 20
+    its module docstring's whole first paragraph (``description(__doc__)``, or a report
+    command's ``report_parser(PROG, __doc__, MARK)``), never by a first line cut
+    mid-sentence; and each such paragraph ends as a sentence does."""
+    described = [(file, line, next(k.value for k in call.keywords if k.arg == "description"))
+                 for file, line, call in _calls("ArgumentParser")
+                 if any(k.arg == "description" for k in call.keywords)]
+    reports = [(file, line, call.args[1]) for file, line, call in _calls("report_parser")]
+    assert len(described) > 20 and len(reports) >= 4
     bad, unfinished = [], []
-    for file, line, call in calls:
-        value = next(k.value for k in call.keywords if k.arg == "description")
-        if _is_description_call(value):
-            doc = ast.get_docstring(ast.parse((ROOT / file).read_text()), clean=False)
-            text = description(doc)
+    for file, line, value in described + reports:
+        if (isinstance(value, ast.Call) and getattr(value.func, "id", None) == "description"
+                and len(value.args) == 1):
+            value = value.args[0]
+        if isinstance(value, ast.Name) and value.id == "doc" and file == "reports/markdown.py":
+            continue  # (report_parser itself: its callers are checked)
+        if isinstance(value, ast.Name) and value.id == "__doc__":
+            text = description(ast.get_docstring(ast.parse((ROOT / file).read_text()),
+                                                 clean=False))
         elif _text(value) is not None:
             text = _text(value)
         else:
