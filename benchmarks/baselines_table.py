@@ -22,7 +22,7 @@ import baselines
 import suspension_env  # noqa: F401  (registers the ids)
 from agents.metrics import OUTCOME, cell, episode_row, header
 from agents.tables import markdown_table
-from reports.markdown import write_between_markers
+from reports.markdown import invocation, write_between_markers
 from suspension_env.command_line import description
 from suspension_env.envs import ENV_SPECS
 
@@ -86,7 +86,7 @@ def main(argv=None):
     print(text)
     if args.write is not None:
         write_between_markers(args.write, MARK, text,
-                              f"python benchmarks/baselines_table.py --seeds {args.seeds}")
+                              invocation("python benchmarks/baselines_table.py", argv))
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ import numpy as np
 from agents import protocol
 from agents.seeds import TEST_SEED_BASE
 from agents.tables import markdown_table
-from reports.markdown import write_between_markers
+from reports.markdown import invocation, write_between_markers
 from suspension_env.command_line import description
 
 MARK = "<!-- episode_length -->"
@@ -65,7 +65,7 @@ def main(argv=None):
     print(text)
     if args.write is not None:
         write_between_markers(args.write, MARK, text,
-                              f"python benchmarks/episode_length.py --seeds {args.seeds}")
+                              invocation("python benchmarks/episode_length.py", argv))
 
 
 if __name__ == "__main__":
