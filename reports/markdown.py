@@ -63,6 +63,15 @@ def report_parser(prog: str, doc: str | None, mark: str) -> argparse.ArgumentPar
     return ap
 
 
+def write_report(path: str | os.PathLike | None, mark: str, text: str, prog: str,
+                 argv: Sequence[str] | None) -> None:
+    """A report command's ``--write``: ``text`` between the ``mark`` markers of ``path``,
+    headed by the command line (``prog`` and ``argv``, :func:`invocation`); nothing when
+    ``path`` is None."""
+    if path is not None:
+        write_between_markers(path, mark, text, invocation(prog, argv))
+
+
 def write_parser(mark: str | None = None) -> argparse.ArgumentParser:
     """The options of a command that runs another one and writes its tables into a doc:
     ``--write FILE`` and, where ``mark`` (the default marker name) is given,
@@ -86,4 +95,4 @@ def split_write_arguments(argv: Sequence[str], mark: str | None = None
 
 
 __all__ = ["Format", "check_markers", "invocation", "markdown_table", "report_parser",
-           "split_write_arguments", "write_between_markers", "write_parser"]
+           "split_write_arguments", "write_between_markers", "write_parser", "write_report"]

@@ -43,10 +43,9 @@ from baselines.robust_plant import PROJECT
 from . import style
 from .markdown import (
     check_markers,
-    invocation,
     markdown_table,
     report_parser,
-    write_between_markers,
+    write_report,
 )
 
 if TYPE_CHECKING:
@@ -336,8 +335,7 @@ def main(argv: Sequence[str] | None = None) -> str:
     print(text)
     if args.figure_dir is not None:
         figures(env, parts["curves"], parts["policies"], args.figure_dir)
-    if args.write is not None:
-        write_between_markers(args.write, MARK, text, invocation(PROG, argv))
+    write_report(args.write, MARK, text, PROG, argv)
     return text
 
 

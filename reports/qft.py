@@ -31,10 +31,9 @@ from baselines.qft_checks import (
 from . import style
 from .markdown import (
     check_markers,
-    invocation,
     markdown_table,
     report_parser,
-    write_between_markers,
+    write_report,
 )
 
 if TYPE_CHECKING:
@@ -146,8 +145,7 @@ def main(argv: Sequence[str] | None = None) -> str:
     if args.figure is not None:
         style.save(nichols_figure(templates("printed")), args.figure)
         print(f"Nichols chart of the templates: {args.figure}")
-    if args.write is not None:
-        write_between_markers(args.write, MARK, text, invocation(PROG, argv))
+    write_report(args.write, MARK, text, PROG, argv)
     return text
 
 

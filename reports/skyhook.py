@@ -18,10 +18,9 @@ from suspension_env.envs import ENV_SPECS
 
 from .markdown import (
     check_markers,
-    invocation,
     markdown_table,
     report_parser,
-    write_between_markers,
+    write_report,
 )
 
 MARK = "<!-- skyhook_search -->"
@@ -65,8 +64,7 @@ def main(argv: Sequence[str] | None = None) -> str:
         check_markers(args.write, MARK)
     text = markdown({i: skyhook_gain_search(i) for i in mr_env_ids()})
     print(text)
-    if args.write is not None:
-        write_between_markers(args.write, MARK, text, invocation(PROG, argv))
+    write_report(args.write, MARK, text, PROG, argv)
     return text
 
 

@@ -29,10 +29,9 @@ from baselines.smith_wang_checks import (
 from . import style
 from .markdown import (
     check_markers,
-    invocation,
     markdown_table,
     report_parser,
-    write_between_markers,
+    write_report,
 )
 
 if TYPE_CHECKING:
@@ -161,8 +160,7 @@ def main(argv: Sequence[str] | None = None) -> str:
     print(text)
     if args.figure is not None:
         style.save(figure(load_step_responses(), warp_road_step()), args.figure)
-    if args.write is not None:
-        write_between_markers(args.write, MARK, text, invocation(PROG, argv))
+    write_report(args.write, MARK, text, PROG, argv)
     return text
 
 
