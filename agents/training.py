@@ -200,7 +200,7 @@ def _train(plan: RunPlan, spec: RunSpec, checkpoint: runs.Checkpoint | None,
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList
     from stable_baselines3.common.noise import NormalActionNoise
     from stable_baselines3.common.save_util import recursive_getattr
-    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+    from stable_baselines3.common.vec_env import VecNormalize
 
     from suspension_env.envs.sb3 import SB3VecEnv
 
@@ -210,13 +210,12 @@ def _train(plan: RunPlan, spec: RunSpec, checkpoint: runs.Checkpoint | None,
     n_envs, seed = plan.n_envs, plan.seed
     set_torch_threads("auto")
     Timed = _timed_vec_env()
-    # VecMonitor: episode returns and lengths for the logs and the evaluation callback
-    timed = Timed(SB3VecEnv(plan.env_id, n_envs, **plan.env_kwargs))
-    venv = VecMonitor(timed)
+    # (no VecMonitor: the adapter itself reports each episode's return and length as
+    # SB3's Monitor does, for the logs and the evaluation callback, and says so)
+    venv = timed = Timed(SB3VecEnv(plan.env_id, n_envs, **plan.env_kwargs))
     venv.seed(train_seed(seed))
     # (wrapped like the training env: SB3 syncs VecNormalize along parallel wrapper chains)
-    eval_env = VecMonitor(Timed(SB3VecEnv(plan.env_id, min(eval_episodes, 8),
-                                          **plan.env_kwargs)))
+    eval_env = Timed(SB3VecEnv(plan.env_id, min(eval_episodes, 8), **plan.env_kwargs))
     eval_env.seed(eval_seed(seed))
     norm = settings["normalize"]
     if norm is not None:

@@ -44,6 +44,26 @@ def _train(tmp_path, algo, env_id, steps=300, **kw):
     return out, run
 
 
+def test_training_and_its_evaluation_see_whole_episodes_without_a_monitor_warning(tmp_path):
+    """The adapter reports each episode as SB3's Monitor does, so training wraps it in no
+    VecMonitor (SB3 warned at every run that the Monitor statistics would be
+    overwritten); the evaluation still counts whole episodes of the env's length."""
+    import warnings
+
+    out = str(tmp_path / "run")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        train("QuarterCarMR-v0", "ppo", 256, seed=0, out=out,
+              hyperparams=_yaml(tmp_path, "ppo"), eval_freq=128, eval_episodes=2,
+              checkpoint_freq=10**9, progress_bar=False, tensorboard=False,
+              env_kwargs={"episode_seconds": 0.5})
+    texts = [str(w.message) for w in caught]
+    assert not [t for t in texts if "Monitor" in t], texts
+    with np.load(os.path.join(out, "eval", "evaluations.npz")) as data:
+        steps = 0.5 / gym.make("QuarterCarMR-v0").unwrapped.control_dt
+        assert data["ep_lengths"].shape[1] == 2 and np.all(data["ep_lengths"] == round(steps))
+
+
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "ppo_lstm"])
 @pytest.mark.parametrize("env_id", ["QuarterCarMR-v0", "FullCarSharp-v0"])
 def test_smoke_training_and_identical_reload(tmp_path, algo, env_id):
