@@ -15,7 +15,7 @@ from suspension_env.envs.car import CarSimulation
 from suspension_env.envs.config import EnvConfig
 from suspension_env.envs.roads import RoadStream, parse_road
 from suspension_env.physics import get_parameter_set, simulate
-from suspension_env.physics.loads import braking
+from suspension_env.physics.loads import LoadDraw, braking, step_load
 
 IDS = sorted(ENV_SPECS)
 ROADS = ["iso:C", "bump", "sine:2.0", "chirp", "step", "pothole", "flat"]
@@ -212,6 +212,31 @@ def test_standing_still_with_a_braking_load():
     assert [info["z"], info["pitch"]] == pytest.approx(g * T, rel=0.03)
 
 
+def test_loads_drawn_per_episode_settle_where_the_linear_model_says():
+    """``load=LoadDraw(...)`` draws each episode's loads from its own stream: the same
+    seed the same loads, another seed others, listed in the reset's ``info["load"]``;
+    a load pinned by the reset's options holds for that episode only.  At speed 0 a
+    payload put on at the start settles the body where the model's static compliance
+    puts it (``z = g Fs``, ``Fs = -m g`` for the drawn mass)."""
+    draw = LoadDraw(events=1, payload_fraction=(0.1, 0.2), start=(0.0, 0.0))
+    env = gym.make("QuarterCarMR-v0", speed=0.0, road="iso:C", load=draw,
+                   episode_seconds=6.0)
+    _, info = env.reset(seed=3)
+    assert info["load"].startswith("payload ") and info["load"].endswith(" kg at 0.0 s")
+    for _ in range(500):
+        step = env.step(np.zeros(1))[4]
+    mass = float(info["load"].split()[1])  # (the label rounds to the kilogram)
+    model = get_parameter_set("quarter_mr").linear_model(info["params"])
+    g = model.select(["Fs"], ["z"]).dcgain()[0, 0]
+    assert step["z"] == pytest.approx(g * -mass * 9.80665, rel=0.02)
+    assert env.reset(seed=3)[1]["load"] == info["load"]
+    assert env.reset(seed=4)[1]["load"] != info["load"]
+    pinned = step_load("Fs", -100.0)
+    assert env.reset(seed=3, options={"load": pinned})[1]["load"] == pinned.name
+    assert env.reset(seed=3)[1]["load"] == info["load"]  # (drawn again)
+    assert gym.make("QuarterCarMR-v0").reset(seed=0)[1]["load"] == "none"
+
+
 def test_out_of_range_actions_clipped_and_counted():
     env = gym.make("QuarterCarMotor-v0")
     env.reset(seed=0)
@@ -375,7 +400,9 @@ def test_env_iso_road_statistics_across_chunks():
     # (slow on an ISO road: a single env keeps the road behind the car for drawing it,
     # more rows than the run-in's last 0.3 s, which a vector env's window does not)
     ("HalfCarSharp-v0", {"speed": 4.0}),
-    ("QuarterCarMR-v0", {"max_episode_steps": 700, "steps": 720})])  # past a road chunk
+    ("QuarterCarMR-v0", {"max_episode_steps": 700, "steps": 720}),  # past a road chunk
+    ("FullCarMR-v0", {"load": LoadDraw(events=3, start=(0.0, 0.1), duration=(0.02, 0.05),
+                                       rise=0.01)})])  # (loads drawn per car and episode)
 def test_vector_env_equals_single_envs(env_id, extra):
     N = 3
     extra = dict(extra)

@@ -14,6 +14,8 @@ from suspension_env.physics import (
     simulate,
 )
 from suspension_env.physics.loads import (
+    EVENT_CHANNELS,
+    LoadDraw,
     LoadRamp,
     LoadScenario,
     accelerating,
@@ -108,6 +110,47 @@ def test_load_scenarios_signs_and_shapes():
     s = LoadScenario((LoadRamp("Fs", 100.0, 0.5, 0.0, 1.0), LoadRamp("Fs", 50.0, 0.8)))
     assert s.evaluate(np.array([0.6, 0.9, 1.1]), ("Fs",))[0] == pytest.approx([100, 150, 50])
     assert step_load("Fs", -500.0).evaluate(np.array([1.0]), ("Fs",))[0, 0] == -500.0
+
+
+def test_load_draw_events_are_within_their_ranges_and_the_car_s_channels():
+    """A ``LoadDraw`` gives each episode its events: only the kinds the car has inputs
+    for, each starting within its ``start`` window, each magnitude
+    the physics of its kind (a payload ``-m g`` held to the end; braking ``-M d h`` and a
+    turn ``+-M a_y h``, back to zero after their ramp and hold) within its range."""
+    draw = LoadDraw(events=3, payload_fraction=(0.05, 0.2), decel=(1.0, 6.0),
+                    lat_accel=(1.0, 4.0), duration=(1.0, 5.0), rise=0.5, cg_height=0.5,
+                    start=(2.0, 10.0))
+    M = 1600.0
+    seen = set()
+    for seed in range(40):
+        scenario = draw.draw(np.random.default_rng(seed), ("Fs", "T_pitch", "T_roll"), M)
+        assert len(scenario.components) == 3
+        for c in scenario.components:
+            assert 2.0 <= c.t0 <= 10.0
+            if c.channel == "Fs":
+                seen.add("payload")
+                assert 0.05 * M * 9.80665 <= -c.magnitude <= 0.2 * M * 9.80665
+                assert c.rise == 0.0 and c.t_end == float("inf")
+            elif c.channel == "T_pitch":
+                seen.add("braking")
+                assert 1.0 * M * 0.5 <= -c.magnitude <= 6.0 * M * 0.5
+                assert 1.0 <= c.t_end - c.t0 - c.rise <= 5.0
+            else:
+                seen.add("cornering")
+                assert 1.0 * M * 0.5 <= abs(c.magnitude) <= 4.0 * M * 0.5
+        # the same generator state, the same episode
+        assert draw.draw(np.random.default_rng(seed), ("Fs", "T_pitch", "T_roll"),
+                         M) == scenario
+    assert seen == set(EVENT_CHANNELS)
+    quarter = {c.channel for s in range(20) for c in
+               draw.draw(np.random.default_rng(s), ("Fs",), 250.0).components}
+    assert quarter == {"Fs"}  # a quarter car meets payloads only
+    assert LoadDraw(events=0).draw(np.random.default_rng(0), ("Fs",), 250.0).name == "none"
+    for bad, match in (({"decel": (6.0, 1.0)}, "low <= high"), ({"events": -1}, "events"),
+                       ({"payload_fraction": (0.0, 1.5)}, "below the body mass"),
+                       ({"start": (-1.0, 2.0)}, "start"), ({"lat_accel": 3.0}, "pair")):
+        with pytest.raises(ValueError, match=match):
+            LoadDraw(**bad)
 
 
 def test_braking_pitches_the_half_car_nose_down():

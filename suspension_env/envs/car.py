@@ -35,7 +35,7 @@ import numpy.typing as npt
 
 from ..physics.actuators import MRDamper
 from ..physics.iso2631 import weighting_statespace
-from ..physics.loads import LoadScenario
+from ..physics.loads import LoadDraw, LoadScenario
 from ..physics.metrics import static_tire_loads
 from ..physics.model import build_linear_model, mechanics
 from ..physics.params import PlantParams
@@ -85,7 +85,7 @@ RUN_IN_CHUNK_STEPS = 1024
 #: the children of an episode's seed (:meth:`CarSimulation.reseed`): the parameter draw,
 #: the road, the sensor noise, and the draw of the episode's road and speed (a fourth
 #: child, so that the first three streams are those of a car with one road and speed)
-PARAMS_STREAM, ROAD_STREAM, NOISE_STREAM, DRAW_STREAM = range(4)
+PARAMS_STREAM, ROAD_STREAM, NOISE_STREAM, DRAW_STREAM, LOAD_STREAM = range(5)
 RESET_OPTIONS = ("params", "road", "speed", "load")
 #: the car's state arrays, in :meth:`CarSimulation.bind`'s order
 BOUND_ARRAYS = ("x", "y", "packed", "out", "acc", "clock", "held")
@@ -160,7 +160,10 @@ class CarSimulation:
         self.n_actuators = n = sum(1 for s in model.inputs if s.startswith("zr"))
         self.body_dofs = tuple(d for d in ("z", "pitch", "roll") if d in model.outputs)
         self._loads_in = tuple(model.inputs[2 * n:])
-        self._load = self.check_load(load)
+        #: the configuration's loads: a ``LoadDraw`` (drawn per episode), a
+        #: ``LoadScenario`` (every episode's) or None; ``_load`` is the episode's
+        self._load_config = load if isinstance(load, LoadDraw) else self.check_load(load)
+        self._load = None if isinstance(load, LoadDraw) else self._load_config
         self._full_tracks = "roll" in self.body_dofs
         lim = self.actuator.command_limit(pset.actuator_params)
         #: the signals in ``info`` (the linear model's outputs, then ``z_acc_wk``)
@@ -313,6 +316,12 @@ class CarSimulation:
         return dict(zip(self.signal_names, self.y[:len(self.signal_names)].tolist()))
 
     @property
+    def load_label(self) -> str:
+        """The episode's body loads: the ``LoadScenario``'s name (a drawn one lists its
+        events), ``"none"`` without loads."""
+        return "none" if self._load is None else self._load.name
+
+    @property
     def road_label(self) -> str:
         """The road of the current episode (or of the next, before the first), as a
         label: ``"iso:C"``, ``"bump"``, ``"sine:2"``, ... (``RoadSpec.label``)."""
@@ -456,7 +465,13 @@ class CarSimulation:
         self.params = {**self.nominal_params, **values}
         self._road_spec, self.speed = road_spec, speed
         self.render_rows = self._render_rows(speed)
-        self._load = plan.get("load", self._load)
+        if "load" in plan:  # (pinned for this episode)
+            self._load = plan["load"]
+        elif isinstance(self._load_config, LoadDraw):
+            self._load = self._load_config.draw(self._stream(episode, LOAD_STREAM),
+                                                self._loads_in, plant.body_mass)
+        else:
+            self._load = self._load_config
         run_in = self.run_in_steps()
         S = self.substeps
         coarse = (run_in - min(run_in, RUN_IN_FINE_STEPS)) // RUN_IN_COARSE_STEPS
@@ -486,7 +501,7 @@ class CarSimulation:
         self.acc[:] = 0.0
         self._release_at = 0
         return self.observe(), {"params": dict(self.params), "t": 0.0, "speed": speed,
-                                "road": road_spec.label}
+                                "road": road_spec.label, "load": self.load_label}
 
     def _run_in_coarse(self, k_fine: int, every: int, k0: int):
         """The run-in's coarse part at zero action from the static equilibrium for the

@@ -31,7 +31,7 @@ if sys.version_info >= (3, 11):
 else:  # (typing_extensions: a dependency of gymnasium)
     from typing_extensions import Unpack
 
-from ..physics.loads import LoadScenario
+from ..physics.loads import LoadDraw, LoadScenario
 from ..physics.road import Profile, RoadInput
 from ..validation import (
     check_bool,
@@ -78,7 +78,11 @@ class EnvConfig:
       ``(low, high)`` with ``low >= MIN_SPEED``, one speed drawn per episode
       (uniformly); ``None``: the id's (20 m/s).  Both can be pinned for one episode
       with ``reset(options={"road": ..., "speed": ...})``.
-    - ``load``: body load disturbances (a ``LoadScenario``), or ``None``.
+    - ``load``: body load disturbances: a ``LoadScenario`` (the same every episode), a
+      ``LoadDraw`` (seed 002's payload steps, braking and turns at random times, drawn
+      anew for each episode from its own stream; its events in ``info["load"]``), or
+      ``None``.  A ``LoadScenario`` can be pinned for one episode with
+      ``reset(options={"load": ...})``.
 
     The car:
 
@@ -113,7 +117,7 @@ class EnvConfig:
 
     road: RoadArg | None = None
     speed: SpeedArg | None = None
-    load: LoadScenario | None = None
+    load: LoadScenario | LoadDraw | None = None
     randomize: bool = True
     semi_active: bool = True
     control_dt: float = 0.01
@@ -148,8 +152,9 @@ class EnvConfig:
         self.run_in_steps  # noqa: B018 (checks run_in_seconds against control_dt)
         if self.speed is not None:
             put(self, "speed", check_speed(self.speed))
-        if self.load is not None and not isinstance(self.load, LoadScenario):
-            raise ValueError(f"{_OWNER}.load must be None or a LoadScenario, got {self.load!r}")
+        if self.load is not None and not isinstance(self.load, LoadScenario | LoadDraw):
+            raise ValueError(f"{_OWNER}.load must be None, a LoadScenario or a LoadDraw, got "
+                             f"{self.load!r}")
         obs = self.observation
         if not isinstance(obs, str):
             if not isinstance(obs, Sequence) or not obs or not all(isinstance(s, str)
@@ -247,7 +252,7 @@ class EnvOptions(TypedDict, total=False):
 
     road: RoadArg | None
     speed: SpeedArg | None
-    load: LoadScenario | None
+    load: LoadScenario | LoadDraw | None
     randomize: bool
     semi_active: bool
     control_dt: float

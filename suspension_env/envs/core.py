@@ -412,7 +412,8 @@ class SuspensionEnv(gym.Env):
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode (seeded by ``seed``; ``options``: ``params``, ``road``,
         ``speed``, ``load``, see Arguments): returns the first observation and ``info``
-        (``params``, ``t``, ``speed`` [m/s], ``road``)."""
+        (``params``, ``t``, ``speed`` [m/s], ``road``, ``load``: the episode's body
+        loads, a drawn ``LoadDraw``'s events listed, ``"none"`` without)."""
         sim = self.sim
         plan = sim.check_reset_options(options)  # raises before anything changes
         super().reset(seed=seed)

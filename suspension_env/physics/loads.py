@@ -18,11 +18,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..validation import check_finite, check_nonnegative, check_positive
+from ..validation import check_finite, check_integer, check_nonnegative, check_positive
+from .model import G_ACC
 
 CHANNELS = ("Fs", "T_pitch", "T_roll")
 
@@ -124,3 +126,105 @@ def cornering(mass: float, lat_accel: float, cg_height: float, t0: float = 0.5,
     h = check_positive("cornering", "cg_height", cg_height)
     return LoadScenario((LoadRamp("T_roll", m * a * h, t0, rise, t0 + duration),),
                         "cornering")
+
+
+def _range(owner: str, name: str, value: Any) -> tuple[float, float]:
+    """A ``(low, high)`` range of nonnegative numbers with ``low <= high``."""
+    try:
+        low, high = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{owner}.{name} must be a (low, high) pair, got {value!r}") from None
+    low = check_nonnegative(owner, f"{name}[0]", low)
+    high = check_nonnegative(owner, f"{name}[1]", high)
+    if low > high:
+        raise ValueError(f"{owner}.{name} must have low <= high, got {value!r}")
+    return low, high
+
+
+#: the kinds of event a :class:`LoadDraw` draws, and the load channel each needs
+EVENT_CHANNELS = {"payload": "Fs", "braking": "T_pitch", "cornering": "T_roll"}
+
+
+@dataclass(frozen=True)
+class LoadDraw:
+    """Body loads drawn anew for each episode: seed 002's disturbances (Section VI:
+    payload steps, braking and cornering) at random times, as a car meets them.
+
+    Each episode gets ``events`` events.  Each is one of the kinds the car has load
+    inputs for (:data:`EVENT_CHANNELS`: a quarter car only payloads; a half car payloads
+    and braking; a full car all three), drawn with equal odds, and starts at a time
+    drawn uniformly from ``start`` [s] after the episode's start (an absolute window, so
+    that the draw does not depend on the episode's length: an event after the end is
+    never met):
+
+    * a **payload** of ``payload_fraction`` times the body mass ``M`` put on the body:
+      a step of ``Fs = -m g``, held to the end of the episode (seed 002's payload step);
+    * a **braking** at ``decel`` [m/s^2], ``T_pitch = -M d h`` (:func:`braking`), ramped
+      over ``rise`` [s] and held for ``duration`` [s];
+    * a **turn** at ``lat_accel`` [m/s^2] to either side with equal odds,
+      ``T_roll = +-M a_y h`` (:func:`cornering`), ramped and held the same way.
+
+    Every magnitude and duration is drawn uniformly from its ``(low, high)`` range.
+    ``cg_height`` [m] is the CG's height above the pitch and roll axes (seed 002 gives
+    none; the project's 0.5 m, as in ``baselines.smith_wang_checks``).  The defaults are
+    project choices whose upper ends are seed 002's load steps: 200 kg on a 1600 kg body
+    (one eighth; its quarter car's 50 kg is a fifth), braking at 6 m/s^2, a turn at
+    4 m/s^2.  ``events=0`` draws no load."""
+
+    events: int = 2
+    payload_fraction: tuple[float, float] = (0.0, 0.2)
+    decel: tuple[float, float] = (1.0, 6.0)
+    lat_accel: tuple[float, float] = (1.0, 4.0)
+    duration: tuple[float, float] = (1.0, 5.0)
+    rise: float = 0.5
+    cg_height: float = 0.5
+    start: tuple[float, float] = (0.0, 8.0)
+
+    def __post_init__(self):
+        owner = "LoadDraw"
+        object.__setattr__(self, "events", check_integer(owner, "events", self.events, 0))
+        for name in ("payload_fraction", "decel", "lat_accel", "duration", "start"):
+            object.__setattr__(self, name, _range(owner, name, getattr(self, name)))
+        if self.payload_fraction[1] >= 1.0:
+            raise ValueError(f"{owner}.payload_fraction must stay below the body mass (< 1), "
+                             f"got {self.payload_fraction!r}")
+        object.__setattr__(self, "rise", check_nonnegative(owner, "rise", self.rise))
+        object.__setattr__(self, "cg_height", check_positive(owner, "cg_height",
+                                                             self.cg_height))
+
+    def kinds(self, channels: Sequence[str]) -> tuple[str, ...]:
+        """The kinds of event a car with load inputs ``channels`` can have."""
+        return tuple(k for k, c in EVENT_CHANNELS.items() if c in channels)
+
+    def draw(self, rng: np.random.Generator, channels: Sequence[str],
+             body_mass: float) -> LoadScenario:
+        """One episode's loads for a car with load inputs ``channels`` and body mass
+        ``body_mass`` [kg], from ``rng`` (the same generator state gives the same
+        scenario).  Its name lists the events, as
+        ``"payload 31 kg at 2.4 s, braking 3.1 m/s^2 at 6.0 s"``."""
+        m = check_positive("LoadDraw.draw", "body_mass", body_mass)
+        kinds = self.kinds(channels)
+        if not kinds:
+            raise ValueError(f"LoadDraw: a car with load inputs {list(channels)} has none of "
+                             f"{sorted(set(EVENT_CHANNELS.values()))}")
+        ramps, words = [], []
+        for _ in range(self.events):
+            kind = kinds[int(rng.integers(len(kinds)))]
+            t0 = float(rng.uniform(*self.start))
+            if kind == "payload":
+                mass = float(rng.uniform(*self.payload_fraction)) * m
+                ramps.append(LoadRamp("Fs", -mass * G_ACC, t0))
+                words.append(f"payload {mass:.0f} kg at {t0:.1f} s")
+                continue
+            hold = float(rng.uniform(*self.duration))
+            if kind == "braking":
+                d = float(rng.uniform(*self.decel))
+                ramps.append(LoadRamp("T_pitch", -m * d * self.cg_height, t0, self.rise,
+                                      t0 + self.rise + hold))
+                words.append(f"braking {d:.1f} m/s^2 at {t0:.1f} s")
+            else:
+                a = float(rng.uniform(*self.lat_accel)) * (1.0 if rng.random() < 0.5 else -1.0)
+                ramps.append(LoadRamp("T_roll", m * a * self.cg_height, t0, self.rise,
+                                      t0 + self.rise + hold))
+                words.append(f"turn {a:+.1f} m/s^2 at {t0:.1f} s")
+        return LoadScenario(tuple(ramps), ", ".join(words) or "none")

@@ -61,6 +61,11 @@ class QuarterCarParams(_Params):
     def __post_init__(self):
         validate_fields(self, positive=("ms", "mu", "ks", "kt"), nonnegative=("cs", "ct"))
 
+    @property
+    def body_mass(self) -> float:
+        """The sprung (body) mass [kg], ``ms``."""
+        return self.ms
+
 
 @dataclass(frozen=True)
 class HalfCarParams(_Params):
@@ -90,6 +95,11 @@ class HalfCarParams(_Params):
         validate_fields(self, positive=("M", "I", "lf", "lr", "mu_f", "mu_r", "k_f", "k_r",
                                         "kt_f", "kt_r"),
                         nonnegative=("c_f", "c_r", "ct_f", "ct_r"))
+
+    @property
+    def body_mass(self) -> float:
+        """The sprung (body) mass [kg], ``M``."""
+        return self.M
 
     @property
     def wheelbase(self) -> float:
@@ -134,6 +144,11 @@ class FullCarParams(_Params):
         validate_fields(self, positive=("M", "I_pitch", "I_roll", "lf", "lr", "tf", "tr",
                                         "mu_f", "mu_r", "k_f", "k_r", "kt_f", "kt_r"),
                         nonnegative=("c_f", "c_r", "ct_f", "ct_r", "k_arb_f", "k_arb_r"))
+
+    @property
+    def body_mass(self) -> float:
+        """The sprung (body) mass [kg], ``M``."""
+        return self.M
 
     @property
     def wheelbase(self) -> float:
