@@ -44,6 +44,36 @@ def _train(tmp_path, algo, env_id, steps=300, **kw):
     return out, run
 
 
+def test_smoke_training_over_drawn_roads_speeds_and_loads(tmp_path):
+    """An agent trained over the conditions a car meets: the road class, the speed and
+    the body loads drawn per episode, given as data (``train.py --env-kwargs``'s form);
+    the run record keeps them, and the loaded agent drives an episode at a drawn road
+    and speed with its loads."""
+    from agents import load_policy
+    env_kwargs = {"road": "iso:B-D", "speed": (5.0, 35.0), "load": {"events": 2},
+                  "episode_seconds": 1.0}
+    out, run = _train(tmp_path, "ppo", "HalfCarMR-v0", steps=256, env_kwargs=env_kwargs)
+    with open(os.path.join(out, "run.json")) as f:
+        recorded = json.load(f)["env_kwargs"]
+    assert run["env_kwargs"] == env_kwargs
+    assert recorded == {"road": "iso:B-D", "speed": [5.0, 35.0], "load": {"events": 2},
+                        "episode_seconds": 1.0}
+    agent = load_policy(out)
+    env = gym.make("HalfCarMR-v0", **agent.env_kwargs)
+    roads, speeds = set(), set()
+    for seed in range(4):
+        obs, info = env.reset(seed=seed)
+        roads.add(info["road"])
+        speeds.add(info["speed"])
+        assert 5.0 <= info["speed"] <= 35.0 and info["load"] != "none"
+    done = False
+    while not done:
+        obs, _, term, trunc, info = env.step(agent.predict(obs, deterministic=True)[0])
+        done = term or trunc
+    assert np.isfinite(info["episode_metrics"]["a_w"])
+    assert len(speeds) == 4 and roads <= {"iso:B", "iso:C", "iso:D"} and len(roads) > 1
+
+
 def test_training_and_its_evaluation_see_whole_episodes_without_a_monitor_warning(tmp_path):
     """The adapter reports each episode as SB3's Monitor does, so training wraps it in no
     VecMonitor (SB3 warned at every run that the Monitor statistics would be

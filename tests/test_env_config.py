@@ -73,7 +73,7 @@ def test_help_and_signatures_show_the_keywords_and_properties():
     ({"speed": 0.05}, "standing still"),
     ({"speed": "fast"}, r"EnvConfig\.speed must be a real number"),
     ({"observation": []}, "preset name or a list of signal names"),
-    ({"load": "braking"}, "load must be None, a LoadScenario or a LoadDraw"),
+    ({"load": "braking"}, "load must be None, a LoadScenario, a LoadDraw, .random. or a mapping"),
     ({"reward_weights": {"smoothness": 1.0}}, "unknown parameter name"),
 ])
 def test_bad_values_are_refused_at_the_config(kw, match):

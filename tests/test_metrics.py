@@ -146,6 +146,12 @@ def test_load_draw_events_are_within_their_ranges_and_the_car_s_channels():
                draw.draw(np.random.default_rng(s), ("Fs",), 250.0).components}
     assert quarter == {"Fs"}  # a quarter car meets payloads only
     assert LoadDraw(events=0).draw(np.random.default_rng(0), ("Fs",), 250.0).name == "none"
+    # the data form (a run record's, a YAML file's): "random" or fields, lists as ranges
+    assert LoadDraw.from_any("random") == LoadDraw()
+    assert LoadDraw.from_any({"events": 1, "start": [1, 2]}) == LoadDraw(events=1,
+                                                                          start=(1.0, 2.0))
+    with pytest.raises(ValueError, match="unknown parameter name"):
+        LoadDraw.from_any({"evnts": 1})
     for bad, match in (({"decel": (6.0, 1.0)}, "low <= high"), ({"events": -1}, "events"),
                        ({"payload_fraction": (0.0, 1.5)}, "below the body mass"),
                        ({"start": (-1.0, 2.0)}, "start"), ({"lat_accel": 3.0}, "pair")):

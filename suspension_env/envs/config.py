@@ -81,8 +81,9 @@ class EnvConfig:
     - ``load``: body load disturbances: a ``LoadScenario`` (the same every episode), a
       ``LoadDraw`` (seed 002's payload steps, braking and turns at random times, drawn
       anew for each episode from its own stream; its events in ``info["load"]``), or
-      ``None``.  A ``LoadScenario`` can be pinned for one episode with
-      ``reset(options={"load": ...})``.
+      ``None``; as data (``--env-kwargs``, a run record, YAML) ``"random"`` (the
+      ``LoadDraw`` defaults) or a mapping of ``LoadDraw``'s fields.  A ``LoadScenario``
+      can be pinned for one episode with ``reset(options={"load": ...})``.
 
     The car:
 
@@ -117,7 +118,7 @@ class EnvConfig:
 
     road: RoadArg | None = None
     speed: SpeedArg | None = None
-    load: LoadScenario | LoadDraw | None = None
+    load: LoadScenario | LoadDraw | Mapping[str, Any] | str | None = None
     randomize: bool = True
     semi_active: bool = True
     control_dt: float = 0.01
@@ -152,9 +153,11 @@ class EnvConfig:
         self.run_in_steps  # noqa: B018 (checks run_in_seconds against control_dt)
         if self.speed is not None:
             put(self, "speed", check_speed(self.speed))
+        if self.load == "random" or isinstance(self.load, Mapping):  # (the data form)
+            put(self, "load", LoadDraw.from_any(self.load))
         if self.load is not None and not isinstance(self.load, LoadScenario | LoadDraw):
-            raise ValueError(f"{_OWNER}.load must be None, a LoadScenario or a LoadDraw, got "
-                             f"{self.load!r}")
+            raise ValueError(f"{_OWNER}.load must be None, a LoadScenario, a LoadDraw, "
+                             f"'random' or a mapping of LoadDraw's fields, got {self.load!r}")
         obs = self.observation
         if not isinstance(obs, str):
             if not isinstance(obs, Sequence) or not obs or not all(isinstance(s, str)
@@ -252,7 +255,7 @@ class EnvOptions(TypedDict, total=False):
 
     road: RoadArg | None
     speed: SpeedArg | None
-    load: LoadScenario | LoadDraw | None
+    load: LoadScenario | LoadDraw | Mapping[str, Any] | str | None
     randomize: bool
     semi_active: bool
     control_dt: float

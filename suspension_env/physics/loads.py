@@ -16,14 +16,20 @@ pitch / roll axis:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..validation import check_finite, check_integer, check_nonnegative, check_positive
+from ..validation import (
+    check_finite,
+    check_integer,
+    check_nonnegative,
+    check_positive,
+    replace_checked,
+)
 from .model import G_ACC
 
 CHANNELS = ("Fs", "T_pitch", "T_roll")
@@ -191,6 +197,20 @@ class LoadDraw:
         object.__setattr__(self, "rise", check_nonnegative(owner, "rise", self.rise))
         object.__setattr__(self, "cg_height", check_positive(owner, "cg_height",
                                                              self.cg_height))
+
+    @classmethod
+    def from_any(cls, value: LoadDraw | Mapping[str, Any] | str) -> LoadDraw:
+        """``value`` as a ``LoadDraw``: itself, ``"random"`` (the defaults), or a mapping
+        of its fields (the rest at their defaults, checked; ranges as lists too, as JSON
+        and YAML give them), the form a run record and a hyperparameter file hold."""
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, str) and value == "random":
+            return cls()
+        if isinstance(value, Mapping):
+            return replace_checked(cls(), **value)
+        raise ValueError(f"LoadDraw: expected a LoadDraw, 'random' or a mapping of its "
+                         f"fields, got {value!r}")
 
     def kinds(self, channels: Sequence[str]) -> tuple[str, ...]:
         """The kinds of event a car with load inputs ``channels`` can have."""
