@@ -62,6 +62,16 @@ def seed_groups(policies: Iterable[str]) -> dict[str, list[str]]:
     return {k: v for k, v in groups.items() if len(v) > 1}
 
 
+def configurations(policies: Iterable[str]) -> dict[str, list[str]]:
+    """``{configuration: [its runs]}``: the seed groups (:func:`seed_groups`), and each
+    policy in none of them on its own (a baseline, a single run), in first-seen order."""
+    policies = list(dict.fromkeys(policies))
+    groups = seed_groups(policies)
+    configs = dict(groups)
+    configs.update({p: [p] for p in policies if not any(p in m for m in groups.values())})
+    return configs
+
+
 def aggregate(rows: list[dict], reference: str = "passive", reps: int = 2000,
               seed: int = 0) -> list[dict]:
     """The field's summary of a learned configuration over its training seeds (rliable,
@@ -89,18 +99,8 @@ def change_against(rows: list[dict], members: Sequence[str], reference: str, roa
     the interquartile mean over (member x plant) and its 95 % stratified-bootstrap
     interval (rliable; plants the strata), with one the mean over plants and its 95 %
     t-interval.  ``None`` when ``reference`` or a member was not run on every plant."""
-    ref = {(r["road"], r["speed"], r["plant"], r["seed"]): r["a_w"] for r in rows
-           if r["policy"] == reference}
-    plants = list(dict.fromkeys(r["plant"] for r in rows if r["policy"] == members[0]
-                                and r["road"] == road and r["speed"] == speed))
-    scores = np.full((len(members), len(plants)), np.nan)
-    for i, pol in enumerate(members):
-        for j, plant in enumerate(plants):
-            ch = [100 * (r["a_w"] / ref[(road, speed, plant, r["seed"])] - 1)
-                  for r in rows if r["policy"] == pol and r["road"] == road
-                  and r["speed"] == speed and r["plant"] == plant
-                  and (road, speed, plant, r["seed"]) in ref]
-            scores[i, j] = np.mean(ch) if ch else np.nan
+    scores = _plant_scores(rows, members, reference, road, speed)
+    plants = scores.shape[1]
     if not plants or not np.isfinite(scores).all():
         return None
     if len(members) > 1:
@@ -116,10 +116,74 @@ def change_against(rows: list[dict], members: Sequence[str], reference: str, roa
         est, half = float(np.mean(x)), t_half_width(x)
         lo, hi = est - half, est + half
     return {"road": road, "speed": speed, "reference": reference,
-            "training_seeds": len(members), "plants": len(plants),
+            "training_seeds": len(members), "plants": plants,
             "a_w_change_pct": est, "ci95_low": lo, "ci95_high": hi,
             "statistic": "IQM" if len(members) > 1 else "mean",
             "per_seed_pct": [float(v) for v in scores.mean(axis=1)]}
+
+
+def grid_aggregate(rows: list[dict], reference: str = "passive", reps: int = 2000,
+                   seed: int = 0) -> list[dict]:
+    """Per configuration (:func:`configurations`: the seed groups and every other policy
+    on its own, the reference included), the ``a_w`` change against ``reference`` over
+    the whole grid of (road, speed) cells the rows hold: every cell's change (each
+    plant's paired change averaged over its road seeds, then over the plants and the
+    training seeds: :func:`change_against`'s per-seed means, averaged), their mean over
+    the cells (``mean_change_pct``, the mean of the per-cell rows) and the worst cell
+    (the largest change, ``worst_cell``); and rliable's interquartile mean over
+    (training seed x cell x plant) with its 95 % stratified-bootstrap interval (each
+    (cell, plant) a stratum), or for a single run the mean and its t-interval.  A
+    configuration not run on every cell and plant of the reference is left out."""
+    cells = list(dict.fromkeys((r["road"], r["speed"]) for r in rows
+                               if r["policy"] == reference))
+    out = []
+    for config, members in configurations(r["policy"] for r in rows).items():
+        per_cell = [_plant_scores(rows, members, reference, road, speed)
+                    for road, speed in cells]
+        if not cells or not all(c.size and np.isfinite(c).all() for c in per_cell):
+            continue
+        changes = [float(np.mean(c)) for c in per_cell]
+        scores = np.hstack(per_cell)
+        if len(members) > 1:
+            from rliable import library as rly
+            from rliable import metrics
+            point, interval = rly.get_interval_estimates(
+                {"x": scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+                random_state=np.random.RandomState(seed))
+            est, lo, hi = (float(point["x"][0]), float(interval["x"][0, 0]),
+                           float(interval["x"][1, 0]))
+        else:
+            est, half = float(np.mean(scores)), t_half_width(scores[0])
+            lo, hi = est - half, est + half
+        worst = int(np.argmax(changes))
+        out.append({"policy": config, "reference": reference, "training_seeds": len(members),
+                    "cells": [{"road": road, "speed": speed, "a_w_change_pct": ch}
+                              for (road, speed), ch in zip(cells, changes)],
+                    "mean_change_pct": float(np.mean(changes)),
+                    "worst_cell": {"road": cells[worst][0], "speed": cells[worst][1],
+                                   "a_w_change_pct": changes[worst]},
+                    "statistic": "IQM" if len(members) > 1 else "mean",
+                    "a_w_change_pct": est, "ci95_low": lo, "ci95_high": hi})
+    return out
+
+
+def _plant_scores(rows: list[dict], members: Sequence[str], reference: str, road: str,
+                  speed: float) -> np.ndarray:
+    """``(members, plants)``: each member's paired ``a_w`` change against ``reference``
+    at each plant of the cell, averaged over the plant's road seeds [%]; nan where a
+    member has no episode of the plant paired with the reference's."""
+    ref = {(r["plant"], r["seed"]): r["a_w"] for r in rows if r["policy"] == reference
+           and r["road"] == road and r["speed"] == speed}
+    plants = list(dict.fromkeys(p for p, _ in ref))
+    scores = np.full((len(members), len(plants)), np.nan)
+    for i, pol in enumerate(members):
+        for j, plant in enumerate(plants):
+            ch = [100 * (r["a_w"] / ref[(plant, r["seed"])] - 1) for r in rows
+                  if r["policy"] == pol and r["road"] == road and r["speed"] == speed
+                  and r["plant"] == plant and (plant, r["seed"]) in ref]
+            if ch:
+                scores[i, j] = np.mean(ch)
+    return scores
 
 
 #: the bar a learned policy is held to: its side metrics may be at most this factor worse
@@ -173,4 +237,5 @@ def seed_summary(final_returns: dict[tuple[str, str], list[float]]) -> list[dict
 
 
 __all__ = ["BAR_SIDE_FACTOR", "BAR_SIDE_METRICS", "aggregate", "bar_check", "change_against",
-           "seed_groups", "seed_summary", "summarize", "t_half_width"]
+           "configurations", "grid_aggregate", "seed_groups", "seed_summary", "summarize",
+           "t_half_width"]

@@ -173,20 +173,12 @@ def env_table(env_id: str, seeds: int, seconds: float, out: str, ray: bool = Fal
     return text, wall, headline(env_id, rows, by, agg, labels, groups, preview_agents, bases)
 
 
-def configurations(labels, groups) -> dict[str, list[str]]:
-    """``{configuration: [its runs]}``: the seed groups, and each run in none of them on
-    its own."""
-    configs = dict(groups)
-    configs.update({x: [x] for x in labels if not any(x in m for m in groups.values())})
-    return configs
-
-
 def headline(env_id, rows, by, agg, labels, groups, preview_agents, bases) -> list[str]:
     """One row of the README's short table: the best baseline (of those the agent may be
     compared with: with preview only if it reads the road ahead), the best privileged and
     the sensor-level MPC against passive, the best agent configuration, and it against
     those two MPCs (their preview forms if it reads the road ahead)."""
-    configs = configurations(labels, groups)
+    configs = stats.configurations(labels)
 
     def agent_change(name, members):  # (a configuration's IQM, a single run's mean)
         return (agg[name]["a_w_change_pct"] if len(members) > 1
@@ -219,7 +211,7 @@ def mpc_table(rows, labels, groups, preview_agents, bases) -> str:
     episodes (``agents.stats.change_against``: IQM over training seeds x corners
     with a 95 % stratified-bootstrap interval, or, for a single run, the mean over
     corners with a t-interval); negative: the agent is better."""
-    configs = configurations(labels, groups)
+    configs = stats.configurations(labels)
     road, speed = rows[0]["road"], rows[0]["speed"]
     refs = [b for b in MPC_REFERENCES + MPC_PREVIEW_REFERENCES if b in bases]
     out = []
@@ -242,7 +234,7 @@ def corner_table(env_id, checks, groups, labels) -> str:
     agent configuration's a_w (mean over its training seeds) against it."""
     import gymnasium as gym
     corners = gym.make(env_id).unwrapped.corner_params()
-    configs = configurations(labels, groups)
+    configs = stats.configurations(labels)
     table = []
     for k, corner in enumerate(corners):
         mine = [c for c in checks if c["plant"] == f"corner{k}"]

@@ -521,6 +521,43 @@ def test_aggregate_is_the_interquartile_mean_over_seeds_and_plants():
                                                                     "2 x 4"]
 
 
+def test_the_grid_aggregate_is_the_mean_of_its_cells_with_the_worst_cell_named():
+    """Over a grid of (road, speed) cells: a configuration's mean change is the mean of
+    its per-cell changes (each the paired change at every plant, averaged over road
+    seeds, plants and training seeds), its worst cell the one of the largest change, and
+    its IQM the interquartile mean over (training seed x cell x plant)."""
+    from scipy.stats import trim_mean
+
+    from agents import stats
+
+    def cell(values, policy, road, speed):
+        return [{**r, "road": road, "speed": speed} for r in _rows(values, policy)]
+    grid = {("iso:B", 10.0): ([0.7, 0.8, 0.9, 0.6], [0.75, 0.7, 0.8, 0.65]),
+            ("iso:C", 20.0): ([0.8, 0.9, 0.7, 1.1], [0.85, 0.75, 0.95, 0.6]),
+            ("iso:D", 30.0): ([0.95, 1.0, 0.9, 1.05], [0.9, 1.1, 1.0, 0.95])}
+    rows = []
+    for (road, speed), (s0, s1) in grid.items():
+        rows += (cell([1.0] * 4, "passive", road, speed) + cell(s0, "ppo-s0", road, speed)
+                 + cell(s1, "ppo-s1", road, speed) + cell([0.8] * 4, "lqr", road, speed))
+    rows += cell([0.5] * 4, "lqr", "iso:E", 30.0)  # (a cell the reference never ran)
+    aggs = {a["policy"]: a for a in stats.grid_aggregate(rows, reps=200)}
+    assert set(aggs) == {"ppo", "lqr", "passive"}
+    ppo = aggs["ppo"]
+    per_cell = [100 * (np.mean(s0 + s1) - 1) for s0, s1 in grid.values()]
+    assert [c["a_w_change_pct"] for c in ppo["cells"]] == pytest.approx(per_cell)
+    assert ppo["mean_change_pct"] == pytest.approx(np.mean(per_cell))
+    assert ppo["worst_cell"] == {"road": "iso:D", "speed": 30.0,
+                                 "a_w_change_pct": pytest.approx(max(per_cell))}
+    every = 100 * (np.array([v for s0, s1 in grid.values() for v in s0 + s1]) - 1)
+    assert ppo["statistic"] == "IQM" and ppo["a_w_change_pct"] == pytest.approx(
+        trim_mean(every, 0.25))
+    assert ppo["ci95_low"] <= ppo["a_w_change_pct"] <= ppo["ci95_high"]
+    lqr = aggs["lqr"]  # (a single run: the mean and its t-interval)
+    assert lqr["statistic"] == "mean" and lqr["a_w_change_pct"] == pytest.approx(-20.0)
+    assert lqr["mean_change_pct"] == pytest.approx(-20.0)
+    assert [c["road"] for c in lqr["cells"]] == ["iso:B", "iso:C", "iso:D"]
+
+
 def test_bar_check_needs_a_win_at_every_plant_and_side_metrics_within_ten_percent():
     from agents import stats, tables
     rows = (_rows([1.0, 1.0, 1.0, 1.0], "passive") + _rows([0.8, 0.8, 0.8, 0.8], "lqr")
