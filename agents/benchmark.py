@@ -27,7 +27,10 @@ baselines both run, ``bar.json`` (per agent and plant: does it beat every baseli
 ``agents.stats.bar_check``); with several training seeds of one configuration (labels
 ``<name>-s<seed>``), ``aggregate.json`` and ``aggregate.md`` (rliable's interquartile
 mean over training seeds and plants, with stratified-bootstrap intervals,
-``agents.stats.aggregate``).  ``python -m reports.benchmark`` takes the same arguments
+``agents.stats.aggregate``); over more than one (road, speed) cell with ``passive`` run,
+``grid.json`` and ``grid.md`` (per configuration the change over every cell, their mean,
+the worst cell, and the IQM over training seed x cell x plant,
+``agents.stats.grid_aggregate``).  ``python -m reports.benchmark`` takes the same arguments
 and writes the printed tables between markers of a doc (``--write FILE [--mark NAME]``).
 """
 
@@ -42,12 +45,12 @@ import time
 
 from .protocol import benchmark, policy_label
 from .runs import atomic_json, atomic_write, check_writable
-from .stats import aggregate, bar_check, seed_groups, summarize
-from .tables import aggregate_markdown, bar_markdown, benchmark_markdown
+from .stats import aggregate, bar_check, grid_aggregate, seed_groups, summarize
+from .tables import aggregate_markdown, bar_markdown, benchmark_markdown, grid_markdown
 
 
 def write(rows: list[dict], summary: list[dict], out: str, agg: list[dict] | None = None,
-          ) -> None:
+          grid: list[dict] | None = None) -> None:
     """The benchmark's files in ``out``, each written whole (``agents.runs.atomic_write``)."""
     def put(name: str, text: str) -> None:
         atomic_write(os.path.join(out, name), lambda f: f.write(text.encode()))
@@ -63,6 +66,9 @@ def write(rows: list[dict], summary: list[dict], out: str, agg: list[dict] | Non
     if agg:
         put("aggregate.json", json.dumps(agg, indent=1))
         put("aggregate.md", aggregate_markdown(agg))
+    if grid:
+        put("grid.json", json.dumps(grid, indent=1))
+        put("grid.md", grid_markdown(grid))
 
 
 def parser() -> argparse.ArgumentParser:
@@ -115,7 +121,11 @@ def main(argv: list[str] | None = None) -> dict:
                      address=args.address)
     summary = summarize(rows)
     agg = aggregate(rows) if seed_groups([r["policy"] for r in rows]) else []
-    write(rows, summary, args.out, agg)
+    # (over a grid of roads and speeds, each policy's change over all its cells)
+    cells = {(r["road"], r["speed"]) for r in rows}
+    grid = (grid_aggregate(rows) if len(cells) > 1
+            and any(r["policy"] == "passive" for r in rows) else [])
+    write(rows, summary, args.out, agg, grid)
     text = benchmark_markdown(summary)
     agents = [p for p in dict.fromkeys(r["policy"] for r in rows) if p in agent_labels]
     bases = [p for p in dict.fromkeys(r["policy"] for r in rows) if p not in agent_labels]
@@ -129,13 +139,16 @@ def main(argv: list[str] | None = None) -> dict:
     if agg:
         text += ("\nOver training seeds (rliable's interquartile mean and 95 % stratified "
                  "bootstrap interval):\n\n" + aggregate_markdown(agg))
+    if grid:
+        text += ("\nOver the grid of roads and speeds (each cell's change averaged over "
+                 "its plants, road seeds and training seeds):\n\n" + grid_markdown(grid))
     print(text)
     # (CPU seconds beside the wall time: the run is single-threaded, so they are what it
     # takes on a free core even when other jobs share the machine)
     print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s wall, "
           f"{time.process_time() - cpu0:.0f} s CPU; written to {args.out}")
     return {"rows": rows, "summary": summary, "aggregate": agg, "bar": checks,
-            "markdown": text}
+            "grid": grid, "markdown": text}
 
 
 if __name__ == "__main__":

@@ -110,6 +110,21 @@ def aggregate_markdown(agg: list[dict]) -> str:
                                  "95 % CI (stratified bootstrap)", "per training seed"]) + "\n"
 
 
+def grid_markdown(grid: list[dict]) -> str:
+    """The benchmark's ``grid.md``: per configuration, its ``a_w`` change over the grid
+    of (road, speed) cells (``agents.stats.grid_aggregate``): the mean over the cells,
+    the IQM (or a single run's mean) with its interval, and the worst cell."""
+    rows = [[g["policy"], f"{len(g['cells'])}", f"{g['mean_change_pct']:+.1f} %",
+             f"{g['a_w_change_pct']:+.1f} % ({g['statistic']}, {g['ci95_low']:+.1f} to "
+             f"{g['ci95_high']:+.1f})",
+             f"{g['worst_cell']['road']} at {g['worst_cell']['speed']:g} m/s: "
+             f"{g['worst_cell']['a_w_change_pct']:+.1f} %"] for g in grid]
+    return markdown_table(rows, ["policy", "cells", f"mean over the cells, a_w vs "
+                                 f"{grid[0]['reference']}" if grid else "mean over the cells",
+                                 "over (training seed x cell x plant), 95 % CI",
+                                 "worst cell"]) + "\n"
+
+
 def bar_markdown(checks: list[dict]) -> str:
     """One line per agent, road and speed: at how many plants it meets the bar."""
     keyed: dict[tuple, list[dict]] = {}
@@ -222,4 +237,5 @@ def corner_table(run_dir: str, baselines_: tuple = ("passive", "skyhook"),
 
 
 __all__ = ["Format", "aggregate_markdown", "bar_markdown", "benchmark_markdown",
-           "corner_table", "markdown_table", "search_markdown", "sweep_markdown"]
+           "corner_table", "grid_markdown", "markdown_table", "search_markdown",
+           "sweep_markdown"]

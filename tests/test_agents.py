@@ -400,6 +400,29 @@ def test_every_metric_has_one_column_header_with_its_unit():
     assert cell("working_space_exceed_fraction", 0.0125) == "1.25"
 
 
+def test_benchmark_on_a_tiny_grid_writes_every_cell(tmp_path):
+    """Over roads x speeds the benchmark writes the grid's aggregate: every cell for
+    every policy, their mean (the mean of the summary's per-cell rows, each over a
+    single plant here) and the worst cell."""
+    from agents import benchmark
+    res = str(tmp_path / "grid")
+    out = benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook",
+                          "--plants", "nominal", "--roads", "iso:B", "iso:C", "--speeds",
+                          "10", "20", "--seeds", "1", "--seconds", "1", "--out", res])
+    with open(os.path.join(res, "grid.json")) as f:
+        grid = {g["policy"]: g for g in json.load(f)}
+    cells = {(c["road"], c["speed"]) for c in grid["skyhook"]["cells"]}
+    assert cells == {("iso:B", 10.0), ("iso:B", 20.0), ("iso:C", 10.0), ("iso:C", 20.0)}
+    rows = [r for r in out["summary"] if r["policy"] == "skyhook"]
+    assert grid["skyhook"]["mean_change_pct"] == pytest.approx(
+        np.mean([r["a_w_vs_passive_pct"] for r in rows]))
+    assert grid["skyhook"]["worst_cell"]["a_w_change_pct"] == pytest.approx(
+        max(r["a_w_vs_passive_pct"] for r in rows))
+    assert grid["passive"]["mean_change_pct"] == 0.0
+    with open(os.path.join(res, "grid.md")) as f:
+        assert [r[:2] for r in table_rows(f.read())[1:]] == [["passive", "4"], ["skyhook", "4"]]
+
+
 def test_benchmark_episodes_equal_single_env_rollouts():
     """The batched run gives each policy the same episode as a single env with the same
     seed and plant (so every policy sees identical episodes)."""
