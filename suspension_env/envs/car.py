@@ -83,8 +83,9 @@ RUN_IN_COARSE_STEPS = 5
 #: the memory a reset needs stays bounded whatever ``run_in_seconds``
 RUN_IN_CHUNK_STEPS = 1024
 #: the children of an episode's seed (:meth:`CarSimulation.reseed`): the parameter draw,
-#: the road, the sensor noise, and the draw of the episode's road and speed (a fourth
-#: child, so that the first three streams are those of a car with one road and speed)
+#: the road, the sensor noise, the draw of the episode's road and speed (a fourth child,
+#: so that the first three streams are those of a car with one road and speed) and a
+#: ``LoadDraw``'s loads (a fifth, so that drawing loads changes none of the others)
 PARAMS_STREAM, ROAD_STREAM, NOISE_STREAM, DRAW_STREAM, LOAD_STREAM = range(5)
 RESET_OPTIONS = ("params", "road", "speed", "load")
 #: the car's state arrays, in :meth:`CarSimulation.bind`'s order
