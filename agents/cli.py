@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import argparse
 import ast
-import os
 import sys
 from collections.abc import Sequence
 from dataclasses import replace
@@ -141,7 +140,7 @@ def ray_main(args: argparse.Namespace) -> list[dict]:
         raise SystemExit("train.py --ray: --resume, --force and --name are for one run; a "
                          "sweep resumes its runs itself (--on-mismatch says what happens to "
                          "another configuration's run)")
-    out = os.path.abspath(args.out or "runs")  # (a Ray worker's working directory is its own)
+    out = args.out or "runs"  # (the sweep hands the workers its paths absolute)
     seeds = args.seeds if args.seeds is not None else [args.seed]
     specs = [spec_from_args(args, e, a, s, run_dir(out, e, a, s))
              for e in args.env for a in args.algo for s in seeds]

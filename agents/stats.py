@@ -103,23 +103,29 @@ def change_against(rows: list[dict], members: Sequence[str], reference: str, roa
     plants = scores.shape[1]
     if not plants or not np.isfinite(scores).all():
         return None
-    if len(members) > 1:
+    return {"road": road, "speed": speed, "reference": reference,
+            "training_seeds": len(members), "plants": plants,
+            **_estimate(scores, reps, seed),
+            "per_seed_pct": [float(v) for v in scores.mean(axis=1)]}
+
+
+def _estimate(scores: np.ndarray, reps: int, seed: int) -> dict:
+    """The change over a ``(runs, strata)`` score matrix [%]: with two or more runs
+    rliable's interquartile mean and its 95 % stratified-bootstrap interval (each column
+    a stratum), with one the mean and its 95 % t-interval."""
+    if len(scores) > 1:
         from rliable import library as rly
         from rliable import metrics
         point, interval = rly.get_interval_estimates(
             {"x": scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
             random_state=np.random.RandomState(seed))
-        est, lo, hi = float(point["x"][0]), float(interval["x"][0, 0]), \
-            float(interval["x"][1, 0])
+        est, lo, hi = (float(point["x"][0]), float(interval["x"][0, 0]),
+                       float(interval["x"][1, 0]))
     else:
-        x = scores[0]
-        est, half = float(np.mean(x)), t_half_width(x)
+        est, half = float(np.mean(scores[0])), t_half_width(scores[0])
         lo, hi = est - half, est + half
-    return {"road": road, "speed": speed, "reference": reference,
-            "training_seeds": len(members), "plants": plants,
-            "a_w_change_pct": est, "ci95_low": lo, "ci95_high": hi,
-            "statistic": "IQM" if len(members) > 1 else "mean",
-            "per_seed_pct": [float(v) for v in scores.mean(axis=1)]}
+    return {"a_w_change_pct": est, "ci95_low": lo, "ci95_high": hi,
+            "statistic": "IQM" if len(scores) > 1 else "mean"}
 
 
 def grid_aggregate(rows: list[dict], reference: str = "passive", reps: int = 2000,
@@ -128,7 +134,7 @@ def grid_aggregate(rows: list[dict], reference: str = "passive", reps: int = 200
     on its own, the reference included), the ``a_w`` change against ``reference`` over
     the whole grid of (road, speed) cells the rows hold: every cell's change (each
     plant's paired change averaged over its road seeds, then over the plants and the
-    training seeds: :func:`change_against`'s per-seed means, averaged), their mean over
+    training seeds, the scores :func:`change_against` takes for a cell), their mean over
     the cells (``mean_change_pct``, the mean of the per-cell rows) and the worst cell
     (the largest change, ``worst_cell``); and rliable's interquartile mean over
     (training seed x cell x plant) with its 95 % stratified-bootstrap interval (each
@@ -143,18 +149,6 @@ def grid_aggregate(rows: list[dict], reference: str = "passive", reps: int = 200
         if not cells or not all(c.size and np.isfinite(c).all() for c in per_cell):
             continue
         changes = [float(np.mean(c)) for c in per_cell]
-        scores = np.hstack(per_cell)
-        if len(members) > 1:
-            from rliable import library as rly
-            from rliable import metrics
-            point, interval = rly.get_interval_estimates(
-                {"x": scores}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
-                random_state=np.random.RandomState(seed))
-            est, lo, hi = (float(point["x"][0]), float(interval["x"][0, 0]),
-                           float(interval["x"][1, 0]))
-        else:
-            est, half = float(np.mean(scores)), t_half_width(scores[0])
-            lo, hi = est - half, est + half
         worst = int(np.argmax(changes))
         out.append({"policy": config, "reference": reference, "training_seeds": len(members),
                     "cells": [{"road": road, "speed": speed, "a_w_change_pct": ch}
@@ -162,8 +156,7 @@ def grid_aggregate(rows: list[dict], reference: str = "passive", reps: int = 200
                     "mean_change_pct": float(np.mean(changes)),
                     "worst_cell": {"road": cells[worst][0], "speed": cells[worst][1],
                                    "a_w_change_pct": changes[worst]},
-                    "statistic": "IQM" if len(members) > 1 else "mean",
-                    "a_w_change_pct": est, "ci95_low": lo, "ci95_high": hi})
+                    **_estimate(np.hstack(per_cell), reps, seed)})
     return out
 
 
@@ -172,17 +165,19 @@ def _plant_scores(rows: list[dict], members: Sequence[str], reference: str, road
     """``(members, plants)``: each member's paired ``a_w`` change against ``reference``
     at each plant of the cell, averaged over the plant's road seeds [%]; nan where a
     member has no episode of the plant paired with the reference's."""
-    ref = {(r["plant"], r["seed"]): r["a_w"] for r in rows if r["policy"] == reference
-           and r["road"] == road and r["speed"] == speed}
+    cell = [r for r in rows if r["road"] == road and r["speed"] == speed]
+    ref = {(r["plant"], r["seed"]): r["a_w"] for r in cell if r["policy"] == reference}
     plants = list(dict.fromkeys(p for p, _ in ref))
+    changes: dict[tuple[str, str], list[float]] = {}
+    for r in cell:  # (one pass: every member's paired change, by plant)
+        if r["policy"] in members and (r["plant"], r["seed"]) in ref:
+            changes.setdefault((r["policy"], r["plant"]), []).append(
+                100 * (r["a_w"] / ref[(r["plant"], r["seed"])] - 1))
     scores = np.full((len(members), len(plants)), np.nan)
     for i, pol in enumerate(members):
         for j, plant in enumerate(plants):
-            ch = [100 * (r["a_w"] / ref[(plant, r["seed"])] - 1) for r in rows
-                  if r["policy"] == pol and r["road"] == road and r["speed"] == speed
-                  and r["plant"] == plant and (plant, r["seed"]) in ref]
-            if ch:
-                scores[i, j] = np.mean(ch)
+            if (pol, plant) in changes:
+                scores[i, j] = np.mean(changes[(pol, plant)])
     return scores
 
 
