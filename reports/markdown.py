@@ -63,6 +63,17 @@ def report_parser(prog: str, doc: str | None, mark: str) -> argparse.ArgumentPar
     return ap
 
 
+def report_arguments(ap: argparse.ArgumentParser, argv: Sequence[str] | None,
+                     mark: str) -> argparse.Namespace:
+    """A report command's arguments (``ap``: :func:`report_parser`'s), its ``--write``
+    file checked for the ``mark`` block before anything is computed
+    (:func:`check_markers`), so that a long run does not end on a missing marker."""
+    args = ap.parse_args(argv)
+    if args.write is not None:
+        check_markers(args.write, mark)
+    return args
+
+
 def write_report(path: str | os.PathLike | None, mark: str, text: str, prog: str,
                  argv: Sequence[str] | None) -> None:
     """A report command's ``--write``: ``text`` between the ``mark`` markers of ``path``,
@@ -94,5 +105,6 @@ def split_write_arguments(argv: Sequence[str], mark: str | None = None
     return write_parser(mark).parse_known_args(list(argv))
 
 
-__all__ = ["Format", "check_markers", "invocation", "markdown_table", "report_parser",
-           "split_write_arguments", "write_between_markers", "write_parser", "write_report"]
+__all__ = ["Format", "check_markers", "invocation", "markdown_table", "report_arguments",
+           "report_parser", "split_write_arguments", "write_between_markers", "write_parser",
+           "write_report"]

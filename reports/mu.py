@@ -42,8 +42,8 @@ from baselines.robust_plant import PROJECT
 
 from . import style
 from .markdown import (
-    check_markers,
     markdown_table,
+    report_arguments,
     report_parser,
     write_report,
 )
@@ -325,9 +325,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> str:
     """Print (and with ``--write`` write) the tables, draw the figures; returns the
     tables' Markdown."""
-    args = parser().parse_args(argv)
-    if args.write is not None:
-        check_markers(args.write, MARK)
+    args = report_arguments(parser(), argv, MARK)
     if args.synthesize:
         synthesize_cache()
     env = gym.make(ENV_ID, control_dt=CONTROL_DT)

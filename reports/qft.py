@@ -30,8 +30,8 @@ from baselines.qft_checks import (
 
 from . import style
 from .markdown import (
-    check_markers,
     markdown_table,
+    report_arguments,
     report_parser,
     write_report,
 )
@@ -134,9 +134,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> str:
     """Print (and with ``--write`` write) the tables, draw ``--figure``; returns the
     tables' Markdown."""
-    args = parser().parse_args(argv)
-    if args.write is not None:
-        check_markers(args.write, MARK)
+    args = report_arguments(parser(), argv, MARK)
     text = markdown([design_checks(d) for d in DECOUPLERS])
     text += ("\n**Seed 000's bump** (Section 5.1), through the MR dampers: r.m.s. change "
              "against passive at each corner plant, and the paper's Table 3 (worst case)"

@@ -17,8 +17,8 @@ from baselines.semi_active import C_SKY_SEED000, skyhook_gain_search
 from suspension_env.envs import ENV_SPECS
 
 from .markdown import (
-    check_markers,
     markdown_table,
+    report_arguments,
     report_parser,
     write_report,
 )
@@ -59,9 +59,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> str:
     """Run the search on every MR env, print (and with ``--write`` write) its table;
     returns the table's Markdown."""
-    args = parser().parse_args(argv)
-    if args.write is not None:
-        check_markers(args.write, MARK)
+    args = report_arguments(parser(), argv, MARK)
     text = markdown({i: skyhook_gain_search(i) for i in mr_env_ids()})
     print(text)
     write_report(args.write, MARK, text, PROG, argv)

@@ -28,8 +28,8 @@ from baselines.smith_wang_checks import (
 
 from . import style
 from .markdown import (
-    check_markers,
     markdown_table,
+    report_arguments,
     report_parser,
     write_report,
 )
@@ -153,9 +153,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> str:
     """Print (and with ``--write`` write) the tables, draw ``--figure``; returns the
     tables' Markdown."""
-    args = parser().parse_args(argv)
-    if args.write is not None:
-        check_markers(args.write, MARK)
+    args = report_arguments(parser(), argv, MARK)
     text = markdown()
     print(text)
     if args.figure is not None:
