@@ -6,6 +6,11 @@ The zoo's keys handled here: ``n_envs``, ``n_timesteps``, ``policy``, ``normaliz
 string such as ``"dict(log_std_init=-1.5, net_arch=[64, 64])"``), ``noise_type`` /
 ``noise_std`` (TD3's action noise), ``lin_<value>`` schedules for ``learning_rate``
 and ``clip_range``; every other key goes to the algorithm as a keyword.
+One key is the project's own: ``env_kwargs``, the env keywords of the recipe (road,
+speed and load ranges, observation, reward weights), since the zoo's files have no place
+for them (the zoo takes them on its command line only).  A run takes them as its env
+keywords, under those given on the command line (``recipe_env_kwargs``), and records
+them in ``run.json``'s ``env_kwargs``, not among its hyperparameters.
 The zoo evaluates ``policy_kwargs`` with ``eval``; we parse it as a literal ``dict(...)``
 call (no code runs), which is what the files here use, with the keys of
 ``POLICY_KWARGS`` only; ``activation_fn`` is a name (``nn.ReLU``, as the zoo writes it, or
@@ -126,6 +131,21 @@ def _literal_call(text: str, key: str):
         raise ValueError(f"{key}: {text!r} is not a literal dict(...) ({err})") from None
 
 
+#: the block key of a recipe's env keywords (not a zoo key: the zoo has no such key)
+ENV_KWARGS_KEY = "env_kwargs"
+
+
+def recipe_env_kwargs(block: dict) -> tuple[dict, dict]:
+    """``(hyperparameters, env keywords)`` of a hyperparameter block: its
+    ``env_kwargs`` mapping (empty without one) split off the rest."""
+    hp = dict(block)
+    env_kwargs = hp.pop(ENV_KWARGS_KEY, None) or {}
+    if not isinstance(env_kwargs, dict) or not all(isinstance(k, str) for k in env_kwargs):
+        raise ValueError(f"{ENV_KWARGS_KEY} must be a mapping of env keywords, got "
+                         f"{env_kwargs!r}")
+    return hp, dict(env_kwargs)
+
+
 def load_hyperparams(algo: str, env_id: str, path: str | None = None) -> dict:
     """The hyperparameters of ``algo`` for ``env_id`` (its block, else ``default``)."""
     import yaml
@@ -235,6 +255,7 @@ def check_policy(algo: str, policy: object) -> str:
 __all__ = [
     "ACTIVATIONS",
     "ALGOS",
+    "ENV_KWARGS_KEY",
     "HYPERPARAMS",
     "POLICIES",
     "POLICY_KWARGS",
@@ -250,5 +271,6 @@ __all__ = [
     "count",
     "load_hyperparams",
     "policy_keywords",
+    "recipe_env_kwargs",
     "sb3_keywords",
 ]

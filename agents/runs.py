@@ -48,7 +48,7 @@ import numpy as np
 
 from suspension_env.validation import check_integer
 
-from .config import ALGOS, check_keywords, count, load_hyperparams, sb3_keywords
+from .config import ALGOS, check_keywords, count, load_hyperparams, recipe_env_kwargs, sb3_keywords
 from .seeds import MAX_TRAINING_SEED, SEED_SPACING
 
 if TYPE_CHECKING:
@@ -514,7 +514,8 @@ def plan_run(env_id: str, algo: str, timesteps: int | None = None, seed: int = 0
              env_kwargs: dict | None = None, overrides: dict | None = None) -> RunPlan:
     """Resolve and check a run's configuration (the YAML block, the overrides, the
     counts, the env id and its keywords): every error here comes before any file or
-    directory is made."""
+    directory is made.  The env keywords are the block's ``env_kwargs`` (the recipe's,
+    ``agents.config.recipe_env_kwargs``) updated with ``env_kwargs``."""
     import gymnasium as gym
 
     import suspension_env  # noqa: F401  (registers the env ids)
@@ -528,7 +529,7 @@ def plan_run(env_id: str, algo: str, timesteps: int | None = None, seed: int = 0
     if env_id not in gym.registry:
         ours = sorted(k for k in gym.registry if k.startswith(("Quarter", "Half", "Full")))
         raise ValueError(f"unknown env id {env_id!r}; the suspension envs are {ours}")
-    hp = load_hyperparams(algo, env_id, hyperparams)
+    hp, recipe_env = recipe_env_kwargs(load_hyperparams(algo, env_id, hyperparams))
     if overrides:
         if not isinstance(overrides, dict):
             raise ValueError(f"overrides must be a dict of hyperparameters, got {overrides!r}")
@@ -548,7 +549,7 @@ def plan_run(env_id: str, algo: str, timesteps: int | None = None, seed: int = 0
         json.dumps(hp, allow_nan=False)
     except (TypeError, ValueError) as e:
         raise ValueError(f"hyperparameters must be plain literals (JSON): {e}") from None
-    env_kwargs = dict(env_kwargs or {})
+    env_kwargs = {**recipe_env, **(env_kwargs or {})}
     try:  # (unknown or bad env keywords raise here, before any file is made)
         gym.make(env_id, **env_kwargs).close()
     except TypeError as e:

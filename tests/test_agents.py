@@ -14,7 +14,7 @@ gym = pytest.importorskip("gymnasium")
 
 import suspension_env  # noqa: E402,F401
 from agents import load_hyperparams, load_policy  # noqa: E402
-from agents.config import sb3_keywords  # noqa: E402
+from agents.config import HYPERPARAMS, sb3_keywords  # noqa: E402
 from agents.seeds import SEED_SPACING  # noqa: E402
 from agents.training import train  # noqa: E402
 from tests.markdown_rows import table_rows  # noqa: E402
@@ -326,6 +326,25 @@ def test_hyperparameters():
         load_hyperparams("a2c", "HalfCarMR-v0")
     with pytest.raises(ValueError, match="literal"):
         sb3_keywords({"policy_kwargs": "dict(activation_fn=__import__('os'))"})
+
+
+def test_a_recipes_env_kwargs_become_the_runs_env_keywords(tmp_path):
+    """A block's ``env_kwargs`` (the generalist recipes) are the run's env keywords, those
+    given on the command line take their place key by key, and they are not
+    hyperparameters; a non-mapping is refused."""
+    from agents.runs import plan_run
+    conf = os.path.join(HYPERPARAMS, "generalist", "ppo.yml")
+    plan = plan_run("HalfCarMR-v0", "ppo", hyperparams=conf)
+    assert plan.env_kwargs["road"] == "iso:A-D" and plan.env_kwargs["speed"] == [5.0, 35.0]
+    assert plan.env_kwargs["observation"] == ["sensors", "speed"]
+    assert plan.env_kwargs["reward_weights"] == {"pitch": 0.25}
+    assert "env_kwargs" not in plan.hyperparams and plan.timesteps == 3_000_000
+    pinned = plan_run("HalfCarMR-v0", "ppo", hyperparams=conf, env_kwargs={"speed": 20.0})
+    assert pinned.env_kwargs == {**plan.env_kwargs, "speed": 20.0}
+    bad = tmp_path / "bad.yml"
+    bad.write_text("default: {n_envs: 2, env_kwargs: [road]}\n")
+    with pytest.raises(ValueError, match="env_kwargs must be a mapping"):
+        plan_run("HalfCarMR-v0", "ppo", hyperparams=str(bad))
 
 
 def test_train_py_help_and_bad_seed(tmp_path):

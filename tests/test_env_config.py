@@ -171,6 +171,22 @@ def test_speed_and_road_class_are_observable():
         SuspensionEnv("HalfCarMR-v0", observation=["altitude"])
 
 
+def test_a_preset_in_an_observation_list_stands_for_its_signals():
+    """``["sensors", "speed"]`` is the sensors preset, then the episode's speed (drawn per
+    episode, the same over it); a signal named twice is refused, naming it."""
+    sensors = SuspensionEnv("HalfCarMR-v0").observation_names
+    env = SuspensionEnv("HalfCarMR-v0", observation=["sensors", "speed"], speed=(5.0, 35.0))
+    assert env.observation_names == (*sensors, "speed")
+    speeds = set()
+    for seed in range(3):
+        obs, _ = env.reset(seed=seed)
+        speeds.add(round(float(obs[-1] * env.observation_scale[-1]), 6))
+        assert obs[-1] * env.observation_scale[-1] == pytest.approx(env.sim.speed)
+    assert len(speeds) == 3 and all(5.0 <= v <= 35.0 for v in speeds)
+    with pytest.raises(ValueError, match=r"\['z_acc'\] named more than once"):
+        SuspensionEnv("HalfCarMR-v0", observation=["sensors", "z_acc"])
+
+
 # ---------------------------------------------------------------- roads and speeds per episode
 def test_roads_and_speeds_are_drawn_per_episode_from_the_seed():
     env = SuspensionEnv("HalfCarMR-v0", road="iso:B-D", speed=(10.0, 30.0),

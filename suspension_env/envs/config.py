@@ -103,7 +103,9 @@ class EnvConfig:
 
     What the policy sees and is paid:
 
-    - ``observation``: ``"sensors"``, ``"full_state"`` or a list of signal names.
+    - ``observation``: ``"sensors"``, ``"full_state"`` or a list of signal names, in
+      which a preset's name stands for its signals (``["sensors", "speed"]``: the
+      sensors and the episode's speed).
     - ``sensor_noise`` >= 0: Gaussian noise of that many signal scales on the
       observation.
     - ``preview`` >= 0 [control steps]: road heights ahead of the front wheel(s).

@@ -21,7 +21,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from .layout import OBS_EPISODE, OBS_OUTPUT, OBS_STATE, TERMINATIONS, KernelLayout, constants
-from .observations import EPISODE_SIGNALS, preset_signals, scale_of
+from .observations import EPISODE_SIGNALS, PRESETS, preset_signals, scale_of
 from .rewards import METRICS, TERMS, RewardWeights, episode_metrics, present
 
 #: observation bound in scaled units: signals are divided by physical scales of their
@@ -154,7 +154,14 @@ def _resolve(observation, outputs, states, body_dofs, n):
         if observation == "full_state":  # the states themselves, not outputs
             return names, [(OBS_STATE, j) for j in range(len(names))]
         return names, [(OBS_OUTPUT, 0)] * len(names)
-    names = list(observation)
+    names = []  # (a preset's name in the list stands for its signals, e.g. sensors+speed)
+    for s in observation:
+        names += (preset_signals(s, tuple(outputs), tuple(states), tuple(body_dofs), n)
+                  if s in PRESETS else [s])
+    twice = sorted({s for s in names if names.count(s) > 1})
+    if twice:
+        raise ValueError(f"observation signal(s) {twice} named more than once in "
+                         f"{list(observation)}")
     index = {s: j for j, s in enumerate(states)}
     outs = set(outputs)
     bad = [s for s in names if s not in outs and s not in index and s not in EPISODE_SIGNALS]
