@@ -1,9 +1,10 @@
 """The benchmark's command line: baselines and agents on identical episodes
 (``agents.protocol``), their statistics (``agents.stats``) and tables (``agents.tables``).
 
-``python -m agents.benchmark --env HalfCarMR-v0 --policies passive skyhook qft runs/x
---plants nominal corners random:8 --roads iso:B iso:C iso:D bump --speeds 10 20 30
---seeds 5 --seconds 30 --out results/``
+``python -m agents.benchmark --env HalfCarMR-v0 --policies passive skyhook lqg runs/x
+--out results/`` runs the default grid: the corner plants and 8 random plants, x ISO
+classes B, C, D x 10, 20, 30 m/s, plus seed 000's bump and seed 002's load steps at
+20 m/s, 3 road seeds per plant, 30 s episodes.
 
 * ``--policies``: baseline names (``baselines.available``) and run directories
   (``agents.load_policy``); each runs with its own env keywords
@@ -11,7 +12,13 @@
 * ``--plants``: ``nominal``, ``corners`` (the uncertainty box's vertices), ``random:N``
   (``N`` draws from the parameter set with a generator seeded ``TEST_SEED_BASE``, apart
   from the training envs' own draws).
-* ``--roads``, ``--speeds``: every combination; ``--seeds``: road seeds per plant,
+* ``--roads``, ``--speeds``: every combination; ``--cells ROAD@SPEED ...``: cells beyond
+  them (default ``agents.protocol.default_cells``: ``bump@20`` and ``flat+payload@20``,
+  ``flat+braking@20``, ``flat+cornering@20`` where the car has those load inputs). A
+  road ``ROAD+KIND`` carries seed 002's load step of that kind from 1 s on
+  (``agents.protocol.cell_keywords``); every policy meets the cell's road, speed and
+  loads, whatever its own env keywords (``agents.protocol.CELL_KEYS``).
+  ``--seeds``: road seeds per plant,
   ``TEST_SEED_BASE + k`` (``agents.seeds``: above every training, evaluation and
   validation seed); ``--seconds``: episode length after the run-in.
 * Each (road, speed) block runs all its (plant, seed) episodes as one vector env of
@@ -43,10 +50,14 @@ import json
 import os
 import time
 
-from .protocol import benchmark, policy_label
+from .protocol import GRID_ROADS, GRID_SPEEDS, benchmark, default_cells, parse_cell, policy_label
 from .runs import atomic_json, atomic_write, check_writable
 from .stats import aggregate, bar_check, grid_aggregate, seed_groups, summarize
 from .tables import aggregate_markdown, bar_markdown, benchmark_markdown, grid_markdown
+
+#: the default grid's plants, road seeds per plant and episode length [s] (its roads and
+#: speeds: ``agents.protocol.GRID_ROADS``, ``GRID_SPEEDS`` and ``default_cells``)
+GRID_PLANTS, GRID_SEEDS, GRID_SECONDS = ("corners", "random:8"), 3, 30.0
 
 
 def write(rows: list[dict], summary: list[dict], out: str, agg: list[dict] | None = None,
@@ -82,17 +93,24 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--policies", nargs="+", default=["passive", "skyhook"],
                     help="baseline names (baselines.available) and run directories "
                     "(default: passive skyhook)")
-    ap.add_argument("--plants", nargs="+", default=["nominal", "corners"],
+    ap.add_argument("--plants", nargs="+", default=list(GRID_PLANTS),
                     help="nominal, corners (the uncertainty box's vertices) and/or "
-                    "random:N (N draws from the parameter set; default: nominal corners)")
-    ap.add_argument("--roads", nargs="+", default=["iso:C"],
-                    help="road profiles, e.g. iso:B iso:C iso:D bump (default iso:C)")
-    ap.add_argument("--speeds", nargs="+", type=float, default=[20.0],
-                    help="vehicle speeds [m/s] (default 20)")
-    ap.add_argument("--seeds", type=int, default=5,
-                    help="road seeds per plant (default 5; docs/agents.md, episode length)")
-    ap.add_argument("--seconds", type=float, default=60.0,
-                    help="episode length after the run-in (default 60 s)")
+                    "random:N (N draws from the parameter set; default: corners random:8)")
+    ap.add_argument("--roads", nargs="+", default=list(GRID_ROADS),
+                    help="road profiles, e.g. iso:B iso:C iso:D bump; a road may carry "
+                    "one of seed 002's load steps, ROAD+payload, ROAD+braking or "
+                    "ROAD+cornering (default iso:B iso:C iso:D)")
+    ap.add_argument("--speeds", nargs="+", type=float, default=list(GRID_SPEEDS),
+                    help="vehicle speeds [m/s] (default 10 20 30)")
+    ap.add_argument("--cells", nargs="*", default=None, metavar="ROAD@SPEED",
+                    help="cells beyond --roads x --speeds, e.g. bump@20 flat+braking@20 "
+                    "(default: the bump and each load step the car has inputs for, on a "
+                    "flat road, at 20 m/s; --cells with none: no more cells)")
+    ap.add_argument("--seeds", type=int, default=GRID_SEEDS,
+                    help=f"road seeds per plant (default {GRID_SEEDS}; docs/agents.md, "
+                    "episode length)")
+    ap.add_argument("--seconds", type=float, default=GRID_SECONDS,
+                    help=f"episode length after the run-in (default {GRID_SECONDS:g} s)")
     ap.add_argument("--batch", type=int, default=64,
                     help="at most this many cars per vector env (default 64)")
     ap.add_argument("--out", default="results",
@@ -116,9 +134,14 @@ def main(argv: list[str] | None = None) -> dict:
         raise SystemExit("--address needs --ray")
     check_writable(args.out)  # (before the episodes run, not after)
     agent_labels = {policy_label(p) for p in args.policies if os.path.isdir(p)}
+    try:
+        cells = (default_cells(args.env) if args.cells is None
+                 else [parse_cell(c) for c in args.cells])
+    except ValueError as e:
+        raise SystemExit(f"--cells: {e}") from None
     rows = benchmark(args.env, args.policies, args.plants, args.roads, args.speeds,
                      args.seeds, args.seconds, args.batch, ray=args.ray,
-                     address=args.address)
+                     address=args.address, cells=cells)
     summary = summarize(rows)
     agg = aggregate(rows) if seed_groups([r["policy"] for r in rows]) else []
     # (over a grid of roads and speeds, each policy's change over all its cells)

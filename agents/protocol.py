@@ -24,6 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 import suspension_env  # noqa: F401  (registers the env ids)
+from suspension_env.physics.loads import CHANNELS, EVENT_CHANNELS, LoadDraw
 
 from . import runs
 from .config import count
@@ -51,6 +52,75 @@ CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "dynamic_tire_load_rat
 
 #: the validation episodes of model selection: road seeds per corner and their length [s]
 VAL_SEEDS, VAL_SECONDS = 3, 30.0
+
+#: a cell's road may carry one of seed 002's load steps: ``"flat+braking"`` is the
+#: braking step (``LoadDraw.step``) on a flat road
+LOAD_STEP_MARK = "+"
+#: when a cell's load step starts [s] after the episode's start (held to its end)
+LOAD_STEP_T0 = 1.0
+#: the env keywords a cell sets: a policy's own (an agent's training keywords) never
+#: replace them, so that every policy meets the same episodes
+CELL_KEYS = ("road", "speed", "load", "episode_seconds", "max_episode_steps", "randomize")
+#: the benchmark's default grid: every (road, speed) of these, plus :func:`default_cells`
+GRID_ROADS, GRID_SPEEDS = ("iso:B", "iso:C", "iso:D"), (10.0, 20.0, 30.0)
+#: the speed [m/s] of the default grid's bump and load-step cells (the ids' own)
+EXTRA_CELL_SPEED = 20.0
+#: a (road, speed) cell of the grid
+Cell = tuple[str, float]
+
+
+def load_channels(env_id: str) -> tuple[str, ...]:
+    """The body-load inputs of ``env_id``'s model (``Fs``, ``T_pitch``, ``T_roll``)."""
+    return tuple(i for i in gym.make(env_id).unwrapped.linear_model().input_labels
+                 if i in CHANNELS)
+
+
+def default_cells(env_id: str) -> list[Cell]:
+    """The cells beyond roads x speeds in the default grid: seed 000's bump and each of
+    seed 002's load steps that ``env_id`` has the load input for, on a flat road, all at
+    :data:`EXTRA_CELL_SPEED`."""
+    kinds = LoadDraw().kinds(load_channels(env_id))
+    return [("bump", EXTRA_CELL_SPEED)] + [(f"flat{LOAD_STEP_MARK}{k}", EXTRA_CELL_SPEED)
+                                           for k in kinds]
+
+
+def parse_cell(text: str) -> Cell:
+    """``"ROAD@SPEED"`` (``"bump@20"``, ``"flat+braking@20"``) as a cell."""
+    road, sep, speed = text.rpartition("@")
+    try:
+        value = float(speed)
+    except ValueError:
+        value = None
+    if not sep or not road or value is None:
+        raise ValueError(f"a cell is ROAD@SPEED (e.g. bump@20 or flat+braking@20), got "
+                         f"{text!r}")
+    return road, value
+
+
+def cell_keywords(road: str, speed: float, seconds: float) -> dict:
+    """The env keywords of a cell, its episodes ``seconds`` long on the plant the reset
+    pins: its road, its speed and, for ``"ROAD+KIND"``, seed 002's load step of that kind
+    (``LoadDraw.step``, from :data:`LOAD_STEP_T0` to the end)."""
+    base, mark, kind = road.partition(LOAD_STEP_MARK)
+    load = LoadDraw.step(kind, LOAD_STEP_T0, seconds) if mark else None
+    return {"road": base, "speed": speed, "episode_seconds": seconds, "randomize": False,
+            "load": load}
+
+
+def check_cells(env_id: str, cells: Sequence[Cell]) -> None:
+    """Refuse, before any episode runs, a cell whose load step the car has no input for
+    (or which is no load step), naming it."""
+    channels = load_channels(env_id)
+    for road, _ in cells:
+        base, mark, kind = road.partition(LOAD_STEP_MARK)
+        if not mark:
+            continue
+        if not base or kind not in EVENT_CHANNELS:
+            raise ValueError(f"cell road {road!r}: ROAD+KIND needs a road and one of seed "
+                             f"002's load steps {list(EVENT_CHANNELS)}")
+        if EVENT_CHANNELS[kind] not in channels:
+            raise ValueError(f"cell road {road!r}: {env_id} has no {EVENT_CHANNELS[kind]} "
+                             f"input (its load inputs: {list(channels)})")
 
 
 def resolve_policy(spec: PolicySpec, env_id: str,
@@ -120,8 +190,8 @@ def run_block(make_policy: Callable[[gym.Env], Policy], env_kwargs: dict, env_id
     rows = []
     for start in range(0, len(episodes), batch):
         chunk = episodes[start:start + batch]
-        kw = {"road": road, "speed": speed, "episode_seconds": seconds, "randomize": False,
-              **{k: v for k, v in env_kwargs.items() if k not in ("road", "speed")}}
+        kw = {**{k: v for k, v in env_kwargs.items() if k not in CELL_KEYS},
+              **cell_keywords(road, speed, seconds)}
         venv = SuspensionVectorEnv(env_id, len(chunk), **kw)
         obs = np.stack([venv.reset_car(i, seed=s, options={"params": p})[0]
                         for i, (_, p, s) in enumerate(chunk)])
@@ -187,8 +257,9 @@ def _one_torch_thread():
 def benchmark(env_id: str, policies: Sequence[PolicySpec], plants: Sequence[str] = ("nominal",),
               roads: Sequence[str] = ("iso:C",), speeds: Sequence[float] = (20.0,),
               seeds: int = 5, seconds: float = 60.0, batch: int = 64, ray: bool = False,
-              address: str | None = None) -> list[dict]:
-    """All episode rows: every policy on the same (road, speed, plant, seed) grid.  With
+              address: str | None = None, cells: Sequence[Cell] = ()) -> list[dict]:
+    """All episode rows: every policy on the same (road, speed, plant, seed) grid, the
+    cells being every (road, speed) of ``roads`` x ``speeds`` and then ``cells``.  With
     ``ray``, each (policy, road, speed) block is a Ray task (``agents.ray_tasks``), on the
     cluster at ``address`` or a local Ray; the rows are the same, in the same order."""
     seeds, batch = count("--seeds", seeds), count("--batch", batch)
@@ -201,8 +272,14 @@ def benchmark(env_id: str, policies: Sequence[PolicySpec], plants: Sequence[str]
     if ray:  # (a run directory as an absolute path: a worker's working directory is its own)
         policies = [os.path.abspath(p) if isinstance(p, str) and os.path.isdir(p) else p
                     for p in policies]
-    jobs = [(spec, env_id, road, float(speed), episodes, seconds, batch)
-            for spec in policies for road in roads for speed in speeds]
+    grid = list(dict.fromkeys([(road, float(speed)) for road in roads for speed in speeds]
+                              + [(road, float(speed)) for road, speed in cells]))
+    check_cells(env_id, grid)
+    if float(seconds) <= LOAD_STEP_T0 and any(LOAD_STEP_MARK in road for road, _ in grid):
+        raise ValueError(f"--seconds {seconds:g}: the episodes end before the load steps "
+                         f"start ({LOAD_STEP_T0:g} s)")
+    jobs = [(spec, env_id, road, speed, episodes, seconds, batch)
+            for spec in policies for road, speed in grid]
     if ray:
         from .ray_tasks import map_tasks
         blocks = map_tasks(policy_block, jobs, address=address)
@@ -259,7 +336,9 @@ def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS)
 
 
 
-__all__ = ["CORNER_METRICS", "ROAD", "SECONDS", "SEEDS", "SPEED",
-           "VAL_SECONDS", "VAL_SEEDS", "benchmark", "corner_scores", "gym_single", "plant_set",
-           "policy_block", "policy_label", "resolve_policy", "run_block", "unique_labels",
-           "validate", "validation_means"]
+__all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_ROADS", "GRID_SPEEDS",
+           "LOAD_STEP_MARK", "LOAD_STEP_T0", "ROAD", "SECONDS", "SEEDS", "SPEED",
+           "VAL_SECONDS", "VAL_SEEDS", "Cell", "benchmark", "cell_keywords", "check_cells",
+           "corner_scores", "default_cells", "gym_single", "load_channels", "parse_cell",
+           "plant_set", "policy_block", "policy_label", "resolve_policy", "run_block",
+           "unique_labels",           "validate", "validation_means"]

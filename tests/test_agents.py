@@ -372,8 +372,8 @@ def test_benchmark_tiny_grid_writes_its_files(tmp_path):
     out, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
     res = str(tmp_path / "results")
     benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", out,
-             "--plants", "nominal", "corners", "--seeds", "1", "--seconds", "1",
-             "--out", res])
+             "--plants", "nominal", "corners", "--roads", "iso:C", "--speeds", "20",
+             "--cells", "--seeds", "1", "--seconds", "1", "--out", res])
     with open(os.path.join(res, "episodes.csv")) as f:
         header = f.readline().strip().split(",")
         lines = f.readlines()
@@ -395,6 +395,43 @@ def test_benchmark_tiny_grid_writes_its_files(tmp_path):
     passive = [r for r in summary if r["policy"] == "passive"]
     assert all(r["a_w_vs_passive_pct"] == 0.0 for r in passive)
     assert os.path.exists(os.path.join(res, "summary.md"))
+
+
+def test_the_grid_cells_are_the_same_episodes_for_every_policy():
+    """The default grid's extra cells are the bump and the load steps the car has inputs
+    for; a cell's road, speed and load replace a policy's own env keywords (an agent
+    trained on drawn loads meets the cell's), and a load step the car cannot take, or a
+    malformed cell, is refused by name."""
+    import baselines
+    from agents.protocol import (cell_keywords, check_cells, default_cells, parse_cell,
+                                 run_block)
+    assert default_cells("QuarterCarMR-v0") == [("bump", 20.0), ("flat+payload", 20.0)]
+    assert [c for c, _ in default_cells("FullCarSharp-v0")] == [
+        "bump", "flat+payload", "flat+braking", "flat+cornering"]
+    kw = cell_keywords("flat+braking", 20.0, 5.0)
+    assert kw["road"] == "flat" and kw["load"].event_kinds == ("braking",)
+    assert kw["load"].decel == (6.0, 6.0) and cell_keywords("iso:C", 20.0, 5.0)["load"] is None
+    episodes = [("nominal", dict(gym.make("HalfCarMR-v0").unwrapped.nominal_params), 7)]
+    def run(own):
+        return run_block(lambda env: baselines.make("passive", env), own, "HalfCarMR-v0",
+                         "flat+braking", 20.0, episodes, 2.0)
+    plain = run({})
+    assert plain == run({"road": "iso:D", "speed": 5.0, "load": {"events": 3},
+                         "randomize": True, "episode_seconds": 9.0})
+    assert plain[0]["pitch_acc_rms"] > 0  # (the braking moment pitches the body)
+    assert plain[0]["pitch_acc_rms"] != run_block(
+        lambda env: baselines.make("passive", env), {}, "HalfCarMR-v0", "flat", 20.0,
+        episodes, 2.0)[0]["pitch_acc_rms"]
+    with pytest.raises(ValueError, match="no T_pitch input"):
+        check_cells("QuarterCarMR-v0", [("flat+braking", 20.0)])
+    with pytest.raises(ValueError, match="load steps"):
+        check_cells("HalfCarMR-v0", [("flat+jump", 20.0)])
+    from agents.protocol import benchmark
+    with pytest.raises(ValueError, match="end before the load steps"):
+        benchmark("HalfCarMR-v0", ["passive"], cells=[("flat+braking", 20.0)], seconds=1.0)
+    assert parse_cell("flat+braking@20") == ("flat+braking", 20.0)
+    with pytest.raises(ValueError, match="ROAD@SPEED"):
+        parse_cell("bump")
 
 
 def test_every_metric_has_one_column_header_with_its_unit():
@@ -420,18 +457,20 @@ def test_every_metric_has_one_column_header_with_its_unit():
 
 
 def test_benchmark_on_a_tiny_grid_writes_every_cell(tmp_path):
-    """Over roads x speeds the benchmark writes the grid's aggregate: every cell for
-    every policy, their mean (the mean of the summary's per-cell rows, each over a
-    single plant here) and the worst cell."""
+    """Over roads x speeds and the extra cells (the bump, a load step) the benchmark
+    writes the grid's aggregate: every cell for every policy, their mean (the mean of the
+    summary's per-cell rows, each over a single plant here) and the worst cell."""
     from agents import benchmark
     res = str(tmp_path / "grid")
     out = benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook",
                           "--plants", "nominal", "--roads", "iso:B", "iso:C", "--speeds",
-                          "10", "20", "--seeds", "1", "--seconds", "1", "--out", res])
+                          "10", "20", "--cells", "bump@20", "flat+payload@20", "--seeds", "1",
+                          "--seconds", "1.5", "--out", res])
     with open(os.path.join(res, "grid.json")) as f:
         grid = {g["policy"]: g for g in json.load(f)}
     cells = {(c["road"], c["speed"]) for c in grid["skyhook"]["cells"]}
-    assert cells == {("iso:B", 10.0), ("iso:B", 20.0), ("iso:C", 10.0), ("iso:C", 20.0)}
+    assert cells == {("iso:B", 10.0), ("iso:B", 20.0), ("iso:C", 10.0), ("iso:C", 20.0),
+                     ("bump", 20.0), ("flat+payload", 20.0)}
     rows = [r for r in out["summary"] if r["policy"] == "skyhook"]
     assert grid["skyhook"]["mean_change_pct"] == pytest.approx(
         np.mean([r["a_w_vs_passive_pct"] for r in rows]))
@@ -439,7 +478,7 @@ def test_benchmark_on_a_tiny_grid_writes_every_cell(tmp_path):
         max(r["a_w_vs_passive_pct"] for r in rows))
     assert grid["passive"]["mean_change_pct"] == 0.0
     with open(os.path.join(res, "grid.md")) as f:
-        assert [r[:2] for r in table_rows(f.read())[1:]] == [["passive", "4"], ["skyhook", "4"]]
+        assert [r[:2] for r in table_rows(f.read())[1:]] == [["passive", "6"], ["skyhook", "6"]]
 
 
 def test_benchmark_episodes_equal_single_env_rollouts():

@@ -206,10 +206,11 @@ def test_benchmark_on_ray_equals_the_local_benchmark(local_ray, tmp_path):
     assert json.dumps(on_ray) == json.dumps(local)
     # and the CLI writes the same files
     benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
-             "nominal", "--seeds", "2", "--seconds", "3", "--out", str(tmp_path / "a")])
+             "nominal", "--roads", "iso:C", "--speeds", "20", "--cells", "--seeds", "2",
+             "--seconds", "3", "--out", str(tmp_path / "a")])
     benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
-             "nominal", "--seeds", "2", "--seconds", "3", "--out", str(tmp_path / "b"),
-             "--ray"])
+             "nominal", "--roads", "iso:C", "--speeds", "20", "--cells", "--seeds", "2",
+             "--seconds", "3", "--out", str(tmp_path / "b"), "--ray"])
     for name in ("episodes.csv", "summary.csv", "summary.json", "summary.md"):
         assert (tmp_path / "a" / name).read_text() == (tmp_path / "b" / name).read_text()
 

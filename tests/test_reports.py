@@ -75,7 +75,8 @@ def test_reports_benchmark_writes_the_benchmark_tables_into_a_doc(tmp_path):
     doc = tmp_path / "doc.md"
     doc.write_text("a\n<!-- bench -->\n<!-- bench -->\nb\n")
     argv = ["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
-            "nominal", "--seeds", "1", "--seconds", "1", "--out", str(tmp_path / "res"),
+            "nominal", "--roads", "iso:C", "--speeds", "20", "--cells", "--seeds", "1",
+            "--seconds", "1", "--out", str(tmp_path / "res"),
             "--write", str(doc), "--mark", "bench"]
     result = benchmark.main(argv)
     text = doc.read_text()

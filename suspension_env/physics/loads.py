@@ -175,7 +175,8 @@ class LoadDraw:
     none; the project's 0.5 m, as in ``baselines.smith_wang_checks``).  The defaults are
     project choices whose upper ends are seed 002's load steps: 200 kg on a 1600 kg body
     (one eighth; its quarter car's 50 kg is a fifth), braking at 6 m/s^2, a turn at
-    4 m/s^2.  ``events=0`` draws no load."""
+    4 m/s^2.  ``events=0`` draws no load.  ``event_kinds`` names the kinds drawn (empty:
+    every kind the car has); :meth:`step` is seed 002's step of one kind as a draw."""
 
     events: int = 2
     payload_fraction: tuple[float, float] = (0.0, 0.2)
@@ -185,10 +186,16 @@ class LoadDraw:
     rise: float = 0.5
     cg_height: float = 0.5
     start: tuple[float, float] = (0.0, 8.0)
+    event_kinds: tuple[str, ...] = ()
 
     def __post_init__(self):
         owner = "LoadDraw"
         object.__setattr__(self, "events", check_integer(owner, "events", self.events, 0))
+        kinds = self.event_kinds
+        if isinstance(kinds, str) or not all(k in EVENT_CHANNELS for k in kinds):
+            raise ValueError(f"{owner}.event_kinds must be a list of {list(EVENT_CHANNELS)}, "
+                             f"got {kinds!r}")
+        object.__setattr__(self, "event_kinds", tuple(kinds))
         for name in ("payload_fraction", "decel", "lat_accel", "duration", "start"):
             object.__setattr__(self, name, _range(owner, name, getattr(self, name)))
         if self.payload_fraction[1] >= 1.0:
@@ -212,9 +219,26 @@ class LoadDraw:
         raise ValueError(f"LoadDraw: expected a LoadDraw, 'random' or a mapping of its "
                          f"fields, got {value!r}")
 
+    @classmethod
+    def step(cls, kind: str, t0: float, hold: float) -> LoadDraw:
+        """Seed 002's load step of ``kind`` (Section VI; the upper ends of the ranges
+        above: a payload of a fifth of the body mass, braking at 6 m/s^2, a turn at
+        4 m/s^2, to a side drawn per episode) as a draw of that one event, starting at
+        ``t0`` [s] after the episode's start and held for ``hold`` [s] (past the
+        episode's end for a step)."""
+        if kind not in EVENT_CHANNELS:
+            raise ValueError(f"LoadDraw.step: unknown load step {kind!r}; the steps are "
+                             f"{list(EVENT_CHANNELS)}")
+        top = cls()
+        return cls(events=1, event_kinds=(kind,), start=(t0, t0), duration=(hold, hold),
+                   **{name: (getattr(top, name)[1],) * 2
+                      for name in ("payload_fraction", "decel", "lat_accel")})
+
     def kinds(self, channels: Sequence[str]) -> tuple[str, ...]:
-        """The kinds of event a car with load inputs ``channels`` can have."""
-        return tuple(k for k, c in EVENT_CHANNELS.items() if c in channels)
+        """The kinds of event a car with load inputs ``channels`` can have (of
+        ``event_kinds``, when it names any)."""
+        return tuple(k for k, c in EVENT_CHANNELS.items() if c in channels
+                     and (not self.event_kinds or k in self.event_kinds))
 
     def draw(self, rng: np.random.Generator, channels: Sequence[str],
              body_mass: float) -> LoadScenario:
@@ -225,8 +249,10 @@ class LoadDraw:
         m = check_positive("LoadDraw.draw", "body_mass", body_mass)
         kinds = self.kinds(channels)
         if not kinds:
+            wanted = self.event_kinds or tuple(EVENT_CHANNELS)
             raise ValueError(f"LoadDraw: a car with load inputs {list(channels)} has none of "
-                             f"{sorted(set(EVENT_CHANNELS.values()))}")
+                             f"{sorted({EVENT_CHANNELS[k] for k in wanted})} (for the "
+                             f"events {list(wanted)})")
         ramps, words = [], []
         for _ in range(self.events):
             kind = kinds[int(rng.integers(len(kinds)))]
