@@ -187,6 +187,61 @@ def test_a_preset_in_an_observation_list_stands_for_its_signals():
         SuspensionEnv("HalfCarMR-v0", observation=["sensors", "z_acc"])
 
 
+def test_reward_scaling_divides_each_episode_by_its_road_excitation():
+    """``reward_scaling="road"`` divides every step's reward by ``Gd(n0) V`` relative to
+    class C at 20 m/s (exactly, against the same episode unscaled); that is the quarter
+    car's comfort variance's own scaling, from the road spectrum, within 10 % from class A
+    at 5 m/s to class D at 35 m/s."""
+    from suspension_env.envs.rewards import road_excitation
+    assert road_excitation("D", 30.0) == pytest.approx(6.0)
+    assert road_excitation("A", 5.0) == pytest.approx(1 / 64)
+    assert road_excitation(None, 20.0) == road_excitation("C", 0.0) == 1.0
+    plain = SuspensionEnv("HalfCarMR-v0", road="iso:D", speed=30.0)
+    scaled = SuspensionEnv("HalfCarMR-v0", road="iso:D", speed=30.0, reward_scaling="road")
+    plain.reset(seed=4)
+    scaled.reset(seed=4)
+    for _ in range(5):
+        r = plain.step(np.array([0.3, -0.2]))[1]
+        assert scaled.step(np.array([0.3, -0.2]))[1] == pytest.approx(r / 6.0, rel=1e-12)
+    ratios = []
+    for cls, speed in (("A", 5.0), ("C", 20.0), ("D", 35.0)):
+        env = SuspensionEnv("QuarterCarMR-v0", road=f"iso:{cls}", speed=speed)
+        env.reset(seed=0)
+        (rms,) = env.road_response_rms(["z_acc"], weighting="Wk").values()
+        ratios.append(rms**2 / road_excitation(cls, speed))
+    assert max(ratios) / min(ratios) < 1.1
+    with pytest.raises(ValueError, match="reward_scaling must be one of"):
+        SuspensionEnv("HalfCarMR-v0", reward_scaling="speed")
+
+
+def test_a_terminated_episode_is_charged_for_the_steps_it_had_left():
+    """``termination_penalty`` charges, on the terminating step, that many reward units
+    per control step the episode had left; the vector env charges the same."""
+    from suspension_env.envs.vector import SuspensionVectorEnv
+    kw = {"road": "iso:F", "speed": 35.0, "run_in_seconds": 0.0, "episode_seconds": 3.0}
+
+    def last_step(**extra):
+        env = SuspensionEnv("FullCarMR-v0", **kw, **extra)
+        env.reset(seed=0)
+        for t in range(1, 301):
+            _, r, term, trunc, info = env.step(np.zeros(4))
+            if term or trunc:
+                return t, r, info.get("termination")
+        raise AssertionError("the episode did not end")
+
+    t, r, why = last_step()
+    assert why == "bump_stop" and t < 300
+    t2, r2, _ = last_step(termination_penalty=2.0)
+    assert t2 == t and r2 == pytest.approx(r - 2.0 * (300 - t), rel=1e-12)
+    venv = SuspensionVectorEnv("FullCarMR-v0", 2, **kw, termination_penalty=2.0)
+    venv.reset(seed=[0, 0])
+    for _ in range(t):
+        _, rv, term, _, _ = venv.step(np.zeros((2, 4)))
+    assert term.all() and rv == pytest.approx([r2, r2], rel=1e-12)
+    with pytest.raises(ValueError, match="termination_penalty"):
+        SuspensionEnv("FullCarMR-v0", termination_penalty=-1.0)
+
+
 # ---------------------------------------------------------------- roads and speeds per episode
 def test_roads_and_speeds_are_drawn_per_episode_from_the_seed():
     env = SuspensionEnv("HalfCarMR-v0", road="iso:B-D", speed=(10.0, 30.0),

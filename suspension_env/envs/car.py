@@ -45,7 +45,7 @@ from ._expm import steady_state, transition_power, zoh_transition
 from ._kernels import car_run_in, car_step, pack_run_in, pack_step
 from .config import EnvConfig, check_speed
 from .layout import build_layout, kernel_layout, kernel_record, padded
-from .rewards import RewardWeights
+from .rewards import RewardWeights, road_excitation
 from .roads import (
     RoadSpec,
     RoadStream,
@@ -145,6 +145,10 @@ class CarSimulation:
         self.sensor_noise = config.sensor_noise
         self.preview = config.preview
         self.episode_steps = config.episode_steps
+        self.reward_scaling = config.reward_scaling
+        self.termination_penalty = config.termination_penalty
+        #: the factor of this episode's reward (``reward_scaling``; 1 without)
+        self.reward_gain = 1.0
         self._run_in_given = config.run_in_steps
         self.working_space = pset.working_space or spec.working_space
         self.bump_stop = 1.5 * self.working_space  #: strut travel that ends an episode [m]
@@ -465,6 +469,8 @@ class CarSimulation:
                            if self.sensor_noise else None)
         self.params = {**self.nominal_params, **values}
         self._road_spec, self.speed = road_spec, speed
+        self.reward_gain = (1.0 / road_excitation(road_spec.road_class, speed)
+                            if self.reward_scaling == "road" else 1.0)
         self.render_rows = self._render_rows(speed)
         if "load" in plan:  # (pinned for this episode)
             self._load = plan["load"]
@@ -579,9 +585,11 @@ class CarSimulation:
             self.release_road(k)
         out = self.out
         ol = out[:lay.o_obs].tolist()
-        reward = ol[lay.o_reward]
+        reward = ol[lay.o_reward] * self.reward_gain
         code = int(ol[lay.o_code])  # (the kernel's: the physical signals decide)
         why = Task.termination(code)
+        if why:  # (what driving on would have cost at least: docs/envs.md)
+            reward -= self.termination_penalty * (self.episode_steps - steps)
         if self.preview or self.sensor_noise:
             obs = self.observe()
             np.clip(obs, -OBS_BOUND, OBS_BOUND, out=obs)  # (noise may reach past it)

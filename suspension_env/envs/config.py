@@ -40,7 +40,7 @@ from ..validation import (
     check_optional,
     check_positive,
 )
-from .rewards import RewardWeights
+from .rewards import REWARD_SCALINGS, RewardWeights
 
 # (Unpack for the entry points' ``**options: Unpack[EnvOptions]``, from one place)
 __all__ = ["MIN_SPEED", "EnvConfig", "EnvOptions", "Unpack", "check_speed"]
@@ -111,6 +111,13 @@ class EnvConfig:
     - ``preview`` >= 0 [control steps]: road heights ahead of the front wheel(s).
     - ``reward_weights``: a ``RewardWeights`` or a dict of its fields (the rest at their
       defaults); ``None``: the defaults.
+    - ``reward_scaling``: ``"none"``, or ``"road"``: each episode's reward divided by its
+      road excitation relative to ISO class C at 20 m/s (``rewards.road_excitation``),
+      so that training over drawn roads and speeds weighs every condition alike.
+    - ``termination_penalty`` >= 0: charged, on top of the step's reward, per control
+      step the episode had left when it is terminated (bump stop, blow-up, observation
+      out of range): with a reward that is never positive, ending an episode early is
+      otherwise cheaper than driving on.
 
     Memory:
 
@@ -133,6 +140,8 @@ class EnvConfig:
     preview: int = 0
     reward_weights: RewardWeights | Mapping[str, float] | None = field(
         default_factory=RewardWeights)  #: a RewardWeights after construction
+    reward_scaling: str = "none"
+    termination_penalty: float = 0.0
     record_road: bool = False
 
     def __post_init__(self):
@@ -150,6 +159,11 @@ class EnvConfig:
         put(self, "sensor_noise", check_nonnegative(_OWNER, "sensor_noise", self.sensor_noise))
         put(self, "preview", check_integer(_OWNER, "preview", self.preview, 0))
         put(self, "reward_weights", RewardWeights.from_any(self.reward_weights))
+        if self.reward_scaling not in REWARD_SCALINGS:
+            raise ValueError(f"{_OWNER}.reward_scaling must be one of {list(REWARD_SCALINGS)}, "
+                             f"got {self.reward_scaling!r}")
+        put(self, "termination_penalty", check_nonnegative(_OWNER, "termination_penalty",
+                                                           self.termination_penalty))
         self.substeps  # noqa: B018 (checks control_dt against physics_dt)
         self.episode_steps  # noqa: B018 (checks the two lengths)
         self.run_in_steps  # noqa: B018 (checks run_in_seconds against control_dt)
@@ -269,4 +283,6 @@ class EnvOptions(TypedDict, total=False):
     sensor_noise: float
     preview: int
     reward_weights: RewardWeights | Mapping[str, float] | None
+    reward_scaling: str
+    termination_penalty: float
     record_road: bool

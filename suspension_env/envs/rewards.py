@@ -19,6 +19,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ..physics.road import iso8608_gd0
 from ..validation import replace_checked, validate_fields
 
 
@@ -164,3 +165,28 @@ def episode_metrics(acc: np.ndarray, layout: tuple[int, ...], metrics: Sequence[
             v = (s * control_dt) ** 0.25
         out[m.name] = v
     return out
+
+
+#: how a reward may be scaled per episode (``EnvConfig.reward_scaling``)
+REWARD_SCALINGS = ("none", "road")
+#: the excitation ``reward_scaling="road"`` refers an episode's to: ISO class C at 20 m/s
+REFERENCE_ROAD_CLASS, REFERENCE_SPEED = "C", 20.0
+
+
+def road_excitation(road_class: str | None, speed: float) -> float:
+    """An episode's road excitation relative to ISO 8608 class C at 20 m/s,
+    ``Gd(n0) V / (Gd_C(n0) 20 m/s)``; 1 for a road that is no ISO class or at standing
+    still (an ISO road is flat then).
+
+    Why: ISO 8608's profiles have ``Gd(n) = Gd(n0) (n / n0)^-2``, so the road's vertical
+    velocity under a wheel at speed ``V`` has the flat temporal spectrum
+    ``(2 pi n0)^2 Gd(n0) V``; the variance of every response of a linear car to it, and so
+    every quadratic reward term, is proportional to ``Gd(n0) V``.  From class A at 5 m/s
+    to class D at 35 m/s that is a factor of 448.  Dividing an episode's reward by it
+    gives every condition the same weight in a policy's training, instead of the roughest
+    roads' outweighing the rest."""
+    if road_class is None or speed == 0:
+        return 1.0
+    return (iso8608_gd0(road_class) / iso8608_gd0(REFERENCE_ROAD_CLASS)
+            * float(speed) / REFERENCE_SPEED)
+

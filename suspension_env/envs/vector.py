@@ -117,6 +117,7 @@ class SuspensionVectorEnv(VectorEnv):
         self._end = np.zeros(N, dtype=np.int64)
         self._bind_cars()
         self._autoreset = np.zeros(N, dtype=bool)
+        self._gain = np.ones(N)  #: each car's reward factor this episode (reward_scaling)
 
     def _bind_cars(self):
         """Make each car's state arrays and road window views of its rows of the batch
@@ -195,6 +196,7 @@ class SuspensionVectorEnv(VectorEnv):
             rng, _ = seeding.np_random(seed)
             car.reseed(int(rng.integers(0, 2**63)))
         o, info = car.start(plan)
+        self._gain[i] = car.reward_gain
         self._autoreset[i] = False
         self._refill(i)
         return o, info
@@ -262,13 +264,16 @@ class SuspensionVectorEnv(VectorEnv):
         everyone = act.size == self.num_envs
         OUT = self._OUT if everyone else self._OUT[act]
         lay = c0.layout
-        rewards[act] = OUT[:, lay.o_reward]
+        code = OUT[:, lay.o_code].astype(np.int64)  # the kernel's termination codes
+        ended = code > 0
+        rewards[act] = OUT[:, lay.o_reward] * self._gain[act]
+        if ended.any() and c0.termination_penalty:  # (as CarSimulation.step)
+            left = c0.episode_steps - self._CLOCK[act, 1]
+            rewards[act] -= np.where(ended, c0.termination_penalty * left, 0.0)
         if c0.preview or c0.sensor_noise:  # per car (its road stream, its noise stream)
             o = np.stack([self.cars[i].observe() for i in act])
         else:
             o = OUT[:, lay.o_obs:]
-        code = OUT[:, lay.o_code].astype(np.int64)  # the kernel's termination codes
-        ended = code > 0
         term[act] = ended
         trunc[act] = ~ended & (self._CLOCK[act, 1] >= c0.episode_steps)
         if everyone:

@@ -3,7 +3,13 @@
 # the conditions a car meets, drawn anew every episode: ISO 8608 classes A-D, speeds
 # 5-35 m/s (observed: any car knows its speed), the parameter box (randomize, the env's
 # default) and two of seed 002's load disturbances (payload steps, braking, turns) at
-# random times.  The algorithm's settings are ppo.yml's default block (the search's
+# random times.  Two env keywords make that training work (docs/agents.md, training
+# over conditions): reward_scaling "road" divides each episode's reward by its road
+# excitation (Gd(n0) V, against class C at 20 m/s: from class A at 5 m/s to class D at
+# 35 m/s the raw rewards span a factor of 448, and the roughest roads would outweigh the
+# rest), and termination_penalty charges each control step an episode had left when it
+# ends at the bump stop (about twice the passive car's cost per step at class C and
+# 20 m/s: without it, ending early is cheaper than driving on).  The algorithm's settings are ppo.yml's default block (the search's
 # winner on HalfCarMR-v0, docs/agents.md); the reward weights are those of the
 # single-condition agents of the same id.  Train one with
 #   python train.py --env HalfCarMR-v0 -conf agents/hyperparams/generalist/ppo.yml \
@@ -28,12 +34,16 @@ default: &default
     speed: [5.0, 35.0]
     load: {events: 2}
     observation: [sensors, speed]
+    reward_scaling: road
+    termination_penalty: 1.0
 
 QuarterCarMR-v0: *default
-QuarterCarMotor-v0: *default
+QuarterCarMotor-v0:
+  <<: *default
+  env_kwargs: {<<: *conditions, termination_penalty: 6.0}
 QuarterCarSharp-v0:
   <<: *default
-  env_kwargs: {<<: *conditions, reward_weights: {deflection: 5.0}}
+  env_kwargs: {<<: *conditions, termination_penalty: 10.0, reward_weights: {deflection: 5.0}}
 HalfCarMR-v0:
   <<: *default
   n_timesteps: !!float 3e6
@@ -41,7 +51,8 @@ HalfCarMR-v0:
 HalfCarSharp-v0:
   <<: *default
   n_timesteps: !!float 3e6
-  env_kwargs: {<<: *conditions, reward_weights: {deflection: 5.0, pitch: 0.1}}
+  env_kwargs: {<<: *conditions, termination_penalty: 10.0,
+               reward_weights: {deflection: 5.0, pitch: 0.1}}
 FullCarMR-v0:
   <<: *default
   n_timesteps: !!float 3e6
@@ -49,4 +60,5 @@ FullCarMR-v0:
 FullCarSharp-v0:
   <<: *default
   n_timesteps: !!float 3e6
-  env_kwargs: {<<: *conditions, reward_weights: {deflection: 5.0, pitch: 0.1, roll: 0.1}}
+  env_kwargs: {<<: *conditions, termination_penalty: 10.0,
+               reward_weights: {deflection: 5.0, pitch: 0.1, roll: 0.1}}
