@@ -275,6 +275,10 @@ def benchmark(env_id: str, policies: Sequence[PolicySpec], plants: Sequence[str]
     grid = list(dict.fromkeys([(road, float(speed)) for road in roads for speed in speeds]
                               + [(road, float(speed)) for road, speed in cells]))
     check_cells(env_id, grid)
+    for spec in policies:  # (a wrong name or env id is refused before any episode runs)
+        if not isinstance(spec, AgentPolicy) and not (isinstance(spec, str)
+                                                      and os.path.isdir(spec)):
+            resolve_policy(spec, env_id)
     if float(seconds) <= LOAD_STEP_T0 and any(LOAD_STEP_MARK in road for road, _ in grid):
         raise ValueError(f"--seconds {seconds:g}: the episodes end before the load steps "
                          f"start ({LOAD_STEP_T0:g} s)")

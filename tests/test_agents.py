@@ -347,6 +347,19 @@ def test_a_recipes_env_kwargs_become_the_runs_env_keywords(tmp_path):
         plan_run("HalfCarMR-v0", "ppo", hyperparams=str(bad))
 
 
+def test_the_generalist_recipes_share_their_conditions():
+    """The PPO and SAC generalist recipes train every env id on the same conditions and
+    env keywords (each file holds its own copy, as the zoo's format asks)."""
+    from agents.config import recipe_env_kwargs
+    from suspension_env.envs import ENV_SPECS
+    for env_id in ENV_SPECS:
+        kw = [recipe_env_kwargs(load_hyperparams(algo, env_id, os.path.join(
+            HYPERPARAMS, "generalist", f"{algo}.yml")))[1] for algo in ("ppo", "sac")]
+        assert kw[0] == kw[1], env_id
+        assert kw[0]["road"] == "iso:A-D" and kw[0]["observation"] == ["sensors", "speed"]
+        assert kw[0]["reward_scaling"] == "road" and kw[0]["termination_penalty"] > 0
+
+
 def test_train_py_help_and_bad_seed(tmp_path):
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     r = subprocess.run([sys.executable, os.path.join(root, "train.py"), "--help"],
@@ -508,6 +521,11 @@ def test_benchmark_bad_input():
         protocol.plant_set("HalfCarMR-v0", ["edges"])
     with pytest.raises(ValueError, match="neither a run directory nor a baseline"):
         protocol.resolve_policy("qft", "QuarterCarMR-v0")
+    import time
+    t0 = time.perf_counter()  # (refused before the passive episodes of a long grid run)
+    with pytest.raises(ValueError, match="'skyhook' is neither"):
+        protocol.benchmark("QuarterCarMotor-v0", ["passive", "skyhook"], seconds=600.0)
+    assert time.perf_counter() - t0 < 5.0
 
 
 def _pretrained_dirs():
