@@ -7,6 +7,7 @@ configuration with the best baseline's level."""
 
 from __future__ import annotations
 
+import json
 import os
 import pathlib
 import re
@@ -324,3 +325,54 @@ def test_skyhook_table_has_a_row_per_gain_and_each_env_s_best_gain_above_passive
     assert rows[1] == ["0 (passive)", "0.6000", "0.5000"]
     assert rows[3] == ["9000 (seed 000)", "0.5500", "0.5200"]
     assert rows[-1] == ["optimum", "9000", "500"]
+
+
+# -- the Pareto bar ---------------------------------------------------------------------
+def test_a_curve_point_dominates_only_when_better_at_once_and_no_worse():
+    from agents.pareto import dominating, pareto_check
+    nan = float("nan")
+    agent = {"policy": "agent", "road": "iso:C", "speed": 20.0, "a_w": 0.5,
+             "pitch_acc_rms": 0.4, "roll_acc_rms": nan, "travel_rms": 0.02,
+             "dynamic_tire_load_ratio": 0.3}
+
+    def design(w, **changes):
+        return {**agent, "policy": "lqg", "comfort_weight": w, **changes}
+    better = design(1.0, a_w=0.49, pitch_acc_rms=0.39)
+    curve = [better, design(2.0, a_w=0.45, pitch_acc_rms=0.45),  # (worse pitch)
+             design(4.0, a_w=0.4, pitch_acc_rms=0.3, travel_rms=0.03),  # (more travel)
+             design(8.0, a_w=0.1, pitch_acc_rms=0.1, speed=30.0)]  # (another cell)
+    assert dominating(agent, curve) == [better]
+    assert pareto_check([agent], curve) == [{"policy": "agent", "road": "iso:C",
+                                             "speed": 20.0, "met": False,
+                                             "dominated_by": ["lqg w=1"]}]
+    assert pareto_check([agent], curve[1:])[0]["met"]
+
+
+def test_the_pareto_sweep_on_a_tiny_sweep_draws_its_figure_headless(tmp_path):
+    """Two comfort weights of two designs in two cells, with skyhook's points: every
+    curve point and policy point is written, the figure has one labelled panel per cell,
+    and the table goes between its markers."""
+    import matplotlib
+
+    from reports import pareto
+    doc = tmp_path / "doc.md"
+    doc.write_text("<!-- pareto:QuarterCarMR-v0 -->\n<!-- pareto:QuarterCarMR-v0 -->\n")
+    out = pareto.main(["--env", "QuarterCarMR-v0", "--points", "skyhook", "--weights", "0.5",
+                       "2", "--roads", "iso:C", "--speeds", "10", "20", "--seeds", "1",
+                       "--seconds", "1", "--out", str(tmp_path / "par"), "--write",
+                       str(doc)])
+    assert matplotlib.get_backend().lower() == "agg"
+    assert len(out["curves"]) == 2 * 2 * 2 and len(out["points"]) == 2
+    assert {(c["road"], c["speed"]) for c in out["curves"]} == {("iso:C", 10.0),
+                                                               ("iso:C", 20.0)}
+    assert os.path.getsize(out["figure"]) > 10_000
+    saved = json.load(open(tmp_path / "par" / "pareto.json"))
+    assert saved["check"] == out["check"] and len(saved["check"]) == 2
+    assert out["markdown"] in doc.read_text() and "skyhook" in doc.read_text()
+    fig = pareto.figure(out["curves"], out["points"], "QuarterCarMR-v0")
+    assert len(fig.axes) == 2
+    assert fig.axes[0].get_xlabel().startswith("travel_rms")  # (a quarter car: no pitch)
+    check_figure(fig)
+    with pytest.raises(ValueError, match="comfort weights"):
+        pareto.main(["--env", "QuarterCarMR-v0", "--weights", "0", "--out",
+                     str(tmp_path / "x")])
