@@ -416,8 +416,7 @@ def test_the_grid_cells_are_the_same_episodes_for_every_policy():
     trained on drawn loads meets the cell's), and a load step the car cannot take, or a
     malformed cell, is refused by name."""
     import baselines
-    from agents.protocol import (cell_keywords, check_cells, default_cells, parse_cell,
-                                 run_block)
+    from agents.protocol import cell_keywords, check_cells, default_cells, parse_cell, run_block
     assert default_cells("QuarterCarMR-v0") == [("bump", 20.0), ("flat+payload", 20.0)]
     assert [c for c, _ in default_cells("FullCarSharp-v0")] == [
         "bump", "flat+payload", "flat+braking", "flat+cornering"]
