@@ -210,8 +210,17 @@ def test_reward_scaling_divides_each_episode_by_its_road_excitation():
         (rms,) = env.road_response_rms(["z_acc"], weighting="Wk").values()
         ratios.append(rms**2 / road_excitation(cls, speed))
     assert max(ratios) / min(ratios) < 1.1
+    smooth = SuspensionEnv("HalfCarMR-v0", road="iso:A", speed=5.0, reward_scaling="road")
+    smooth.reset(seed=0)  # (1/64 of class C at 20 m/s, divided by the floor 1/2 instead)
+    assert smooth.unwrapped.sim.reward_gain == pytest.approx(2.0)
+    floorless = SuspensionEnv("HalfCarMR-v0", road="iso:A", speed=5.0, reward_scaling="road",
+                              reward_scaling_floor=1e-3)
+    floorless.reset(seed=0)
+    assert floorless.unwrapped.sim.reward_gain == pytest.approx(64.0)
     with pytest.raises(ValueError, match="reward_scaling must be one of"):
         SuspensionEnv("HalfCarMR-v0", reward_scaling="speed")
+    with pytest.raises(ValueError, match="reward_scaling_floor"):
+        SuspensionEnv("HalfCarMR-v0", reward_scaling_floor=0.0)
 
 
 def test_a_terminated_episode_is_charged_for_the_steps_it_had_left():

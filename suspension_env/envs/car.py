@@ -146,6 +146,7 @@ class CarSimulation:
         self.preview = config.preview
         self.episode_steps = config.episode_steps
         self.reward_scaling = config.reward_scaling
+        self.reward_scaling_floor = config.reward_scaling_floor
         self.termination_penalty = config.termination_penalty
         #: the factor of this episode's reward (``reward_scaling``; 1 without)
         self.reward_gain = 1.0
@@ -469,7 +470,8 @@ class CarSimulation:
                            if self.sensor_noise else None)
         self.params = {**self.nominal_params, **values}
         self._road_spec, self.speed = road_spec, speed
-        self.reward_gain = (1.0 / road_excitation(road_spec.road_class, speed)
+        self.reward_gain = (1.0 / max(road_excitation(road_spec.road_class, speed),
+                                      self.reward_scaling_floor)
                             if self.reward_scaling == "road" else 1.0)
         self.render_rows = self._render_rows(speed)
         if "load" in plan:  # (pinned for this episode)

@@ -113,7 +113,11 @@ class EnvConfig:
       defaults); ``None``: the defaults.
     - ``reward_scaling``: ``"none"``, or ``"road"``: each episode's reward divided by its
       road excitation relative to ISO class C at 20 m/s (``rewards.road_excitation``),
-      so that training over drawn roads and speeds weighs every condition alike.
+      so that training over drawn roads and speeds weighs every condition alike;
+      ``reward_scaling_floor`` > 0 is the smallest excitation it divides by (default
+      1/2, class C at 10 m/s: on smoother roads the cost of a policy's own exploration,
+      which the road does not scale, would be multiplied up, by 64 at class A and
+      5 m/s; docs/envs.md gives the measured choice).
     - ``termination_penalty`` >= 0: charged, on top of the step's reward, per control
       step the episode had left when it is terminated (bump stop, blow-up, observation
       out of range): with a reward that is never positive, ending an episode early is
@@ -141,6 +145,7 @@ class EnvConfig:
     reward_weights: RewardWeights | Mapping[str, float] | None = field(
         default_factory=RewardWeights)  #: a RewardWeights after construction
     reward_scaling: str = "none"
+    reward_scaling_floor: float = 0.5
     termination_penalty: float = 0.0
     record_road: bool = False
 
@@ -162,6 +167,8 @@ class EnvConfig:
         if self.reward_scaling not in REWARD_SCALINGS:
             raise ValueError(f"{_OWNER}.reward_scaling must be one of {list(REWARD_SCALINGS)}, "
                              f"got {self.reward_scaling!r}")
+        put(self, "reward_scaling_floor", check_positive(_OWNER, "reward_scaling_floor",
+                                                         self.reward_scaling_floor))
         put(self, "termination_penalty", check_nonnegative(_OWNER, "termination_penalty",
                                                            self.termination_penalty))
         self.substeps  # noqa: B018 (checks control_dt against physics_dt)
@@ -284,5 +291,6 @@ class EnvOptions(TypedDict, total=False):
     preview: int
     reward_weights: RewardWeights | Mapping[str, float] | None
     reward_scaling: str
+    reward_scaling_floor: float
     termination_penalty: float
     record_road: bool

@@ -7,7 +7,9 @@
 # over conditions): reward_scaling "road" divides each episode's reward by its road
 # excitation (Gd(n0) V, against class C at 20 m/s: from class A at 5 m/s to class D at
 # 35 m/s the raw rewards span a factor of 448, and the roughest roads would outweigh the
-# rest), and termination_penalty charges each control step an episode had left when it
+# rest; reward_scaling_floor 0.5, class C at 10 m/s, is the least it divides by: below
+# it the agent's own exploration, which the road does not scale, is what the reward
+# would multiply up), and termination_penalty charges each control step an episode had left when it
 # ends at the bump stop (about twice the passive car's cost per step at class C and
 # 20 m/s: without it, ending early is cheaper than driving on).  The algorithm's settings are ppo.yml's default block (the search's
 # winner on HalfCarMR-v0, docs/agents.md); the reward weights are those of the
@@ -35,6 +37,7 @@ default: &default
     load: {events: 2}
     observation: [sensors, speed]
     reward_scaling: road
+    reward_scaling_floor: 0.5
     termination_penalty: 1.0
 
 QuarterCarMR-v0: *default

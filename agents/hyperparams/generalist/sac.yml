@@ -24,6 +24,7 @@ default: &default
     load: {events: 2}
     observation: [sensors, speed]
     reward_scaling: road
+    reward_scaling_floor: 0.5
     termination_penalty: 1.0
 
 QuarterCarMR-v0: *default
