@@ -877,3 +877,36 @@ def test_record_episode_logs_each_metric_once_per_episode_at_its_worst_corner():
     assert values["eval/travel_rms"] == pytest.approx(0.025)  # (0.03 and 0.02, worst)
     assert values["eval/terminated"] == pytest.approx(0.5)
     assert "eval/pitch_acc_rms" not in values  # (nan: the car has none)
+
+
+def test_learning_curves_of_ppo_and_sac_on_a_tiny_grid(tmp_path):
+    """``reports.learning``: every checkpoint of a PPO and a SAC run scored over two cells
+    against passive, in order of steps with prorated wall times, the figure drawn
+    headless with both algorithms, and the table's first-below column read from the
+    curves."""
+    from agents.curves import first_below
+    from reports import learning
+    runs = []
+    for algo in ("ppo", "sac"):
+        out = str(tmp_path / algo)
+        train("QuarterCarMR-v0", algo, 256, seed=1, out=out, hyperparams=_yaml(tmp_path, algo),
+              eval_freq=10**9, eval_episodes=2, checkpoint_freq=128, progress_bar=False,
+              tensorboard=False)
+        runs.append(out)
+    res = learning.main(["--runs", *runs, "--baselines", "skyhook", "--roads", "iso:C",
+                         "--speeds", "10", "20", "--seeds", "1", "--seconds", "1", "--out",
+                         str(tmp_path / "lc")])
+    assert len(res["runs"]) == 2 and set(res["baselines"]) == {"skyhook"}
+    for run in res["runs"].values():
+        steps = [p["steps"] for p in run["curve"]]
+        assert steps == sorted(steps) and len(steps) >= 2
+        assert all(np.isfinite(p["a_w_change_pct"]) and p["wall_s"] > 0 for p in run["curve"])
+    assert {r["algo"] for r in res["runs"].values()} == {"ppo", "sac"}
+    assert os.path.getsize(res["figure"]) > 10_000
+    curve = [{"steps": 1, "wall_s": 1.0, "a_w_change_pct": 2.0},
+             {"steps": 2, "wall_s": 2.0, "a_w_change_pct": -9.0}]
+    assert first_below(curve, -5.0)["steps"] == 2 and first_below(curve, -10.0) is None
+    with pytest.raises(SystemExit, match="one env"):
+        learning.main(["--runs", runs[0], os.path.join(
+            os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "agents",
+            "pretrained", "HalfCarMR-v0", "ppo-s0")])

@@ -23,7 +23,8 @@ FLOORS = ("suspension_env.physics", "suspension_env.envs", "baselines", "agents"
 AGENT_FLOORS = (("agents.seeds", "agents.config", "agents.metrics"), ("agents.runs", "agents.zoo"),
                 ("agents.policy", "agents"),
                 ("agents.training", "agents.ray_tasks", "agents.episode_logging"),
-                ("agents.protocol",), ("agents.stats",), ("agents.tables",))
+                ("agents.protocol", "agents.pareto", "agents.curves"), ("agents.stats",),
+                ("agents.tables",))
 
 
 def _module_name(path: pathlib.Path) -> str:
