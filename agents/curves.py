@@ -18,7 +18,6 @@ sensor-level baseline on the grid.
 from __future__ import annotations
 
 import os
-
 from collections.abc import Sequence
 
 import gymnasium as gym

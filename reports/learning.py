@@ -43,7 +43,7 @@ def figure(result: dict):
     algos = sorted({c["algo"] for c in result["runs"].values()})
     colours = dict(zip(algos, plt.rcParams["axes.prop_cycle"].by_key()["color"]))
     shown = set()
-    for label, run in result["runs"].items():
+    for run in result["runs"].values():
         pts = run["curve"]
         legend = run["algo"].upper() if run["algo"] not in shown else None
         shown.add(run["algo"])
