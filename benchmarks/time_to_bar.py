@@ -11,6 +11,12 @@ run's throughput).
 Run: ``python benchmarks/time_to_bar.py RUN_DIR [--baselines passive skyhook lqr lqg qft]
 [--seeds 2] [--seconds 30] [--write docs/agents.md]`` (``--write`` replaces the table
 between the ``<!-- time_to_bar -->`` markers, or those named by ``--mark``).
+
+On the grid: ``--roads iso:B iso:C iso:D --speeds 10 20 30`` scores each checkpoint by
+its mean ``a_w`` change against passive over those cells (``agents.curves``, the corner
+plants, test seeds) and reports the first checkpoint below the best baseline's change
+(the baselines designed for each cell; name the sensor-level ones for the sensor-level
+bar).
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ import sys
 
 import numpy as np
 
+from agents import curves
 from agents.policy import policy_from_checkpoint, read_run
 from agents.protocol import corner_scores
 from agents.runs import checkpoint_files, read_checkpoint
@@ -61,9 +68,16 @@ def main(argv=None):
     ap.add_argument("--write", default=None, metavar="FILE",
                     help="Markdown file whose marker block gets the table")
     ap.add_argument("--mark", default="time_to_bar", help="the markers' name for --write")
+    ap.add_argument("--roads", nargs="+", default=["iso:C"],
+                    help="roads of the cells (default iso:C; more cells: the grid mode)")
+    ap.add_argument("--speeds", nargs="+", type=float, default=[20.0],
+                    help="speeds of the cells [m/s] (default 20)")
     args = ap.parse_args(argv)
     run = read_run(args.run_dir)
     env_id = run["env_id"]
+    cells = [(r, float(v)) for r in args.roads for v in args.speeds]
+    if len(cells) > 1:
+        return grid_mode(args, run, cells, argv)
     rate = run["wall_seconds"] / max(run["timesteps"], 1)  # (the whole run's wall time)
     base = {b: [r["a_w"] for r in corner_scores(b, env_id, args.seeds, seconds=args.seconds)]
             for b in args.baselines}
@@ -112,6 +126,40 @@ def main(argv=None):
     if args.write:
         write_between_markers(args.write, f"<!-- {args.mark} -->", text,
                               invocation("python benchmarks/time_to_bar.py", argv))
+
+
+def grid_mode(args: argparse.Namespace, run: dict, cells: list, argv) -> str:
+    """The time to the bar on the grid: the first checkpoint whose mean ``a_w`` change
+    against passive over ``cells`` is below the best baseline's."""
+    env_id = run["env_id"]
+    episodes = curves.episodes(env_id, args.seeds, test=True)
+    passive = curves.cell_a_w("passive", env_id, cells, episodes, args.seconds)
+    levels = {b: curves.grid_change(curves.cell_a_w(b, env_id, cells, episodes,
+                                                    args.seconds), passive)
+              for b in args.baselines if b != "passive"}
+    best = min(levels, key=levels.get)
+    curve = curves.checkpoint_curve(args.run_dir, cells, args.seeds, args.seconds,
+                                    args.every, test=True, passive=passive)
+    first = curves.first_below(curve, levels[best])
+    where = ", ".join(f"{r} at {v:g} m/s" for r, v in cells)
+    summary = (f"{env_id}, run `{os.path.basename(os.path.normpath(args.run_dir))}` "
+               f"({run['algo'].upper()}, seed {run['seed']}; {run['wall_seconds']:.0f} s for "
+               f"{run['timesteps']} steps as trained), the grid of {len(cells)} cells "
+               f"({where}), {args.seeds} test seeds x {args.seconds:g} s per corner.  "
+               "The baselines' mean a_w change against passive over the cells: "
+               + ", ".join(f"{b} {v:+.1f} %" for b, v in levels.items()) + ".  ")
+    summary += (f"First checkpoint below {best}: {first['steps']} steps, "
+                f"{first['wall_s'] / 60:.1f} min of training." if first else
+                f"No checkpoint gets below {best}.")
+    text = summary + "\n\n" + markdown_table(
+        [[f"{p['steps']}", f"{p['wall_s']:.0f}", f"{p['a_w_change_pct']:+.1f} %"]
+         for p in curve],
+        ["steps", "training wall time [s]", "a_w vs passive, mean over the cells"]) + "\n"
+    print(text)
+    if args.write:
+        write_between_markers(args.write, f"<!-- {args.mark} -->", text,
+                              invocation("python benchmarks/time_to_bar.py", argv))
+    return text
 
 
 if __name__ == "__main__":

@@ -754,6 +754,14 @@ def test_time_to_bar_scores_every_checkpoint(tmp_path, capsys):
                                  "--seconds", "1"])
     printed = capsys.readouterr().out
     assert "skipped: checkpoint" in printed and [r[0] for r in table_rows(printed)[1:]] == ["256"]
+    # on the grid: every checkpoint's change over the cells against the baselines' levels
+    open(ckpt, "wb").write(data)
+    text = _script("time_to_bar").main([out, "--baselines", "passive", "skyhook", "--seeds",
+                                        "1", "--seconds", "1", "--roads", "iso:C",
+                                        "--speeds", "10", "20"])
+    assert "the grid of 2 cells" in text and "skyhook" in text
+    assert [r[0] for r in table_rows(text)[1:]] == ["128", "256"]
+    assert ("First checkpoint below skyhook" in text) != ("No checkpoint gets below" in text)
 
 
 def test_results_table_active_bar_counts_by_hand():
