@@ -37,8 +37,12 @@ mean over training seeds and plants, with stratified-bootstrap intervals,
 ``agents.stats.aggregate``); over more than one (road, speed) cell with ``passive`` run,
 ``grid.json`` and ``grid.md`` (per configuration the change over every cell, their mean,
 the worst cell, and the IQM over training seed x cell x plant,
-``agents.stats.grid_aggregate``).  ``python -m reports.benchmark`` takes the same arguments
-and writes the printed tables between markers of a doc (``--write FILE [--mark NAME]``).
+``agents.stats.grid_aggregate``); over more than one cell with agents and baselines,
+``grid_bar.json`` and ``grid_bar.md`` (per configuration and cell: the bar against the
+best baseline that reads no more than the agent, and the gap to the best privileged
+one, ``baselines.is_privileged``; ``agents.stats.grid_bar``).  ``python -m
+reports.benchmark`` takes the same arguments and writes the printed tables between
+markers of a doc (``--write FILE [--mark NAME]``).
 """
 
 from __future__ import annotations
@@ -52,8 +56,14 @@ import time
 
 from .protocol import GRID_ROADS, GRID_SPEEDS, benchmark, default_cells, parse_cell, policy_label
 from .runs import atomic_json, atomic_write, check_writable
-from .stats import aggregate, bar_check, grid_aggregate, seed_groups, summarize
-from .tables import aggregate_markdown, bar_markdown, benchmark_markdown, grid_markdown
+from .stats import aggregate, bar_check, grid_aggregate, grid_bar, seed_groups, summarize
+from .tables import (
+    aggregate_markdown,
+    bar_markdown,
+    benchmark_markdown,
+    grid_bar_markdown,
+    grid_markdown,
+)
 
 #: the default grid's plants, road seeds per plant and episode length [s] (its roads and
 #: speeds: ``agents.protocol.GRID_ROADS``, ``GRID_SPEEDS`` and ``default_cells``)
@@ -126,7 +136,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> dict:
     """Run the benchmark and write its files; returns what it computed: the episode
     ``rows``, the ``summary``, the ``aggregate`` over training seeds, the ``bar``
-    checks (empty without agents and baselines both) and the printed ``markdown``
+    and ``grid_bar`` checks (empty without agents and baselines both) and the printed ``markdown``
     (``python -m reports.benchmark`` writes that into a doc)."""
     args = parser().parse_args(argv)
     t0, cpu0 = time.perf_counter(), time.process_time()
@@ -152,13 +162,26 @@ def main(argv: list[str] | None = None) -> dict:
     text = benchmark_markdown(summary)
     agents = [p for p in dict.fromkeys(r["policy"] for r in rows) if p in agent_labels]
     bases = [p for p in dict.fromkeys(r["policy"] for r in rows) if p not in agent_labels]
-    checks = []
+    checks, cell_checks = [], []
     if agents and bases:
         checks = bar_check(rows, agents, bases)
         atomic_json(os.path.join(args.out, "bar.json"), checks)
         text += ("\nThe bar (beat every baseline run here on mean a_w at each plant, "
                  "pitch, roll, the working space exceeded and tire load no more than 10 % "
                  "worse than the best baseline's there):\n\n" + bar_markdown(checks))
+    if agents and bases and len(cells) > 1:
+        import baselines
+        privileged = [b for b in bases if baselines.is_privileged(b, args.env)]
+        sensor = [b for b in bases if b not in privileged]
+        cell_checks = grid_bar(rows, agents, sensor, privileged)
+        atomic_json(os.path.join(args.out, "grid_bar.json"), cell_checks)
+        atomic_write(os.path.join(args.out, "grid_bar.md"),
+                     lambda f: f.write(grid_bar_markdown(cell_checks).encode()))
+        text += ("\nThe grid bar, per cell (beat the best baseline that reads no more than "
+                 "the agent, on mean a_w over the cell's plants, road seeds and training "
+                 "seeds, with the working space exceeded, the bump-stop endings and the "
+                 "tire load no more than 10 % worse than its; and the gap to the best "
+                 "privileged baseline):\n\n" + grid_bar_markdown(cell_checks))
     if agg:
         text += ("\nOver training seeds (rliable's interquartile mean and 95 % stratified "
                  "bootstrap interval):\n\n" + aggregate_markdown(agg))
@@ -171,6 +194,7 @@ def main(argv: list[str] | None = None) -> dict:
     print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s wall, "
           f"{time.process_time() - cpu0:.0f} s CPU; written to {args.out}")
     return {"rows": rows, "summary": summary, "aggregate": agg, "bar": checks,
+            "grid_bar": cell_checks,
             "grid": grid, "markdown": text}
 
 

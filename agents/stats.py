@@ -220,6 +220,55 @@ def bar_check(rows: list[dict], agents: Sequence[str], baselines_: Sequence[str]
     return out
 
 
+#: the grid bar's side conditions (the per-cell bar of a generalist): the working space
+#: exceeded, the share of episodes ended at the bump stop, and the tire load, each at
+#: most ``BAR_SIDE_FACTOR`` times the best sensor-level baseline's in the cell (pitch and
+#: roll are held to the Pareto bar instead, ``agents.pareto``)
+GRID_BAR_SIDE_METRICS = ("working_space_exceed_fraction", OUTCOME, "dynamic_tire_load_ratio")
+
+
+def grid_bar(rows: list[dict], agents: Sequence[str], sensor_level: Sequence[str],
+             privileged: Sequence[str] = ()) -> list[dict]:
+    """Per configuration of ``agents`` (seed groups pooled, :func:`configurations`) and
+    (road, speed) cell: its mean ``a_w`` over the cell's episodes (plants x road seeds x
+    training seeds) against the best of ``sensor_level`` there (the lowest mean
+    ``a_w``), whether it beats it with each of :data:`GRID_BAR_SIDE_METRICS` no more
+    than ``BAR_SIDE_FACTOR`` times that baseline's, and its gap to the best of
+    ``privileged`` (the full-state and road-reading designs) in percent."""
+    def means(pols, road, speed):
+        rs = [r for r in rows if r["policy"] in pols and r["road"] == road
+              and r["speed"] == speed]
+        if not rs:
+            return None
+        return {k: float(np.mean([float(r[k]) for r in rs]))
+                for k in ("a_w",) + GRID_BAR_SIDE_METRICS}
+    cells = list(dict.fromkeys((r["road"], r["speed"]) for r in rows))
+    configs = configurations([r["policy"] for r in rows if r["policy"] in agents])
+    out = []
+    for config, members in configs.items():
+        for road, speed in cells:
+            m = means(set(members), road, speed)
+            base = {b: v for b in sensor_level if (v := means({b}, road, speed))}
+            if m is None or not base:
+                continue
+            best = min(base, key=lambda b: base[b]["a_w"])
+            worse = [k for k in GRID_BAR_SIDE_METRICS if np.isfinite(m[k])
+                     and m[k] > BAR_SIDE_FACTOR * base[best][k] + 1e-9]
+            beats = bool(m["a_w"] < base[best]["a_w"])
+            row = {"policy": config, "road": road, "speed": speed, "a_w": m["a_w"],
+                   "best_baseline": best, "best_baseline_a_w": base[best]["a_w"],
+                   "vs_best_pct": 100 * (m["a_w"] / base[best]["a_w"] - 1),
+                   "beats_best": beats, "side_metrics_worse": worse,
+                   "met": beats and not worse, **{k: m[k] for k in GRID_BAR_SIDE_METRICS},
+                   "best_baseline_side": {k: base[best][k] for k in GRID_BAR_SIDE_METRICS}}
+            priv = {b: v for b in privileged if (v := means({b}, road, speed))}
+            if priv:
+                top = min(priv, key=lambda b: priv[b]["a_w"])
+                row.update(best_privileged=top, best_privileged_a_w=priv[top]["a_w"],
+                           vs_privileged_pct=100 * (m["a_w"] / priv[top]["a_w"] - 1))
+            out.append(row)
+    return out
+
 
 def seed_summary(final_returns: dict[tuple[str, str], list[float]]) -> list[dict]:
     """Per (env id, algorithm): the final evaluation returns of its training seeds, their
@@ -231,6 +280,6 @@ def seed_summary(final_returns: dict[tuple[str, str], list[float]]) -> list[dict
             for (env_id, algo), values in final_returns.items()]
 
 
-__all__ = ["BAR_SIDE_FACTOR", "BAR_SIDE_METRICS", "aggregate", "bar_check", "change_against",
-           "configurations", "grid_aggregate", "seed_groups", "seed_summary", "summarize",
-           "t_half_width"]
+__all__ = ["BAR_SIDE_FACTOR", "BAR_SIDE_METRICS", "GRID_BAR_SIDE_METRICS", "aggregate",
+           "bar_check", "change_against", "configurations", "grid_aggregate", "grid_bar",
+           "seed_groups", "seed_summary", "summarize", "t_half_width"]

@@ -125,6 +125,22 @@ def grid_markdown(grid: list[dict]) -> str:
                                  "worst cell"]) + "\n"
 
 
+def grid_bar_markdown(checks: list[dict]) -> str:
+    """The benchmark's ``grid_bar.md`` (``agents.stats.grid_bar``): per configuration and
+    cell, its ``a_w`` against the best sensor-level baseline there, the side conditions,
+    whether it meets the bar, and its gap to the best privileged baseline."""
+    rows = [[c["policy"], c["road"], f"{c['speed']:g}", c["best_baseline"],
+             f"{c['vs_best_pct']:+.1f} %",
+             ", ".join(c["side_metrics_worse"]) or "within 10 %",
+             "yes" if c["met"] else "no",
+             f"{c['best_privileged']}: {c['vs_privileged_pct']:+.1f} %"
+             if "best_privileged" in c else "-"] for c in checks]
+    return markdown_table(rows, ["configuration", "road", "speed [m/s]",
+                                 "best sensor-level baseline", "a_w vs it",
+                                 "side conditions", "meets the bar",
+                                 "gap to the best privileged baseline"]) + "\n"
+
+
 def bar_markdown(checks: list[dict]) -> str:
     """One line per agent, road and speed: at how many plants it meets the bar."""
     keyed: dict[tuple, list[dict]] = {}
@@ -237,5 +253,5 @@ def corner_table(run_dir: str, baselines_: tuple = ("passive", "skyhook"),
 
 
 __all__ = ["Format", "aggregate_markdown", "bar_markdown", "benchmark_markdown",
-           "corner_table", "grid_markdown", "markdown_table", "search_markdown",
-           "sweep_markdown"]
+           "corner_table", "grid_bar_markdown", "grid_markdown", "markdown_table",
+           "search_markdown", "sweep_markdown"]

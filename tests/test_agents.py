@@ -468,6 +468,35 @@ def test_every_metric_has_one_column_header_with_its_unit():
     assert cell("working_space_exceed_fraction", 0.0125) == "1.25"
 
 
+def test_the_grid_bar_by_hand():
+    """Per configuration (its seeds pooled) and cell: beat the best sensor-level baseline
+    on mean a_w, the side conditions within 10 % of that baseline's, and the gap to the
+    best privileged one."""
+    from agents.stats import grid_bar
+
+    def row(policy, road, a_w, ws=0.0, term=False, tire=0.2):
+        return {"policy": policy, "road": road, "speed": 20.0, "a_w": a_w,
+                "working_space_exceed_fraction": ws, "terminated": term,
+                "dynamic_tire_load_ratio": tire}
+    rows = [row("lqg", "iso:B", 1.0), row("lqg", "iso:D", 2.0, ws=0.1),
+            row("skyhook", "iso:B", 1.1), row("skyhook", "iso:D", 1.9, ws=0.0),
+            row("lqr", "iso:B", 0.8), row("lqr", "iso:D", 1.5),
+            row("gen-s0", "iso:B", 0.9), row("gen-s1", "iso:B", 0.95),  # mean 0.925
+            row("gen-s0", "iso:D", 1.8, ws=0.01), row("gen-s1", "iso:D", 1.8, ws=0.0, tire=0.3)]
+    out = {c["road"]: c for c in grid_bar(rows, ["gen-s0", "gen-s1"], ["lqg", "skyhook"],
+                                          ["lqr"])}
+    assert set(out) == {"iso:B", "iso:D"} and {c["policy"] for c in out.values()} == {"gen"}
+    b, d = out["iso:B"], out["iso:D"]
+    assert b["best_baseline"] == "lqg" and b["a_w"] == pytest.approx(0.925)
+    assert b["vs_best_pct"] == pytest.approx(-7.5) and b["met"]
+    assert b["best_privileged"] == "lqr" and b["vs_privileged_pct"] == pytest.approx(15.625)
+    # at D the best sensor-level baseline is skyhook (no working-space excess): the agent's
+    # 0.005 is above 1.1 x 0, and its tire load 0.25 above 1.1 x 0.2
+    assert d["best_baseline"] == "skyhook" and d["beats_best"] and not d["met"]
+    assert d["side_metrics_worse"] == ["working_space_exceed_fraction",
+                                       "dynamic_tire_load_ratio"]
+
+
 def test_benchmark_on_a_tiny_grid_writes_every_cell(tmp_path):
     """Over roads x speeds and the extra cells (the bump, a load step) the benchmark
     writes the grid's aggregate: every cell for every policy, their mean (the mean of the
@@ -491,6 +520,19 @@ def test_benchmark_on_a_tiny_grid_writes_every_cell(tmp_path):
     assert grid["passive"]["mean_change_pct"] == 0.0
     with open(os.path.join(res, "grid.md")) as f:
         assert [r[:2] for r in table_rows(f.read())[1:]] == [["passive", "6"], ["skyhook", "6"]]
+    # with an agent and a privileged baseline: the grid bar per cell
+    agent, _ = _train(tmp_path, "ppo", "QuarterCarMR-v0", steps=128)
+    res2 = str(tmp_path / "grid2")
+    out = benchmark.main(["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook",
+                          "lqr", agent, "--plants", "nominal", "--roads", "iso:C",
+                          "--speeds", "10", "20", "--cells", "--seeds", "1", "--seconds",
+                          "1", "--out", res2])
+    with open(os.path.join(res2, "grid_bar.json")) as f:
+        cells = json.load(f)
+    assert cells == out["grid_bar"] and len(cells) == 2
+    assert all(c["best_baseline"] in ("passive", "skyhook") and c["best_privileged"] == "lqr"
+               for c in cells)
+    assert os.path.exists(os.path.join(res2, "grid_bar.md"))
 
 
 def test_benchmark_episodes_equal_single_env_rollouts():
