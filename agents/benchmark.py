@@ -136,8 +136,9 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> dict:
     """Run the benchmark and write its files; returns what it computed: the episode
     ``rows``, the ``summary``, the ``aggregate`` over training seeds, the ``bar``
-    and ``grid_bar`` checks (empty without agents and baselines both) and the printed ``markdown``
-    (``python -m reports.benchmark`` writes that into a doc)."""
+    and ``grid_bar`` checks (empty without agents and baselines both), the ``grid``
+    aggregate, and the printed ``markdown`` and its grid tables alone (``grid_markdown``;
+    ``python -m reports.benchmark`` writes them into a doc)."""
     args = parser().parse_args(argv)
     t0, cpu0 = time.perf_counter(), time.process_time()
     if args.address and not args.ray:
@@ -177,25 +178,30 @@ def main(argv: list[str] | None = None) -> dict:
         atomic_json(os.path.join(args.out, "grid_bar.json"), cell_checks)
         atomic_write(os.path.join(args.out, "grid_bar.md"),
                      lambda f: f.write(grid_bar_markdown(cell_checks).encode()))
-        text += ("\nThe grid bar, per cell (beat the best baseline that reads no more than "
-                 "the agent, on mean a_w over the cell's plants, road seeds and training "
-                 "seeds, with the working space exceeded, the bump-stop endings and the "
-                 "tire load no more than 10 % worse than its; and the gap to the best "
-                 "privileged baseline):\n\n" + grid_bar_markdown(cell_checks))
+    grid_text = ""  # (the grid's tables alone: what a doc shows of a whole grid)
+    if grid:
+        grid_text += ("Over the grid of roads and speeds (each cell's change averaged over "
+                      "its plants, road seeds and training seeds):\n\n" + grid_markdown(grid))
+    if cell_checks:
+        grid_text += ("\nThe grid bar, per cell (beat the best baseline that reads no more "
+                      "than the agent, on mean a_w over the cell's plants, road seeds and "
+                      "training seeds, with the working space exceeded, the bump-stop "
+                      "endings and the tire load no more than 10 % worse than its; and the "
+                      "gap to the best privileged baseline):\n\n"
+                      + grid_bar_markdown(cell_checks))
     if agg:
         text += ("\nOver training seeds (rliable's interquartile mean and 95 % stratified "
                  "bootstrap interval):\n\n" + aggregate_markdown(agg))
-    if grid:
-        text += ("\nOver the grid of roads and speeds (each cell's change averaged over "
-                 "its plants, road seeds and training seeds):\n\n" + grid_markdown(grid))
+    if grid_text:
+        text += "\n" + grid_text
     print(text)
     # (CPU seconds beside the wall time: the run is single-threaded, so they are what it
     # takes on a free core even when other jobs share the machine)
     print(f"{len(rows)} episodes in {time.perf_counter() - t0:.0f} s wall, "
           f"{time.process_time() - cpu0:.0f} s CPU; written to {args.out}")
     return {"rows": rows, "summary": summary, "aggregate": agg, "bar": checks,
-            "grid_bar": cell_checks,
-            "grid": grid, "markdown": text}
+            "grid_bar": cell_checks, "grid": grid, "markdown": text,
+            "grid_markdown": grid_text}
 
 
 if __name__ == "__main__":

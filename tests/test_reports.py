@@ -376,3 +376,23 @@ def test_the_pareto_sweep_on_a_tiny_sweep_draws_its_figure_headless(tmp_path):
     with pytest.raises(ValueError, match="comfort weights"):
         pareto.main(["--env", "QuarterCarMR-v0", "--weights", "0", "--out",
                      str(tmp_path / "x")])
+
+
+def test_reports_benchmark_writes_the_grid_tables_alone(tmp_path):
+    """``--tables grid``: the grid's aggregate (and bar) only, not the per-row summary;
+    a run without a grid is refused."""
+    from reports import benchmark
+    doc = tmp_path / "doc.md"
+    doc.write_text("<!-- g -->\n<!-- g -->\n")
+    argv = ["--env", "QuarterCarMR-v0", "--policies", "passive", "skyhook", "--plants",
+            "nominal", "--roads", "iso:C", "--speeds", "10", "20", "--cells", "--seeds", "1",
+            "--seconds", "1", "--out", str(tmp_path / "res"), "--write", str(doc), "--mark",
+            "g", "--tables", "grid"]
+    from tests.markdown_rows import table_rows
+    result = benchmark.main(argv)
+    text = doc.read_text()
+    assert result["grid_markdown"] in text and "Over the grid" in text
+    assert "plants" not in table_rows(text)[0]  # (the summary's header is not there)
+    one_cell = [a for a in argv if a != "10"]
+    with pytest.raises(SystemExit, match="no grid tables"):
+        benchmark.main(one_cell)
