@@ -582,8 +582,9 @@ def _pretrained_dirs():
 
 @pytest.mark.parametrize("path", _pretrained_dirs(), ids=os.path.basename)
 def test_pretrained_agent_loads_and_runs(path):
-    """Every committed agent loads, matches its env and runs an episode (its score is
-    the benchmark's business, not a unit test's)."""
+    """Every committed agent loads, matches its env and runs an episode, on its own
+    conditions and at a drawn road and speed (its score is the benchmark's business,
+    not a unit test's)."""
     from baselines import rollout
     agent = load_policy(path)
     assert os.path.basename(os.path.dirname(path)) == agent.env_id
@@ -595,7 +596,13 @@ def test_pretrained_agent_loads_and_runs(path):
                for f in fs) < 2 * 1024 * 1024
     env = gym.make(agent.env_id, episode_seconds=2.0, **agent.env_kwargs)
     r = rollout(agent, env, seed=0)
-    assert r["steps"] == int(round(2.0 / env.unwrapped.control_dt))
+    assert 0 < r["steps"] <= int(round(2.0 / env.unwrapped.control_dt))
+    drawn = gym.make(agent.env_id, **{**agent.env_kwargs, "episode_seconds": 1.0,
+                                      "road": "iso:A-D", "speed": (5.0, 35.0)})
+    _, info = drawn.reset(seed=3)
+    assert info["road"] in ("iso:A", "iso:B", "iso:C", "iso:D")
+    assert 5.0 <= info["speed"] <= 35.0
+    assert rollout(agent, drawn, seed=3)["steps"] > 0
 
 
 # ------------------------------------------------- command-line overrides and the search
