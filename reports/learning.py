@@ -102,6 +102,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--hardware", default="2 cores, 24 GiB",
                     help="the hardware the runs trained on, for the axis (default "
                     "'2 cores, 24 GiB')")
+    ap.add_argument("--figure", default=None, metavar="PNG",
+                    help="where the figure goes (default <out>/learning-<env id>.png)")
     ap.add_argument("--out", default="results/learning",
                     help="directory of learning.json and learning-<env>.png")
     return ap
@@ -133,7 +135,8 @@ def main(argv: Sequence[str] | None = None) -> dict:
               "runs": runs}
     os.makedirs(args.out, exist_ok=True)
     atomic_json(os.path.join(args.out, "learning.json"), result)
-    path = style.save(figure(result), os.path.join(args.out, f"learning-{env_id}.png"))
+    path = style.save(figure(result), args.figure
+                      or os.path.join(args.out, f"learning-{env_id}.png"))
     text = markdown(result) if baselines else ""
     print(text or json.dumps({r: c["curve"][-1] for r, c in runs.items()}))
     write_report(args.write, mark(env_id), text, PROG, argv)

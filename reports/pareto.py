@@ -118,6 +118,8 @@ def parser() -> argparse.ArgumentParser:
                     "(default 2)")
     ap.add_argument("--seconds", type=float, default=20.0,
                     help="episode length after the run-in (default 20 s)")
+    ap.add_argument("--figure", default=None, metavar="PNG",
+                    help="where the figure goes (default <out>/pareto-<env id>.png)")
     ap.add_argument("--out", default="results/pareto",
                     help="directory of pareto.json and pareto-<env>.png "
                     "(default results/pareto)")
@@ -141,7 +143,7 @@ def main(argv: Sequence[str] | None = None) -> dict:
     atomic_json(os.path.join(args.out, "pareto.json"),
                 {"env_id": args.env, "curves": curves, "points": points, "check": check})
     path = style.save(figure(curves, points, args.env),
-                      os.path.join(args.out, f"pareto-{args.env}.png"))
+                      args.figure or os.path.join(args.out, f"pareto-{args.env}.png"))
     text = markdown(check) if check else ""
     if text:
         print(text)
