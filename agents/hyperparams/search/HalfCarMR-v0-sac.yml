@@ -1,5 +1,5 @@
 # The SAC search on HalfCarMR-v0 behind agents/hyperparams/generalist/sac.yml
-# (docs/agents.md): the update budget, the entropy target, gSDE and the number of cars,
+# (docs/agents.md): the update budget, the entropy target and gSDE,
 # each candidate trained over the generalist conditions with that file
 # (python -m agents.search --env HalfCarMR-v0 --algo sac --space <this>
 #  --conf-file agents/hyperparams/generalist/sac.yml --timesteps 200000 --seeds 0),
@@ -7,13 +7,9 @@
 default:
   candidates:
     start: {}
-    updates1to1:
-      hyperparams: {gradient_steps: 8}
     updates1to8:
       hyperparams: {gradient_steps: 1}
     entropy-4:
       hyperparams: {target_entropy: -4.0}
     sde:
       hyperparams: {use_sde: true, policy_kwargs: "dict(log_std_init=-3, net_arch=[64, 64])"}
-    cars16:
-      hyperparams: {n_envs: 16, gradient_steps: 4}
