@@ -110,18 +110,28 @@ def dominating(point: dict, curve: Sequence[dict]) -> list[dict]:
             and all(_better(c[m], point[m], False) for m in NO_WORSE)]
 
 
+def better_at_once(point: dict, curve: Sequence[dict]) -> list[dict]:
+    """The points of ``curve`` in ``point``'s cell better than it on every metric of
+    :data:`AT_ONCE`, whatever their travel and tire load."""
+    return [c for c in curve if c["road"] == point["road"] and c["speed"] == point["speed"]
+            and all(_better(c[m], point[m], True) for m in AT_ONCE)]
+
+
 def pareto_check(points: Sequence[dict], curves: Sequence[dict]) -> list[dict]:
-    """Per policy point: its cell, whether the bar is met (no curve point dominates it)
-    and the dominating designs as ``"<design> w=<comfort weight>"``."""
+    """Per policy point: its cell, whether the bar is met (no curve point dominates it),
+    the dominating designs as ``"<design> w=<comfort weight>"``, and how many curve
+    points beat it on :data:`AT_ONCE` alone (with more travel or tire load where they do
+    not dominate it)."""
     out = []
     for p in points:
         dom = dominating(p, curves)
         out.append({"policy": p["policy"], "road": p["road"], "speed": p["speed"],
                     "met": not dom,
-                    "dominated_by": [f"{c['policy']} w={c['comfort_weight']:g}" for c in dom]})
+                    "dominated_by": [f"{c['policy']} w={c['comfort_weight']:g}" for c in dom],
+                    "better_at_once": len(better_at_once(p, curves))})
     return out
 
 
 __all__ = ["AT_ONCE", "COMFORT_WEIGHTS", "DESIGNS", "NO_WORSE", "POINT_METRICS",
-           "design_points", "dominating", "pareto_check", "policy_points",
+           "better_at_once", "design_points", "dominating", "pareto_check", "policy_points",
            "validation_episodes"]

@@ -94,9 +94,10 @@ def markdown(check: Sequence[dict]) -> str:
     """The table of :func:`agents.pareto.pareto_check`: per policy and cell, whether the
     bar is met and the dominating design points."""
     rows = [[c["policy"], c["road"], f"{c['speed']:g}", "yes" if c["met"] else "no",
-             ", ".join(c["dominated_by"]) or "-"] for c in check]
+             ", ".join(c["dominated_by"]) or "-", f"{c['better_at_once']}"] for c in check]
     return markdown_table(rows, ["policy", "road", "speed [m/s]", "no design dominates it",
-                                 "dominated by (design, comfort weight)"])
+                                 "dominated by (design, comfort weight)",
+                                 "designs better on a_w and pitch (and roll) alone"])
 
 
 def parser() -> argparse.ArgumentParser:
@@ -120,6 +121,9 @@ def parser() -> argparse.ArgumentParser:
                     help="episode length after the run-in (default 20 s)")
     ap.add_argument("--figure", default=None, metavar="PNG",
                     help="where the figure goes (default <out>/pareto-<env id>.png)")
+    ap.add_argument("--replot", default=None, metavar="JSON",
+                    help="run nothing: redraw the figure and the table from a pareto.json "
+                    "(its curves and points)")
     ap.add_argument("--out", default="results/pareto",
                     help="directory of pareto.json and pareto-<env>.png "
                     "(default results/pareto)")
@@ -134,11 +138,19 @@ def main(argv: Sequence[str] | None = None) -> dict:
     args = report_arguments(ap, argv, mark(args.env))
     cells = [(r, float(s)) for r in args.roads for s in args.speeds]
     os.makedirs(args.out, exist_ok=True)
-    curves = [p for d in args.designs
-              for p in pareto.design_points(args.env, d, cells, args.weights, args.seeds,
-                                            args.seconds)]
-    points = [p for spec in args.points
-              for p in pareto.policy_points(spec, args.env, cells, args.seeds, args.seconds)]
+    if args.replot:
+        with open(args.replot) as f:
+            saved = json.load(f)
+        if saved["env_id"] != args.env:
+            raise SystemExit(f"--replot {args.replot} is of {saved['env_id']}, not {args.env}")
+        curves, points = saved["curves"], saved["points"]
+    else:
+        curves = [p for d in args.designs
+                  for p in pareto.design_points(args.env, d, cells, args.weights, args.seeds,
+                                                args.seconds)]
+        points = [p for spec in args.points
+                  for p in pareto.policy_points(spec, args.env, cells, args.seeds,
+                                                args.seconds)]
     check = pareto.pareto_check(points, curves)
     atomic_json(os.path.join(args.out, "pareto.json"),
                 {"env_id": args.env, "curves": curves, "points": points, "check": check})
