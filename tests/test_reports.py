@@ -342,9 +342,11 @@ def test_a_curve_point_dominates_only_when_better_at_once_and_no_worse():
              design(4.0, a_w=0.4, pitch_acc_rms=0.3, travel_rms=0.03),  # (more travel)
              design(8.0, a_w=0.1, pitch_acc_rms=0.1, speed=30.0)]  # (another cell)
     assert dominating(agent, curve) == [better]
+    # (w=4 beats it on a_w and pitch at once, with more travel: counted, not dominating)
     assert pareto_check([agent], curve) == [{"policy": "agent", "road": "iso:C",
                                              "speed": 20.0, "met": False,
-                                             "dominated_by": ["lqg w=1"]}]
+                                             "dominated_by": ["lqg w=1"],
+                                             "better_at_once": 2}]
     assert pareto_check([agent], curve[1:])[0]["met"]
 
 
@@ -369,6 +371,9 @@ def test_the_pareto_sweep_on_a_tiny_sweep_draws_its_figure_headless(tmp_path):
     saved = json.load(open(tmp_path / "par" / "pareto.json"))
     assert saved["check"] == out["check"] and len(saved["check"]) == 2
     assert out["markdown"] in doc.read_text() and "skyhook" in doc.read_text()
+    again = pareto.main(["--env", "QuarterCarMR-v0", "--replot", str(tmp_path / "par" /
+                         "pareto.json"), "--out", str(tmp_path / "re")])
+    assert again["check"] == out["check"] and again["markdown"] == out["markdown"]
     fig = pareto.figure(out["curves"], out["points"], "QuarterCarMR-v0")
     assert len(fig.axes) == 2
     assert fig.axes[0].get_xlabel().startswith("travel_rms")  # (a quarter car: no pitch)
