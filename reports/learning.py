@@ -21,11 +21,10 @@ from collections.abc import Sequence
 
 from agents import curves
 from agents.policy import read_run
-from agents.protocol import GRID_ROADS, GRID_SPEEDS
 from agents.runs import atomic_json
 
 from . import style
-from .markdown import markdown_table, report_arguments, report_parser, write_report
+from .markdown import grid_arguments, markdown_table, report_arguments, report_parser, write_report
 
 PROG = "python -m reports.learning"
 
@@ -90,14 +89,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--runs", nargs="+", required=True, help="run directories of one env")
     ap.add_argument("--baselines", nargs="*", default=["lqg"],
                     help="baselines whose levels are drawn (default lqg)")
-    ap.add_argument("--roads", nargs="+", default=list(GRID_ROADS),
-                    help="roads of the cells (default iso:B iso:C iso:D)")
-    ap.add_argument("--speeds", nargs="+", type=float, default=list(GRID_SPEEDS),
-                    help="speeds of the cells [m/s] (default 10 20 30)")
-    ap.add_argument("--seeds", type=int, default=1, help="validation road seeds per corner "
-                    "(default 1)")
-    ap.add_argument("--seconds", type=float, default=20.0,
-                    help="episode length after the run-in (default 20 s)")
+    grid_arguments(ap, seeds=1)
     ap.add_argument("--every", type=int, default=1, help="score every n-th checkpoint")
     ap.add_argument("--hardware", default="2 cores, 24 GiB",
                     help="the hardware the runs trained on, for the axis (default "

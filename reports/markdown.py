@@ -74,6 +74,23 @@ def report_arguments(ap: argparse.ArgumentParser, argv: Sequence[str] | None,
     return args
 
 
+def grid_arguments(ap: argparse.ArgumentParser, seeds: int) -> None:
+    """The options of a report over the grid's road cells on the validation episodes:
+    ``--roads`` and ``--speeds`` (default the benchmark grid's,
+    ``agents.protocol.GRID_ROADS`` and ``GRID_SPEEDS``), ``--seeds`` (road seeds per
+    corner, default ``seeds``) and ``--seconds`` (20 s)."""
+    from agents.protocol import GRID_ROADS, GRID_SPEEDS
+    ap.add_argument("--roads", nargs="+", default=list(GRID_ROADS),
+                    help=f"roads of the cells (default {' '.join(GRID_ROADS)})")
+    ap.add_argument("--speeds", nargs="+", type=float, default=list(GRID_SPEEDS),
+                    help="speeds of the cells [m/s] (default "
+                    f"{' '.join(f'{v:g}' for v in GRID_SPEEDS)})")
+    ap.add_argument("--seeds", type=int, default=seeds,
+                    help=f"validation road seeds per corner (default {seeds})")
+    ap.add_argument("--seconds", type=float, default=20.0,
+                    help="episode length after the run-in (default 20 s)")
+
+
 def write_report(path: str | os.PathLike | None, mark: str, text: str, prog: str,
                  argv: Sequence[str] | None) -> None:
     """A report command's ``--write``: ``text`` between the ``mark`` markers of ``path``,
@@ -105,6 +122,6 @@ def split_write_arguments(argv: Sequence[str], mark: str | None = None
     return write_parser(mark).parse_known_args(list(argv))
 
 
-__all__ = ["Format", "check_markers", "invocation", "markdown_table", "report_arguments",
-           "report_parser", "split_write_arguments", "write_between_markers", "write_parser",
-           "write_report"]
+__all__ = ["Format", "check_markers", "grid_arguments", "invocation", "markdown_table",
+           "report_arguments", "report_parser", "split_write_arguments", "write_between_markers",
+           "write_parser", "write_report"]

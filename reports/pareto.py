@@ -22,11 +22,10 @@ import os
 from collections.abc import Sequence
 
 from agents import pareto
-from agents.protocol import GRID_ROADS, GRID_SPEEDS
 from agents.runs import atomic_json
 
 from . import style
-from .markdown import markdown_table, report_arguments, report_parser, write_report
+from .markdown import grid_arguments, markdown_table, report_arguments, report_parser, write_report
 
 PROG = "python -m reports.pareto"
 
@@ -111,14 +110,7 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--weights", nargs="+", type=float, default=list(pareto.COMFORT_WEIGHTS),
                     help="comfort weights of the sweep (default "
                     f"{' '.join(f'{w:g}' for w in pareto.COMFORT_WEIGHTS)})")
-    ap.add_argument("--roads", nargs="+", default=list(GRID_ROADS),
-                    help="roads of the cells (default iso:B iso:C iso:D)")
-    ap.add_argument("--speeds", nargs="+", type=float, default=list(GRID_SPEEDS),
-                    help="speeds of the cells [m/s] (default 10 20 30)")
-    ap.add_argument("--seeds", type=int, default=2, help="validation road seeds per corner "
-                    "(default 2)")
-    ap.add_argument("--seconds", type=float, default=20.0,
-                    help="episode length after the run-in (default 20 s)")
+    grid_arguments(ap, seeds=2)
     ap.add_argument("--figure", default=None, metavar="PNG",
                     help="where the figure goes (default <out>/pareto-<env id>.png)")
     ap.add_argument("--replot", default=None, metavar="JSON",
