@@ -142,12 +142,21 @@ def no_pickle(monkeypatch):
 
 @pytest.mark.parametrize("path", _pretrained_dirs(), ids=lambda p: os.path.relpath(p, PRETRAINED))
 def test_every_committed_agent_loads_without_pickle_and_acts_as_before(path, no_pickle):
-    """Each committed agent, final and best, loads with pickle and cloudpickle disabled
-    and gives the actions its original (pickled) model gave on the conversion probe
-    (``conversion.npz``, written by ``agents.convert`` from the original) to 1e-6."""
+    """Each committed agent, final and best, loads with pickle and cloudpickle disabled;
+    one converted from the pickled format (``run.json``'s ``converted_from``) gives the
+    actions its original model gave on the conversion probe (``conversion.npz``,
+    written by ``agents.convert`` from the original) to 1e-6, and one trained in the
+    safe format has no probe to keep."""
     from agents.convert import ACTION_TOLERANCE, agent_actor, replay
     from agents.runs import legacy_files
     assert not legacy_files(path)
+    with open(os.path.join(path, "run.json")) as f:
+        converted = "converted_from" in json.load(f)
+    if not converted:
+        assert not os.path.exists(os.path.join(path, "conversion.npz"))
+        for which in ("final", "best"):
+            assert load_policy(path, which=which).which == which
+        return
     with np.load(os.path.join(path, "conversion.npz"), allow_pickle=False) as probe:
         for which in ("final", "best"):
             agent = load_policy(path, which=which)
