@@ -4,7 +4,7 @@ it took; and where a curve first passes a baseline's level.
 
 * :func:`grid_change`: a policy's mean paired ``a_w`` change against passive [%] over
   (road, speed) cells, each cell's change the mean over its episodes (the corner plants
-  and road seeds of ``agents.pareto.validation_episodes``, or the test seeds').
+  and road seeds of ``agents.protocol.corner_episodes``, validation or test).
 * :func:`checkpoint_curve`: :func:`grid_change` of every (or every n-th) checkpoint of a
   run, with its steps and its wall time (the run's, prorated by steps: its throughput
   on the hardware it trained on, ``run.json``'s ``wall_seconds``).
@@ -20,24 +20,18 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 
-import gymnasium as gym
 import numpy as np
 
-from .pareto import validation_episodes
 from .policy import policy_from_checkpoint, read_run
-from .protocol import Cell, PolicySpec, resolve_policy, run_block
+from .protocol import Cell, PolicySpec, corner_episodes, resolve_policy, run_block
 from .runs import checkpoint_files, read_checkpoint
-from .seeds import TEST_SEED_BASE
+from .seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
 
 
 def episodes(env_id: str, seeds: int, test: bool = False) -> list[tuple[str, dict, int]]:
     """The corner plants with ``seeds`` road seeds each: the validation seeds, or with
     ``test`` the test seeds (from ``TEST_SEED_BASE``)."""
-    if not test:
-        return validation_episodes(env_id, seeds)
-    corners = gym.make(env_id).unwrapped.corner_params()
-    return [(f"corner{k}", c, TEST_SEED_BASE + 1000 * k + s)
-            for k, c in enumerate(corners) for s in range(seeds)]
+    return corner_episodes(env_id, seeds, TEST_SEED_BASE if test else VALIDATION_SEED_BASE)
 
 
 def cell_a_w(spec: PolicySpec, env_id: str, cells: Sequence[Cell],

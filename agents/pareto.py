@@ -24,12 +24,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import gymnasium as gym
 import numpy as np
 
 import suspension_env  # noqa: F401  (registers the env ids)
 
-from .protocol import Cell, PolicySpec, resolve_policy, run_block
+from .protocol import Cell, PolicySpec, corner_episodes, resolve_policy, run_block
 from .seeds import VALIDATION_SEED_BASE
 
 #: the comfort weights of a sweep (the reward's other weights at their defaults)
@@ -49,9 +48,7 @@ POINT_METRICS = AT_ONCE + NO_WORSE + ("working_space_exceed_fraction",)
 def validation_episodes(env_id: str, seeds: int) -> list[tuple[str, dict, int]]:
     """The corner plants, ``seeds`` road seeds each from ``VALIDATION_SEED_BASE`` (those of
     ``agents.protocol.corner_scores`` on the validation seeds)."""
-    corners = gym.make(env_id).unwrapped.corner_params()
-    return [(f"corner{k}", c, VALIDATION_SEED_BASE + 1000 * k + s)
-            for k, c in enumerate(corners) for s in range(seeds)]
+    return corner_episodes(env_id, seeds, VALIDATION_SEED_BASE)
 
 
 def _point(rows: list[dict]) -> dict:

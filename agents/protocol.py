@@ -293,6 +293,14 @@ def benchmark(env_id: str, policies: Sequence[PolicySpec], plants: Sequence[str]
 
 
 
+def corner_episodes(env_id: str, seeds: int, seed_base: int) -> list[Episode]:
+    """The corner plants of ``env_id``, ``seeds`` road seeds each: corner ``k``'s from
+    ``seed_base + 1000 k`` (the test or the validation seeds, ``agents.seeds``)."""
+    corners = gym.make(env_id).unwrapped.corner_params()
+    return [(f"corner{k}", c, seed_base + 1000 * k + s)
+            for k, c in enumerate(corners) for s in range(seeds)]
+
+
 def corner_scores(spec: PolicySpec, env_id: str, seeds: int = SEEDS,
                   seed_base: int = TEST_SEED_BASE, seconds: float = SECONDS) -> list[dict]:
     """The means of ``CORNER_METRICS`` over ``seeds`` road seeds at each corner plant for
@@ -301,8 +309,7 @@ def corner_scores(spec: PolicySpec, env_id: str, seeds: int = SEEDS,
     seeds by default, ``VALIDATION_SEED_BASE`` for model selection."""
     _, make, kw = resolve_policy(spec, env_id)
     corners = gym.make(env_id).unwrapped.corner_params()
-    episodes = [(f"corner{k}", c, seed_base + 1000 * k + s)
-                for k, c in enumerate(corners) for s in range(seeds)]
+    episodes = corner_episodes(env_id, seeds, seed_base)
     rows = run_block(make, kw, env_id, ROAD, SPEED, episodes, seconds)
     return [{"corner": c, **{m: float(np.mean([r[m] for r in rows[k * seeds:(k + 1) * seeds]]))
                              for m in CORNER_METRICS}}
@@ -343,6 +350,6 @@ def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS)
 __all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_ROADS", "GRID_SPEEDS",
            "LOAD_STEP_MARK", "LOAD_STEP_T0", "ROAD", "SECONDS", "SEEDS", "SPEED",
            "VAL_SECONDS", "VAL_SEEDS", "Cell", "benchmark", "cell_keywords", "check_cells",
-           "corner_scores", "default_cells", "gym_single", "load_channels", "parse_cell",
-           "plant_set", "policy_block", "policy_label", "resolve_policy", "run_block",
-           "unique_labels",           "validate", "validation_means"]
+           "corner_episodes", "corner_scores", "default_cells", "gym_single", "load_channels",
+           "parse_cell", "plant_set", "policy_block", "policy_label", "resolve_policy",
+           "run_block", "unique_labels", "validate", "validation_means"]
