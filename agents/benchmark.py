@@ -146,13 +146,13 @@ def main(argv: list[str] | None = None) -> dict:
     check_writable(args.out)  # (before the episodes run, not after)
     agent_labels = {policy_label(p) for p in args.policies if os.path.isdir(p)}
     try:
-        cells = (default_cells(args.env) if args.cells is None
-                 else [parse_cell(c) for c in args.cells])
+        extra_cells = (default_cells(args.env) if args.cells is None
+                       else [parse_cell(c) for c in args.cells])
     except ValueError as e:
         raise SystemExit(f"--cells: {e}") from None
     rows = benchmark(args.env, args.policies, args.plants, args.roads, args.speeds,
                      args.seeds, args.seconds, args.batch, ray=args.ray,
-                     address=args.address, cells=cells)
+                     address=args.address, cells=extra_cells)
     summary = summarize(rows)
     agg = aggregate(rows) if seed_groups([r["policy"] for r in rows]) else []
     # (over a grid of roads and speeds, each policy's change over all its cells)

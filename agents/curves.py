@@ -48,6 +48,16 @@ def grid_change(a_w: dict[Cell, np.ndarray], passive: dict[Cell, np.ndarray]) ->
     return float(np.mean([np.mean(100 * (a_w[c] / passive[c] - 1)) for c in passive]))
 
 
+def baseline_levels(env_id: str, cells: Sequence[Cell],
+                    runs: Sequence[tuple[str, dict, int]], seconds: float,
+                    baselines: Sequence[str]) -> tuple[dict[Cell, np.ndarray], dict[str, float]]:
+    """``(passive's cell_a_w, {baseline: its grid_change})`` on the episodes ``runs``:
+    the reference a curve is scored against, and the levels it is held to."""
+    passive = cell_a_w("passive", env_id, cells, runs, seconds)
+    return passive, {b: grid_change(cell_a_w(b, env_id, cells, runs, seconds), passive)
+                     for b in baselines}
+
+
 def checkpoint_curve(run_dir: str, cells: Sequence[Cell], seeds: int = 1,
                      seconds: float = 20.0, every: int = 1, test: bool = False,
                      passive: dict[Cell, np.ndarray] | None = None) -> list[dict]:
@@ -83,5 +93,5 @@ def run_label(run_dir: str) -> str:
     return f"{run['algo'].upper()} {os.path.basename(os.path.normpath(run_dir))}"
 
 
-__all__ = ["cell_a_w", "checkpoint_curve", "episodes", "first_below", "grid_change",
-           "run_label"]
+__all__ = ["baseline_levels", "cell_a_w", "checkpoint_curve", "episodes", "first_below",
+           "grid_change", "run_label"]

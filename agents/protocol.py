@@ -308,8 +308,8 @@ def corner_scores(spec: PolicySpec, env_id: str, seeds: int = SEEDS,
     every policy), run by the benchmark's batched episodes.  ``seed_base``: the test
     seeds by default, ``VALIDATION_SEED_BASE`` for model selection."""
     _, make, kw = resolve_policy(spec, env_id)
-    corners = gym.make(env_id).unwrapped.corner_params()
     episodes = corner_episodes(env_id, seeds, seed_base)
+    corners = [params for _, params, _ in episodes[::seeds]]
     rows = run_block(make, kw, env_id, ROAD, SPEED, episodes, seconds)
     return [{"corner": c, **{m: float(np.mean([r[m] for r in rows[k * seeds:(k + 1) * seeds]]))
                              for m in CORNER_METRICS}}

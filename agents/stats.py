@@ -235,9 +235,12 @@ def grid_bar(rows: list[dict], agents: Sequence[str], sensor_level: Sequence[str
     ``a_w``), whether it beats it with each of :data:`GRID_BAR_SIDE_METRICS` no more
     than ``BAR_SIDE_FACTOR`` times that baseline's, and its gap to the best of
     ``privileged`` (the full-state and road-reading designs) in percent."""
+    by_policy_cell: dict[tuple, list[dict]] = {}  # (one pass over the rows)
+    for r in rows:
+        by_policy_cell.setdefault((r["policy"], r["road"], r["speed"]), []).append(r)
+
     def means(pols, road, speed):
-        rs = [r for r in rows if r["policy"] in pols and r["road"] == road
-              and r["speed"] == speed]
+        rs = [r for p in pols for r in by_policy_cell.get((p, road, speed), [])]
         if not rs:
             return None
         return {k: float(np.mean([float(r[k]) for r in rs]))
@@ -247,7 +250,7 @@ def grid_bar(rows: list[dict], agents: Sequence[str], sensor_level: Sequence[str
     out = []
     for config, members in configs.items():
         for road, speed in cells:
-            m = means(set(members), road, speed)
+            m = means(members, road, speed)
             base = {b: v for b in sensor_level if (v := means({b}, road, speed))}
             if m is None or not base:
                 continue

@@ -133,10 +133,8 @@ def grid_mode(args: argparse.Namespace, run: dict, cells: list, argv) -> str:
     against passive over ``cells`` is below the best baseline's."""
     env_id = run["env_id"]
     episodes = curves.episodes(env_id, args.seeds, test=True)
-    passive = curves.cell_a_w("passive", env_id, cells, episodes, args.seconds)
-    levels = {b: curves.grid_change(curves.cell_a_w(b, env_id, cells, episodes,
-                                                    args.seconds), passive)
-              for b in args.baselines if b != "passive"}
+    passive, levels = curves.baseline_levels(env_id, cells, episodes, args.seconds,
+                                             [b for b in args.baselines if b != "passive"])
     best = min(levels, key=levels.get)
     curve = curves.checkpoint_curve(args.run_dir, cells, args.seeds, args.seconds,
                                     args.every, test=True, passive=passive)

@@ -113,10 +113,8 @@ def main(argv: Sequence[str] | None = None) -> dict:
     args = report_arguments(ap, argv, mark(env_id))
     cells = [(r, float(s)) for r in args.roads for s in args.speeds]
     episodes = curves.episodes(env_id, args.seeds)
-    passive = curves.cell_a_w("passive", env_id, cells, episodes, args.seconds)
-    baselines = {b: curves.grid_change(curves.cell_a_w(b, env_id, cells, episodes,
-                                                       args.seconds), passive)
-                 for b in args.baselines}
+    passive, baselines = curves.baseline_levels(env_id, cells, episodes, args.seconds,
+                                                args.baselines)
     runs = {curves.run_label(r): {"algo": read_run(r)["algo"], "path": r,
                                   "curve": curves.checkpoint_curve(
                                       r, cells, args.seeds, args.seconds, args.every,
