@@ -176,8 +176,10 @@ def main(argv: list[str] | None = None) -> dict | list[dict]:
           f"the run is in {out}")
     if args.select:
         chosen = validate(out)
-        print(f"selected the {chosen['selected']} model on validation seeds "
-              f"(a_w {chosen['a_w']:.3f} m/s^2 over the corners)")
+        score = (f"a_w {chosen['score']:.3f} m/s^2 over the corners"
+                 if chosen["objective"] == "a_w" else
+                 f"a_w {chosen['score']:+.1f} % against passive over the grid's cells")
+        print(f"selected the {chosen['selected']} model on validation seeds ({score})")
     if not args.no_eval_table:
         table = corner_table(out, TABLE_BASELINES)
         print(table)

@@ -2,9 +2,10 @@
 against passive over the grid's cells, against the env steps and the training wall time
 it took; and where a curve first passes a baseline's level.
 
-* :func:`grid_change`: a policy's mean paired ``a_w`` change against passive [%] over
-  (road, speed) cells, each cell's change the mean over its episodes (the corner plants
-  and road seeds of ``agents.protocol.corner_episodes``, validation or test).
+* ``grid_change`` (``agents.protocol``'s, which model selection on the grid uses too): a
+  policy's mean paired ``a_w`` change against passive [%] over (road, speed) cells, each
+  cell's change the mean over its episodes (the corner plants and road seeds of
+  ``agents.protocol.corner_episodes``, validation or test).
 * :func:`checkpoint_curve`: :func:`grid_change` of every (or every n-th) checkpoint of a
   run, with its steps and its wall time (the run's, prorated by steps: its throughput
   on the hardware it trained on, ``run.json``'s ``wall_seconds``).
@@ -23,7 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .policy import policy_from_checkpoint, read_run
-from .protocol import Cell, PolicySpec, corner_episodes, resolve_policy, run_block
+from .protocol import Cell, cell_a_w, corner_episodes, grid_change
 from .runs import checkpoint_files, read_checkpoint
 from .seeds import TEST_SEED_BASE, VALIDATION_SEED_BASE
 
@@ -32,20 +33,6 @@ def episodes(env_id: str, seeds: int, test: bool = False) -> list[tuple[str, dic
     """The corner plants with ``seeds`` road seeds each: the validation seeds, or with
     ``test`` the test seeds (from ``TEST_SEED_BASE``)."""
     return corner_episodes(env_id, seeds, TEST_SEED_BASE if test else VALIDATION_SEED_BASE)
-
-
-def cell_a_w(spec: PolicySpec, env_id: str, cells: Sequence[Cell],
-             runs: Sequence[tuple[str, dict, int]], seconds: float) -> dict[Cell, np.ndarray]:
-    """Per cell, the policy's ``a_w`` of every episode of ``runs`` [m/s^2]."""
-    _, make, kw = resolve_policy(spec, env_id)
-    return {(road, float(speed)): np.array([r["a_w"] for r in run_block(
-        make, kw, env_id, road, float(speed), runs, seconds)]) for road, speed in cells}
-
-
-def grid_change(a_w: dict[Cell, np.ndarray], passive: dict[Cell, np.ndarray]) -> float:
-    """The mean over the cells of each cell's mean paired ``a_w`` change against passive
-    [%] (the episodes of each cell paired in order)."""
-    return float(np.mean([np.mean(100 * (a_w[c] / passive[c] - 1)) for c in passive]))
 
 
 def baseline_levels(env_id: str, cells: Sequence[Cell],

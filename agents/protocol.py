@@ -7,7 +7,10 @@ vector env, one ``predict`` interface, and the episodes' metrics.
 * :func:`corner_scores`: a policy at the corner plants of its env (the closing table of
   ``train.py``), on the test seeds or on the validation seeds.
 * :func:`validate`: model selection, the final or the best model of a run, whichever
-  has the lower mean ``a_w`` on the validation episodes.
+  scores better on the validation episodes: the lower mean ``a_w`` at class C and
+  20 m/s for a run trained there, the lower mean ``a_w`` change against passive over the
+  grid's road cells for one trained over drawn roads or speeds
+  (:func:`validation_cells`).
 
 Metrics per episode: the env's own ``info["episode_metrics"]`` under the env's names,
 one number each (``agents.metrics``), and ``terminated``.
@@ -24,6 +27,8 @@ import gymnasium as gym
 import numpy as np
 
 import suspension_env  # noqa: F401  (registers the env ids)
+from suspension_env.envs.config import check_speed
+from suspension_env.envs.roads import parse_roads
 from suspension_env.physics.loads import CHANNELS, EVENT_CHANNELS, LoadDraw
 
 from . import runs
@@ -52,6 +57,12 @@ CORNER_METRICS = ("a_w", "pitch_acc_rms", "roll_acc_rms", "dynamic_tire_load_rat
 
 #: the validation episodes of model selection: road seeds per corner and their length [s]
 VAL_SEEDS, VAL_SECONDS = 3, 30.0
+#: road seeds per corner and cell when a run is selected on the grid's road cells
+#: (:func:`validation_cells`)
+GRID_VAL_SEEDS = 1
+#: the selection score on several cells: the mean of the cells' ``a_w`` change against
+#: passive [%] (:func:`grid_change`)
+GRID_OBJECTIVE = "a_w_change_pct"
 
 #: a cell's road may carry one of seed 002's load steps: ``"flat+braking"`` is the
 #: braking step (``LoadDraw.step``) on a flat road
@@ -317,39 +328,111 @@ def corner_scores(spec: PolicySpec, env_id: str, seeds: int = SEEDS,
 
 
 
+def validation_cells(env_kwargs: dict) -> list[Cell]:
+    """The cells a run is selected on: class C at 20 m/s (:data:`ROAD`, :data:`SPEED`)
+    for a run trained at one road and speed, and the grid's road cells
+    (:data:`GRID_ROADS` x :data:`GRID_SPEEDS`) for one trained over drawn roads or speeds
+    (an ISO class range such as ``"iso:A-D"``, a list of roads, or a speed range): a
+    generalist selected on one condition is selected for that condition only."""
+    road, speed = env_kwargs.get("road"), env_kwargs.get("speed")
+    drawn = ((road is not None and len(parse_roads(road)) > 1)
+             or isinstance(check_speed(speed) if speed is not None else None, tuple))
+    if drawn:
+        return [(r, float(v)) for r in GRID_ROADS for v in GRID_SPEEDS]
+    return [(ROAD, SPEED)]
+
+
+def validation_objective(cells: Sequence[Cell]) -> str:
+    """What model selection minimises on ``cells``: the mean ``a_w`` on one cell; on
+    several, :data:`GRID_OBJECTIVE`, the mean over the cells of each cell's ``a_w``
+    change against passive (:func:`grid_change`: the raw ``a_w`` of a class D road at
+    30 m/s is 9 times that of class B at 10 m/s, and would outweigh the rest)."""
+    return "a_w" if len(cells) == 1 else GRID_OBJECTIVE
+
+
+def validation_seeds(cells: Sequence[Cell]) -> int:
+    """The default road seeds per corner and cell: :data:`VAL_SEEDS` on one cell,
+    :data:`GRID_VAL_SEEDS` on several (the grid's nine cells give a corner nine
+    episodes)."""
+    return VAL_SEEDS if len(cells) == 1 else GRID_VAL_SEEDS
+
+
+def cell_a_w(spec: PolicySpec, env_id: str, cells: Sequence[Cell],
+             episodes: Sequence[Episode], seconds: float) -> dict[Cell, np.ndarray]:
+    """Per cell, the policy's ``a_w`` of every one of ``episodes`` [m/s^2]."""
+    return {cell: np.array([r["a_w"] for r in rows])
+            for cell, rows in _cell_rows(spec, env_id, cells, episodes, seconds).items()}
+
+
+def grid_change(a_w: dict[Cell, np.ndarray], passive: dict[Cell, np.ndarray]) -> float:
+    """The mean over the cells of each cell's mean paired ``a_w`` change against passive
+    [%] (the episodes of each cell paired in order)."""
+    return float(np.mean([np.mean(100 * (a_w[c] / passive[c] - 1)) for c in passive]))
+
+
+def _cell_rows(spec: PolicySpec, env_id: str, cells: Sequence[Cell],
+               episodes: Sequence[Episode], seconds: float) -> dict[Cell, list[dict]]:
+    _, make, kw = resolve_policy(spec, env_id)
+    return {(road, float(speed)): run_block(make, kw, env_id, road, float(speed), episodes,
+                                            seconds) for road, speed in cells}
+
+
 def validation_means(spec: PolicySpec, env_id: str, seeds: int = VAL_SEEDS,
-                     seconds: float = VAL_SECONDS) -> dict[str, float]:
+                     seconds: float = VAL_SECONDS, cells: Sequence[Cell] = ((ROAD, SPEED),),
+                     passive: dict[Cell, np.ndarray] | None = None) -> dict[str, float]:
     """A policy's (baseline name, run directory or loaded agent) means of
-    ``CORNER_METRICS`` over the validation episodes: every corner, ``seeds`` road seeds
-    each from ``VALIDATION_SEED_BASE``."""
-    rows = corner_scores(spec, env_id, seeds, VALIDATION_SEED_BASE, seconds)
-    return {m: float(np.mean([r[m] for r in rows])) for m in CORNER_METRICS}
+    ``CORNER_METRICS`` over the validation episodes of ``cells``: every corner, ``seeds``
+    road seeds each from ``VALIDATION_SEED_BASE``, in every cell.  On several cells also
+    :data:`GRID_OBJECTIVE` against ``passive`` (its :func:`cell_a_w` on the same
+    episodes; computed when not given)."""
+    episodes = corner_episodes(env_id, seeds, VALIDATION_SEED_BASE)
+    per_cell = _cell_rows(spec, env_id, cells, episodes, seconds)
+    rows = [r for cell_rows in per_cell.values() for r in cell_rows]
+    means = {m: float(np.mean([r[m] for r in rows])) for m in CORNER_METRICS}
+    if len(per_cell) > 1:
+        if passive is None:
+            passive = cell_a_w("passive", env_id, cells, episodes, seconds)
+        means[GRID_OBJECTIVE] = grid_change(
+            {c: np.array([r["a_w"] for r in rs]) for c, rs in per_cell.items()}, passive)
+    return means
 
 
-def validate(run_dir: str, seeds: int = VAL_SEEDS, seconds: float = VAL_SECONDS) -> dict:
-    """Score the final and the best model of a run on the validation episodes, record the
-    better one (lower mean ``a_w``) as ``selected`` in its ``run.json``; returns the
-    selected model's means over corners and seeds."""
+def validate(run_dir: str, seeds: int | None = None, seconds: float = VAL_SECONDS) -> dict:
+    """Score the final and the best model of a run on the validation episodes of its
+    :func:`validation_cells`, record the better one (the lower
+    :func:`validation_objective`) as ``selected`` in its ``run.json``; returns the
+    selected model's means, its ``objective`` and its ``score``.  ``seeds``: road seeds
+    per corner and cell (default :func:`validation_seeds`)."""
+    run = read_run(run_dir)
+    env_id = run["env_id"]
+    cells = validation_cells(run.get("env_kwargs") or {})
+    seeds = validation_seeds(cells) if seeds is None else count("seeds", seeds)
+    objective = validation_objective(cells)
+    passive = (cell_a_w("passive", env_id, cells,
+                        corner_episodes(env_id, seeds, VALIDATION_SEED_BASE), seconds)
+               if len(cells) > 1 else None)
     scores = {}
     for which in ("final", "best"):
         if which == "best" and not os.path.exists(os.path.join(run_dir, runs.BEST_DIR,
                                                                runs.WEIGHTS_FILE)):
             continue
         agent = load_policy(run_dir, which=which)
-        scores[which] = validation_means(agent, agent.env_id, seeds, seconds)
-    selected = min(scores, key=lambda w: scores[w]["a_w"])
-    run = read_run(run_dir)
+        scores[which] = validation_means(agent, env_id, seeds, seconds, cells, passive)
+    selected = min(scores, key=lambda w: scores[w][objective])
     run["selected"] = selected
     run["validation"] = {"seed_base": VALIDATION_SEED_BASE, "seeds_per_corner": seeds,
-                         "seconds": seconds, "scores": scores}
+                         "seconds": seconds, "cells": [list(c) for c in cells],
+                         "objective": objective, "scores": scores}
     runs.atomic_json(os.path.join(run_dir, runs.RUN_FILE), run)
-    return {"selected": selected, **scores[selected]}
+    return {"selected": selected, "objective": objective,
+            "score": scores[selected][objective], **scores[selected]}
 
 
-
-__all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_ROADS", "GRID_SPEEDS",
-           "LOAD_STEP_MARK", "LOAD_STEP_T0", "ROAD", "SECONDS", "SEEDS", "SPEED",
-           "VAL_SECONDS", "VAL_SEEDS", "Cell", "benchmark", "cell_keywords", "check_cells",
-           "corner_episodes", "corner_scores", "default_cells", "gym_single", "load_channels",
-           "parse_cell", "plant_set", "policy_block", "policy_label", "resolve_policy",
-           "run_block", "unique_labels", "validate", "validation_means"]
+__all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_OBJECTIVE", "GRID_ROADS",
+           "GRID_SPEEDS", "GRID_VAL_SEEDS", "LOAD_STEP_MARK", "LOAD_STEP_T0", "ROAD",
+           "SECONDS", "SEEDS", "SPEED", "VAL_SECONDS", "VAL_SEEDS", "Cell", "benchmark",
+           "cell_a_w", "cell_keywords", "check_cells", "corner_episodes", "corner_scores",
+           "default_cells", "grid_change", "gym_single", "load_channels", "parse_cell",
+           "plant_set", "policy_block", "policy_label", "resolve_policy", "run_block",
+           "unique_labels", "validate", "validation_cells", "validation_means",
+           "validation_objective", "validation_seeds"]

@@ -15,11 +15,15 @@ objective over a space of named candidates, plus the record:
 * Each (candidate, seed) trains into ``<out>/<name>/<candidate>-s<seed>``; a run whose
   ``run.json`` holds the same configuration is not trained again, so a stopped search
   continues where it stopped, and an edited candidate is retrained.
-* Validation: the corner plants, class C at 20 m/s, ``--val-seeds`` road seeds of
-  ``--val-seconds`` per corner from ``VALIDATION_SEED_BASE`` (disjoint from the training,
-  evaluation and test seeds).  Both the final model and the evaluation callback's best
-  are scored; the one with the lower mean ``a_w`` is the run's ``selected`` model
-  (recorded in its ``run.json``, and what ``load_policy`` loads).
+* Validation: the corner plants, ``--val-seeds`` road seeds of ``--val-seconds`` per
+  corner from ``VALIDATION_SEED_BASE`` (disjoint from the training, evaluation and test
+  seeds), in the cells of ``agents.protocol.validation_cells``: class C at 20 m/s, or
+  the grid's road cells for candidates trained over drawn roads or speeds (every
+  candidate of a search must be validated on the same cells).  Both the final model and
+  the evaluation callback's best are scored; the one with the lower objective (the mean
+  ``a_w``; on the grid the mean of the cells' ``a_w`` change against passive) is the
+  run's ``selected`` model (recorded in its ``run.json``, and what ``load_policy``
+  loads).
 * ``--report``: train and validate nothing (and start no Ray), rebuild the record and
   the table from the runs' ``run.json`` files (their validation scores).
 * ``--jobs``: trials side by side, on a local Ray of that many CPUs, one per trial
@@ -27,8 +31,8 @@ objective over a space of named candidates, plus the record:
 * The record: ``<out>/<name>.json`` (``--name``, by default the candidates file's name
   without ``.yml``) and a Markdown table (``python -m reports.search``, with the same
   arguments and ``--write FILE``, puts it between the ``<!-- search:<name> -->`` markers
-  of a file).  The score is the mean ``a_w`` over the corners and seeds; pitch, tire
-  load and the working space are listed so that a candidate that buys comfort with them
+  of a file).  The score is the selection's objective; pitch, tire load and the working
+  space are listed so that a candidate that buys comfort with them
   shows it.
 
 Needs the ``cluster`` extra (Ray Tune), but for ``--report``.
@@ -47,8 +51,19 @@ import suspension_env  # noqa: F401  (registers the env ids)
 from suspension_env.command_line import description
 
 from . import tuning
-from .protocol import VAL_SECONDS, VAL_SEEDS, validation_means
+from .config import load_hyperparams, recipe_env_kwargs
+from .protocol import (
+    VAL_SECONDS,
+    Cell,
+    cell_a_w,
+    corner_episodes,
+    validation_cells,
+    validation_means,
+    validation_objective,
+    validation_seeds,
+)
 from .runs import RUN_FILE, RunSpec, atomic_json, read_json
+from .seeds import VALIDATION_SEED_BASE
 from .tables import search_markdown
 
 
@@ -64,37 +79,62 @@ def load_candidates(path: str, env_id: str) -> dict[str, dict]:
     return space.candidates
 
 
-def baseline_scores(env_id: str, names: Sequence[str], seeds: int = VAL_SEEDS,
-                    seconds: float = VAL_SECONDS) -> dict[str, dict]:
+def baseline_scores(env_id: str, names: Sequence[str], seeds: int, seconds: float,
+                    cells: Sequence[Cell]) -> dict[str, dict]:
     """The baselines' means on the same validation episodes (the reference lines)."""
     import baselines
-    return {name: validation_means(name, env_id, seeds, seconds) for name in names
-            if name in baselines.available(env_id)}
+    passive = (cell_a_w("passive", env_id, cells,
+                        corner_episodes(env_id, seeds, VALIDATION_SEED_BASE), seconds)
+               if len(cells) > 1 else None)
+    return {name: validation_means(name, env_id, seeds, seconds, cells, passive)
+            for name in names if name in baselines.available(env_id)}
+
+
+def search_cells(env_id: str, algo: str, conf: str | None,
+                 candidates: dict[str, dict]) -> list[Cell]:
+    """The validation cells of every candidate (``agents.protocol.validation_cells`` of
+    the recipe's env keywords under the candidate's); refused where candidates differ,
+    since their scores would not be comparable."""
+    _, recipe = recipe_env_kwargs(load_hyperparams(algo, env_id, conf))
+    cells = {name: validation_cells({**recipe, **cand.get("env_kwargs", {})})
+             for name, cand in candidates.items()}
+    kinds = {tuple(c) for c in cells.values()}
+    if len(kinds) > 1:
+        raise ValueError("the candidates would be validated on different cells (some at "
+                         "one road and speed, some over drawn ones): "
+                         f"{ {n: len(c) for n, c in cells.items()} } cells; search them "
+                         "apart")
+    return next(iter(cells.values()))
 
 
 def _scores(run_dir: str, candidate: str, seed: int, val_seeds: int,
-            val_seconds: float) -> dict:
+            val_seconds: float, cells: Sequence[Cell]) -> dict:
     """A finished run's row of the record, from its ``run.json``'s validation."""
     run = read_json(os.path.join(run_dir, RUN_FILE))
     val = run.get("validation", {})
-    if (val.get("seeds_per_corner"), val.get("seconds")) != (val_seeds, val_seconds):
+    recorded = [tuple(c) for c in val.get("cells", [])] or [("iso:C", 20.0)]
+    if ((val.get("seeds_per_corner"), val.get("seconds")) != (val_seeds, val_seconds)
+            or recorded != [tuple(c) for c in cells]):
         raise ValueError(f"{run_dir}: no validation record for {val_seeds} seeds x "
-                         f"{val_seconds:g} s; run without --report")
+                         f"{val_seconds:g} s on {len(cells)} cells; run without --report")
     return {"candidate": candidate, "seed": seed, "timesteps": run["timesteps"],
             "wall_seconds": run["wall_seconds"], "selected": run["selected"],
             **val["scores"][run["selected"]]}
 
 
 def search(env_id: str, algo: str, space_file: str, timesteps: int, seeds: Sequence[int],
-           out: str, jobs: int = 1, conf: str | None = None, val_seeds: int = VAL_SEEDS,
+           out: str, jobs: int = 1, conf: str | None = None, val_seeds: int | None = None,
            val_seconds: float = VAL_SECONDS,
            references: Sequence[str] = ("passive", "lqr", "lqg"), name: str = "search",
            report_only: bool = False, address: str | None = None) -> dict:
     """Run the search (``agents.tuning.search``, objective ``validation_a_w``); returns
     (and writes to ``<out>/<name>.json``) its record.  ``report_only``: train nothing and
     validate nothing, rebuild the record from the runs' ``run.json`` files (an error
-    where one is missing)."""
+    where one is missing).  ``val_seeds``: road seeds per corner and cell (default
+    ``agents.protocol.validation_seeds`` of the cells)."""
     candidates = load_candidates(space_file, env_id)
+    cells = search_cells(env_id, algo, conf, candidates)
+    val_seeds = validation_seeds(cells) if val_seeds is None else int(val_seeds)
     spec = RunSpec(env_id, algo, out, int(seeds[0]), int(timesteps), hyperparams=conf,
                    tensorboard=False)
     # (each trial's directory by the search's own rule: its candidate and seed)
@@ -113,12 +153,15 @@ def search(env_id: str, algo: str, space_file: str, timesteps: int, seeds: Seque
                                 val_seeds=val_seeds, val_seconds=val_seconds)
         if results.errors:
             raise RuntimeError(f"{len(results.errors)} trials failed: {results.errors[0]}")
-    rows = [_scores(d, c, s, val_seeds, val_seconds) for (c, s), d in dirs.items()]
+    rows = [_scores(d, c, s, val_seeds, val_seconds, cells) for (c, s), d in dirs.items()]
     record = {"env_id": env_id, "algo": algo, "timesteps": int(timesteps),
               "seeds": [int(s) for s in seeds], "space": candidates, "runs": rows,
-              "references": baseline_scores(env_id, references, val_seeds, val_seconds),
+              "references": baseline_scores(env_id, references, val_seeds, val_seconds,
+                                            cells),
               "validation": {"corners": len(gym.make(env_id).unwrapped.corner_params()),
-                             "seeds_per_corner": val_seeds, "seconds": val_seconds},
+                             "seeds_per_corner": val_seeds, "seconds": val_seconds,
+                             "cells": [list(c) for c in cells],
+                             "objective": validation_objective(cells)},
               "wall_seconds": round(sum(r["wall_seconds"] for r in rows), 1),
               "command": " ".join([os.path.basename(sys.argv[0])] + sys.argv[1:])}
     atomic_json(os.path.join(out, f"{name}.json"), record)
@@ -149,8 +192,9 @@ def parser() -> argparse.ArgumentParser:
                     help="trials side by side: a local Ray with this many CPUs (default 1)")
     ap.add_argument("--address", default=None, help="a Ray cluster's address instead of a "
                     "local Ray")
-    ap.add_argument("--val-seeds", type=int, default=VAL_SEEDS,
-                    help=f"validation road seeds per corner plant (default {VAL_SEEDS})")
+    ap.add_argument("--val-seeds", type=int, default=None,
+                    help="validation road seeds per corner plant and cell (default 3 at "
+                    "class C and 20 m/s, 1 on the grid's cells)")
     ap.add_argument("--val-seconds", type=float, default=VAL_SECONDS,
                     help=f"validation episode length [s] (default {VAL_SECONDS:g})")
     ap.add_argument("--out", default="runs/search",
@@ -180,4 +224,5 @@ if __name__ == "__main__":
     main()
 
 
-__all__ = ["baseline_scores", "load_candidates", "main", "parser", "record_name", "search"]
+__all__ = ["baseline_scores", "load_candidates", "main", "parser", "record_name", "search",
+           "search_cells"]

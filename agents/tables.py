@@ -14,7 +14,7 @@ import numpy as np
 
 from .metrics import OUTCOME, cell, header
 from .policy import load_policy
-from .protocol import ROAD, SECONDS, SEEDS, SPEED, corner_scores
+from .protocol import GRID_OBJECTIVE, ROAD, SECONDS, SEEDS, SPEED, corner_scores
 
 #: how a cell's value becomes its text: a format spec for ``format`` (``".3f"``) or a
 #: function of the value
@@ -189,12 +189,20 @@ def sweep_markdown(rows: list[dict]) -> str:
 
 def search_markdown(record: dict) -> str:
     """The record as a table: one row per candidate (means over its seeds), the reference
-    baselines first."""
+    baselines first.  "vs passive" is the selection's own: the mean ``a_w`` against
+    passive's, or on several cells the mean of the cells' changes (``GRID_OBJECTIVE``)."""
     refs = record["references"]
     passive = refs.get("passive", {}).get("a_w")
+    validation = record["validation"]
+    on_grid = validation.get("objective") == GRID_OBJECTIVE
 
-    def vs(a_w: float) -> str:
-        return f"{100 * (a_w / passive - 1):+.1f} %" if passive else ""
+    def change(s: dict) -> float | None:
+        if on_grid:
+            return s[GRID_OBJECTIVE]
+        return 100 * (s["a_w"] / passive - 1) if passive else None
+
+    def vs(values: list[float | None]) -> str:
+        return "" if None in values else f"{np.mean(values):+.1f} %"
 
     side_metrics = ("pitch_acc_rms", "dynamic_tire_load_ratio",
                     "working_space_exceed_fraction", "travel_rms")
@@ -207,25 +215,43 @@ def search_markdown(record: dict) -> str:
 
     def side(scores: list[dict]) -> list[str]:
         return [mean(scores, k) for k in side_metrics]
-    rows = [[f"*{name}*", "baseline", f"{s['a_w']:.3f}", vs(s["a_w"]), "", *side([s]), ""]
+
+    def spread(runs: list[dict]) -> str:
+        if len(runs) < 2:
+            return ""
+        if on_grid:
+            values = [r[GRID_OBJECTIVE] for r in runs]
+            return f"{min(values):+.1f} to {max(values):+.1f} %"
+        return f"{min(r['a_w'] for r in runs):.3f}-{max(r['a_w'] for r in runs):.3f}"
+    rows = [[f"*{name}*", "baseline", f"{s['a_w']:.3f}", vs([change(s)]), "", *side([s]), ""]
             for name, s in refs.items()]
     for name, cand in record["space"].items():
         runs = [r for r in record["runs"] if r["candidate"] == name]
-        a_w = [r["a_w"] for r in runs]
         changes = ", ".join([f"{k}={v}" for k, v in cand["hyperparams"].items()]
                             + [f"{k}={v}" for k, v in cand["env_kwargs"].items()]) or "-"
-        rows.append([name, changes, f"{np.mean(a_w):.3f}", vs(np.mean(a_w)),
-                     f"{min(a_w):.3f}-{max(a_w):.3f}" if len(a_w) > 1 else "", *side(runs),
+        rows.append([name, changes, f"{np.mean([r['a_w'] for r in runs]):.3f}",
+                     vs([change(r) for r in runs]), spread(runs), *side(runs),
                      f"{np.mean([r['wall_seconds'] for r in runs]):.0f}"])
+    cells = [tuple(c) for c in validation.get("cells", [])] or [(ROAD, SPEED)]
+    where = (f"{cells[0][0].replace('iso:', 'class ')} at {cells[0][1]:g} m/s"
+             if len(cells) == 1 else
+             f"the {len(cells)} cells of {cell_span(cells)}, a_w vs passive the mean of "
+             "the cells' changes")
     head = (f"{record['algo'].upper()} on {record['env_id']}, {record['timesteps']} steps "
             f"per run, training seeds {record['seeds']}, validation: "
-            f"{record['validation']['corners']} corners x "
-            f"{record['validation']['seeds_per_corner']} road seeds x "
-            f"{record['validation']['seconds']:g} s, class C at 20 m/s; "
+            f"{validation['corners']} corners x {validation['seeds_per_corner']} road "
+            f"seeds x {validation['seconds']:g} s, {where}; "
             f"{record['wall_seconds'] / 60:.0f} min of training in all.")
     return head + "\n\n" + markdown_table(
         rows, ["candidate", "changes", header("a_w"), "vs passive", "spread over seeds",
                *(header(k) for k in side_metrics), "wall per run [s]"]) + "\n"
+
+
+def cell_span(cells: Sequence[tuple[str, float]]) -> str:
+    """``"iso:B, iso:C, iso:D x 10, 20, 30 m/s"``: the roads and speeds of ``cells``."""
+    roads = list(dict.fromkeys(r for r, _ in cells))
+    speeds = list(dict.fromkeys(v for _, v in cells))
+    return f"{', '.join(roads)} x {', '.join(f'{v:g}' for v in speeds)} m/s"
 
 
 def corner_table(run_dir: str, baselines_: tuple = ("passive", "skyhook"),
@@ -253,5 +279,5 @@ def corner_table(run_dir: str, baselines_: tuple = ("passive", "skyhook"),
 
 
 __all__ = ["Format", "aggregate_markdown", "bar_markdown", "benchmark_markdown",
-           "corner_table", "grid_bar_markdown", "grid_markdown", "markdown_table",
+           "cell_span", "corner_table", "grid_bar_markdown", "grid_markdown", "markdown_table",
            "search_markdown", "sweep_markdown"]

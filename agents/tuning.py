@@ -24,9 +24,11 @@ agents/hyperparams/tune/ppo.yml --samples 16 --timesteps 1000000 --out runs/tune
     highest last return of the trials that ran the whole budget.
   - ``validation_a_w``: each trial trains its whole budget, then its final and best
     models are scored on the validation episodes (``agents.protocol.validate``: the
-    corner plants, class C at 20 m/s, ``--val-seeds`` road seeds of ``--val-seconds``
-    from ``VALIDATION_SEED_BASE``), the better one is recorded as the run's
-    ``selected`` model, and its mean ``a_w`` over the corners is reported with the side
+    corner plants, ``--val-seeds`` road seeds of ``--val-seconds`` from
+    ``VALIDATION_SEED_BASE``, at class C and 20 m/s, or on the grid's road cells for a
+    run trained over drawn roads or speeds), the better one is recorded as the run's
+    ``selected`` model, and its score (the mean ``a_w`` over the corners; on the grid
+    the mean of the cells' ``a_w`` change against passive [%]) is reported with the side
     metrics; the best is the lowest.  ``agents.search`` is this objective over named
     candidates, with the record and the table of the hand searches.
 * **The trials**: ``agents.training.run_or_resume``, one run directory per trial under
@@ -56,7 +58,7 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 from .config import load_hyperparams
-from .protocol import CORNER_METRICS, VAL_SECONDS, VAL_SEEDS, validate
+from .protocol import CORNER_METRICS, VAL_SECONDS, validate
 from .ray_tasks import hold_threads, record_attempt, start
 from .runs import RunSpec, latest_checkpoint
 from .training import run_or_resume
@@ -188,7 +190,7 @@ def trial_spec(config: dict, template: RunSpec, trial_id: str = "trial") -> RunS
                    overrides=overrides, env_kwargs=env_kwargs)
 
 
-def _trial(config: dict, spec: RunSpec, cpus: int, objective: str, val_seeds: int,
+def _trial(config: dict, spec: RunSpec, cpus: int, objective: str, val_seeds: int | None,
            val_seconds: float) -> None:
     """One trial in a Tune worker: its run (``trial_spec``), resumed from its checkpoint
     when an attempt died (``agents.training.run_or_resume``); reports the evaluation
@@ -206,7 +208,7 @@ def _trial(config: dict, spec: RunSpec, cpus: int, objective: str, val_seeds: in
                            after_eval=report if objective == EVAL_RETURN else None)
     if objective == VALIDATION:
         scores = validate(run.out, val_seeds, val_seconds)
-        tune.report({VALIDATION: scores["a_w"], TIME_ATTR: record["timesteps"],
+        tune.report({VALIDATION: scores["score"], TIME_ATTR: record["timesteps"],
                      **{f"validation_{k}": scores[k] for k in CORNER_METRICS}})
 
 
@@ -214,7 +216,7 @@ def search(spec: RunSpec, space_file: str, samples: int, name: str | None = None
            cpus_per_trial: int = 1, grace: int | None = None, max_failures: int = 2,
            address: str | None = None, num_cpus: int | None = None,
            objective: str = EVAL_RETURN, seeds: Sequence[int] | None = None,
-           val_seeds: int = VAL_SEEDS, val_seconds: float = VAL_SECONDS) -> ResultGrid:
+           val_seeds: int | None = None, val_seconds: float = VAL_SECONDS) -> ResultGrid:
     """Run the search; returns Tune's ``ResultGrid``.  ``spec``: the run every trial
     makes (env id, algorithm, budget, hyperparameter file, env keywords, evaluation
     interval), each with its point of the space, in its own directory under
@@ -331,8 +333,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--eval-freq", type=int, default=50_000,
                     help="training steps between evaluations, the reports ASHA acts on "
                     "(default 50000)")
-    ap.add_argument("--val-seeds", type=int, default=VAL_SEEDS,
-                    help=f"validation road seeds per corner (default {VAL_SEEDS})")
+    ap.add_argument("--val-seeds", type=int, default=None,
+                    help="validation road seeds per corner and cell (default 3 at class C "
+                    "and 20 m/s, 1 on the grid's cells: agents.protocol.validation_seeds)")
     ap.add_argument("--val-seconds", type=float, default=VAL_SECONDS,
                     help=f"validation episode length [s] (default {VAL_SECONDS:g})")
     ap.add_argument("--write-best", default=None, metavar="FILE",

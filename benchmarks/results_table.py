@@ -60,7 +60,7 @@ HEADLINE_COLUMNS = ["env", "best baseline", "MPC, privileged", "MPC, sensors", "
                     "agent vs MPC, privileged", "agent vs MPC, sensors"]
 #: the headers of the pretrained agents' records
 RUNS_COLUMNS = ["agent", "algorithm", "steps", "wall [s]", "in the env", "env keywords",
-                "selected (validation a_w)", "size [kB]"]
+                "selected (validation score)", "size [kB]"]
 
 
 def reads_preview(agent_dir: str) -> bool:
@@ -254,7 +254,10 @@ def corner_table(env_id, checks, groups, labels) -> str:
 
 def runs_table() -> str:
     """The pretrained agents' records (``run.json``): steps, wall time, the env's share of
-    it, the env keywords, the selected model and its validation a_w, the size."""
+    it, the env keywords, the selected model and its validation score (its ``a_w`` at
+    class C and 20 m/s, or its mean ``a_w`` change against passive over the grid's road
+    cells for an agent trained over drawn conditions: ``agents.protocol.validate``), the
+    size."""
     table = []
     for env_id in sorted(e for e in os.listdir(ROOT) if agent_dirs(e)):
         for d in agent_dirs(env_id):
@@ -262,12 +265,16 @@ def runs_table() -> str:
             size = sum(os.path.getsize(os.path.join(r, f)) for r, _, fs in os.walk(d)
                        for f in fs) / 1024
             sel = run.get("selected", "final")
-            val = run.get("validation", {}).get("scores", {}).get(sel, {}).get("a_w")
+            validation = run.get("validation", {})
+            objective = validation.get("objective", "a_w")
+            val = validation.get("scores", {}).get(sel, {}).get(objective)
+            shown = (f" ({val:.3f})" if objective == "a_w" else f" ({val:+.1f} % on the grid)"
+                     ) if val is not None else ""
             table.append([f"{env_id}/{os.path.basename(d)}", run["algo"],
                           str(run["timesteps"]), f"{run['wall_seconds']:.0f}",
                           f"{100 * (run.get('env_share') or 0):.0f} %",
                           str(run.get("env_kwargs") or "-"),
-                          sel + (f" ({val:.3f})" if val is not None else ""), f"{size:.0f}"])
+                          sel + shown, f"{size:.0f}"])
     return markdown_table(table, RUNS_COLUMNS) + "\n"
 
 

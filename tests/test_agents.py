@@ -72,6 +72,52 @@ def test_smoke_training_over_drawn_roads_speeds_and_loads(tmp_path):
         done = term or trunc
     assert np.isfinite(info["episode_metrics"]["a_w"])
     assert len(speeds) == 4 and roads <= {"iso:B", "iso:C", "iso:D"} and len(roads) > 1
+    # selected on the grid's road cells, by the mean of the cells' a_w change
+    from agents.protocol import (
+        GRID_OBJECTIVE,
+        GRID_ROADS,
+        GRID_SPEEDS,
+        cell_a_w,
+        corner_episodes,
+        grid_change,
+        validate,
+    )
+    from agents.seeds import VALIDATION_SEED_BASE
+    chosen = validate(out, seeds=1, seconds=1.0)
+    with open(os.path.join(out, "run.json")) as f:
+        val = json.load(f)["validation"]
+    cells = [(r, v) for r in GRID_ROADS for v in GRID_SPEEDS]
+    assert [tuple(c) for c in val["cells"]] == cells and val["objective"] == GRID_OBJECTIVE
+    episodes = corner_episodes("HalfCarMR-v0", 1, VALIDATION_SEED_BASE)
+    passive = cell_a_w("passive", "HalfCarMR-v0", cells, episodes, 1.0)
+    mine = cell_a_w(load_policy(out), "HalfCarMR-v0", cells, episodes, 1.0)
+    assert chosen["score"] == pytest.approx(grid_change(mine, passive), rel=1e-9)
+    assert chosen["a_w"] == pytest.approx(np.mean([a for c in cells for a in mine[c]]))
+    assert chosen["score"] == min(s[GRID_OBJECTIVE] for s in val["scores"].values())
+
+
+def test_validation_cells_follow_what_the_run_was_trained_over():
+    """One road and speed: selected at class C and 20 m/s, as every single-condition agent
+    was; a class range, a list of roads or a speed range: on the grid's road cells."""
+    from agents.protocol import (
+        GRID_VAL_SEEDS,
+        ROAD,
+        SPEED,
+        VAL_SEEDS,
+        validation_cells,
+        validation_objective,
+        validation_seeds,
+    )
+    one = [(ROAD, SPEED)]
+    for kw in ({}, {"road": "iso:D"}, {"speed": 30.0}, {"road": "iso:B", "preview": 3}):
+        assert validation_cells(kw) == one, kw
+    assert validation_objective(one) == "a_w" and validation_seeds(one) == VAL_SEEDS
+    for kw in ({"road": "iso:A-D"}, {"road": ["iso:B", "bump"]}, {"speed": [5.0, 35.0]}):
+        cells = validation_cells(kw)
+        assert len(cells) == 9 and ("iso:D", 30.0) in cells, kw
+        assert validation_seeds(cells) == GRID_VAL_SEEDS
+    with pytest.raises(ValueError, match="speed"):
+        validation_cells({"speed": [35.0, 5.0]})
 
 
 def test_training_and_its_evaluation_see_whole_episodes_without_a_monitor_warning(tmp_path):

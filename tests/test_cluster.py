@@ -316,6 +316,40 @@ def test_search_trains_validates_records_and_resumes(local_ray, tmp_path, monkey
         search.load_candidates(str(bad), "QuarterCarMR-v0")
 
 
+def test_a_search_validates_every_candidate_on_the_same_cells(tmp_path):
+    """Candidates over drawn conditions are validated on the grid's road cells, the rest
+    at class C and 20 m/s; a search mixing them is refused (their scores would not be
+    comparable), and the record's table says which cells it scored."""
+    from agents import search
+    from agents.protocol import GRID_OBJECTIVE
+    from agents.tables import search_markdown
+    conf = tmp_path / "ppo.yml"
+    conf.write_text(SMOKE_PPO.replace("default:\n", "default:\n  env_kwargs: {road: 'iso:A-D'}\n",
+                                      1))
+    drawn = {"base": {}, "fast": {"env_kwargs": {"speed": [20.0, 35.0]}}}
+    assert len(search.search_cells("QuarterCarMR-v0", "ppo", str(conf), drawn)) == 9
+    with pytest.raises(ValueError, match="validated on different cells"):
+        search.search_cells("QuarterCarMR-v0", "ppo", str(conf),
+                            {**drawn, "one": {"env_kwargs": {"road": "iso:C"}}})
+    assert search.search_cells("QuarterCarMR-v0", "ppo", None, {"base": {}}) == [
+        ("iso:C", 20.0)]
+    cells = [["iso:B", 10.0], ["iso:D", 30.0]]
+    record = {"algo": "ppo", "env_id": "QuarterCarMR-v0", "timesteps": 10, "seeds": [0, 1],
+              "wall_seconds": 60.0,
+              "validation": {"corners": 4, "seeds_per_corner": 1, "seconds": 30.0,
+                             "cells": cells, "objective": GRID_OBJECTIVE},
+              "references": {"passive": {"a_w": 1.0, GRID_OBJECTIVE: 0.0}},
+              "space": {"base": {"hyperparams": {}, "env_kwargs": {}}},
+              "runs": [{"candidate": "base", "a_w": 0.8, GRID_OBJECTIVE: -12.0,
+                        "wall_seconds": 30.0},
+                       {"candidate": "base", "a_w": 0.9, GRID_OBJECTIVE: -4.0,
+                        "wall_seconds": 30.0}]}
+    table = search_markdown(record)
+    assert "the 2 cells of iso:B, iso:D x 10, 30 m/s" in table
+    assert ["base", "-", "0.850", "-8.0 %", "-12.0 to -4.0 %"] in [r[:5] for r in
+                                                                   table_rows(table)]
+
+
 def test_every_committed_space_file_is_one_format():
     """The hand searches' candidates and the Tune spaces are read by one loader."""
     from agents import tuning

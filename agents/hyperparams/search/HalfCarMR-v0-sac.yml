@@ -1,15 +1,20 @@
 # The SAC search on HalfCarMR-v0 behind agents/hyperparams/generalist/sac.yml
-# (docs/agents.md): the update budget, the entropy target and gSDE,
-# each candidate trained over the generalist conditions with that file
+# (docs/agents.md): the update budget, the entropy coefficient's start, gSDE, each
+# candidate trained over the generalist conditions of that file
 # (python -m agents.search --env HalfCarMR-v0 --algo sac --space <this>
-#  --conf-file agents/hyperparams/generalist/sac.yml --timesteps 200000 --seeds 0),
-# scored on the validation seeds (corner plants, class C at 20 m/s).
+#  --conf-file agents/hyperparams/generalist/sac.yml --timesteps 150000 --seeds 0
+#  --jobs 2 --out runs/search-HalfCarMR-v0-sac),
+# scored on the validation seeds over the grid's road cells (agents.protocol.validate:
+# ISO B, C, D x 10, 20, 30 m/s at the corner plants).  With the file's 8 cars and
+# train_freq 1, gradient_steps 2 is one update per 4 transitions, 8 one per transition.
 default:
   candidates:
     start: {}
-    updates1to8:
-      hyperparams: {gradient_steps: 1}
-    entropy-4:
-      hyperparams: {target_entropy: -4.0}
+    updates-1to1:
+      hyperparams: {gradient_steps: 8}
+    entropy-0.01:
+      hyperparams: {ent_coef: "auto_0.01"}
+    updates-1to1-entropy-0.01:
+      hyperparams: {gradient_steps: 8, ent_coef: "auto_0.01"}
     sde:
       hyperparams: {use_sde: true, policy_kwargs: "dict(log_std_init=-3, net_arch=[64, 64])"}
