@@ -22,7 +22,7 @@ from agents.runs import LegacyRunError, RunDirectoryError  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PRETRAINED = os.path.join(ROOT, "agents", "pretrained")
-QUICKCAR = os.path.join(PRETRAINED, "QuarterCarMR-v0", "ppo-s0")
+QUICKCAR = os.path.join(PRETRAINED, "QuarterCarMR-v0", "ppo-c20-s0")
 
 
 def _pretrained_dirs():
@@ -281,7 +281,7 @@ def test_two_runs_with_the_same_directory_name_get_distinct_labels(tmp_path):
     with pytest.raises(ValueError, match="named more than once"):
         protocol.benchmark("QuarterCarMR-v0", [QUICKCAR, str(tmp_path / "x" / "agent"),
                                                os.path.join(PRETRAINED, "QuarterCarMR-v0",
-                                                            "ppo-s0")], seeds=1)
+                                                            "ppo-c20-s0")], seeds=1)
 
 
 def test_a_sweep_budget_below_the_evaluation_interval_is_refused_before_training(tmp_path):

@@ -1012,4 +1012,4 @@ def test_learning_curves_of_ppo_and_sac_on_a_tiny_grid(tmp_path):
     with pytest.raises(SystemExit, match="one env"):
         learning.main(["--runs", runs[0], os.path.join(
             os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "agents",
-            "pretrained", "HalfCarMR-v0", "ppo-s0")])
+            "pretrained", "HalfCarMR-v0", "ppo-c20-s0")])

@@ -192,7 +192,7 @@ def test_benchmark_on_ray_equals_the_local_benchmark(local_ray, tmp_path):
     and two speeds, so that the work splits into 12 (policy, road, speed) tasks."""
     from agents import benchmark, protocol
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    agent = os.path.join(root, "agents", "pretrained", "QuarterCarMR-v0", "ppo-s0")
+    agent = os.path.join(root, "agents", "pretrained", "QuarterCarMR-v0", "ppo-c20-s0")
     if not os.path.isdir(agent):
         agent = sorted(glob.glob(os.path.join(root, "agents", "pretrained",
                                               "QuarterCarMR-v0", "*")))[0]

@@ -276,7 +276,7 @@ def test_baseline_level_is_on_the_runs_first_evaluation_episodes():
     from reports.figures import baseline_eval_returns
     from suspension_env.envs.sb3 import SB3VecEnv
     root = pathlib.Path(__file__).resolve().parents[1]
-    run_dir = root / "agents" / "pretrained" / "QuarterCarMR-v0" / "ppo-s0"
+    run_dir = root / "agents" / "pretrained" / "QuarterCarMR-v0" / "ppo-c20-s0"
     if not (run_dir / "eval" / "evaluations.npz").is_file():
         pytest.skip(f"{run_dir} is not in this checkout")
     level = baseline_eval_returns([str(run_dir)], ["passive", "qft"])

@@ -2,7 +2,7 @@
 # drifted back by a point or two with the constant learning rate, so try rl-zoo's
 # linear schedules on the pretrained recipe (python -m agents.search --space <this>,
 # with agents/hyperparams/ppo.yml; 3 M steps, seed 0; the constant-rate reference is the
-# pretrained HalfCarMR-v0/ppo-s0, validation a_w 0.456).
+# pretrained HalfCarMR-v0/ppo-c20-s0, validation a_w 0.456).
 default:
   candidates:
     lr_lin3e-4:
