@@ -14,7 +14,8 @@ classes B, C, D x 10, 20, 30 m/s, plus seed 000's bump and seed 002's load steps
   from the training envs' own draws).
 * ``--roads``, ``--speeds``: every combination; ``--cells ROAD@SPEED ...``: cells beyond
   them (default ``agents.protocol.default_cells``: ``bump@20`` and ``flat+payload@20``,
-  ``flat+braking@20``, ``flat+cornering@20`` where the car has those load inputs). A
+  ``flat+braking@20`` where the car has those load inputs; ``flat+cornering@20`` only
+  when asked for, since the turn does not heave the passive car, ``GRID_LEFT_OUT``). A
   road ``ROAD+KIND`` carries seed 002's load step of that kind from 1 s on
   (``agents.protocol.cell_keywords``); every policy meets the cell's road, speed and
   loads, whatever its own env keywords (``agents.protocol.CELL_KEYS``).

@@ -86,11 +86,20 @@ def load_channels(env_id: str) -> tuple[str, ...]:
                  if i in CHANNELS)
 
 
+#: seed 002's load steps the default grid leaves out.  A turn's roll moment on a flat
+#: road rolls the left-right symmetric car about its roll axis without heaving it, so
+#: the passive car's heave ``a_w`` there is zero and a change against it undefined (a
+#: controller that heaves the body in a turn shows as worse by "infinitely many" %).
+#: The step stays available as ``--cells flat+cornering@20``, where the benchmark's
+#: per-policy tables show its roll.
+GRID_LEFT_OUT = ("cornering",)
+
+
 def default_cells(env_id: str) -> list[Cell]:
     """The cells beyond roads x speeds in the default grid: seed 000's bump and each of
-    seed 002's load steps that ``env_id`` has the load input for, on a flat road, all at
-    :data:`EXTRA_CELL_SPEED`."""
-    kinds = LoadDraw().kinds(load_channels(env_id))
+    seed 002's load steps that ``env_id`` has the load input for (but
+    :data:`GRID_LEFT_OUT`), on a flat road, all at :data:`EXTRA_CELL_SPEED`."""
+    kinds = [k for k in LoadDraw().kinds(load_channels(env_id)) if k not in GRID_LEFT_OUT]
     return [("bump", EXTRA_CELL_SPEED)] + [(f"flat{LOAD_STEP_MARK}{k}", EXTRA_CELL_SPEED)
                                            for k in kinds]
 
@@ -428,7 +437,7 @@ def validate(run_dir: str, seeds: int | None = None, seconds: float = VAL_SECOND
             "score": scores[selected][objective], **scores[selected]}
 
 
-__all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_OBJECTIVE", "GRID_ROADS",
+__all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_LEFT_OUT", "GRID_OBJECTIVE", "GRID_ROADS",
            "GRID_SPEEDS", "GRID_VAL_SEEDS", "LOAD_STEP_MARK", "LOAD_STEP_T0", "ROAD",
            "SECONDS", "SEEDS", "SPEED", "VAL_SECONDS", "VAL_SEEDS", "Cell", "benchmark",
            "cell_a_w", "cell_keywords", "check_cells", "corner_episodes", "corner_scores",

@@ -465,7 +465,13 @@ def test_the_grid_cells_are_the_same_episodes_for_every_policy():
     from agents.protocol import cell_keywords, check_cells, default_cells, parse_cell, run_block
     assert default_cells("QuarterCarMR-v0") == [("bump", 20.0), ("flat+payload", 20.0)]
     assert [c for c, _ in default_cells("FullCarSharp-v0")] == [
-        "bump", "flat+payload", "flat+braking", "flat+cornering"]
+        "bump", "flat+payload", "flat+braking"]
+    # (left out: a turn rolls the symmetric passive car without heaving it, so its a_w
+    # is zero and a change against it undefined)
+    nominal = [("nominal", dict(gym.make("FullCarSharp-v0").unwrapped.nominal_params), 3)]
+    turn = run_block(lambda env: baselines.make("passive", env), {}, "FullCarSharp-v0",
+                     "flat+cornering", 20.0, nominal, 2.0)[0]
+    assert turn["roll_acc_rms"] > 1e-3 and turn["a_w"] < 1e-9 * turn["roll_acc_rms"]
     kw = cell_keywords("flat+braking", 20.0, 5.0)
     assert kw["road"] == "flat" and kw["load"].event_kinds == ("braking",)
     assert kw["load"].decel == (6.0, 6.0) and cell_keywords("iso:C", 20.0, 5.0)["load"] is None
