@@ -150,8 +150,10 @@ def caption(fig: Figure, text: str) -> None:
 
 
 def save(fig: Figure, path: str | os.PathLike) -> str:
-    """Write ``fig`` to ``path`` (with :data:`RC`'s resolution) and close it; returns the
-    path as a string."""
+    """Write ``fig`` to ``path`` (with :data:`RC`'s resolution; its folder made when
+    missing, as for a new env id's first figure) and close it; returns the path as a
+    string."""
+    os.makedirs(os.path.dirname(os.fspath(path)) or ".", exist_ok=True)
     fig.savefig(path)
     pyplot().close(fig)
     return os.fspath(path)

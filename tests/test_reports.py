@@ -371,9 +371,13 @@ def test_the_pareto_sweep_on_a_tiny_sweep_draws_its_figure_headless(tmp_path):
     saved = json.load(open(tmp_path / "par" / "pareto.json"))
     assert saved["check"] == out["check"] and len(saved["check"]) == 2
     assert out["markdown"] in doc.read_text() and "skyhook" in doc.read_text()
+    # (a figure for a new env id goes into a folder not made yet)
+    new_folder = tmp_path / "figures" / "QuarterCarMR-v0" / "pareto.png"
     again = pareto.main(["--env", "QuarterCarMR-v0", "--replot", str(tmp_path / "par" /
-                         "pareto.json"), "--out", str(tmp_path / "re")])
+                         "pareto.json"), "--out", str(tmp_path / "re"), "--figure",
+                         str(new_folder)])
     assert again["check"] == out["check"] and again["markdown"] == out["markdown"]
+    assert new_folder.stat().st_size > 10_000
     fig = pareto.figure(out["curves"], out["points"], "QuarterCarMR-v0")
     assert len(fig.axes) == 2
     assert fig.axes[0].get_xlabel().startswith("travel_rms")  # (a quarter car: no pitch)
