@@ -437,9 +437,9 @@ def validate(run_dir: str, seeds: int | None = None, seconds: float = VAL_SECOND
             "score": scores[selected][objective], **scores[selected]}
 
 
-__all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_LEFT_OUT", "GRID_OBJECTIVE", "GRID_ROADS",
-           "GRID_SPEEDS", "GRID_VAL_SEEDS", "LOAD_STEP_MARK", "LOAD_STEP_T0", "ROAD",
-           "SECONDS", "SEEDS", "SPEED", "VAL_SECONDS", "VAL_SEEDS", "Cell", "benchmark",
+__all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_LEFT_OUT", "GRID_OBJECTIVE",
+           "GRID_ROADS", "GRID_SPEEDS", "GRID_VAL_SEEDS", "LOAD_STEP_MARK", "LOAD_STEP_T0",
+           "ROAD", "SECONDS", "SEEDS", "SPEED", "VAL_SECONDS", "VAL_SEEDS", "Cell", "benchmark",
            "cell_a_w", "cell_keywords", "check_cells", "corner_episodes", "corner_scores",
            "default_cells", "grid_change", "gym_single", "load_channels", "parse_cell",
            "plant_set", "policy_block", "policy_label", "resolve_policy", "run_block",
