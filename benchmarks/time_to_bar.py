@@ -42,6 +42,11 @@ def checkpoints(run_dir: str) -> list[tuple[int, str]]:
     return sorted(checkpoint_files(run_dir))
 
 
+def seeds_text(seeds: int) -> str:
+    """``"1 test seed"``, ``"3 test seeds"``."""
+    return f"{seeds} test seed" + ("s" if seeds != 1 else "")
+
+
 def table(rows: list[dict], overall: str) -> str:
     """One row per checkpoint scored: ``steps``, ``wall_s`` (its training wall time),
     ``ratio`` (its a_w against the best baseline per corner [%]), ``won`` of ``corners``
@@ -111,7 +116,7 @@ def main(argv=None):
             first_mean = (steps, rate * steps)
     summary = (f"{env_id}, run `{os.path.basename(os.path.normpath(args.run_dir))}` "
                f"({run['algo'].upper()}, seed {run['seed']}; {run['wall_seconds']:.0f} s for "
-               f"{run['timesteps']} steps as trained), {args.seeds} test seeds x "
+               f"{run['timesteps']} steps as trained), {seeds_text(args.seeds)} x "
                f"{args.seconds:g} s per corner; best baseline per corner: "
                f"{', '.join(sorted(set(best_name)))}.  ")
     summary += (f"First checkpoint that beats every baseline at every corner: {first[0]} "
@@ -143,7 +148,7 @@ def grid_mode(args: argparse.Namespace, run: dict, cells: list, argv) -> str:
     summary = (f"{env_id}, run `{os.path.basename(os.path.normpath(args.run_dir))}` "
                f"({run['algo'].upper()}, seed {run['seed']}; {run['wall_seconds']:.0f} s for "
                f"{run['timesteps']} steps as trained), the grid of {len(cells)} cells "
-               f"({where}), {args.seeds} test seeds x {args.seconds:g} s per corner.  "
+               f"({where}), {seeds_text(args.seeds)} x {args.seconds:g} s per corner.  "
                "The baselines' mean a_w change against passive over the cells: "
                + ", ".join(f"{b} {v:+.1f} %" for b, v in levels.items()) + ".  ")
     summary += (f"First checkpoint below {best}: {first['steps']} steps, "

@@ -861,6 +861,7 @@ def test_time_to_bar_scores_every_checkpoint(tmp_path, capsys):
                                         "1", "--seconds", "1", "--roads", "iso:C",
                                         "--speeds", "10", "20"])
     assert "the grid of 2 cells" in text and "skyhook" in text
+    assert "1 test seed x 1 s per corner" in text
     assert [r[0] for r in table_rows(text)[1:]] == ["128", "256"]
     assert ("First checkpoint below skyhook" in text) != ("No checkpoint gets below" in text)
 
