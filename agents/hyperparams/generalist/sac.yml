@@ -1,8 +1,11 @@
 # The generalist SAC recipe per env id (rl-baselines3-zoo's format with env_kwargs, as
 # generalist/ppo.yml, whose conditions and env keywords it shares).  The algorithm's
 # settings are the winner of the SAC search on HalfCarMR-v0's validation seeds
-# (agents/hyperparams/search/HalfCarMR-v0-sac.yml, docs/agents.md); the other ids take
-# them without a search of their own.  The update budget: with n_envs cars, each
+# (agents/hyperparams/search/HalfCarMR-v0-sac.yml, docs/agents.md), where no candidate
+# learns much; the other ids take them.  On QuarterCarMotor-v0, whose three pretrained
+# SAC generalists were trained with them, its own search (QuarterCarMotor-v0-sac.yml)
+# found ent_coef "auto_0.01" better at 150 k steps (-41.5 % against -35.0 %), not yet
+# trained at full length.  The update budget: with n_envs cars, each
 # train_freq step (per car) gives gradient_steps updates of batch_size transitions.
 default: &default
   n_envs: 8
