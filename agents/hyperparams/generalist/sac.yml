@@ -4,8 +4,8 @@
 # (agents/hyperparams/search/HalfCarMR-v0-sac.yml, docs/agents.md), where no candidate
 # learns much; the other ids take them.  On QuarterCarMotor-v0, whose three pretrained
 # SAC generalists were trained with them, its own search (QuarterCarMotor-v0-sac.yml)
-# found ent_coef "auto_0.01" better at 150 k steps (-41.5 % against -35.0 %), not yet
-# trained at full length.  The update budget: with n_envs cars, each
+# found a lower entropy better at 150 k steps (target_entropy -2: -41.6 %, ent_coef
+# "auto_0.01": -41.5 %, against -35.0 %), not yet trained at full length.  The update budget: with n_envs cars, each
 # train_freq step (per car) gives gradient_steps updates of batch_size transitions.
 default: &default
   n_envs: 8
