@@ -345,10 +345,18 @@ def validation_cells(env_kwargs: dict) -> list[Cell]:
     generalist selected on one condition is selected for that condition only."""
     road, speed = env_kwargs.get("road"), env_kwargs.get("speed")
     drawn = ((road is not None and len(parse_roads(road)) > 1)
-             or isinstance(check_speed(speed) if speed is not None else None, tuple))
+             or (speed is not None and isinstance(check_speed(speed), tuple)))
     if drawn:
         return [(r, float(v)) for r in GRID_ROADS for v in GRID_SPEEDS]
     return [(ROAD, SPEED)]
+
+
+def recorded_cells(validation: dict) -> list[Cell]:
+    """The cells a validation record (``run.json``'s or a search's ``validation``) was
+    scored on; a record written before selection on the grid names none, and was scored
+    at class C and 20 m/s."""
+    return [(road, float(speed)) for road, speed in validation.get("cells", [])] or [
+        (ROAD, SPEED)]
 
 
 def validation_objective(cells: Sequence[Cell]) -> str:
@@ -386,6 +394,17 @@ def _cell_rows(spec: PolicySpec, env_id: str, cells: Sequence[Cell],
                                             seconds) for road, speed in cells}
 
 
+def validation_passive(env_id: str, cells: Sequence[Cell], seeds: int,
+                       seconds: float) -> dict[Cell, np.ndarray] | None:
+    """Passive's :func:`cell_a_w` on the validation episodes of ``cells`` (what
+    :data:`GRID_OBJECTIVE` is taken against), computed once for the several policies
+    scored on them; None on one cell, where the objective is the plain ``a_w``."""
+    if len(cells) == 1:
+        return None
+    return cell_a_w("passive", env_id, cells,
+                    corner_episodes(env_id, seeds, VALIDATION_SEED_BASE), seconds)
+
+
 def validation_means(spec: PolicySpec, env_id: str, seeds: int = VAL_SEEDS,
                      seconds: float = VAL_SECONDS, cells: Sequence[Cell] = ((ROAD, SPEED),),
                      passive: dict[Cell, np.ndarray] | None = None) -> dict[str, float]:
@@ -400,7 +419,7 @@ def validation_means(spec: PolicySpec, env_id: str, seeds: int = VAL_SEEDS,
     means = {m: float(np.mean([r[m] for r in rows])) for m in CORNER_METRICS}
     if len(per_cell) > 1:
         if passive is None:
-            passive = cell_a_w("passive", env_id, cells, episodes, seconds)
+            passive = validation_passive(env_id, cells, seeds, seconds)
         means[GRID_OBJECTIVE] = grid_change(
             {c: np.array([r["a_w"] for r in rs]) for c, rs in per_cell.items()}, passive)
     return means
@@ -417,9 +436,7 @@ def validate(run_dir: str, seeds: int | None = None, seconds: float = VAL_SECOND
     cells = validation_cells(run.get("env_kwargs") or {})
     seeds = validation_seeds(cells) if seeds is None else count("seeds", seeds)
     objective = validation_objective(cells)
-    passive = (cell_a_w("passive", env_id, cells,
-                        corner_episodes(env_id, seeds, VALIDATION_SEED_BASE), seconds)
-               if len(cells) > 1 else None)
+    passive = validation_passive(env_id, cells, seeds, seconds)
     scores = {}
     for which in ("final", "best"):
         if which == "best" and not os.path.exists(os.path.join(run_dir, runs.BEST_DIR,
@@ -442,6 +459,7 @@ __all__ = ["CELL_KEYS", "CORNER_METRICS", "EXTRA_CELL_SPEED", "GRID_LEFT_OUT", "
            "ROAD", "SECONDS", "SEEDS", "SPEED", "VAL_SECONDS", "VAL_SEEDS", "Cell", "benchmark",
            "cell_a_w", "cell_keywords", "check_cells", "corner_episodes", "corner_scores",
            "default_cells", "grid_change", "gym_single", "load_channels", "parse_cell",
-           "plant_set", "policy_block", "policy_label", "resolve_policy", "run_block",
+           "plant_set", "policy_block", "policy_label", "recorded_cells", "resolve_policy",
+           "run_block",
            "unique_labels", "validate", "validation_cells", "validation_means",
-           "validation_objective", "validation_seeds"]
+           "validation_objective", "validation_passive", "validation_seeds"]

@@ -55,15 +55,14 @@ from .config import load_hyperparams, recipe_env_kwargs
 from .protocol import (
     VAL_SECONDS,
     Cell,
-    cell_a_w,
-    corner_episodes,
+    recorded_cells,
     validation_cells,
     validation_means,
     validation_objective,
+    validation_passive,
     validation_seeds,
 )
 from .runs import RUN_FILE, RunSpec, atomic_json, read_json
-from .seeds import VALIDATION_SEED_BASE
 from .tables import search_markdown
 
 
@@ -83,9 +82,7 @@ def baseline_scores(env_id: str, names: Sequence[str], seeds: int, seconds: floa
                     cells: Sequence[Cell]) -> dict[str, dict]:
     """The baselines' means on the same validation episodes (the reference lines)."""
     import baselines
-    passive = (cell_a_w("passive", env_id, cells,
-                        corner_episodes(env_id, seeds, VALIDATION_SEED_BASE), seconds)
-               if len(cells) > 1 else None)
+    passive = validation_passive(env_id, cells, seeds, seconds)
     return {name: validation_means(name, env_id, seeds, seconds, cells, passive)
             for name in names if name in baselines.available(env_id)}
 
@@ -112,9 +109,8 @@ def _scores(run_dir: str, candidate: str, seed: int, val_seeds: int,
     """A finished run's row of the record, from its ``run.json``'s validation."""
     run = read_json(os.path.join(run_dir, RUN_FILE))
     val = run.get("validation", {})
-    recorded = [tuple(c) for c in val.get("cells", [])] or [("iso:C", 20.0)]
     if ((val.get("seeds_per_corner"), val.get("seconds")) != (val_seeds, val_seconds)
-            or recorded != [tuple(c) for c in cells]):
+            or recorded_cells(val) != list(cells)):
         raise ValueError(f"{run_dir}: no validation record for {val_seeds} seeds x "
                          f"{val_seconds:g} s on {len(cells)} cells; run without --report")
     return {"candidate": candidate, "seed": seed, "timesteps": run["timesteps"],

@@ -14,7 +14,7 @@ import numpy as np
 
 from .metrics import OUTCOME, cell, header
 from .policy import load_policy
-from .protocol import GRID_OBJECTIVE, ROAD, SECONDS, SEEDS, SPEED, corner_scores
+from .protocol import GRID_OBJECTIVE, ROAD, SECONDS, SEEDS, SPEED, corner_scores, recorded_cells
 
 #: how a cell's value becomes its text: a format spec for ``format`` (``".3f"``) or a
 #: function of the value
@@ -232,7 +232,7 @@ def search_markdown(record: dict) -> str:
         rows.append([name, changes, f"{np.mean([r['a_w'] for r in runs]):.3f}",
                      vs([change(r) for r in runs]), spread(runs), *side(runs),
                      f"{np.mean([r['wall_seconds'] for r in runs]):.0f}"])
-    cells = [tuple(c) for c in validation.get("cells", [])] or [(ROAD, SPEED)]
+    cells = recorded_cells(validation)
     where = (f"{cells[0][0].replace('iso:', 'class ')} at {cells[0][1]:g} m/s"
              if len(cells) == 1 else
              f"the {len(cells)} cells of {cell_span(cells)}, a_w vs passive the mean of "
