@@ -357,11 +357,33 @@ def test_every_committed_space_file_is_one_format():
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     files = glob.glob(os.path.join(root, "agents", "hyperparams", "search", "*-v0-*.yml"))
     assert len(files) >= 8
+    files.append(os.path.join(root, "agents", "hyperparams", "search", "sac.yml"))
     for path in files:
         assert tuning.load_space(path, "HalfCarMR-v0").candidates, path
     for env_id in ENV_SPECS:
         assert tuning.load_space(os.path.join(root, "agents", "hyperparams", "tune",
                                               "ppo.yml"), env_id).sampled
+
+
+def test_sac_searches_double_sb3s_entropy_target():
+    """Every SAC search's ``entropy-target-x2`` candidate is twice SB3's default target
+    (minus the action dimension) for the env it is searched on."""
+    import gymnasium as gym
+    from agents import tuning
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    search = os.path.join(root, "agents", "hyperparams", "search")
+    pairs = [(os.path.join(search, "sac.yml"), e) for e in
+             ("QuarterCarMR-v0", "QuarterCarSharp-v0", "HalfCarSharp-v0", "FullCarMR-v0",
+              "FullCarSharp-v0")]
+    pairs += [(os.path.join(search, f"{e}-sac.yml"), e)
+              for e in ("HalfCarMR-v0", "QuarterCarMotor-v0")]
+    for path, env_id in pairs:
+        candidates = tuning.load_space(path, env_id).candidates
+        action_dim = gym.make(env_id).action_space.shape[0]
+        target = candidates["entropy-target-x2"]["hyperparams"]["target_entropy"]
+        assert target == -2.0 * action_dim, (path, env_id)
+        assert "start" in candidates and candidates["start"] == {"hyperparams": {},
+                                                                  "env_kwargs": {}}
 
 
 def test_space_file_errors_name_the_key(tmp_path):
