@@ -369,6 +369,7 @@ def test_sac_searches_double_sb3s_entropy_target():
     """Every SAC search's ``entropy-target-x2`` candidate is twice SB3's default target
     (minus the action dimension) for the env it is searched on."""
     import gymnasium as gym
+
     from agents import tuning
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     search = os.path.join(root, "agents", "hyperparams", "search")

@@ -1,12 +1,17 @@
 # The generalist SAC recipe per env id (rl-baselines3-zoo's format with env_kwargs, as
 # generalist/ppo.yml, whose conditions and env keywords it shares).  The algorithm's
-# settings are the winner of the SAC search on HalfCarMR-v0's validation seeds
-# (agents/hyperparams/search/HalfCarMR-v0-sac.yml, docs/agents.md), where no candidate
-# learns much; the other ids take them.  On QuarterCarMotor-v0, whose three pretrained
-# SAC generalists were trained with them, its own search (QuarterCarMotor-v0-sac.yml)
-# found a lower entropy better at 150 k steps (target_entropy -2: -41.6 %, ent_coef
-# "auto_0.01": -41.5 %, against -35.0 %), not yet trained at full length.  The update budget: with n_envs cars, each
-# train_freq step (per car) gives gradient_steps updates of batch_size transitions.
+# settings are the start of the SAC search on HalfCarMR-v0's validation seeds
+# (agents/hyperparams/search/HalfCarMR-v0-sac.yml, docs/agents.md "PPO against SAC"),
+# where no candidate learns much.  Every other id was searched from them
+# (search/QuarterCarMotor-v0-sac.yml, and search/sac.yml for the other five; 150 k
+# steps each over these conditions).  A candidate replaces them only where it beats
+# them by more than the spread of three training seeds at one recipe (2.6 points of a_w
+# against passive on HalfCarMR-v0's SAC generalists, 2.2 on QuarterCarMotor-v0's), and
+# none does: the lower entropy's lead on QuarterCarMotor-v0 at 150 k steps is gone at
+# 300 k, and the largest lead elsewhere is 2.1 points.  So every id keeps them, and the
+# search tables in docs/agents.md are the record.  The update budget: with n_envs
+# cars, each train_freq step (per car) gives gradient_steps updates of batch_size
+# transitions.
 default: &default
   n_envs: 8
   n_timesteps: !!float 3e5
