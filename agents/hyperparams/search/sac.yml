@@ -7,8 +7,8 @@
 #  --conf-file agents/hyperparams/generalist/sac.yml --timesteps 150000 --seeds 0
 #  --jobs 2 --out runs/search-<id>-sac),
 # scored on the validation seeds over the grid's road cells.  The entropy target is
-# twice SB3's default (which is minus the action dimension): -2 with one action (the quarter
-# cars), -4 with two (the half car), -8 with four (the full cars).
+# twice SB3's default (which is minus the action dimension): -2 with one action (the
+# quarter cars), -4 with two (the half car), -8 with four (the full cars).
 default:
   candidates: &candidates
     start: {}
